@@ -1,0 +1,493 @@
+//! FMI 2.0 C functions, generic over the model; [`crate::export_fmu!`] exports them by name.
+#![allow(clippy::missing_safety_doc, non_snake_case)]
+
+use crate::instance::{c_slice, c_slice_mut, guard, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::{Model, Type};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+
+pub type Fmi2Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+#[repr(C)]
+pub struct CallbackFunctions {
+    pub logger: Option<Fmi2Logger>,
+    pub allocate_memory: *const c_void,
+    pub free_memory: *const c_void,
+    pub step_finished: *const c_void,
+    pub component_environment: *mut c_void,
+}
+
+#[repr(C)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+const OK: c_int = 0;
+const ERROR: c_int = 3;
+
+fn st(r: Result<(), Status>) -> Result<Status, Status> {
+    r.map(|_| Status::Ok)
+}
+
+unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
+    if p.is_null() {
+        None
+    } else {
+        CStr::from_ptr(p).to_str().ok()
+    }
+}
+
+fn inst<M: Model>(c: *mut c_void) -> *mut Instance<M> {
+    c as *mut Instance<M>
+}
+
+fn only<M: Model>(i: &Instance<M>, fname: &str, want: Interface) -> Result<(), Status> {
+    if i.interface == want {
+        Ok(())
+    } else {
+        Err(i.fail(format!("{fname} is a {want:?} function, but this instance was instantiated for {:?}", i.interface)))
+    }
+}
+
+pub fn get_types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+pub unsafe fn instantiate<M: Model>(
+    name: *const c_char,
+    fmu_type: c_int,
+    guid: *const c_char,
+    resources: *const c_char,
+    functions: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> *mut c_void {
+    no_panic(std::ptr::null_mut(), || {
+        let (logger, env) = if functions.is_null() { (None, std::ptr::null_mut()) } else { ((*functions).logger, (*functions).component_environment) };
+        let name_s = cstr(name).unwrap_or("").to_string();
+        let cname = CString::new(name_s.clone()).unwrap_or_default();
+        let log = move |s: Status, cat: &str, msg: &str| {
+            if let Some(f) = logger {
+                let cat = CString::new(cat).unwrap_or_default();
+                let msg = CString::new(msg.replace('\0', " ")).unwrap_or_default();
+                f(env, cname.as_ptr(), s as c_int, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr());
+            }
+        };
+        if name.is_null() || name_s.is_empty() {
+            log(Status::Error, "logStatusError", "fmi2Instantiate: instanceName must be a non-empty string");
+            return std::ptr::null_mut();
+        }
+        let interface = match fmu_type {
+            0 => Interface::ModelExchange,
+            1 => Interface::CoSimulation,
+            t => {
+                log(Status::Error, "logStatusError", &format!("fmi2Instantiate: fmuType = {t} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"));
+                return std::ptr::null_mut();
+            }
+        };
+        let Some(guid) = cstr(guid) else {
+            log(Status::Error, "logStatusError", "fmi2Instantiate: fmuGUID is null");
+            return std::ptr::null_mut();
+        };
+        let res = cstr(resources).and_then(resource_dir);
+        match Instance::<M>::new(&name_s, interface, 2, Some(guid), res.as_deref(), logging_on != 0, Box::new(log.clone())) {
+            Ok(i) => Box::into_raw(Box::new(i)) as *mut c_void,
+            Err(e) => {
+                log(Status::Error, "logStatusError", &format!("fmi2Instantiate: {e}"));
+                std::ptr::null_mut()
+            }
+        }
+    })
+}
+
+pub unsafe fn free_instance<M: Model>(c: *mut c_void) {
+    if !c.is_null() {
+        no_panic((), || drop(Box::from_raw(inst::<M>(c))));
+    }
+}
+
+pub unsafe fn set_debug_logging<M: Model>(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int {
+    guard(inst::<M>(c), "fmi2SetDebugLogging", |i| {
+        let cats = c_slice(cats, n).ok_or_else(|| i.fail("fmi2SetDebugLogging: categories is null"))?;
+        for &p in cats {
+            let name = cstr(p).unwrap_or("");
+            if !crate::instance::LOG_CATEGORIES.iter().any(|(c, _)| *c == name) {
+                return Err(i.fail(format!("fmi2SetDebugLogging: unknown log category '{name}'")));
+            }
+        }
+        i.logging_on = on != 0;
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn setup_experiment<M: Model>(c: *mut c_void, _tol_def: c_int, _tol: f64, start: f64, stop_def: c_int, stop: f64) -> c_int {
+    guard(inst::<M>(c), "fmi2SetupExperiment", |i| {
+        i.check_mode("fmi2SetupExperiment", &[Mode::Instantiated])?;
+        if !start.is_finite() || (stop_def != 0 && !(stop >= start)) {
+            return Err(i.fail(format!("fmi2SetupExperiment: startTime = {start}, stopTime = {stop}")));
+        }
+        i.core.time = start;
+        i.core.stop_time = (stop_def != 0).then_some(stop);
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2EnterInitializationMode", |i| {
+        let (t, s) = (i.core.time, i.core.stop_time);
+        st(i.enter_initialization(t, s))
+    }) as c_int
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2ExitInitializationMode", |i| st(i.exit_initialization())) as c_int
+}
+
+pub unsafe fn terminate<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2Terminate", |i| st(i.terminate())) as c_int
+}
+
+pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2Reset", |i| st(i.reset())) as c_int
+}
+
+unsafe fn get_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: fn(f64) -> T) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
+        let out = c_slice_mut(out, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
+        let mut tmp = vec![0.0; n];
+        i.get(fname, ty, vrs, &mut tmp)?;
+        for (o, x) in out.iter_mut().zip(tmp) {
+            *o = conv(x);
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+unsafe fn set_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: fn(T) -> f64) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
+        let vals = c_slice(vals, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
+        let tmp: Vec<f64> = vals.iter().map(|&v| conv(v)).collect();
+        st(i.set(fname, ty, vrs, &tmp))
+    }) as c_int
+}
+
+pub unsafe fn get_real<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int {
+    get_as::<M, f64>(c, "fmi2GetReal", Type::Real, vr, n, v, |x| x)
+}
+pub unsafe fn get_integer<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int {
+    get_as::<M, c_int>(c, "fmi2GetInteger", Type::Integer, vr, n, v, |x| x as c_int)
+}
+pub unsafe fn get_boolean<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int {
+    get_as::<M, c_int>(c, "fmi2GetBoolean", Type::Boolean, vr, n, v, |x| (x != 0.0) as c_int)
+}
+pub unsafe fn set_real<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int {
+    set_as::<M, f64>(c, "fmi2SetReal", Type::Real, vr, n, v, |x| x)
+}
+pub unsafe fn set_integer<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int {
+    set_as::<M, c_int>(c, "fmi2SetInteger", Type::Integer, vr, n, v, |x| x as f64)
+}
+pub unsafe fn set_boolean<M: Model>(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int {
+    set_as::<M, c_int>(c, "fmi2SetBoolean", Type::Boolean, vr, n, v, |x| (x != 0) as i32 as f64)
+}
+
+/// This model family has no String variables: any value reference is refused by name.
+pub unsafe fn no_strings<M: Model>(c: *mut c_void, fname: &str, n: usize) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        if n == 0 {
+            Ok(Status::Ok)
+        } else {
+            Err(i.fail(format!("{fname}: this FMU has no String variables")))
+        }
+    }) as c_int
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2GetFMUstate", |i| {
+        if state.is_null() {
+            return Err(i.fail("fmi2GetFMUstate: FMUstate is null"));
+        }
+        let snap = i.snapshot();
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
+        } else {
+            *(*state as *mut Core) = snap;
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2SetFMUstate", |i| {
+        if state.is_null() {
+            return Err(i.fail("fmi2SetFMUstate: FMUstate is null"));
+        }
+        let core = (*(state as *const Core)).clone();
+        st(i.restore(&core, "fmi2SetFMUstate"))
+    }) as c_int
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2FreeFMUstate", |_| {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Core));
+            *state = std::ptr::null_mut();
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
+    guard(inst::<M>(c), "fmi2SerializedFMUstateSize", |i| {
+        if state.is_null() || size.is_null() {
+            return Err(i.fail("fmi2SerializedFMUstateSize: FMUstate or size is null"));
+        }
+        *size = i.serialize(&*(state as *const Core)).len();
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, buf: *mut c_char, size: usize) -> c_int {
+    guard(inst::<M>(c), "fmi2SerializeFMUstate", |i| {
+        if state.is_null() {
+            return Err(i.fail("fmi2SerializeFMUstate: FMUstate is null"));
+        }
+        let bytes = i.serialize(&*(state as *const Core));
+        if bytes.len() != size {
+            return Err(i.fail(format!("fmi2SerializeFMUstate: size = {size}, but the state needs {} bytes", bytes.len())));
+        }
+        let out = c_slice_mut(buf as *mut u8, size).ok_or_else(|| i.fail("fmi2SerializeFMUstate: serializedState is null"))?;
+        out.copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, buf: *const c_char, size: usize, state: *mut *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2DeSerializeFMUstate", |i| {
+        let bytes = c_slice(buf as *const u8, size).ok_or_else(|| i.fail("fmi2DeSerializeFMUstate: serializedState is null"))?;
+        if state.is_null() {
+            return Err(i.fail("fmi2DeSerializeFMUstate: FMUstate is null"));
+        }
+        let core = i.deserialize(bytes)?;
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(core)) as *mut c_void;
+        } else {
+            *(*state as *mut Core) = core;
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn get_directional_derivative<M: Model>(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int {
+    guard(inst::<M>(c), "fmi2GetDirectionalDerivative", |i| {
+        let null = |i: &Instance<M>| i.fail("fmi2GetDirectionalDerivative: a null array");
+        let u = c_slice(u, nu).ok_or_else(|| null(i))?;
+        let k = c_slice(k, nk).ok_or_else(|| null(i))?;
+        let dk = c_slice(dk, nk).ok_or_else(|| null(i))?;
+        let du = c_slice_mut(du, nu).ok_or_else(|| null(i))?;
+        st(i.directional("fmi2GetDirectionalDerivative", u, k, dk, du))
+    }) as c_int
+}
+
+pub unsafe fn enter_event_mode<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2EnterEventMode", |i| {
+        only(i, "fmi2EnterEventMode", Interface::ModelExchange)?;
+        st(i.enter_event_mode())
+    }) as c_int
+}
+
+pub unsafe fn new_discrete_states<M: Model>(c: *mut c_void, info: *mut EventInfo) -> c_int {
+    guard(inst::<M>(c), "fmi2NewDiscreteStates", |i| {
+        only(i, "fmi2NewDiscreteStates", Interface::ModelExchange)?;
+        if info.is_null() {
+            return Err(i.fail("fmi2NewDiscreteStates: eventInfo is null"));
+        }
+        let next = i.update_discrete()?;
+        let terminate = matches!((next, i.core.stop_time), (Some(n), Some(s)) if n > s);
+        *info = EventInfo {
+            new_discrete_states_needed: 0,
+            terminate_simulation: 0,
+            nominals_of_continuous_states_changed: 0,
+            values_of_continuous_states_changed: 0,
+            next_event_time_defined: (next.is_some() && !terminate) as c_int,
+            next_event_time: next.unwrap_or(0.0),
+        };
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: *mut c_void) -> c_int {
+    guard(inst::<M>(c), "fmi2EnterContinuousTimeMode", |i| {
+        only(i, "fmi2EnterContinuousTimeMode", Interface::ModelExchange)?;
+        st(i.enter_continuous_time_mode())
+    }) as c_int
+}
+
+pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int {
+    guard(inst::<M>(c), "fmi2CompletedIntegratorStep", |i| {
+        only(i, "fmi2CompletedIntegratorStep", Interface::ModelExchange)?;
+        if enter.is_null() || term.is_null() {
+            return Err(i.fail("fmi2CompletedIntegratorStep: a null output argument"));
+        }
+        *enter = i.completed_integrator_step()? as c_int;
+        *term = 0;
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn set_time<M: Model>(c: *mut c_void, t: f64) -> c_int {
+    guard(inst::<M>(c), "fmi2SetTime", |i| {
+        only(i, "fmi2SetTime", Interface::ModelExchange)?;
+        st(i.set_time(t))
+    }) as c_int
+}
+
+pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx: usize) -> c_int {
+    guard(inst::<M>(c), "fmi2SetContinuousStates", |i| {
+        only(i, "fmi2SetContinuousStates", Interface::ModelExchange)?;
+        let x = c_slice(x, nx).ok_or_else(|| i.fail("fmi2SetContinuousStates: x is null"))?;
+        st(i.set_states(x))
+    }) as c_int
+}
+
+/// Shared by the three state-vector getters.
+unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        only(i, fname, Interface::ModelExchange)?;
+        let x = c_slice_mut(x, nx).ok_or_else(|| i.fail(format!("{fname}: array is null")))?;
+        st(f(i, fname, x))
+    }) as c_int
+}
+
+pub unsafe fn get_derivatives<M: Model>(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int {
+    vector::<M>(c, "fmi2GetDerivatives", dx, nx, Instance::get_derivatives)
+}
+pub unsafe fn get_continuous_states<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
+    vector::<M>(c, "fmi2GetContinuousStates", x, nx, Instance::get_states)
+}
+pub unsafe fn get_nominals<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
+    vector::<M>(c, "fmi2GetNominalsOfContinuousStates", x, nx, Instance::get_nominals)
+}
+
+pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: usize) -> c_int {
+    guard(inst::<M>(c), "fmi2GetEventIndicators", |i| {
+        only(i, "fmi2GetEventIndicators", Interface::ModelExchange)?;
+        if ni != 0 {
+            return Err(i.fail(format!("fmi2GetEventIndicators: ni = {ni}, but this model has no event indicators")));
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn do_step<M: Model>(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int {
+    guard(inst::<M>(c), "fmi2DoStep", |i| {
+        only(i, "fmi2DoStep", Interface::CoSimulation)?;
+        st(i.do_step(t, h))
+    }) as c_int
+}
+
+/// Functions of capabilities this FMU does not declare (input/output derivatives,
+/// asynchronous steps, status queries): a logged Error, never a crash.
+pub unsafe fn unsupported<M: Model>(c: *mut c_void, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| Err(i.fail(format!("{fname} is not supported by this FMU (see its capability flags)")))) as c_int
+}
+
+pub unsafe fn get_real_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int {
+    guard(inst::<M>(c), "fmi2GetRealStatus", |i| {
+        only(i, "fmi2GetRealStatus", Interface::CoSimulation)?;
+        if kind != 2 || v.is_null() {
+            return Err(i.fail(format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is available, with a non-null value (kind = {kind})")));
+        }
+        *v = i.core.time;
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn get_boolean_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int {
+    guard(inst::<M>(c), "fmi2GetBooleanStatus", |i| {
+        only(i, "fmi2GetBooleanStatus", Interface::CoSimulation)?;
+        if kind != 3 || v.is_null() {
+            return Err(i.fail(format!("fmi2GetBooleanStatus: only fmi2Terminated (3) is available, with a non-null value (kind = {kind})")));
+        }
+        *v = 0;
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+#[allow(dead_code)]
+const _: (c_int, c_int) = (OK, ERROR);
+
+/// Exports every FMI 2.0 and FMI 3.0 function for model type `$m`.
+#[macro_export]
+macro_rules! export_fmu {
+    ($m:ty) => {
+        $crate::export_fmi2!($m);
+        $crate::export_fmi3!($m);
+    };
+}
+
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($m:ty) => {
+        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        mod __fmi2_exports {
+            use super::*;
+            use std::ffi::{c_char, c_int, c_void};
+            use $crate::fmi2 as f;
+            type M = $m;
+            #[no_mangle] pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char { f::get_types_platform() }
+            #[no_mangle] pub extern "C" fn fmi2GetVersion() -> *const c_char { f::get_version() }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetDebugLogging(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int { f::set_debug_logging::<M>(c, on, n, cats) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2Instantiate(n: *const c_char, t: c_int, g: *const c_char, r: *const c_char, cb: *const f::CallbackFunctions, vis: c_int, log: c_int) -> *mut c_void { f::instantiate::<M>(n, t, g, r, cb, vis, log) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) { f::free_instance::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetupExperiment(c: *mut c_void, td: c_int, tol: f64, t0: f64, sd: c_int, t1: f64) -> c_int { f::setup_experiment::<M>(c, td, tol, t0, sd, t1) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> c_int { f::enter_initialization_mode::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> c_int { f::exit_initialization_mode::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> c_int { f::terminate::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> c_int { f::reset::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const u32, n: usize, v: *mut f64) -> c_int { f::get_real::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { f::get_integer::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *mut c_int) -> c_int { f::get_boolean::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *mut *const c_char) -> c_int { f::no_strings::<M>(c, "fmi2GetString", n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const u32, n: usize, v: *const f64) -> c_int { f::set_real::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetInteger(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { f::set_integer::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetBoolean(c: *mut c_void, vr: *const u32, n: usize, v: *const c_int) -> c_int { f::set_boolean::<M>(c, vr, n, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetString(c: *mut c_void, _vr: *const u32, n: usize, _v: *const *const c_char) -> c_int { f::no_strings::<M>(c, "fmi2SetString", n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, s: *mut *mut c_void) -> c_int { f::get_fmu_state::<M>(c, s) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, s: *mut c_void) -> c_int { f::set_fmu_state::<M>(c, s) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, s: *mut *mut c_void) -> c_int { f::free_fmu_state::<M>(c, s) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, s: *mut c_void, size: *mut usize) -> c_int { f::serialized_fmu_state_size::<M>(c, s, size) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SerializeFMUstate(c: *mut c_void, s: *mut c_void, b: *mut c_char, size: usize) -> c_int { f::serialize_fmu_state::<M>(c, s, b, size) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: *mut c_void, b: *const c_char, size: usize, s: *mut *mut c_void) -> c_int { f::deserialize_fmu_state::<M>(c, b, size, s) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int { f::get_directional_derivative::<M>(c, u, nu, k, nk, dk, du) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2EnterEventMode(c: *mut c_void) -> c_int { f::enter_event_mode::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2NewDiscreteStates(c: *mut c_void, e: *mut f::EventInfo) -> c_int { f::new_discrete_states::<M>(c, e) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: *mut c_void) -> c_int { f::enter_continuous_time_mode::<M>(c) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: *mut c_void, np: c_int, e: *mut c_int, t: *mut c_int) -> c_int { f::completed_integrator_step::<M>(c, np, e, t) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetTime(c: *mut c_void, t: f64) -> c_int { f::set_time::<M>(c, t) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetContinuousStates(c: *mut c_void, x: *const f64, n: usize) -> c_int { f::set_continuous_states::<M>(c, x, n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetDerivatives(c: *mut c_void, x: *mut f64, n: usize) -> c_int { f::get_derivatives::<M>(c, x, n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetEventIndicators(c: *mut c_void, z: *mut f64, n: usize) -> c_int { f::get_event_indicators::<M>(c, z, n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> c_int { f::get_continuous_states::<M>(c, x, n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: *mut c_void, x: *mut f64, n: usize) -> c_int { f::get_nominals::<M>(c, x, n) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _o: *const c_int, _v: *const f64) -> c_int { f::unsupported::<M>(c, "fmi2SetRealInputDerivatives") }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: *mut c_void, _vr: *const u32, _n: usize, _o: *const c_int, _v: *mut f64) -> c_int { f::unsupported::<M>(c, "fmi2GetRealOutputDerivatives") }
+            #[no_mangle] pub unsafe extern "C" fn fmi2DoStep(c: *mut c_void, t: f64, h: f64, np: c_int) -> c_int { f::do_step::<M>(c, t, h, np) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> c_int { f::unsupported::<M>(c, "fmi2CancelStep") }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _k: c_int, _v: *mut c_int) -> c_int { f::unsupported::<M>(c, "fmi2GetStatus") }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, k: c_int, v: *mut f64) -> c_int { f::get_real_status::<M>(c, k, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetIntegerStatus(c: *mut c_void, _k: c_int, _v: *mut c_int) -> c_int { f::unsupported::<M>(c, "fmi2GetIntegerStatus") }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetBooleanStatus(c: *mut c_void, k: c_int, v: *mut c_int) -> c_int { f::get_boolean_status::<M>(c, k, v) }
+            #[no_mangle] pub unsafe extern "C" fn fmi2GetStringStatus(c: *mut c_void, _k: c_int, _v: *mut *const c_char) -> c_int { f::unsupported::<M>(c, "fmi2GetStringStatus") }
+        }
+    };
+}

@@ -1,0 +1,697 @@
+//! The instance behind both C APIs: mode (the standards' state machines), value access with
+//! checks, stepping, events and FMU states. `fmi2.rs` and `fmi3.rs` only translate C calls.
+
+use crate::{Causality, Initial, Model, Type, Values, Var, Variability};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+/// Instance modes of the FMI 2.0 and 3.0 state machines. FMI 2.0's "slave initialized"
+/// and "step complete" are `Step`; its ME "event mode" and "continuous-time mode" are the same.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    Configuration,
+    Initialization,
+    Event,
+    ContinuousTime,
+    Step,
+    Terminated,
+    Error,
+    Fatal,
+}
+
+/// Same numbering in fmi2Status and fmi3Status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[repr(i32)]
+pub enum Status {
+    Ok = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+pub type Logger = Box<dyn Fn(Status, &str, &str)>;
+
+/// The part of an instance that an FMU state captures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Core {
+    pub values: Values,
+    pub time: f64,
+    pub mode: Mode,
+    pub next_event: Option<f64>,
+    pub stop_time: Option<f64>,
+}
+
+pub struct Instance<M: Model> {
+    pub name: String,
+    pub interface: Interface,
+    pub fmi_version: u8,
+    pub model: M,
+    pub core: Core,
+    dirty: bool,
+    needs_prepare: bool,
+    logger: Logger,
+    pub logging_on: bool,
+    /// FMI 2.0 value reference -> (variable, element); FMI 3.0 uses vr - 1 = variable index.
+    scalars: Vec<(usize, usize)>,
+}
+
+pub const LOG_CATEGORIES: [(&str, &str); 3] = [
+    ("logEvents", "Mode changes, events and steps"),
+    ("logStatusError", "Calls that return Error, with the variable or argument at fault"),
+    ("logStatusFatal", "Calls that return Fatal (a panic inside the model)"),
+];
+
+const TIME_EPS: f64 = 1e-9;
+
+impl<M: Model> Instance<M> {
+    pub fn new(
+        name: &str,
+        interface: Interface,
+        fmi_version: u8,
+        token: Option<&str>,
+        resources: Option<&std::path::Path>,
+        logging_on: bool,
+        logger: Logger,
+    ) -> Result<Self, String> {
+        let model = M::new(resources)?;
+        let info = model.info();
+        let expected = info.token();
+        if let Some(t) = token {
+            if t != expected {
+                return Err(format!(
+                    "instantiation token/GUID '{t}' does not match this binary's '{expected}': the modelDescription.xml is not the one this library was built for"
+                ));
+            }
+        }
+        let mut scalars = vec![(usize::MAX, 0)];
+        for (i, v) in info.vars.iter().enumerate() {
+            for e in 0..v.len() {
+                scalars.push((i, e));
+            }
+        }
+        let mut values = Values(info.start_values());
+        model.init_internal(&mut values);
+        Ok(Instance {
+            name: name.to_string(),
+            interface,
+            fmi_version,
+            model,
+            core: Core { values, time: 0.0, mode: Mode::Instantiated, next_event: None, stop_time: None },
+            dirty: true,
+            needs_prepare: true,
+            logger,
+            logging_on,
+            scalars,
+        })
+    }
+
+    pub fn log(&self, status: Status, category: &str, msg: &str) {
+        (self.logger)(status, category, msg);
+    }
+
+    pub fn log_event(&self, msg: &str) {
+        if self.logging_on {
+            self.log(Status::Ok, "logEvents", msg);
+        }
+    }
+
+    /// Logs an Error (always: a host needs to know why a call failed) and returns it.
+    pub fn fail(&self, msg: impl AsRef<str>) -> Status {
+        self.log(Status::Error, "logStatusError", msg.as_ref());
+        Status::Error
+    }
+
+    /// Model computation failed: the standard's Error state (only reset, state restore,
+    /// getters, terminate and free remain).
+    pub fn fail_model(&mut self, msg: impl AsRef<str>) -> Status {
+        self.core.mode = Mode::Error;
+        self.fail(msg)
+    }
+
+    pub fn check_mode(&self, fname: &str, allowed: &[Mode]) -> Result<(), Status> {
+        if allowed.contains(&self.core.mode) {
+            Ok(())
+        } else {
+            Err(self.fail(format!(
+                "{fname} must not be called in {:?} mode (allowed: {:?})",
+                self.core.mode, allowed
+            )))
+        }
+    }
+
+    pub fn var(&self, index: usize) -> &Var {
+        &self.model.info().vars[index]
+    }
+
+    /// Resolves a value reference to (variable, first element, element count).
+    fn resolve(&self, vr: u32) -> Result<(usize, usize, usize), Status> {
+        let unknown = || self.fail(format!("unknown value reference {vr}"));
+        if vr == 0 {
+            return Err(self.fail("value reference 0 is 'time', which is not settable and has no value here: use the host's time"));
+        }
+        if self.fmi_version == 2 {
+            let &(i, e) = self.scalars.get(vr as usize).ok_or_else(unknown)?;
+            Ok((i, e, 1))
+        } else {
+            let i = vr as usize - 1;
+            let v = self.model.info().vars.get(i).ok_or_else(unknown)?;
+            Ok((i, 0, v.len()))
+        }
+    }
+
+    fn type_name(&self, ty: Type) -> &'static str {
+        match (self.fmi_version, ty) {
+            (2, Type::Real) => "Real",
+            (2, Type::Integer) => "Integer",
+            (_, Type::Real) => "Float64",
+            (_, Type::Integer) => "Int32",
+            (_, Type::Boolean) => "Boolean",
+        }
+    }
+
+    fn refresh(&mut self) -> Result<(), Status> {
+        if self.needs_prepare && self.initialized() {
+            if let Err(e) = self.model.prepare(&mut self.core.values) {
+                return Err(self.fail(e));
+            }
+            self.needs_prepare = false;
+            self.dirty = true;
+        }
+        if self.dirty {
+            let t = self.core.time;
+            self.model.outputs(&mut self.core.values, t);
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    fn initialized(&self) -> bool {
+        matches!(self.core.mode, Mode::Event | Mode::ContinuousTime | Mode::Step | Mode::Terminated)
+    }
+
+    /// Reads the values of `vrs` (type `ty`) into `out` as f64.
+    pub fn get(&mut self, fname: &str, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step, Terminated, Error])?;
+        self.refresh()?;
+        let mut k = 0;
+        for &vr in vrs {
+            let (i, e, n) = self.resolve(vr)?;
+            let var = self.var(i);
+            if var.ty != ty {
+                return Err(self.fail(format!(
+                    "{fname}: value reference {vr} is '{}', a {} variable",
+                    var.name,
+                    self.type_name(var.ty)
+                )));
+            }
+            if k + n > out.len() {
+                return Err(self.fail(format!("{fname}: nValues is too small for the requested variables")));
+            }
+            let slot = var.slot + e;
+            out[k..k + n].copy_from_slice(&self.core.values.0[slot..slot + n]);
+            k += n;
+        }
+        if k != out.len() {
+            return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", out.len())));
+        }
+        Ok(())
+    }
+
+    fn settable_in_mode(&self, var: &Var) -> bool {
+        use Mode::*;
+        let mode = self.core.mode;
+        match var.causality {
+            Causality::Parameter => match var.variability {
+                Variability::Fixed => matches!(mode, Instantiated | Initialization),
+                Variability::Tunable => matches!(mode, Instantiated | Initialization | Event | Step),
+                _ => false,
+            },
+            Causality::Input => match mode {
+                Instantiated | Initialization | Event | Step => true,
+                ContinuousTime => var.variability == Variability::Continuous,
+                _ => false,
+            },
+            // start values of states
+            Causality::Local => var.initial == Some(Initial::Exact) && matches!(mode, Instantiated | Initialization),
+            _ => false,
+        }
+    }
+
+    fn check_value(&self, var: &Var, elem: usize, x: f64) -> Result<(), String> {
+        let name = var.element_name(elem);
+        if !x.is_finite() {
+            return Err(format!("{name} = {x} is not a finite number"));
+        }
+        if var.ty == Type::Integer && x.fract() != 0.0 {
+            return Err(format!("{name} = {x} is not an integer"));
+        }
+        if let Some(lo) = var.min {
+            if x < lo {
+                return Err(format!("{name} = {x} is below its minimum {lo}"));
+            }
+        }
+        if let Some(hi) = var.max {
+            if x > hi {
+                return Err(format!("{name} = {x} is above its maximum {hi}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes `vals` (as f64) to `vrs` of type `ty`, all or nothing.
+    pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
+        let mut plan = Vec::with_capacity(vrs.len());
+        let mut k = 0;
+        for &vr in vrs {
+            let (i, e, n) = self.resolve(vr)?;
+            let var = self.var(i);
+            if var.ty != ty {
+                return Err(self.fail(format!(
+                    "{fname}: value reference {vr} is '{}', a {} variable",
+                    var.name,
+                    self.type_name(var.ty)
+                )));
+            }
+            if !self.settable_in_mode(var) {
+                return Err(self.fail(format!(
+                    "{fname}: '{}' ({} {}) cannot be set in {:?} mode",
+                    var.name,
+                    var.variability.as_str(),
+                    var.causality.as_str(),
+                    self.core.mode
+                )));
+            }
+            if k + n > vals.len() {
+                return Err(self.fail(format!("{fname}: nValues is too small for the given variables")));
+            }
+            for j in 0..n {
+                if let Err(msg) = self.check_value(var, e + j, vals[k + j]) {
+                    return Err(self.fail(format!("{fname}: {msg}; nothing was set")));
+                }
+            }
+            plan.push((var.slot + e, k, n, var.causality == Causality::Parameter));
+            k += n;
+        }
+        if k != vals.len() {
+            return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len())));
+        }
+        for (slot, k, n, is_param) in plan {
+            self.core.values.0[slot..slot + n].copy_from_slice(&vals[k..k + n]);
+            self.needs_prepare |= is_param;
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), Status> {
+        self.check_mode("EnterInitializationMode", &[Mode::Instantiated])?;
+        if !start.is_finite() || stop.is_some_and(|s| !(s >= start)) {
+            return Err(self.fail(format!("invalid experiment: startTime = {start}, stopTime = {stop:?}")));
+        }
+        self.core.time = start;
+        self.core.stop_time = stop;
+        self.core.mode = Mode::Initialization;
+        self.dirty = true;
+        self.log_event(&format!("enter initialization mode at t = {start}"));
+        Ok(())
+    }
+
+    pub fn exit_initialization(&mut self) -> Result<(), Status> {
+        self.check_mode("ExitInitializationMode", &[Mode::Initialization])?;
+        if let Err(e) = self.model.prepare(&mut self.core.values) {
+            return Err(self.fail(e));
+        }
+        self.needs_prepare = false;
+        self.core.mode = match self.interface {
+            Interface::CoSimulation => Mode::Step,
+            Interface::ModelExchange => Mode::Event,
+        };
+        self.dirty = true;
+        self.log_event("exit initialization mode");
+        Ok(())
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
+        self.check_mode("DoStep", &[Mode::Step])?;
+        if !(h > 0.0) || !h.is_finite() {
+            return Err(self.fail(format!("communicationStepSize = {h} must be positive and finite")));
+        }
+        if (t - self.core.time).abs() > TIME_EPS * (1.0 + t.abs()) {
+            return Err(self.fail(format!(
+                "currentCommunicationPoint = {t} does not match the instance's time {}",
+                self.core.time
+            )));
+        }
+        self.refresh()?;
+        if let Err(e) = self.model.do_step(&mut self.core.values, t, h) {
+            return Err(self.fail_model(format!("step from t = {t} with h = {h}: {e}")));
+        }
+        self.core.time = t + h;
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn set_time(&mut self, t: f64) -> Result<(), Status> {
+        self.check_mode("SetTime", &[Mode::Event, Mode::ContinuousTime])?;
+        if !t.is_finite() {
+            return Err(self.fail(format!("time = {t} is not finite")));
+        }
+        self.core.time = t;
+        self.dirty = true;
+        Ok(())
+    }
+
+    fn check_nx(&self, fname: &str, n: usize) -> Result<(), Status> {
+        let nx = self.model.info().states.len();
+        if n != nx {
+            return Err(self.fail(format!("{fname}: nx = {n}, but this model has {nx} continuous states")));
+        }
+        Ok(())
+    }
+
+    pub fn get_states(&mut self, fname: &str, x: &mut [f64]) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Initialization, Event, ContinuousTime, Terminated, Error])?;
+        self.check_nx(fname, x.len())?;
+        for (k, &i) in self.model.info().states.iter().enumerate() {
+            x[k] = self.core.values.0[self.model.info().vars[i].slot];
+        }
+        Ok(())
+    }
+
+    pub fn set_states(&mut self, x: &[f64]) -> Result<(), Status> {
+        self.check_mode("SetContinuousStates", &[Mode::ContinuousTime])?;
+        self.check_nx("SetContinuousStates", x.len())?;
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            let name = self.var(self.model.info().states[k]).name.clone();
+            return Err(self.fail(format!("SetContinuousStates: state '{name}' = {} is not finite", x[k])));
+        }
+        for (k, &i) in self.model.info().states.iter().enumerate() {
+            let slot = self.model.info().vars[i].slot;
+            self.core.values.0[slot] = x[k];
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
+    pub fn get_derivatives(&mut self, fname: &str, dx: &mut [f64]) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Initialization, Event, ContinuousTime, Terminated, Error])?;
+        self.check_nx(fname, dx.len())?;
+        self.refresh()?;
+        self.model.derivatives(&self.core.values, dx);
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            let name = self.var(self.model.info().states[k]).name.clone();
+            return Err(self.fail_model(format!("derivative of '{name}' is {} at t = {}", dx[k], self.core.time)));
+        }
+        Ok(())
+    }
+
+    pub fn get_nominals(&mut self, fname: &str, x: &mut [f64]) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Instantiated, Initialization, Event, ContinuousTime, Terminated, Error])?;
+        self.check_nx(fname, x.len())?;
+        for (k, &i) in self.model.info().states.iter().enumerate() {
+            x[k] = self.model.info().vars[i].nominal.unwrap_or(1.0);
+        }
+        Ok(())
+    }
+
+    /// Event iteration step (fmi2NewDiscreteStates / fmi3UpdateDiscreteStates).
+    pub fn update_discrete(&mut self) -> Result<Option<f64>, Status> {
+        self.check_mode("NewDiscreteStates/UpdateDiscreteStates", &[Mode::Event])?;
+        self.refresh()?;
+        let t = self.core.time;
+        match self.model.event(&mut self.core.values, t) {
+            Ok(next) => {
+                self.core.next_event = next;
+                self.dirty = true;
+                Ok(next)
+            }
+            Err(e) => Err(self.fail_model(format!("event at t = {t}: {e}"))),
+        }
+    }
+
+    pub fn enter_event_mode(&mut self) -> Result<(), Status> {
+        self.check_mode("EnterEventMode", &[Mode::ContinuousTime, Mode::Event])?;
+        self.core.mode = Mode::Event;
+        Ok(())
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), Status> {
+        self.check_mode("EnterContinuousTimeMode", &[Mode::Event])?;
+        self.core.mode = Mode::ContinuousTime;
+        Ok(())
+    }
+
+    pub fn completed_integrator_step(&mut self) -> Result<bool, Status> {
+        self.check_mode("CompletedIntegratorStep", &[Mode::ContinuousTime])?;
+        // Time events are announced through nextEventTime; no step events.
+        Ok(false)
+    }
+
+    pub fn terminate(&mut self) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode("Terminate", &[Event, ContinuousTime, Step, Error])?;
+        self.core.mode = Terminated;
+        self.log_event("terminated");
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> Result<(), Status> {
+        self.check_mode("Reset", &[Mode::Instantiated, Mode::Configuration, Mode::Initialization,
+            Mode::Event, Mode::ContinuousTime, Mode::Step, Mode::Terminated, Mode::Error])?;
+        let mut values = Values(self.model.info().start_values());
+        self.model.init_internal(&mut values);
+        self.core = Core { values, time: 0.0, mode: Mode::Instantiated, next_event: None, stop_time: None };
+        self.dirty = true;
+        self.needs_prepare = true;
+        self.log_event("reset");
+        Ok(())
+    }
+
+    /// d(unknowns)/d(knowns) * seed, for FMI 2.0 scalars and FMI 3.0 variables.
+    pub fn directional(&mut self, fname: &str, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64]) -> Result<(), Status> {
+        use Mode::*;
+        if !self.model.info().directional_derivatives {
+            return Err(self.fail(format!("{fname}: this FMU does not provide directional derivatives")));
+        }
+        self.check_mode(fname, &[Initialization, Event, ContinuousTime, Step, Terminated, Error])?;
+        self.refresh()?;
+        let slots = |me: &Self, vrs: &[u32]| -> Result<Vec<usize>, Status> {
+            let mut s = vec![];
+            for &vr in vrs {
+                let (i, e, n) = me.resolve(vr)?;
+                let base = me.var(i).slot + e;
+                s.extend(base..base + n);
+            }
+            Ok(s)
+        };
+        let u = slots(self, unknowns)?;
+        let k = slots(self, knowns)?;
+        if seed.len() != k.len() || out.len() != u.len() {
+            return Err(self.fail(format!(
+                "{fname}: {} seed and {} sensitivity values given for {} knowns and {} unknowns",
+                seed.len(), out.len(), k.len(), u.len()
+            )));
+        }
+        for (o, &us) in out.iter_mut().zip(&u) {
+            let mut acc = 0.0;
+            for (&ks, &sd) in k.iter().zip(seed) {
+                match self.model.partial(&self.core.values, us, ks) {
+                    Some(p) => acc += p * sd,
+                    None => return Err(self.fail(format!("{fname}: slot {us} is not an unknown of slot {ks}"))),
+                }
+            }
+            *o = acc;
+        }
+        Ok(())
+    }
+
+    pub fn snapshot(&self) -> Core {
+        self.core.clone()
+    }
+
+    pub fn restore(&mut self, core: &Core, fname: &str) -> Result<(), Status> {
+        use Mode::*;
+        self.check_mode(fname, &[Instantiated, Initialization, Event, ContinuousTime, Step, Terminated, Error])?;
+        if core.values.0.len() != self.core.values.0.len() {
+            return Err(self.fail(format!("{fname}: the FMU state belongs to a model of another size")));
+        }
+        self.core = core.clone();
+        self.needs_prepare = true;
+        self.dirty = true;
+        self.refresh()
+    }
+
+    pub fn serialize(&self, core: &Core) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + 8 * core.values.0.len());
+        b.extend_from_slice(b"SCFMUST1");
+        let token = self.model.info().token();
+        b.extend_from_slice(&(token.len() as u64).to_le_bytes());
+        b.extend_from_slice(token.as_bytes());
+        b.push(mode_code(core.mode));
+        for x in [core.time, core.next_event.unwrap_or(f64::NAN), core.stop_time.unwrap_or(f64::NAN)] {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        b.extend_from_slice(&(core.values.0.len() as u64).to_le_bytes());
+        for x in &core.values.0 {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        b
+    }
+
+    pub fn deserialize(&self, b: &[u8]) -> Result<Core, Status> {
+        let bad = |why: &str| self.fail(format!("DeserializeFMUstate: {why}"));
+        let mut r = Reader { b, p: 0 };
+        if r.take(8) != Some(b"SCFMUST1".as_slice()) {
+            return Err(bad("not an FMU state of this FMU (bad header)"));
+        }
+        let n = r.u64().ok_or_else(|| bad("truncated"))? as usize;
+        let token = r.take(n).ok_or_else(|| bad("truncated"))?;
+        if token != self.model.info().token().as_bytes() {
+            return Err(bad("the state was saved by another model"));
+        }
+        let mode = r.take(1).and_then(|m| mode_from(m[0])).ok_or_else(|| bad("bad mode"))?;
+        let f = |r: &mut Reader| r.u64().map(f64::from_bits);
+        let time = f(&mut r).ok_or_else(|| bad("truncated"))?;
+        let ne = f(&mut r).ok_or_else(|| bad("truncated"))?;
+        let st = f(&mut r).ok_or_else(|| bad("truncated"))?;
+        let n = r.u64().ok_or_else(|| bad("truncated"))? as usize;
+        if n != self.core.values.0.len() || r.b.len() != r.p + 8 * n {
+            return Err(bad("size does not match this model"));
+        }
+        let values = (0..n).map(|_| f(&mut r).unwrap()).collect();
+        let opt = |x: f64| if x.is_nan() { None } else { Some(x) };
+        Ok(Core { values: Values(values), time, mode, next_event: opt(ne), stop_time: opt(st) })
+    }
+}
+
+struct Reader<'a> {
+    b: &'a [u8],
+    p: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let s = self.b.get(self.p..self.p.checked_add(n)?)?;
+        self.p += n;
+        Some(s)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.take(8).map(|s| u64::from_le_bytes(s.try_into().unwrap()))
+    }
+}
+
+const MODES: [Mode; 9] = [
+    Mode::Instantiated, Mode::Configuration, Mode::Initialization, Mode::Event, Mode::ContinuousTime,
+    Mode::Step, Mode::Terminated, Mode::Error, Mode::Fatal,
+];
+
+fn mode_code(m: Mode) -> u8 {
+    MODES.iter().position(|&x| x == m).unwrap() as u8
+}
+
+fn mode_from(c: u8) -> Option<Mode> {
+    MODES.get(c as usize).copied()
+}
+
+/// Runs one C entry point: null check, refusal after Fatal, and a panic turned into Fatal.
+pub fn guard<M: Model>(ptr: *mut Instance<M>, fname: &str, f: impl FnOnce(&mut Instance<M>) -> Result<Status, Status>) -> Status {
+    if ptr.is_null() {
+        return Status::Error;
+    }
+    // SAFETY: a non-null instance pointer is one this library handed out and not yet freed.
+    let inst = unsafe { &mut *ptr };
+    if inst.core.mode == Mode::Fatal {
+        inst.log(Status::Error, "logStatusError", &format!("{fname}: the instance is in Fatal state; only FreeInstance is allowed"));
+        return Status::Error;
+    }
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(Ok(s)) | Ok(Err(s)) => s,
+        Err(payload) => {
+            let msg = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            let inst = unsafe { &mut *ptr };
+            inst.core.mode = Mode::Fatal;
+            inst.log(Status::Fatal, "logStatusFatal", &format!("{fname}: internal error (panic): {msg}"));
+            Status::Fatal
+        }
+    }
+}
+
+/// Catches a panic in functions that return no status (instantiate, free).
+pub fn no_panic<T>(default: T, f: impl FnOnce() -> T) -> T {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or(default)
+}
+
+/// Copies a C array into a slice, refusing a null pointer with elements.
+/// # Safety
+/// `p` must be null or point to `n` valid elements.
+pub unsafe fn c_slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts(p, n))
+    }
+}
+
+/// # Safety
+/// `p` must be null or point to `n` valid elements.
+pub unsafe fn c_slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+/// Resolves the resource location (`file:` URI in FMI 2.0, a path in FMI 3.0) to a folder.
+pub fn resource_dir(loc: &str) -> Option<std::path::PathBuf> {
+    let path = if let Some(rest) = loc.strip_prefix("file://") {
+        // file:///abs or file://localhost/abs
+        let rest = rest.strip_prefix("localhost").unwrap_or(rest);
+        percent_decode(rest)
+    } else if let Some(rest) = loc.strip_prefix("file:") {
+        percent_decode(rest)
+    } else {
+        loc.to_string()
+    };
+    let p = std::path::PathBuf::from(path);
+    p.is_dir().then_some(p)
+}
+
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' && i + 2 < b.len() + 0 && i + 2 <= b.len() - 1 {
+            if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}

@@ -1,0 +1,364 @@
+//! SuspensionController: the paper's PID control architecture (method.md §5-6).
+//!
+//! Two optional platform sensors (z, zddot), each with an optional PID loop applied
+//! separately to the front and the rear axle; the axle's effort saturates at its actuator
+//! class's limit, is delayed by `delay_samples`, and the road force `d_i` is added after
+//! saturation. Sampled at `sample_period`: Co-Simulation steps through the samples,
+//! Model Exchange handles them as time events.
+//!
+//! Per sample k (sensor units mm and mm/s^2; e = -z or -zddot):
+//! `I[k] = I[k-1] + Ts e[k]`, `D[k] = (e[k] - e[k-1]) / Ts`, `f = kp e + ki I + kd D`
+//! (e[-1] = 0, I[-1] = 0), `u_i[k] = sat(f_axle[k - delay], limit) + d_i[k]`, f[k < 0] = 0.
+
+use fmu_template::{Model, ModelInfo, Values, Var, VarId};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Maximum output [Nm] of actuator class 0..3.
+pub const ACTUATOR_LIMITS: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
+/// Raw cost of actuator class 0..3 per axle.
+pub const ACTUATOR_COST: [f64; 4] = [0.0, 5.7, 14.3, 42.9];
+pub const COST_SENSOR_Z: f64 = 1.4;
+pub const COST_SENSOR_ZDD: f64 = 4.3;
+pub const COST_LOOP: f64 = 2.1;
+/// Raw cost of the most expensive configuration.
+pub const COST_FULL: f64 = 95.7;
+pub const MAX_DELAY: usize = 100;
+
+/// The 18 design keys, in the paper's order.
+pub const DESIGN_KEYS: [&str; 18] = [
+    "i_act_f", "i_act_r", "b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd", "kp_z_f", "ki_z_f", "kd_z_f", "kp_z_r", "ki_z_r", "kd_z_r",
+    "kp_zdd_f", "ki_zdd_f", "kd_zdd_f", "kp_zdd_r", "ki_zdd_r", "kd_zdd_r",
+];
+
+/// (name, paper symbol, upper bound) of the 12 gains.
+const GAINS: [(&str, &str, f64, &str); 12] = [
+    ("kp_z_f", "Kp_z_f", 2.0, "Nm/mm"),
+    ("ki_z_f", "Ti_z_f", 0.01, "Nm/(mm.s)"),
+    ("kd_z_f", "Td_z_f", 0.01, "Nm.s/mm"),
+    ("kp_z_r", "Kp_z_r", 2.0, "Nm/mm"),
+    ("ki_z_r", "Ti_z_r", 0.01, "Nm/(mm.s)"),
+    ("kd_z_r", "Td_z_r", 0.01, "Nm.s/mm"),
+    ("kp_zdd_f", "Kp_zdd_f", 0.05, "Nm.s2/mm"),
+    ("ki_zdd_f", "Ti_zdd_f", 0.01, "Nm.s/mm"),
+    ("kd_zdd_f", "Td_zdd_f", 0.01, "Nm.s3/mm"),
+    ("kp_zdd_r", "Kp_zdd_r", 0.05, "Nm.s2/mm"),
+    ("ki_zdd_r", "Ti_zdd_r", 0.01, "Nm.s/mm"),
+    ("kd_zdd_r", "Td_zdd_r", 0.01, "Nm.s3/mm"),
+];
+
+/// One point of the design space: the controller FMU's 18 parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Design {
+    pub i_act_f: u8,
+    pub i_act_r: u8,
+    pub b_sen_z: bool,
+    pub b_sen_zdd: bool,
+    pub b_cl_z: bool,
+    pub b_cl_zdd: bool,
+    pub kp_z_f: f64,
+    pub ki_z_f: f64,
+    pub kd_z_f: f64,
+    pub kp_z_r: f64,
+    pub ki_z_r: f64,
+    pub kd_z_r: f64,
+    pub kp_zdd_f: f64,
+    pub ki_zdd_f: f64,
+    pub kd_zdd_f: f64,
+    pub kp_zdd_r: f64,
+    pub ki_zdd_r: f64,
+    pub kd_zdd_r: f64,
+}
+
+impl Design {
+    /// Values in [`DESIGN_KEYS`] order (integers and booleans as f64).
+    pub fn to_vec(&self) -> [f64; 18] {
+        let b = |x: bool| x as i32 as f64;
+        [
+            self.i_act_f as f64, self.i_act_r as f64, b(self.b_sen_z), b(self.b_sen_zdd), b(self.b_cl_z), b(self.b_cl_zdd),
+            self.kp_z_f, self.ki_z_f, self.kd_z_f, self.kp_z_r, self.ki_z_r, self.kd_z_r,
+            self.kp_zdd_f, self.ki_zdd_f, self.kd_zdd_f, self.kp_zdd_r, self.ki_zdd_r, self.kd_zdd_r,
+        ]
+    }
+
+    pub fn from_vec(v: &[f64; 18]) -> Design {
+        Design {
+            i_act_f: v[0] as u8, i_act_r: v[1] as u8, b_sen_z: v[2] != 0.0, b_sen_zdd: v[3] != 0.0, b_cl_z: v[4] != 0.0, b_cl_zdd: v[5] != 0.0,
+            kp_z_f: v[6], ki_z_f: v[7], kd_z_f: v[8], kp_z_r: v[9], ki_z_r: v[10], kd_z_r: v[11],
+            kp_zdd_f: v[12], ki_zdd_f: v[13], kd_zdd_f: v[14], kp_zdd_r: v[15], ki_zdd_r: v[16], kd_zdd_r: v[17],
+        }
+    }
+
+    /// Checks the bounds of method.md §5 (the controller FMU's min/max), naming the key.
+    pub fn validate(&self) -> Result<(), String> {
+        for (k, v) in [("i_act_f", self.i_act_f), ("i_act_r", self.i_act_r)] {
+            if v > 3 {
+                return Err(format!("{k} = {v}: actuator classes are 0..3"));
+            }
+        }
+        let vals = self.to_vec();
+        for (name, _, hi, _) in GAINS {
+            let i = DESIGN_KEYS.iter().position(|k| *k == name).unwrap();
+            let x = vals[i];
+            if !(0.0..=hi).contains(&x) {
+                return Err(format!("{name} = {x} is outside its bounds 0..{hi}"));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn cost_percent(&self) -> f64 {
+        cost_percent(self.i_act_f as usize, self.i_act_r as usize, self.b_sen_z, self.b_sen_zdd, self.b_cl_z, self.b_cl_zdd)
+    }
+}
+
+/// Cost in percent of the most expensive configuration (method.md §6).
+pub fn cost_percent(i_f: usize, i_r: usize, sen_z: bool, sen_zdd: bool, cl_z: bool, cl_zdd: bool) -> f64 {
+    let raw = ACTUATOR_COST[i_f] + ACTUATOR_COST[i_r]
+        + COST_SENSOR_Z * sen_z as i32 as f64
+        + COST_SENSOR_ZDD * sen_zdd as i32 as f64
+        + COST_LOOP * (cl_z as i32 + cl_zdd as i32) as f64;
+    100.0 * raw / COST_FULL
+}
+
+/// Discrete PID state shared by front and rear loops (they see the same error signals).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PidState {
+    pub i_z: f64,
+    pub i_a: f64,
+    pub e_z: f64,
+    pub e_a: f64,
+}
+
+/// One controller sample: returns (f_front, f_rear) before saturation and the next PID state.
+/// The one implementation of the control law, used by the FMU and by the native path.
+#[inline]
+pub fn pid_sample(d: &Design, ts: f64, s: &PidState, z: f64, zddot: f64) -> ((f64, f64), PidState) {
+    let (e_z, e_a) = (-z, -zddot);
+    let n = PidState { i_z: s.i_z + ts * e_z, i_a: s.i_a + ts * e_a, e_z, e_a };
+    let (d_z, d_a) = ((e_z - s.e_z) / ts, (e_a - s.e_a) / ts);
+    let (mut f, mut r) = (0.0, 0.0);
+    if d.b_sen_z && d.b_cl_z {
+        f += d.kp_z_f * e_z + d.ki_z_f * n.i_z + d.kd_z_f * d_z;
+        r += d.kp_z_r * e_z + d.ki_z_r * n.i_z + d.kd_z_r * d_z;
+    }
+    if d.b_sen_zdd && d.b_cl_zdd {
+        f += d.kp_zdd_f * e_a + d.ki_zdd_f * n.i_a + d.kd_zdd_f * d_a;
+        r += d.kp_zdd_r * e_a + d.ki_zdd_r * n.i_a + d.kd_zdd_r * d_a;
+    }
+    ((f, r), n)
+}
+
+#[inline]
+pub fn saturate(f: f64, class: u8) -> f64 {
+    let l = ACTUATOR_LIMITS[class as usize];
+    f.clamp(-l, l)
+}
+
+pub struct Controller {
+    info: ModelInfo,
+    z: VarId,
+    zddot: VarId,
+    d: [VarId; 4],
+    design: [VarId; 18],
+    ts: VarId,
+    delay: VarId,
+    u: [VarId; 4],
+    f_sat: [VarId; 2],
+    cost: VarId,
+    /// internal slots: k_next, PID state (4), then history of (f_front, f_rear), newest first
+    k_next: usize,
+    pid: usize,
+    hist: usize,
+}
+
+const TIME_EPS: f64 = 1e-9;
+
+impl Controller {
+    pub fn build() -> Controller {
+        let mut info = ModelInfo::new(
+            "SuspensionController",
+            "PID control architecture of the Haemers et al. active suspension (actuator class per axle, sensor and loop switches, 12 gains, saturation, delay)",
+        );
+        let z = info.add(Var::real("z").input(0.0).unit("mm").desc("measured heave of the platform (position sensor)"));
+        let zddot = info.add(Var::real("zddot").input(0.0).unit("mm/s^2").desc("measured heave acceleration (acceleration sensor)"));
+        let corners = ["fr", "fl", "rr", "rl"];
+        let d = corners.map(|c| info.add(Var::real(&format!("d_{c}")).input(0.0).unit("Nm").desc(&format!("road disturbance at actuator {c}, added after saturation"))));
+        let mut design = Vec::new();
+        for (name, what) in [("i_act_f", "front"), ("i_act_r", "rear")] {
+            design.push(info.add(Var::integer(name).tunable(0.0).range(0.0, 3.0).desc(&format!(
+                "actuator class on the {what} axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm"
+            ))));
+        }
+        for (name, what) in [
+            ("b_sen_z", "position sensor present"),
+            ("b_sen_zdd", "acceleration sensor present"),
+            ("b_cl_z", "position PID loop present (needs b_sen_z)"),
+            ("b_cl_zdd", "acceleration PID loop present (needs b_sen_zdd)"),
+        ] {
+            design.push(info.add(Var::boolean(name).tunable(0.0).desc(what)));
+        }
+        for (name, paper, hi, unit) in GAINS {
+            let kind = match &name[..2] {
+                "kp" => "proportional gain",
+                "ki" => "integral gain of the parallel PID Kp + Ki/s + Kd s",
+                _ => "derivative gain of the parallel PID Kp + Ki/s + Kd s",
+            };
+            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); bounds 0..{hi}");
+            design.push(info.add(Var::real(name).tunable(0.0).range(0.0, hi).unit(unit).desc(&desc)));
+        }
+        let ts = info.add(Var::real("sample_period").fixed(1e-3).min(1e-6).unit("s").desc("controller sample period"));
+        let delay = info.add(Var::integer("delay_samples").fixed(2.0).range(0.0, MAX_DELAY as f64).desc(
+            "delay of the control effort in samples (the rig's measurement and computation latency)",
+        ));
+        let deps: Vec<VarId> = [z, zddot].into_iter().chain(d).collect();
+        let u = corners.map(|c| {
+            let i = corners.iter().position(|x| *x == c).unwrap();
+            info.add(Var::real(&format!("u_{c}")).output().unit("Nm").depends(&deps).desc(&format!(
+                "actuator command {c}: saturated {} effort (delayed) plus d_{c}",
+                if i < 2 { "front" } else { "rear" }
+            )))
+        });
+        let f_sat = [("f_front_sat", "front"), ("f_rear_sat", "rear")]
+            .map(|(n, w)| info.add(Var::real(n).output().discrete().unit("Nm").desc(&format!("saturated, delayed {w} control effort"))));
+        let cost = info.add(Var::real("cost_percent").output().discrete().unit("%").desc("hardware cost in percent of the most expensive configuration (method.md §6)"));
+        let k_next = info.add_internal(1);
+        let pid = info.add_internal(4);
+        let hist = info.add_internal(2 * (MAX_DELAY + 1));
+        info.time_events = true;
+        info.documentation = DOC.to_string();
+        Controller { info, z, zddot, d, design: design.try_into().unwrap(), ts, delay, u, f_sat, cost, k_next, pid, hist }
+    }
+
+    fn design(&self, v: &Values) -> Design {
+        let mut x = [0.0; 18];
+        for (o, id) in x.iter_mut().zip(&self.design) {
+            *o = v.get(*id);
+        }
+        Design::from_vec(&x)
+    }
+
+    fn pid_state(&self, v: &Values) -> PidState {
+        let s = &v.0[self.pid..self.pid + 4];
+        PidState { i_z: s[0], i_a: s[1], e_z: s[2], e_a: s[3] }
+    }
+
+    fn commit(&self, v: &mut Values, d: &Design, ts: f64, delay: usize) {
+        let (f, n) = pid_sample(d, ts, &self.pid_state(v), v.get(self.z), v.get(self.zddot));
+        v.0[self.pid..self.pid + 4].copy_from_slice(&[n.i_z, n.i_a, n.e_z, n.e_a]);
+        let h = self.hist;
+        v.0.copy_within(h..h + 2 * delay, h + 2);
+        v.0[h] = f.0;
+        v.0[h + 1] = f.1;
+        v.0[self.k_next] += 1.0;
+    }
+
+    fn due(&self, v: &Values, ts: f64, t: f64) -> bool {
+        v.0[self.k_next] * ts <= t + TIME_EPS
+    }
+}
+
+impl Model for Controller {
+    fn new(_resources: Option<&Path>) -> Result<Self, String> {
+        Ok(Controller::build())
+    }
+
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    fn prepare(&mut self, _v: &mut Values) -> Result<(), String> {
+        // Every constraint is a min/max of the variable table, checked when set.
+        Ok(())
+    }
+
+    fn outputs(&mut self, v: &mut Values, t: f64) {
+        let d = self.design(v);
+        let ts = v.get(self.ts);
+        let delay = v.int(self.delay) as usize;
+        let h = self.hist;
+        // A sample due now but not yet committed (Co-Simulation at a communication point):
+        // the output is what committing it would give.
+        let (ff, fr) = if self.due(v, ts, t) {
+            if delay == 0 {
+                pid_sample(&d, ts, &self.pid_state(v), v.get(self.z), v.get(self.zddot)).0
+            } else {
+                (v.0[h + 2 * (delay - 1)], v.0[h + 2 * (delay - 1) + 1])
+            }
+        } else {
+            (v.0[h + 2 * delay], v.0[h + 2 * delay + 1])
+        };
+        let (sf, sr) = (saturate(ff, d.i_act_f), saturate(fr, d.i_act_r));
+        for (i, u) in self.u.iter().enumerate() {
+            let s = if i < 2 { sf } else { sr };
+            v.set(*u, s + v.get(self.d[i]));
+        }
+        v.set(self.f_sat[0], sf);
+        v.set(self.f_sat[1], sr);
+        v.set(self.cost, d.cost_percent());
+    }
+
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
+        let d = self.design(v);
+        let ts = v.get(self.ts);
+        let delay = v.int(self.delay) as usize;
+        while self.due(v, ts, t + h - 2.0 * TIME_EPS) {
+            self.commit(v, &d, ts, delay);
+        }
+        Ok(())
+    }
+
+    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
+        let d = self.design(v);
+        let ts = v.get(self.ts);
+        let delay = v.int(self.delay) as usize;
+        while self.due(v, ts, t) {
+            self.commit(v, &d, ts, delay);
+        }
+        Ok(Some(v.0[self.k_next] * ts))
+    }
+}
+
+const DOC: &str = r#"<h2>Architecture</h2>
+<p>Two optional sensors on the platform (<code>z</code> [mm], <code>zddot</code> [mm/s^2]); for each an optional PID loop, applied separately to the front and to the rear actuators (4 PID controllers). The front (rear) effort drives both front (rear) actuators, saturates at its actuator class's maximum output (class 0 / 1 / 2 / 3: 0 / 1 / 2 / 5 Nm), and the road force <code>d_i</code> is added after saturation. A loop without its sensor contributes nothing.</p>
+<h2>Equations (per sample k, period Ts = <code>sample_period</code>)</h2>
+<pre>e_z[k] = -z[k]          e_a[k] = -zddot[k]
+I[k]   = I[k-1] + Ts e[k]             (I[-1] = 0)
+D[k]   = (e[k] - e[k-1]) / Ts          (e[-1] = 0)
+f_axle[k] = sum over active loops of  kp e[k] + ki I[k] + kd D[k]
+u_i[k] = sat(f_axle[k - delay_samples], limit of the axle's class) + d_i[k]   (f[k &lt; 0] = 0)</pre>
+<p>The gains are those of the parallel PID C(s) = kp + ki/s + kd s. The paper's Kp / Ti / Td columns are our kp / ki / kd: with Ti = 0 in its optimal results, Ti and Td act as the parallel integral and derivative gains. No anti-windup.</p>
+<h2>Cost</h2>
+<p><code>cost_percent</code> = 100 raw / 95.7 with raw = actuator cost per axle (0 / 5.7 / 14.3 / 42.9 for class 0..3) + 1.4 (position sensor) + 4.3 (acceleration sensor) + 2.1 per PID loop.</p>
+<h2>Timing</h2>
+<p>Co-Simulation: a sample is taken at every multiple of Ts; at a communication point the outputs already reflect the sample due at that instant (computed from the inputs just set), and <code>fmi*DoStep</code> commits it. Steps longer than Ts hold the inputs for the samples inside. Model Exchange: the samples are time events; outputs are piecewise constant in the effort, plus the continuous input d.</p>"#;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cost_examples_of_method_md() {
+        // method.md §6 (rounded to 0.1 %)
+        let c = |f, r| cost_percent(f, r, false, true, false, true);
+        for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
+            assert!((c(f, r) - want).abs() < 0.05, "[{f},{r}]: {} vs {want}", c(f, r));
+        }
+        assert!((cost_percent(3, 3, true, true, true, true) - 100.0).abs() < 1e-12);
+        assert_eq!(cost_percent(0, 0, false, false, false, false), 0.0);
+    }
+
+    #[test]
+    fn pid_by_hand() {
+        let d = Design { b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.01, ki_zdd_f: 0.002, kd_zdd_f: 0.003, kp_zdd_r: 0.02, ..Default::default() };
+        let ((f, r), s) = pid_sample(&d, 1e-3, &PidState::default(), 1.0, 100.0);
+        // e = -100, I = -0.1, D = -100 / 1e-3 = -1e5
+        assert!((f - (0.01 * -100.0 + 0.002 * -0.1 + 0.003 * -1e5)).abs() < 1e-12);
+        assert!((r - 0.02 * -100.0).abs() < 1e-12);
+        assert_eq!(s, PidState { i_z: -1e-3, i_a: -0.1, e_z: -1.0, e_a: -100.0 });
+        // the position loop without its sensor contributes nothing
+        let d2 = Design { b_cl_z: true, kp_z_f: 1.0, ..Default::default() };
+        assert_eq!(pid_sample(&d2, 1e-3, &PidState::default(), 5.0, 0.0).0, (0.0, 0.0));
+    }
+}

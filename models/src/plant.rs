@@ -1,0 +1,434 @@
+//! SuspensionPlant: continuous LTI `dx/dt = A x + B u`, `y = C x + D u`, any size.
+//!
+//! Matrix entries are parameters (FMI 3.0 arrays `A`, `B`, `C`, `D`, row-major; FMI 2.0
+//! scalars `A[i,j]`), so another model of the same size loads by start values alone.
+//! Co-Simulation steps with the exact zero-order hold (matrix exponential, cached per step
+//! size); Model Exchange exposes states, derivatives, nominals and directional derivatives.
+
+use crate::linalg::{matvec, matvec_add, zoh};
+use fmu_template::{Model, ModelInfo, Values, Var, VarId};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A plant file: JSON or TOML with `A`, `B`, `C`, `D` (lists of rows) and names and units.
+/// The project's surrogate file nests these under `plant`; both forms are read.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    #[serde(rename = "A")]
+    pub a: Vec<Vec<f64>>,
+    #[serde(rename = "B")]
+    pub b: Vec<Vec<f64>>,
+    #[serde(rename = "C")]
+    pub c: Vec<Vec<f64>>,
+    #[serde(rename = "D")]
+    pub d: Vec<Vec<f64>>,
+    #[serde(default)]
+    pub state_names: Vec<String>,
+    #[serde(default)]
+    pub state_units: Vec<String>,
+    #[serde(default)]
+    pub state_desc: Vec<String>,
+    #[serde(default)]
+    pub input_names: Vec<String>,
+    #[serde(default)]
+    pub input_units: Vec<String>,
+    #[serde(default)]
+    pub output_names: Vec<String>,
+    #[serde(default)]
+    pub output_units: Vec<String>,
+    #[serde(default)]
+    pub description: String,
+}
+
+/// Fields of the surrogate file's `plant` object that describe the fit, not the model.
+const FIT_FIELDS: [&str; 8] = ["drive_block", "fit_error_dB", "fit_error_deg", "poles_re_im", "form", "identifiability_note", "note", "state_nominal"];
+
+impl PlantSpec {
+    /// The project's default plant: the documented surrogate of the Haemers et al. rig.
+    pub fn surrogate() -> PlantSpec {
+        PlantSpec::parse(crate::SURROGATE_JSON, "surrogate_plant.json").expect("embedded plant is valid")
+    }
+
+    /// The 4-state variant in the paper's state order (fits poorly; for testing other sizes).
+    pub fn surrogate_4state() -> PlantSpec {
+        let v: serde_json::Value = serde_json::from_str(crate::SURROGATE_JSON).unwrap();
+        PlantSpec::from_value(v["plant_paper_order_4state"].clone(), "surrogate_plant.json#plant_paper_order_4state").unwrap()
+    }
+
+    pub fn load(path: &Path) -> Result<PlantSpec, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read plant file {}: {e}", path.display()))?;
+        PlantSpec::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses JSON, or TOML when the text is not JSON.
+    pub fn parse(text: &str, origin: &str) -> Result<PlantSpec, String> {
+        let value: serde_json::Value = match serde_json::from_str(text) {
+            Ok(v) => v,
+            Err(json_err) => {
+                let t: toml::Value = toml::from_str(text).map_err(|e| format!("{origin}: neither JSON ({json_err}) nor TOML ({e})"))?;
+                serde_json::to_value(t).map_err(|e| format!("{origin}: {e}"))?
+            }
+        };
+        PlantSpec::from_value(value, origin)
+    }
+
+    fn from_value(mut value: serde_json::Value, origin: &str) -> Result<PlantSpec, String> {
+        let mut description = String::new();
+        if let Some(p) = value.get("plant").cloned() {
+            description = value.get("description").and_then(|d| d.as_str()).unwrap_or("").to_string();
+            value = p;
+        }
+        if let Some(obj) = value.as_object_mut() {
+            for f in FIT_FIELDS {
+                obj.remove(f);
+            }
+            if !description.is_empty() && !obj.contains_key("description") {
+                obj.insert("description".into(), description.into());
+            }
+        }
+        let spec: PlantSpec = serde_json::from_value(value).map_err(|e| format!("{origin}: {e}"))?;
+        spec.validate().map_err(|e| format!("{origin}: {e}"))?;
+        Ok(spec)
+    }
+
+    pub fn n(&self) -> usize {
+        self.a.len()
+    }
+    pub fn m(&self) -> usize {
+        self.b.first().map_or(0, |r| r.len())
+    }
+    pub fn p(&self) -> usize {
+        self.c.len()
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        let (n, m, p) = (self.n(), self.m(), self.p());
+        if n == 0 || m == 0 || p == 0 {
+            return Err(format!("A, B and C must be non-empty (got {n} states, {m} inputs, {p} outputs)"));
+        }
+        let shape = |name: &str, mat: &[Vec<f64>], rows: usize, cols: usize| -> Result<(), String> {
+            if mat.len() != rows {
+                return Err(format!("{name} has {} rows, expected {rows}", mat.len()));
+            }
+            for (i, r) in mat.iter().enumerate() {
+                if r.len() != cols {
+                    return Err(format!("{name} row {} has {} entries, expected {cols}", i + 1, r.len()));
+                }
+                if let Some(j) = r.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("{name}[{},{}] = {} is not finite", i + 1, j + 1, r[j]));
+                }
+            }
+            Ok(())
+        };
+        shape("A", &self.a, n, n)?;
+        shape("B", &self.b, n, m)?;
+        shape("C", &self.c, p, n)?;
+        shape("D", &self.d, p, m)?;
+        let names = |what: &str, list: &[String], len: usize| -> Result<(), String> {
+            if !list.is_empty() && list.len() != len {
+                return Err(format!("{what} has {} entries, expected {len}", list.len()));
+            }
+            Ok(())
+        };
+        names("state_names", &self.state_names, n)?;
+        names("state_units", &self.state_units, n)?;
+        names("input_names", &self.input_names, m)?;
+        names("input_units", &self.input_units, m)?;
+        names("output_names", &self.output_names, p)?;
+        names("output_units", &self.output_units, p)?;
+        let mut all: Vec<String> = self.inputs().into_iter().chain(self.outputs()).chain(self.states().into_iter().map(|s| format!("x_{s}"))).collect();
+        all.sort();
+        if let Some(w) = all.windows(2).find(|w| w[0] == w[1]) {
+            return Err(format!("variable name '{}' is used twice", w[0]));
+        }
+        Ok(())
+    }
+
+    pub fn states(&self) -> Vec<String> {
+        pick(&self.state_names, self.n(), "x")
+    }
+    pub fn inputs(&self) -> Vec<String> {
+        pick(&self.input_names, self.m(), "u")
+    }
+    pub fn outputs(&self) -> Vec<String> {
+        pick(&self.output_names, self.p(), "y")
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap()
+    }
+}
+
+fn pick(list: &[String], n: usize, prefix: &str) -> Vec<String> {
+    if list.is_empty() {
+        (1..=n).map(|i| format!("{prefix}{i}")).collect()
+    } else {
+        list.to_vec()
+    }
+}
+
+fn unit(list: &[String], i: usize) -> &str {
+    list.get(i).map(String::as_str).unwrap_or("")
+}
+
+fn flat(m: &[Vec<f64>]) -> Vec<f64> {
+    m.iter().flatten().copied().collect()
+}
+
+/// Name of the plant file inside the FMU's `resources/`.
+pub const RESOURCE: &str = "plant.json";
+
+pub struct Plant {
+    info: ModelInfo,
+    n: usize,
+    m: usize,
+    p: usize,
+    u: VarId,
+    y: VarId,
+    x: VarId,
+    dx: VarId,
+    a: VarId,
+    d: VarId,
+    /// D is zero in the exported model: outputs declare no direct feedthrough.
+    no_feedthrough: bool,
+    /// A, B, C, D as last prepared, row-major and contiguous (the parameter slots).
+    mats: Vec<f64>,
+    zoh: Vec<(u64, Vec<f64>, Vec<f64>)>,
+}
+
+impl Plant {
+    pub fn from_spec(spec: &PlantSpec) -> Plant {
+        let (n, m, p) = (spec.n(), spec.m(), spec.p());
+        let mut info = ModelInfo::new(
+            "SuspensionPlant",
+            if spec.description.is_empty() { "Linear state-space suspension plant" } else { &spec.description },
+        );
+        let states = spec.states();
+        let no_feedthrough = spec.d.iter().flatten().all(|&x| x == 0.0);
+        // Scalar variables first (inputs, outputs, states), so they keep small value
+        // references in both standards; the matrices follow.
+        let u0 = info.vars.len();
+        for (i, name) in spec.inputs().iter().enumerate() {
+            info.add(Var::real(name).input(0.0).unit(unit(&spec.input_units, i)).desc(&format!("plant input {}", i + 1)));
+        }
+        let y0 = info.vars.len();
+        for name in spec.outputs() {
+            info.add(Var::real(&name).output());
+        }
+        let x0 = info.vars.len();
+        for (i, name) in states.iter().enumerate() {
+            let desc = spec.state_desc.get(i).cloned().unwrap_or_else(|| format!("state {}", i + 1));
+            info.add(Var::real(&format!("x_{name}")).state(0.0).unit(unit(&spec.state_units, i)).desc(&desc));
+        }
+        let dx0 = info.vars.len();
+        for (i, name) in states.iter().enumerate() {
+            let id = info.vars[x0 + i].id(x0 + i);
+            info.add(Var::real(&format!("der(x_{name})")).derivative(id).unit(&per_second(unit(&spec.state_units, i))).desc(&format!("time derivative of x_{name}")));
+        }
+        let a = info.add(Var::real("A").fixed(0.0).array(&[n, n], flat(&spec.a)).desc("state matrix (row-major)"));
+        let b = info.add(Var::real("B").fixed(0.0).array(&[n, m], flat(&spec.b)).desc("input matrix (row-major)"));
+        let c = info.add(Var::real("C").fixed(0.0).array(&[p, n], flat(&spec.c)).desc("output matrix (row-major)"));
+        let d = info.add(Var::real("D").fixed(0.0).array(&[p, m], flat(&spec.d)).desc("feedthrough matrix (row-major)"));
+        let ids = |start: usize, len: usize, info: &ModelInfo| -> Vec<VarId> { (start..start + len).map(|i| info.vars[i].id(i)).collect() };
+        let xs = ids(x0, n, &info);
+        let us = ids(u0, m, &info);
+        for k in 0..p {
+            let mut deps = xs.clone();
+            if !no_feedthrough {
+                deps.extend(&us);
+            }
+            let v = std::mem::replace(&mut info.vars[y0 + k], Var::real(""));
+            info.vars[y0 + k] = v.depends(&deps).init_depends(&[c, d]).unit(unit(&spec.output_units, k)).desc(&format!("plant output {}", k + 1));
+        }
+        for k in 0..n {
+            let deps: Vec<VarId> = xs.iter().chain(&us).copied().collect();
+            let v = std::mem::replace(&mut info.vars[dx0 + k], Var::real(""));
+            info.vars[dx0 + k] = v.depends(&deps).init_depends(&[a, b]);
+        }
+        info.directional_derivatives = true;
+        info.token_salt = format!("plant {n}x{m}x{p} feedthrough={}", !no_feedthrough);
+        info.documentation = documentation(spec);
+        let id = |i: usize, len: usize| VarId { index: i, slot: info.vars[i].slot, len };
+        let (u, y, x, dx) = (id(u0, m), id(y0, p), id(x0, n), id(dx0, n));
+        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], zoh: vec![] }
+    }
+
+    fn split(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+        let (n, m, p) = (self.n, self.m, self.p);
+        let (a, r) = self.mats.split_at(n * n);
+        let (b, r) = r.split_at(n * m);
+        let (c, d) = r.split_at(p * n);
+        (a, b, c, d)
+    }
+
+    fn zoh_for(&mut self, h: f64) -> usize {
+        let key = h.to_bits();
+        if let Some(i) = self.zoh.iter().position(|z| z.0 == key) {
+            return i;
+        }
+        let (a, b, _, _) = self.split();
+        let (ad, bd) = zoh(a, b, self.n, self.m, h);
+        if self.zoh.len() >= 8 {
+            self.zoh.remove(0);
+        }
+        self.zoh.push((key, ad, bd));
+        self.zoh.len() - 1
+    }
+}
+
+/// Unit of d/dt of a quantity in `u`.
+fn per_second(u: &str) -> String {
+    match u {
+        "" => String::new(),
+        "m/s" => "m/s^2".into(),
+        "m/s^2" => "m/s^3".into(),
+        _ if u.ends_with("/s") => format!("{u}^2"),
+        _ => format!("{u}/s"),
+    }
+}
+
+fn documentation(spec: &PlantSpec) -> String {
+    let (n, m, p) = (spec.n(), spec.m(), spec.p());
+    let row = |names: Vec<String>, units: &[String]| -> String {
+        names.iter().enumerate().map(|(i, s)| format!("<code>{s}</code> [{}]", unit(units, i))).collect::<Vec<_>>().join(", ")
+    };
+    format!(
+        "<h2>Equations</h2>\n<pre>dx/dt = A x + B u\n    y = C x + D u</pre>\n\
+<p>{n} states, {m} inputs, {p} outputs. Matrices are parameters (FMI 3.0: arrays <code>A</code> [{n}x{n}], <code>B</code> [{n}x{m}], <code>C</code> [{p}x{n}], <code>D</code> [{p}x{m}], row-major; FMI 2.0: scalars <code>A[i,j]</code>), so another model of the same size loads by start values alone. {}</p>\n\
+<p>Inputs: {}.<br>Outputs: {}.<br>States (<code>x_*</code>): {}.</p>\n\
+<h2>Co-Simulation</h2><p>Exact zero-order hold: over a communication step h with inputs held, <code>x(t+h) = Ad x(t) + Bd u(t)</code> with <code>[[Ad, Bd], [0, I]] = expm([[A, B], [0, 0]] h)</code>, cached per step size. Outputs at a communication point are <code>C x + D u</code> with the inputs set at that point.</p>\n\
+<h2>Model Exchange</h2><p>Continuous states <code>x_*</code>, derivatives <code>der(x_*)</code>, nominals 1, directional and adjoint derivatives (the matrix entries). No events.</p>\n\
+<h2>Default model</h2><p>The default matrices are a <em>surrogate</em> of the active-suspension rig of Haemers et al., Machines 2021, 9(3), 55, built from the paper's published parameters and frequency-response points. They are not the paper's identified model.</p>",
+        if spec.d.iter().flatten().all(|&x| x == 0.0) {
+            "This FMU was exported with D = 0 and declares no direct feedthrough; a non-zero D is refused at initialisation (export another FMU with <code>codesign fmu build --plant FILE</code>)."
+        } else {
+            "Outputs depend directly on the inputs (D is non-zero)."
+        },
+        row(spec.inputs(), &spec.input_units),
+        row(spec.outputs(), &spec.output_units),
+        row(spec.states(), &spec.state_units),
+    )
+}
+
+impl Model for Plant {
+    fn new(resources: Option<&Path>) -> Result<Self, String> {
+        let spec = match resources.map(|r| r.join(RESOURCE)).filter(|p| p.exists()) {
+            Some(p) => PlantSpec::load(&p)?,
+            None => PlantSpec::surrogate(),
+        };
+        Ok(Plant::from_spec(&spec))
+    }
+
+    fn info(&self) -> &ModelInfo {
+        &self.info
+    }
+
+    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
+        let start = self.a.slot;
+        let end = self.d.slot + self.d.len;
+        let now = &v.0[start..end];
+        if now != self.mats.as_slice() {
+            if self.no_feedthrough {
+                if let Some(k) = v.slice(self.d).iter().position(|&x| x != 0.0) {
+                    return Err(format!(
+                        "D[{},{}] = {} but this FMU was exported with D = 0 (no direct feedthrough in its model structure); export a plant FMU with your D: codesign fmu build --plant FILE",
+                        k / self.m + 1, k % self.m + 1, v.slice(self.d)[k]
+                    ));
+                }
+            }
+            self.mats = now.to_vec();
+            self.zoh.clear();
+        }
+        Ok(())
+    }
+
+    fn outputs(&mut self, v: &mut Values, _t: f64) {
+        let (n, m, p) = (self.n, self.m, self.p);
+        let (a, b, c, d) = self.split();
+        let x = v.0[self.x.slot..self.x.slot + n].to_vec();
+        let u = v.0[self.u.slot..self.u.slot + m].to_vec();
+        let mut y = vec![0.0; p];
+        matvec(c, &x, &mut y);
+        if !self.no_feedthrough {
+            matvec_add(d, &u, &mut y);
+        }
+        v.0[self.y.slot..self.y.slot + p].copy_from_slice(&y);
+        let mut dx = vec![0.0; n];
+        if !a.is_empty() {
+            matvec(a, &x, &mut dx);
+            matvec_add(b, &u, &mut dx);
+        }
+        v.0[self.dx.slot..self.dx.slot + n].copy_from_slice(&dx);
+    }
+
+    fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
+        let (n, m) = (self.n, self.m);
+        let k = self.zoh_for(h);
+        let (_, ad, bd) = &self.zoh[k];
+        let x = v.0[self.x.slot..self.x.slot + n].to_vec();
+        let u = &v.0[self.u.slot..self.u.slot + m];
+        let mut xn = vec![0.0; n];
+        matvec(ad, &x, &mut xn);
+        matvec_add(bd, u, &mut xn);
+        if let Some(i) = xn.iter().position(|s| !s.is_finite()) {
+            return Err(format!("state {} became {} (the plant diverges for these inputs)", self.info.vars[self.x.index + i].name, xn[i]));
+        }
+        v.0[self.x.slot..self.x.slot + n].copy_from_slice(&xn);
+        Ok(())
+    }
+
+    fn derivatives(&mut self, v: &Values, dx: &mut [f64]) {
+        dx.copy_from_slice(&v.0[self.dx.slot..self.dx.slot + self.n]);
+    }
+
+    fn partial(&self, _v: &Values, unknown: usize, known: usize) -> Option<f64> {
+        let (n, m) = (self.n, self.m);
+        let (a, b, c, d) = self.split();
+        let in_x = known >= self.x.slot && known < self.x.slot + n;
+        let in_u = known >= self.u.slot && known < self.u.slot + m;
+        let row = |base: usize, len: usize| (unknown >= base && unknown < base + len).then(|| unknown - base);
+        if let Some(i) = row(self.dx.slot, n) {
+            if in_x {
+                return Some(a[i * n + known - self.x.slot]);
+            }
+            if in_u {
+                return Some(b[i * m + known - self.u.slot]);
+            }
+        }
+        if let Some(i) = row(self.y.slot, self.p) {
+            if in_x {
+                return Some(c[i * n + known - self.x.slot]);
+            }
+            if in_u {
+                return Some(if self.no_feedthrough { 0.0 } else { d[i * m + known - self.u.slot] });
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn surrogate_has_the_documented_shape() {
+        let s = PlantSpec::surrogate();
+        assert_eq!((s.n(), s.m(), s.p()), (8, 4, 4));
+        assert_eq!(s.inputs(), ["u_fr", "u_fl", "u_rr", "u_rl"]);
+        assert_eq!(s.outputs(), ["z", "zdot", "zddot", "theta"]);
+        let s4 = PlantSpec::surrogate_4state();
+        assert_eq!((s4.n(), s4.m(), s4.p()), (4, 4, 4));
+    }
+
+    #[test]
+    fn bad_shapes_are_named() {
+        let e = PlantSpec::parse(r#"{"A": [[1, 2]], "B": [[1]], "C": [[1]], "D": [[0]]}"#, "x.json").unwrap_err();
+        assert!(e.contains("A row 1 has 2 entries, expected 1"), "{e}");
+        let e = PlantSpec::parse("A = [[0.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\ninput_names = ['a', 'b']\n", "p.toml").unwrap_err();
+        assert!(e.contains("input_names has 2 entries, expected 1"), "{e}");
+        let ok = PlantSpec::parse("A = [[-1.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\n", "p.toml").unwrap();
+        assert_eq!(ok.states(), ["x1"]);
+    }
+}

@@ -1,0 +1,16 @@
+//! suspension-codesign: hardware and control co-design of an active car suspension over FMI.
+//!
+//! - [`fmu`]: load any FMU (FMI 2.0 / 3.0, CS / ME) on top of the `fmi` crate;
+//! - [`cosim`]: the closed loop of plant, controller and road FMUs;
+//! - [`native`]: the same loop in plain Rust (test oracle and speed baseline);
+//! - [`export`]: building the project's own FMUs.
+//!
+//! The default plant is a surrogate of the Haemers et al. (Machines 2021) rig built from its
+//! published parameters and frequency-response points, not the paper's identified model.
+
+pub mod cosim;
+pub mod export;
+pub mod fmu;
+pub mod native;
+
+pub use suspension_models as models;

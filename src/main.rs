@@ -1,0 +1,156 @@
+//! `codesign`: the command-line front end. Thin: parsing and printing only.
+
+use codesign::{cosim::ClosedLoop, export, fmu::Fmu, native::NativeLoop};
+use std::path::PathBuf;
+use suspension_models::Design;
+
+const HELP: &str = "codesign - hardware and control co-design of an active suspension over FMI
+
+USAGE:
+    codesign <COMMAND> [OPTIONS]
+
+COMMANDS:
+    fmu build         Build the FMUs (FMI 2.0 and 3.0, CS and ME) into DIR/fmi2, DIR/fmi3
+        --out DIR         output folder [default: target/fmu]
+        --plant FILE      plant file (JSON or TOML: A, B, C, D, names, units) for the plant FMU
+                          [default: the embedded surrogate of the Haemers et al. rig]
+        --lib-dir DIR     use already built libfmu_*.so from DIR instead of running cargo
+    fmu descriptions  Write the modelDescription.xml files of the default FMUs
+        --out DIR         [default: modelDescription]
+        --check           only compare with DIR; fail naming every file that differs
+    simulate          Closed loop of one design on the default road; last line: FV = <value> um/s^2
+        --design FILE     TOML with the controller's 18 parameters (missing keys: 0, passive)
+        --fmu-dir DIR     FMUs to use [default: target/fmu, built if missing]
+        --fmi 2|3         FMI version of the FMUs [default: 2]
+        --native          the plain-Rust reference loop instead of the FMUs
+
+    -h, --help        this text
+";
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if let Err(e) = run(&args) {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+}
+
+struct Args {
+    rest: Vec<String>,
+}
+
+impl Args {
+    fn flag(&mut self, name: &str) -> bool {
+        if let Some(i) = self.rest.iter().position(|a| a == name) {
+            self.rest.remove(i);
+            true
+        } else {
+            false
+        }
+    }
+    fn value(&mut self, name: &str) -> Result<Option<String>, String> {
+        match self.rest.iter().position(|a| a == name) {
+            None => Ok(None),
+            Some(i) if i + 1 < self.rest.len() => {
+                let v = self.rest.remove(i + 1);
+                self.rest.remove(i);
+                Ok(Some(v))
+            }
+            Some(_) => Err(format!("{name} needs a value")),
+        }
+    }
+    fn done(self) -> Result<(), String> {
+        match self.rest.first() {
+            None => Ok(()),
+            Some(a) => Err(format!("unexpected argument '{a}' (see codesign --help)")),
+        }
+    }
+}
+
+fn run(args: &[String]) -> Result<(), String> {
+    if args.is_empty() || args.iter().any(|a| a == "-h" || a == "--help") {
+        print!("{HELP}");
+        return Ok(());
+    }
+    let cmd: Vec<&str> = args.iter().take(2).map(String::as_str).collect();
+    match cmd.as_slice() {
+        ["fmu", "build", ..] => {
+            let mut a = Args { rest: args[2..].to_vec() };
+            let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| default_fmu_dir().display().to_string()));
+            let plant = a.value("--plant")?.map(PathBuf::from);
+            let lib_dir = a.value("--lib-dir")?.map(PathBuf::from);
+            a.done()?;
+            for p in export::build(&export::BuildOptions { out, plant, lib_dir })? {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        ["fmu", "descriptions", ..] => {
+            let mut a = Args { rest: args[2..].to_vec() };
+            let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "modelDescription".into()));
+            let check = a.flag("--check");
+            a.done()?;
+            if check {
+                export::check_descriptions(&out)?;
+                println!("{}: all model descriptions match the code", out.display());
+            } else {
+                export::write_descriptions(&out)?;
+                println!("wrote the model descriptions to {}", out.display());
+            }
+            Ok(())
+        }
+        ["simulate", ..] => {
+            let mut a = Args { rest: args[1..].to_vec() };
+            let design = match a.value("--design")? {
+                Some(f) => load_design(&PathBuf::from(f))?,
+                None => Design::default(),
+            };
+            let native = a.flag("--native");
+            let dir = a.value("--fmu-dir")?.map(PathBuf::from);
+            let ver = a.value("--fmi")?.unwrap_or_else(|| "2".into());
+            if ver != "2" && ver != "3" {
+                return Err(format!("--fmi {ver}: expected 2 or 3"));
+            }
+            a.done()?;
+            let trace = if native {
+                NativeLoop::default_system().run(&design, false)
+            } else {
+                let dir = match dir {
+                    Some(d) => d,
+                    None => ensure_default_fmus()?,
+                };
+                let open = |n: &str| Fmu::open(dir.join(format!("fmi{ver}")).join(format!("{n}.fmu"))).map_err(|e| e.to_string());
+                let (p, c, r) = (open("SuspensionPlant")?, open("SuspensionController")?, open("RoadDisturbance")?);
+                let mut lp = ClosedLoop::new(&p, &c, &r, 1e-3, 30.0).map_err(|e| e.to_string())?;
+                lp.run(&design, false).map_err(|e| e.to_string())?
+            };
+            if let Some(k) = trace.unstable_at {
+                println!("unstable: |zddot| exceeded the divergence bound at t = {:.3} s", k as f64 * trace.ts);
+            }
+            println!("FV = {:.3} um/s^2", trace.fv());
+            Ok(())
+        }
+        _ => Err(format!("unknown command '{}' (see codesign --help)", args.join(" "))),
+    }
+}
+
+fn default_fmu_dir() -> PathBuf {
+    export::workspace_dir().join("target").join("fmu")
+}
+
+/// The default FMUs, built on first use.
+fn ensure_default_fmus() -> Result<PathBuf, String> {
+    let dir = default_fmu_dir();
+    if !dir.join("fmi3").join("RoadDisturbance.fmu").exists() {
+        eprintln!("building the default FMUs into {} ...", dir.display());
+        export::build(&export::BuildOptions { out: dir.clone(), plant: None, lib_dir: None })?;
+    }
+    Ok(dir)
+}
+
+fn load_design(path: &PathBuf) -> Result<Design, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read design file {}: {e}", path.display()))?;
+    let d: Design = toml::from_str(&text).map_err(|e| format!("design file {}: {e}", path.display()))?;
+    d.validate().map_err(|e| format!("design file {}: {e}", path.display()))?;
+    Ok(d)
+}

@@ -1,0 +1,129 @@
+//! The closed loop written directly in Rust, no FMI: the reference equations of
+//! shared/plant/README.md. It is the test oracle of the FMU path and its speed baseline.
+
+use suspension_models::controller::{pid_sample, saturate, PidState};
+use suspension_models::linalg::{matvec, matvec_add, zoh};
+use suspension_models::{Design, PlantSpec, RoadParams};
+
+/// Time series of one closed-loop run on the sample grid t_k = k Ts.
+#[derive(Clone, Debug, Default)]
+pub struct Trace {
+    pub ts: f64,
+    pub z: Vec<f64>,
+    pub zddot: Vec<f64>,
+    pub u: [Vec<f64>; 4],
+    pub f_sat: [Vec<f64>; 2],
+    pub d: [Vec<f64>; 4],
+    /// Set when the run stopped early because it diverged.
+    pub unstable_at: Option<usize>,
+}
+
+impl Trace {
+    /// FV [um/s^2] = 1000 rms(zddot [mm/s^2]) over the window (method.md §4).
+    pub fn fv(&self) -> f64 {
+        fv(&self.zddot)
+    }
+}
+
+pub fn fv(zddot: &[f64]) -> f64 {
+    let n = zddot.len().max(1) as f64;
+    1000.0 * (zddot.iter().map(|a| a * a).sum::<f64>() / n).sqrt()
+}
+
+/// |zddot| beyond which a run counts as diverged [mm/s^2] (1e3 x the passive peak).
+pub const DIVERGENCE_MM_S2: f64 = 1e6;
+
+/// The discretised plant, the road disturbance and the loop settings, prepared once and
+/// reused for any number of designs.
+pub struct NativeLoop {
+    n: usize,
+    m: usize,
+    ad: Vec<f64>,
+    bd: Vec<f64>,
+    c: Vec<f64>,
+    dmat: Vec<f64>,
+    iz: usize,
+    ia: usize,
+    pub ts: f64,
+    pub delay: usize,
+    pub samples: usize,
+    pub d: [Vec<f64>; 4],
+}
+
+impl NativeLoop {
+    pub fn new(plant: &PlantSpec, road: &RoadParams, delay: usize) -> Result<NativeLoop, String> {
+        let outputs = plant.outputs();
+        let find = |name: &str| outputs.iter().position(|o| o == name).ok_or_else(|| format!("the plant has no output '{name}' (outputs: {})", outputs.join(", ")));
+        let (iz, ia) = (find("z")?, find("zddot")?);
+        if plant.m() != 4 {
+            return Err(format!("the plant has {} inputs; the closed loop drives 4 (u_fr, u_fl, u_rr, u_rl)", plant.m()));
+        }
+        let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+        let (a, b) = (flat(&plant.a), flat(&plant.b));
+        let (ad, bd) = zoh(&a, &b, plant.n(), plant.m(), road.ts);
+        let dmat = flat(&plant.d);
+        if delay == 0 && dmat.iter().any(|&x| x != 0.0) {
+            return Err("delay 0 with a non-zero D is an algebraic loop; use delay >= 1".into());
+        }
+        let samples = road.window_samples();
+        let d = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
+        Ok(NativeLoop { n: plant.n(), m: plant.m(), ad, bd, c: flat(&plant.c), dmat, iz, ia, ts: road.ts, delay, samples, d })
+    }
+
+    /// The default system: surrogate plant, default road, 2 samples of delay.
+    pub fn default_system() -> NativeLoop {
+        NativeLoop::new(&PlantSpec::surrogate(), &RoadParams::default(), 2).expect("default system")
+    }
+
+    /// Runs one design; `record` keeps every series (otherwise only zddot).
+    pub fn run(&self, design: &Design, record: bool) -> Trace {
+        let (n, m, p) = (self.n, self.m, self.c.len() / self.n);
+        let mut x = vec![0.0; n];
+        let mut xn = vec![0.0; n];
+        let mut y = vec![0.0; p];
+        let mut u = [0.0; 4];
+        let mut pid = PidState::default();
+        let mut hist = vec![(0.0, 0.0); self.delay + 1];
+        let mut tr = Trace { ts: self.ts, ..Default::default() };
+        tr.zddot.reserve(self.samples);
+        let feedthrough = self.dmat.iter().any(|&v| v != 0.0);
+        for k in 0..self.samples {
+            matvec(&self.c, &x, &mut y);
+            // with delay >= 1 the effort applied now is known before this sample's PID
+            let apply = |hist: &[(f64, f64)], u: &mut [f64; 4], idx: usize| {
+                let (ff, fr) = hist[idx];
+                let (sf, sr) = (saturate(ff, design.i_act_f), saturate(fr, design.i_act_r));
+                *u = [sf + self.d[0][k], sf + self.d[1][k], sr + self.d[2][k], sr + self.d[3][k]];
+                (sf, sr)
+            };
+            if feedthrough {
+                apply(&hist, &mut u, self.delay - 1);
+                matvec_add(&self.dmat, &u, &mut y);
+            }
+            let (f, next) = pid_sample(design, self.ts, &pid, y[self.iz], y[self.ia]);
+            pid = next;
+            hist.rotate_right(1);
+            hist[0] = f;
+            let (sf, sr) = apply(&hist, &mut u, self.delay);
+            let a = y[self.ia];
+            tr.zddot.push(a);
+            if record {
+                tr.z.push(y[self.iz]);
+                for i in 0..4 {
+                    tr.u[i].push(u[i]);
+                    tr.d[i].push(self.d[i][k]);
+                }
+                tr.f_sat[0].push(sf);
+                tr.f_sat[1].push(sr);
+            }
+            if !a.is_finite() || a.abs() > DIVERGENCE_MM_S2 {
+                tr.unstable_at = Some(k);
+                break;
+            }
+            matvec(&self.ad, &x, &mut xn);
+            matvec_add(&self.bd, &u[..m], &mut xn);
+            std::mem::swap(&mut x, &mut xn);
+        }
+        tr
+    }
+}
