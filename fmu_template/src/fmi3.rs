@@ -28,7 +28,7 @@ fn only<M: Model>(i: &Instance<M>, fname: &str, want: Interface) -> Result<(), S
     if i.interface == want {
         Ok(())
     } else {
-        Err(i.fail(format!("{fname} is a {want:?} function, but this instance was instantiated for {:?}", i.interface)))
+        Err(i.fail(format!("{fname} is a {want} function, but this instance was instantiated for {}", i.interface)))
     }
 }
 

@@ -10,6 +10,15 @@ pub enum Interface {
     CoSimulation,
 }
 
+impl std::fmt::Display for Interface {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "Co-Simulation",
+        })
+    }
+}
+
 /// Instance modes of the FMI 2.0 and 3.0 state machines. FMI 2.0's "slave initialized"
 /// and "step complete" are `Step`; its ME "event mode" and "continuous-time mode" are the same.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -217,9 +217,10 @@ impl Plant {
             info.add(Var::real(&name).output());
         }
         let x0 = info.vars.len();
+        let nominals = state_nominals(spec);
         for (i, name) in states.iter().enumerate() {
             let desc = spec.state_desc.get(i).cloned().unwrap_or_else(|| format!("state {}", i + 1));
-            info.add(Var::real(&format!("x_{name}")).state(0.0).unit(unit(&spec.state_units, i)).desc(&desc));
+            info.add(Var::real(&format!("x_{name}")).state(0.0).unit(unit(&spec.state_units, i)).nominal(nominals[i]).desc(&desc));
         }
         let dx0 = info.vars.len();
         for (i, name) in states.iter().enumerate() {
@@ -275,6 +276,43 @@ impl Plant {
         self.zoh.push((key, ad, bd));
         self.zoh.len() - 1
     }
+}
+
+/// Typical magnitude of each state: the largest |x_i| over 5 s unit-step responses of each
+/// input, to 2 significant digits (1 where a state never moves). ME solvers scale their
+/// absolute tolerance with it (FMPy: atol = rtol * nominal), and the states here span
+/// 1e-5 m to 1e2 N.
+fn state_nominals(spec: &PlantSpec) -> Vec<f64> {
+    let (n, m) = (spec.n(), spec.m());
+    let (ad, bd) = zoh(&flat(&spec.a), &flat(&spec.b), n, m, 1e-3);
+    let mut peak = vec![0.0f64; n];
+    for j in 0..m {
+        let mut u = vec![0.0; m];
+        u[j] = 1.0;
+        let mut x = vec![0.0; n];
+        let mut xn = vec![0.0; n];
+        for _ in 0..5000 {
+            matvec(&ad, &x, &mut xn);
+            matvec_add(&bd, &u, &mut xn);
+            std::mem::swap(&mut x, &mut xn);
+            for (p, v) in peak.iter_mut().zip(&x) {
+                if v.is_finite() {
+                    *p = p.max(v.abs());
+                }
+            }
+        }
+    }
+    peak.iter()
+        .map(|&p| {
+            if p > 0.0 && p.is_finite() {
+                let e = p.log10().floor() - 1.0;
+                (p / 10f64.powf(e)).round() * 10f64.powf(e)
+            } else {
+                1.0
+            }
+        })
+        .map(|x: f64| format!("{x:.2e}").parse().unwrap())
+        .collect()
 }
 
 /// Unit of d/dt of a quantity in `u`.

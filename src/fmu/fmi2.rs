@@ -1,9 +1,8 @@
 //! FMI 2.0 instance on the `fmi` crate's raw bindings.
 
 use super::logcap::{self, Sink};
-use super::{md::ModelDescription, EventUpdate, FmiError, FmiResult, Kind, Slave};
+use super::{EventUpdate, Fmu, FmiError, FmiResult, Kind, Slave};
 use fmi::fmi2::binding as b;
-use fmi::traits::FmiImport;
 use std::ffi::{c_void, CString};
 
 pub struct Inst {
@@ -20,19 +19,15 @@ pub struct Inst {
 unsafe impl Send for Inst {}
 
 impl Inst {
-    pub fn new(imp: &fmi::fmi2::import::Fmi2Import, md: &ModelDescription, base: &str, kind: Kind, logging: bool) -> Result<Inst, String> {
-        let id = match kind {
-            Kind::CoSimulation => md.cs_identifier.as_ref(),
-            Kind::ModelExchange => md.me_identifier.as_ref(),
-        }
-        .ok_or_else(|| format!("this FMU does not support {kind:?}"))?;
-        let lib = imp.binding(id).map_err(|e| format!("cannot load the binary of '{id}': {e}"))?;
+    pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, String> {
+        let md = &fmu.md;
+        let lib = unsafe { b::Fmi2Binding::new(fmu.library(id)) }.map_err(|e| format!("cannot load the binary of '{id}': {e}"))?;
         let name = super::unique_name(base);
         let sink = logcap::register(&name);
         let callbacks = Box::<fmi::fmi2::CallbackFunctions>::default();
         let cname = CString::new(name.clone()).map_err(|_| "instance name contains NUL")?;
         let guid = CString::new(md.token.clone()).map_err(|_| "GUID contains NUL")?;
-        let res = CString::new(imp.canonical_resource_path_string()).map_err(|_| "resource path contains NUL")?;
+        let res = CString::new(super::file_uri(&fmu.resources())).map_err(|_| "resource path contains NUL")?;
         let ty = match kind {
             Kind::CoSimulation => b::fmi2Type_fmi2CoSimulation,
             Kind::ModelExchange => b::fmi2Type_fmi2ModelExchange,

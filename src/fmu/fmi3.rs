@@ -2,9 +2,8 @@
 //! calls); log messages come to our callback with the sink as instance environment.
 
 use super::logcap::Sink;
-use super::{md::ModelDescription, EventUpdate, FmiError, FmiResult, Kind, Slave};
+use super::{EventUpdate, Fmu, FmiError, FmiResult, Kind, Slave};
 use fmi::fmi3::binding as b;
-use fmi::traits::FmiImport;
 use std::ffi::{c_void, CStr, CString};
 
 pub struct Inst {
@@ -31,19 +30,15 @@ unsafe extern "C" fn log_message(env: b::fmi3InstanceEnvironment, _status: b::fm
 }
 
 impl Inst {
-    pub fn new(imp: &fmi::fmi3::import::Fmi3Import, md: &ModelDescription, base: &str, kind: Kind, logging: bool) -> Result<Inst, String> {
-        let id = match kind {
-            Kind::CoSimulation => md.cs_identifier.as_ref(),
-            Kind::ModelExchange => md.me_identifier.as_ref(),
-        }
-        .ok_or_else(|| format!("this FMU does not support {kind:?}"))?;
-        let lib = imp.binding(id).map_err(|e| format!("cannot load the binary of '{id}': {e}"))?;
+    pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, String> {
+        let md = &fmu.md;
+        let lib = unsafe { b::Fmi3Binding::new(fmu.library(id)) }.map_err(|e| format!("cannot load the binary of '{id}': {e}"))?;
         let name = super::unique_name(base);
         let sink = Box::new(Sink::default());
         let env = &*sink as *const Sink as *mut c_void;
         let cname = CString::new(name.clone()).map_err(|_| "instance name contains NUL")?;
         let token = CString::new(md.token.clone()).map_err(|_| "instantiation token contains NUL")?;
-        let mut res = imp.canonical_resource_path_string();
+        let mut res = fmu.resources().display().to_string();
         if !res.ends_with('/') {
             res.push('/');
         }

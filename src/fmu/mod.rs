@@ -13,7 +13,6 @@ mod logcap;
 pub use md::{ModelDescription, VarType, Variable};
 
 use std::fmt;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// An FMI call that did not return OK/Warning, with what the FMU logged.
@@ -115,16 +114,11 @@ impl fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
-enum Import {
-    V2(fmi::fmi2::import::Fmi2Import),
-    V3(fmi::fmi3::import::Fmi3Import),
-}
-
-/// An opened FMU archive: extracted once into a private temporary folder.
+/// An opened FMU archive, extracted once into a private temporary folder (removed on drop).
 pub struct Fmu {
     pub path: PathBuf,
     pub md: ModelDescription,
-    import: Import,
+    dir: tempfile::TempDir,
 }
 
 impl Fmu {
@@ -134,27 +128,29 @@ impl Fmu {
         let err = |m: String| LoadError(format!("{shown}: {m}"));
         let file = std::fs::File::open(&path).map_err(|e| err(format!("cannot open: {e}")))?;
         let mut zip = zip::ZipArchive::new(file).map_err(|e| err(format!("not a valid FMU (zip) archive: {e}")))?;
+        let dir = tempfile::Builder::new().prefix("codesign-fmu-").tempdir().map_err(|e| err(format!("cannot create a temporary folder: {e}")))?;
         for i in 0..zip.len() {
-            let entry = zip.by_index(i).map_err(|e| err(format!("corrupt archive entry {i}: {e}")))?;
-            if entry.enclosed_name().is_none() {
+            let mut entry = zip.by_index(i).map_err(|e| err(format!("corrupt archive entry {i}: {e}")))?;
+            let Some(rel) = entry.enclosed_name() else {
                 return Err(err(format!("archive entry '{}' would be extracted outside the FMU folder; refusing to open it", entry.name())));
+            };
+            let out = dir.path().join(rel);
+            if entry.is_dir() {
+                std::fs::create_dir_all(&out).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
+                continue;
             }
+            if let Some(p) = out.parent() {
+                std::fs::create_dir_all(p).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
+            }
+            let mut f = std::fs::File::create(&out).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
+            std::io::copy(&mut entry, &mut f).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
         }
-        let xml = {
-            let mut f = zip.by_name("modelDescription.xml").map_err(|_| err("the archive has no modelDescription.xml at its root".into()))?;
-            let mut s = String::new();
-            f.read_to_string(&mut s).map_err(|e| err(format!("modelDescription.xml is not UTF-8 text: {e}")))?;
-            s
-        };
+        let xml = std::fs::read(dir.path().join("modelDescription.xml")).map_err(|_| err("the archive has no modelDescription.xml at its root".into()))?;
+        let xml = String::from_utf8(xml).map_err(|e| err(format!("modelDescription.xml is not UTF-8 text: {e}")))?;
         let md = ModelDescription::parse(&xml).map_err(|e| err(format!("modelDescription.xml: {e}")))?;
-        let import = match md.fmi_version {
-            2 => Import::V2(fmi::import::from_path(&path).map_err(|e| err(format!("FMI 2.0 import failed: {e}")))?),
-            _ => Import::V3(fmi::import::from_path(&path).map_err(|e| err(format!("FMI 3.0 import failed: {e}")))?),
-        };
-        let fmu = Fmu { path, md, import };
+        let fmu = Fmu { path, md, dir };
         for id in [&fmu.md.cs_identifier, &fmu.md.me_identifier].into_iter().flatten() {
-            let lib = fmu.dir().join(fmu.binary_rel(id));
-            if !lib.exists() {
+            if !fmu.library(id).exists() {
                 return Err(err(format!(
                     "no binary for this platform: {} is missing (the FMU was not built for {}-{})",
                     fmu.binary_rel(id).display(),
@@ -167,16 +163,20 @@ impl Fmu {
     }
 
     pub fn dir(&self) -> &Path {
-        use fmi::traits::FmiImport;
-        match &self.import {
-            Import::V2(i) => i.archive_path(),
-            Import::V3(i) => i.archive_path(),
-        }
+        self.dir.path()
     }
 
     fn binary_rel(&self, id: &str) -> PathBuf {
         let plat = if self.md.fmi_version == 2 { "linux64" } else { "x86_64-linux" };
         PathBuf::from("binaries").join(plat).join(format!("{id}.so"))
+    }
+
+    pub(crate) fn library(&self, id: &str) -> PathBuf {
+        self.dir().join(self.binary_rel(id))
+    }
+
+    pub(crate) fn resources(&self) -> PathBuf {
+        self.dir().join("resources")
     }
 
     pub fn name(&self) -> &str {
@@ -194,11 +194,32 @@ impl Fmu {
 
     pub fn instantiate(&self, name: &str, kind: Kind, logging: bool) -> Result<Box<dyn Slave>, LoadError> {
         let err = |m: String| LoadError(format!("{}: {m}", self.path.display()));
-        match &self.import {
-            Import::V2(i) => fmi2::Inst::new(i, &self.md, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
-            Import::V3(i) => fmi3::Inst::new(i, &self.md, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
+        let id = match kind {
+            Kind::CoSimulation => self.md.cs_identifier.as_ref(),
+            Kind::ModelExchange => self.md.me_identifier.as_ref(),
+        }
+        .ok_or_else(|| err(format!("this FMU does not support {kind:?}")))?;
+        match self.md.fmi_version {
+            2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
+            _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
         }
     }
+}
+
+/// `file:` URI of a folder (FMI 2.0 resource location), percent-encoding what URIs reserve.
+pub(crate) fn file_uri(p: &Path) -> String {
+    let mut s = String::from("file://");
+    for b in p.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            s.push(b as char);
+        } else {
+            s.push_str(&format!("%{b:02X}"));
+        }
+    }
+    if !s.ends_with('/') {
+        s.push('/');
+    }
+    s
 }
 
 /// A process-wide counter so that instance names (the FMI 2.0 log key) are unique.

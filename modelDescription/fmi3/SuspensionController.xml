@@ -1,0 +1,95 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="SuspensionController" instantiationToken="{ad721503-d8dc-e558-e523-a79de9c0559f}" description="PID control architecture of the Haemers et al. active suspension (actuator class per axle, sensor and loop switches, 12 gains, saturation, delay)" version="0.1.0" generationTool="suspension-codesign 0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="SuspensionController" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false"/>
+  <CoSimulation modelIdentifier="SuspensionController" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false"/>
+  <UnitDefinitions>
+    <Unit name="%">
+      <BaseUnit factor="0.01"/>
+    </Unit>
+    <Unit name="Nm">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="Nm.s/mm">
+      <BaseUnit kg="1" m="1" s="-1" factor="1000"/>
+    </Unit>
+    <Unit name="Nm.s2/mm">
+      <BaseUnit kg="1" m="1" factor="1000"/>
+    </Unit>
+    <Unit name="Nm.s3/mm">
+      <BaseUnit kg="1" m="1" s="1" factor="1000"/>
+    </Unit>
+    <Unit name="Nm/(mm.s)">
+      <BaseUnit kg="1" m="1" s="-3" factor="1000"/>
+    </Unit>
+    <Unit name="Nm/mm">
+      <BaseUnit kg="1" m="1" s="-2" factor="1000"/>
+    </Unit>
+    <Unit name="mm">
+      <BaseUnit m="1" factor="0.001"/>
+    </Unit>
+    <Unit name="mm/s^2">
+      <BaseUnit m="1" s="-2" factor="0.001"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Mode changes, events and steps"/>
+    <Category name="logStatusError" description="Calls that return Error, with the variable or argument at fault"/>
+    <Category name="logStatusFatal" description="Calls that return Fatal (a panic inside the model)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="30" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="z" valueReference="1" description="measured heave of the platform (position sensor)" causality="input" variability="continuous" unit="mm" start="0"/>
+    <Float64 name="zddot" valueReference="2" description="measured heave acceleration (acceleration sensor)" causality="input" variability="continuous" unit="mm/s^2" start="0"/>
+    <Float64 name="d_fr" valueReference="3" description="road disturbance at actuator fr, added after saturation" causality="input" variability="continuous" unit="Nm" start="0"/>
+    <Float64 name="d_fl" valueReference="4" description="road disturbance at actuator fl, added after saturation" causality="input" variability="continuous" unit="Nm" start="0"/>
+    <Float64 name="d_rr" valueReference="5" description="road disturbance at actuator rr, added after saturation" causality="input" variability="continuous" unit="Nm" start="0"/>
+    <Float64 name="d_rl" valueReference="6" description="road disturbance at actuator rl, added after saturation" causality="input" variability="continuous" unit="Nm" start="0"/>
+    <Int32 name="i_act_f" valueReference="7" description="actuator class on the front axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm" causality="parameter" variability="tunable" min="0" max="3" start="0"/>
+    <Int32 name="i_act_r" valueReference="8" description="actuator class on the rear axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm" causality="parameter" variability="tunable" min="0" max="3" start="0"/>
+    <Boolean name="b_sen_z" valueReference="9" description="position sensor present" causality="parameter" variability="tunable" start="false"/>
+    <Boolean name="b_sen_zdd" valueReference="10" description="acceleration sensor present" causality="parameter" variability="tunable" start="false"/>
+    <Boolean name="b_cl_z" valueReference="11" description="position PID loop present (needs b_sen_z)" causality="parameter" variability="tunable" start="false"/>
+    <Boolean name="b_cl_zdd" valueReference="12" description="acceleration PID loop present (needs b_sen_zdd)" causality="parameter" variability="tunable" start="false"/>
+    <Float64 name="kp_z_f" valueReference="13" description="proportional gain; the paper's Kp_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..2" causality="parameter" variability="tunable" unit="Nm/mm" min="0" max="2" start="0"/>
+    <Float64 name="ki_z_f" valueReference="14" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm/(mm.s)" min="0" max="0.01" start="0"/>
+    <Float64 name="kd_z_f" valueReference="15" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="kp_z_r" valueReference="16" description="proportional gain; the paper's Kp_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..2" causality="parameter" variability="tunable" unit="Nm/mm" min="0" max="2" start="0"/>
+    <Float64 name="ki_z_r" valueReference="17" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm/(mm.s)" min="0" max="0.01" start="0"/>
+    <Float64 name="kd_z_r" valueReference="18" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="kp_zdd_f" valueReference="19" description="proportional gain; the paper's Kp_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.05" causality="parameter" variability="tunable" unit="Nm.s2/mm" min="0" max="0.05" start="0"/>
+    <Float64 name="ki_zdd_f" valueReference="20" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="kd_zdd_f" valueReference="21" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s3/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="kp_zdd_r" valueReference="22" description="proportional gain; the paper's Kp_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.05" causality="parameter" variability="tunable" unit="Nm.s2/mm" min="0" max="0.05" start="0"/>
+    <Float64 name="ki_zdd_r" valueReference="23" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="kd_zdd_r" valueReference="24" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable" unit="Nm.s3/mm" min="0" max="0.01" start="0"/>
+    <Float64 name="sample_period" valueReference="25" description="controller sample period" causality="parameter" variability="fixed" unit="s" min="1e-6" start="0.001"/>
+    <Int32 name="delay_samples" valueReference="26" description="delay of the control effort in samples (the rig's measurement and computation latency)" causality="parameter" variability="fixed" min="0" max="100" start="2"/>
+    <Float64 name="u_fr" valueReference="27" description="actuator command fr: saturated front effort (delayed) plus d_fr" causality="output" variability="continuous" initial="calculated" unit="Nm"/>
+    <Float64 name="u_fl" valueReference="28" description="actuator command fl: saturated front effort (delayed) plus d_fl" causality="output" variability="continuous" initial="calculated" unit="Nm"/>
+    <Float64 name="u_rr" valueReference="29" description="actuator command rr: saturated rear effort (delayed) plus d_rr" causality="output" variability="continuous" initial="calculated" unit="Nm"/>
+    <Float64 name="u_rl" valueReference="30" description="actuator command rl: saturated rear effort (delayed) plus d_rl" causality="output" variability="continuous" initial="calculated" unit="Nm"/>
+    <Float64 name="f_front_sat" valueReference="31" description="saturated, delayed front control effort" causality="output" variability="discrete" initial="calculated" unit="Nm"/>
+    <Float64 name="f_rear_sat" valueReference="32" description="saturated, delayed rear control effort" causality="output" variability="discrete" initial="calculated" unit="Nm"/>
+    <Float64 name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (method.md §6)" causality="output" variability="discrete" initial="calculated" unit="%"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="27" dependencies="1 2 3 4 5 6"/>
+    <Output valueReference="28" dependencies="1 2 3 4 5 6"/>
+    <Output valueReference="29" dependencies="1 2 3 4 5 6"/>
+    <Output valueReference="30" dependencies="1 2 3 4 5 6"/>
+    <Output valueReference="31" dependencies=""/>
+    <Output valueReference="32" dependencies=""/>
+    <Output valueReference="33" dependencies=""/>
+    <InitialUnknown valueReference="27" dependencies="1 2 3 4 5 6"/>
+    <InitialUnknown valueReference="28" dependencies="1 2 3 4 5 6"/>
+    <InitialUnknown valueReference="29" dependencies="1 2 3 4 5 6"/>
+    <InitialUnknown valueReference="30" dependencies="1 2 3 4 5 6"/>
+    <InitialUnknown valueReference="31" dependencies=""/>
+    <InitialUnknown valueReference="32" dependencies=""/>
+    <InitialUnknown valueReference="33" dependencies=""/>
+  </ModelStructure>
+</fmiModelDescription>
