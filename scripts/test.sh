@@ -24,8 +24,10 @@ if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy" >/dev/null 2>&1; then
   "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy
 fi
 
-step "building the FMUs (release)"
-cargo run --release --quiet -- fmu build --out target/fmu
+step "building the workspace and the FMUs (release)"
+# one workspace build: features unify, so the tests below reuse every compiled crate
+cargo build --release --workspace
+./target/release/codesign fmu build --out target/fmu --lib-dir target/release
 
 step "Rust tests"
 cargo test --release --workspace

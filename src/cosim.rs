@@ -8,7 +8,7 @@
 //! With the plant's D = 0 this reproduces the reference equations exactly.
 
 use crate::fmu::{Fmu, FmiError, Kind, LoadError, Slave, VarType};
-use crate::native::{Trace, DIVERGENCE_MM_S2};
+use crate::native::{Accum, Trace, DIVERGENCE_MM_S2};
 use suspension_models::{Design, DESIGN_KEYS};
 
 const CORNERS: [&str; 4] = ["fr", "fl", "rr", "rl"];
@@ -16,9 +16,9 @@ const CORNERS: [&str; 4] = ["fr", "fl", "rr", "rl"];
 /// Value references the loop needs, resolved by name and checked for type once.
 struct Wiring {
     d_out: [u32; 4],
-    d_in: [u32; 4],
     y_out: [u32; 2],
-    ctrl_in: [u32; 2],
+    /// z, zddot, d_fr, d_fl, d_rr, d_rl
+    ctrl_in: [u32; 6],
     u_out: [u32; 4],
     u_in: [u32; 4],
     fsat: [u32; 2],
@@ -77,9 +77,11 @@ impl ClosedLoop {
         }
         let w = Wiring {
             d_out: arr4(road, &|c| format!("d_{c}"))?,
-            d_in: arr4(ctrl, &|c| format!("d_{c}"))?,
             y_out: [real(plant, "z")?, real(plant, "zddot")?],
-            ctrl_in: [real(ctrl, "z")?, real(ctrl, "zddot")?],
+            ctrl_in: {
+                let d = arr4(ctrl, &|c| format!("d_{c}"))?;
+                [real(ctrl, "z")?, real(ctrl, "zddot")?, d[0], d[1], d[2], d[3]]
+            },
             u_out: arr4(ctrl, &|c| format!("u_{c}"))?,
             u_in: arr4(plant, &|c| format!("u_{c}"))?,
             fsat: [real(ctrl, "f_front_sat")?, real(ctrl, "f_rear_sat")?],
@@ -122,17 +124,19 @@ impl ClosedLoop {
         }
         let w = &self.w;
         let mut tr = Trace { ts: self.h, ..Default::default() };
+        let mut acc = Accum::default();
         let (mut d, mut y, mut u, mut fs) = ([0.0; 4], [0.0; 2], [0.0; 4], [0.0; 2]);
         for k in 0..self.samples {
             let t = k as f64 * self.h;
             self.road.get_real(&w.d_out, &mut d)?;
             self.plant.get_real(&w.y_out, &mut y)?;
-            self.ctrl.set_real(&w.ctrl_in, &y)?;
-            self.ctrl.set_real(&w.d_in, &d)?;
+            let ins = [y[0], y[1], d[0], d[1], d[2], d[3]];
+            self.ctrl.set_real(&w.ctrl_in, &ins)?;
             self.ctrl.get_real(&w.u_out, &mut u)?;
             self.plant.set_real(&w.u_in, &u)?;
-            tr.zddot.push(y[1]);
+            acc.add(y[1], &u, &d);
             if record {
+                tr.zddot.push(y[1]);
                 self.ctrl.get_real(&w.fsat, &mut fs)?;
                 tr.z.push(y[0]);
                 for i in 0..4 {
@@ -150,6 +154,7 @@ impl ClosedLoop {
             self.ctrl.do_step(t, self.h)?;
             self.plant.do_step(t, self.h)?;
         }
+        tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)
     }
 }

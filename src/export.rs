@@ -81,7 +81,8 @@ fn cargo_build_release() -> Result<(), String> {
     }
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(["build", "--release", "--quiet", "-p", "fmu_plant", "-p", "fmu_controller", "-p", "fmu_road", "--manifest-path"])
+        // the whole workspace, so that features unify with the binary's own build
+        .args(["build", "--release", "--quiet", "--workspace", "--manifest-path"])
         .arg(ws.join("Cargo.toml"))
         .status()
         .map_err(|e| format!("cannot run cargo to build the FMU libraries: {e}"))?;

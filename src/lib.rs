@@ -8,9 +8,13 @@
 //! The default plant is a surrogate of the Haemers et al. (Machines 2021) rig built from its
 //! published parameters and frequency-response points, not the paper's identified model.
 
+pub mod bench;
 pub mod cosim;
 pub mod export;
 pub mod fmu;
 pub mod native;
+pub mod plot;
+pub mod pool;
+pub mod report;
 
 pub use suspension_models as models;

@@ -23,6 +23,16 @@ COMMANDS:
         --fmu-dir DIR     FMUs to use [default: target/fmu, built if missing]
         --fmi 2|3         FMI version of the FMUs [default: 2]
         --native          the plain-Rust reference loop instead of the FMUs
+        --out DIR         where simulation.csv and simulation.svg go [default: out/simulate]
+    road              The road profile and its actuator disturbances, CSV + SVG
+        --seed S          0 = the default road [default: 0]
+        --k K             ISO 8608 roughness factor 3..9 [default: 5]
+        --out DIR         [default: out/road]
+
+    bench             Time one evaluation on the native and FMU paths side by side, and the
+                      pool with 1 and 2 threads; last line: bench: native_us=.. fmi2_us=.. ...
+        --rounds N        interleaved rounds [default: 20]
+        --fmu-dir DIR     [default: target/fmu, built if missing]
 
     -h, --help        this text
 ";
@@ -108,12 +118,13 @@ fn run(args: &[String]) -> Result<(), String> {
             let native = a.flag("--native");
             let dir = a.value("--fmu-dir")?.map(PathBuf::from);
             let ver = a.value("--fmi")?.unwrap_or_else(|| "2".into());
+            let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/simulate".into()));
             if ver != "2" && ver != "3" {
                 return Err(format!("--fmi {ver}: expected 2 or 3"));
             }
             a.done()?;
             let trace = if native {
-                NativeLoop::default_system().run(&design, false)
+                NativeLoop::default_system().run(&design, true)
             } else {
                 let dir = match dir {
                     Some(d) => d,
@@ -122,13 +133,49 @@ fn run(args: &[String]) -> Result<(), String> {
                 let open = |n: &str| Fmu::open(dir.join(format!("fmi{ver}")).join(format!("{n}.fmu"))).map_err(|e| e.to_string());
                 let (p, c, r) = (open("SuspensionPlant")?, open("SuspensionController")?, open("RoadDisturbance")?);
                 let mut lp = ClosedLoop::new(&p, &c, &r, 1e-3, 30.0).map_err(|e| e.to_string())?;
-                lp.run(&design, false).map_err(|e| e.to_string())?
+                lp.run(&design, true).map_err(|e| e.to_string())?
             };
+            let title = format!("{} path, cost {:.1} %", if native { "native" } else { "FMU" }, design.cost_percent());
+            for p in codesign::report::write_trace(&out, &trace, &title)? {
+                println!("wrote {}", p.display());
+            }
+            let m = trace.metrics;
+            println!("peak |zddot| = {:.3} mm/s^2, rms effort = {:.5} Nm, cost = {:.2} %", m.peak_zddot, m.rms_effort, design.cost_percent());
             if let Some(k) = trace.unstable_at {
                 println!("unstable: |zddot| exceeded the divergence bound at t = {:.3} s", k as f64 * trace.ts);
             }
             println!("FV = {:.3} um/s^2", trace.fv());
             Ok(())
+        }
+        ["road", ..] => {
+            let mut a = Args { rest: args[1..].to_vec() };
+            let mut p = suspension_models::RoadParams::default();
+            if let Some(s) = a.value("--seed")? {
+                p.seed = s.parse().map_err(|_| format!("--seed {s}: expected a whole number >= 0"))?;
+            }
+            if let Some(k) = a.value("--k")? {
+                p.k = k.parse().map_err(|_| format!("--k {k}: expected a number"))?;
+                if !(3.0..=9.0).contains(&p.k) {
+                    return Err(format!("--k {k}: the ISO 8608 roughness factor is 3..9"));
+                }
+            }
+            let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/road".into()));
+            a.done()?;
+            for f in codesign::report::write_road(&out, &p)? {
+                println!("wrote {}", f.display());
+            }
+            Ok(())
+        }
+        ["bench", ..] => {
+            let mut a = Args { rest: args[1..].to_vec() };
+            let rounds: usize = a.value("--rounds")?.map(|r| r.parse().map_err(|_| format!("--rounds {r}: not a whole number"))).transpose()?.unwrap_or(20);
+            let dir = a.value("--fmu-dir")?.map(PathBuf::from);
+            a.done()?;
+            let dir = match dir {
+                Some(d) => d,
+                None => ensure_default_fmus()?,
+            };
+            codesign::bench::run(&dir, rounds.max(1))
         }
         _ => Err(format!("unknown command '{}' (see codesign --help)", args.join(" "))),
     }

@@ -2,12 +2,57 @@
 //! shared/plant/README.md. It is the test oracle of the FMU path and its speed baseline.
 
 use suspension_models::controller::{pid_sample, saturate, PidState};
-use suspension_models::linalg::{matvec, matvec_add, zoh};
+use suspension_models::linalg::DiscreteLti;
 use suspension_models::{Design, PlantSpec, RoadParams};
+
+/// What an evaluation reports (method.md §4 and issue 3).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Metrics {
+    /// FV [um/s^2] = 1000 rms(zddot) over the window; infinite when unstable
+    pub fv: f64,
+    /// max |zddot| [mm/s^2]
+    pub peak_zddot: f64,
+    /// rms of the saturated control effort over the four actuators [Nm]
+    pub rms_effort: f64,
+    pub unstable: bool,
+}
+
+/// Running sums behind [`Metrics`], updated every sample in the same order by both paths.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Accum {
+    sq: f64,
+    peak: f64,
+    effort_sq: f64,
+    n: usize,
+}
+
+impl Accum {
+    #[inline]
+    pub fn add(&mut self, zddot: f64, u: &[f64; 4], d: &[f64; 4]) {
+        self.sq += zddot * zddot;
+        self.peak = self.peak.max(zddot.abs());
+        for i in 0..4 {
+            let f = u[i] - d[i];
+            self.effort_sq += f * f;
+        }
+        self.n += 1;
+    }
+
+    pub fn metrics(&self, samples: usize, unstable: bool) -> Metrics {
+        let n = samples.max(1) as f64;
+        Metrics {
+            fv: if unstable { f64::INFINITY } else { 1000.0 * (self.sq / n).sqrt() },
+            peak_zddot: self.peak,
+            rms_effort: (self.effort_sq / (4.0 * n)).sqrt(),
+            unstable,
+        }
+    }
+}
 
 /// Time series of one closed-loop run on the sample grid t_k = k Ts.
 #[derive(Clone, Debug, Default)]
 pub struct Trace {
+    pub metrics: Metrics,
     pub ts: f64,
     pub z: Vec<f64>,
     pub zddot: Vec<f64>,
@@ -21,7 +66,7 @@ pub struct Trace {
 impl Trace {
     /// FV [um/s^2] = 1000 rms(zddot [mm/s^2]) over the window (method.md §4).
     pub fn fv(&self) -> f64 {
-        fv(&self.zddot)
+        self.metrics.fv
     }
 }
 
@@ -37,11 +82,9 @@ pub const DIVERGENCE_MM_S2: f64 = 1e6;
 /// reused for any number of designs.
 pub struct NativeLoop {
     n: usize,
-    m: usize,
-    ad: Vec<f64>,
-    bd: Vec<f64>,
-    c: Vec<f64>,
-    dmat: Vec<f64>,
+    p: usize,
+    lti: DiscreteLti,
+    feedthrough: bool,
     iz: usize,
     ia: usize,
     pub ts: f64,
@@ -60,14 +103,15 @@ impl NativeLoop {
         }
         let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
         let (a, b) = (flat(&plant.a), flat(&plant.b));
-        let (ad, bd) = zoh(&a, &b, plant.n(), plant.m(), road.ts);
         let dmat = flat(&plant.d);
-        if delay == 0 && dmat.iter().any(|&x| x != 0.0) {
+        let feedthrough = dmat.iter().any(|&x| x != 0.0);
+        let lti = DiscreteLti::zoh(&a, &b, &flat(&plant.c), &dmat, plant.n(), plant.m(), road.ts);
+        if delay == 0 && feedthrough {
             return Err("delay 0 with a non-zero D is an algebraic loop; use delay >= 1".into());
         }
         let samples = road.window_samples();
         let d = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
-        Ok(NativeLoop { n: plant.n(), m: plant.m(), ad, bd, c: flat(&plant.c), dmat, iz, ia, ts: road.ts, delay, samples, d })
+        Ok(NativeLoop { n: plant.n(), p: plant.p(), lti, feedthrough, iz, ia, ts: road.ts, delay, samples, d })
     }
 
     /// The default system: surrogate plant, default road, 2 samples of delay.
@@ -77,7 +121,7 @@ impl NativeLoop {
 
     /// Runs one design; `record` keeps every series (otherwise only zddot).
     pub fn run(&self, design: &Design, record: bool) -> Trace {
-        let (n, m, p) = (self.n, self.m, self.c.len() / self.n);
+        let (n, p) = (self.n, self.p);
         let mut x = vec![0.0; n];
         let mut xn = vec![0.0; n];
         let mut y = vec![0.0; p];
@@ -85,10 +129,10 @@ impl NativeLoop {
         let mut pid = PidState::default();
         let mut hist = vec![(0.0, 0.0); self.delay + 1];
         let mut tr = Trace { ts: self.ts, ..Default::default() };
-        tr.zddot.reserve(self.samples);
-        let feedthrough = self.dmat.iter().any(|&v| v != 0.0);
+        let mut acc = Accum::default();
         for k in 0..self.samples {
-            matvec(&self.c, &x, &mut y);
+            // D u is added below once u is known (zero for the default plant)
+            self.lti.c.apply(&x, &mut y, false);
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |hist: &[(f64, f64)], u: &mut [f64; 4], idx: usize| {
                 let (ff, fr) = hist[idx];
@@ -96,9 +140,9 @@ impl NativeLoop {
                 *u = [sf + self.d[0][k], sf + self.d[1][k], sr + self.d[2][k], sr + self.d[3][k]];
                 (sf, sr)
             };
-            if feedthrough {
+            if self.feedthrough {
                 apply(&hist, &mut u, self.delay - 1);
-                matvec_add(&self.dmat, &u, &mut y);
+                self.lti.d.apply(&u, &mut y, true);
             }
             let (f, next) = pid_sample(design, self.ts, &pid, y[self.iz], y[self.ia]);
             pid = next;
@@ -106,8 +150,10 @@ impl NativeLoop {
             hist[0] = f;
             let (sf, sr) = apply(&hist, &mut u, self.delay);
             let a = y[self.ia];
-            tr.zddot.push(a);
+            let dk = [self.d[0][k], self.d[1][k], self.d[2][k], self.d[3][k]];
+            acc.add(a, &u, &dk);
             if record {
+                tr.zddot.push(a);
                 tr.z.push(y[self.iz]);
                 for i in 0..4 {
                     tr.u[i].push(u[i]);
@@ -120,10 +166,10 @@ impl NativeLoop {
                 tr.unstable_at = Some(k);
                 break;
             }
-            matvec(&self.ad, &x, &mut xn);
-            matvec_add(&self.bd, &u[..m], &mut xn);
+            self.lti.step(&x, &u, &mut xn);
             std::mem::swap(&mut x, &mut xn);
         }
+        tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         tr
     }
 }

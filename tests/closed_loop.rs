@@ -28,7 +28,7 @@ fn closed_loop(v: u8) -> ClosedLoop {
 
 #[test]
 fn passive_fv_is_the_papers_value() {
-    let native = NativeLoop::default_system().run(&Design::default(), false);
+    let native = NativeLoop::default_system().run(&Design::default(), true);
     assert_eq!(native.zddot.len(), 30_000);
     let fv = native.fv();
     assert!((fv - 85_526.0).abs() <= 1.0, "native passive FV = {fv}");

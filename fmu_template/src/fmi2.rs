@@ -1,7 +1,7 @@
 //! FMI 2.0 C functions, generic over the model; [`crate::export_fmu!`] exports them by name.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, guard, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 
@@ -163,12 +163,13 @@ unsafe fn get_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let out = c_slice_mut(out, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
-        let mut tmp = vec![0.0; n];
-        i.get(fname, ty, vrs, &mut tmp)?;
-        for (o, x) in out.iter_mut().zip(tmp) {
-            *o = conv(x);
-        }
-        Ok(Status::Ok)
+        with_scratch(n, |tmp| {
+            i.get(fname, ty, vrs, tmp)?;
+            for (o, x) in out.iter_mut().zip(tmp.iter()) {
+                *o = conv(*x);
+            }
+            Ok(Status::Ok)
+        })
     }) as c_int
 }
 
@@ -176,8 +177,12 @@ unsafe fn set_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let vals = c_slice(vals, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
-        let tmp: Vec<f64> = vals.iter().map(|&v| conv(v)).collect();
-        st(i.set(fname, ty, vrs, &tmp))
+        with_scratch(vals.len(), |tmp| {
+            for (t, &v) in tmp.iter_mut().zip(vals) {
+                *t = conv(v);
+            }
+            st(i.set(fname, ty, vrs, tmp))
+        })
     }) as c_int
 }
 

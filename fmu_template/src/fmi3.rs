@@ -2,7 +2,7 @@
 //! `fmi3Boolean` arrives as `u8` so that a host passing 2 for true is not undefined behaviour.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, guard, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 
@@ -123,12 +123,13 @@ pub unsafe fn get_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, v
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let out = c_slice_mut(out, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
-        let mut tmp = vec![0.0; nv];
-        i.get(fname, ty, vrs, &mut tmp)?;
-        for (o, x) in out.iter_mut().zip(tmp) {
-            *o = conv(x);
-        }
-        Ok(Status::Ok)
+        with_scratch(nv, |tmp| {
+            i.get(fname, ty, vrs, tmp)?;
+            for (o, x) in out.iter_mut().zip(tmp.iter()) {
+                *o = conv(*x);
+            }
+            Ok(Status::Ok)
+        })
     }) as c_int
 }
 
@@ -136,8 +137,12 @@ pub unsafe fn set_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, v
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let vals = c_slice(vals, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
-        let tmp: Vec<f64> = vals.iter().map(|&v| conv(v)).collect();
-        st(i.set(fname, ty, vrs, &tmp))
+        with_scratch(vals.len(), |tmp| {
+            for (t, &v) in tmp.iter_mut().zip(vals) {
+                *t = conv(v);
+            }
+            st(i.set(fname, ty, vrs, tmp))
+        })
     }) as c_int
 }
 

@@ -255,22 +255,19 @@ impl<M: Model> Instance<M> {
     }
 
     fn check_value(&self, var: &Var, elem: usize, x: f64) -> Result<(), String> {
-        let name = var.element_name(elem);
+        // the name is formatted only on failure: this runs for every value a host sets
+        let bad = |why: String| Err(format!("{} = {x} {why}", var.element_name(elem)));
         if !x.is_finite() {
-            return Err(format!("{name} = {x} is not a finite number"));
+            return bad("is not a finite number".into());
         }
         if var.ty == Type::Integer && x.fract() != 0.0 {
-            return Err(format!("{name} = {x} is not an integer"));
+            return bad("is not an integer".into());
         }
-        if let Some(lo) = var.min {
-            if x < lo {
-                return Err(format!("{name} = {x} is below its minimum {lo}"));
-            }
+        if let Some(lo) = var.min.filter(|&lo| x < lo) {
+            return bad(format!("is below its minimum {lo}"));
         }
-        if let Some(hi) = var.max {
-            if x > hi {
-                return Err(format!("{name} = {x} is above its maximum {hi}"));
-            }
+        if let Some(hi) = var.max.filter(|&hi| x > hi) {
+            return bad(format!("is above its maximum {hi}"));
         }
         Ok(())
     }
@@ -279,7 +276,7 @@ impl<M: Model> Instance<M> {
     pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
-        let mut plan = Vec::with_capacity(vrs.len());
+        // validate everything first: a refused call sets nothing
         let mut k = 0;
         for &vr in vrs {
             let (i, e, n) = self.resolve(vr)?;
@@ -308,15 +305,19 @@ impl<M: Model> Instance<M> {
                     return Err(self.fail(format!("{fname}: {msg}; nothing was set")));
                 }
             }
-            plan.push((var.slot + e, k, n, var.causality == Causality::Parameter));
             k += n;
         }
         if k != vals.len() {
             return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len())));
         }
-        for (slot, k, n, is_param) in plan {
+        let mut k = 0;
+        for &vr in vrs {
+            let (i, e, n) = self.resolve(vr)?;
+            let var = &self.model.info().vars[i];
+            let (slot, is_param) = (var.slot + e, var.causality == Causality::Parameter);
             self.core.values.0[slot..slot + n].copy_from_slice(&vals[k..k + n]);
             self.needs_prepare |= is_param;
+            k += n;
         }
         self.dirty = true;
         Ok(())
@@ -639,6 +640,17 @@ pub fn guard<M: Model>(ptr: *mut Instance<M>, fname: &str, f: impl FnOnce(&mut I
             inst.log(Status::Fatal, "logStatusFatal", &format!("{fname}: internal error (panic): {msg}"));
             Status::Fatal
         }
+    }
+}
+
+/// Runs `f` on a zeroed scratch buffer of `n` values, on the stack when small: the get/set
+/// paths run several times per communication step and must not allocate.
+pub fn with_scratch<R>(n: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    if n <= 16 {
+        let mut buf = [0.0; 16];
+        f(&mut buf[..n])
+    } else {
+        f(&mut vec![0.0; n])
     }
 }
 

@@ -48,6 +48,94 @@ pub fn matvec_add(m: &[f64], x: &[f64], out: &mut [f64]) {
     }
 }
 
+/// A matrix stored by columns, zero columns dropped: `M x` becomes a sum of column axpys,
+/// which the compiler vectorises across rows (row-wise dot products of these 8x8 matrices are
+/// latency-bound, about 4x slower).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sparse {
+    pub rows: usize,
+    pub cols: usize,
+    /// indices of the kept columns
+    index: Vec<usize>,
+    /// their values, column after column (`rows` each)
+    values: Vec<f64>,
+}
+
+impl Sparse {
+    pub fn from_dense(m: &[f64], rows: usize, cols: usize) -> Sparse {
+        let (mut index, mut values) = (vec![], vec![]);
+        for c in 0..cols {
+            if (0..rows).any(|r| m[r * cols + c] != 0.0) {
+                index.push(c);
+                values.extend((0..rows).map(|r| m[r * cols + c]));
+            }
+        }
+        Sparse { rows, cols, index, values }
+    }
+
+    /// `out (+)= M x`.
+    #[inline]
+    pub fn apply(&self, x: &[f64], out: &mut [f64], add: bool) {
+        let out = &mut out[..self.rows];
+        if !add {
+            out.fill(0.0);
+        }
+        if self.rows == 0 {
+            return;
+        }
+        if self.rows == 8 {
+            // the surrogate's size: a fixed-width accumulator the compiler keeps in registers
+            let mut acc: [f64; 8] = out.try_into().unwrap();
+            for (&c, col) in self.index.iter().zip(self.values.chunks_exact(8)) {
+                let xc = x[c];
+                for r in 0..8 {
+                    acc[r] += col[r] * xc;
+                }
+            }
+            out.copy_from_slice(&acc);
+            return;
+        }
+        for (&c, col) in self.index.iter().zip(self.values.chunks_exact(self.rows)) {
+            let xc = x[c];
+            for (o, v) in out.iter_mut().zip(col) {
+                *o += v * xc;
+            }
+        }
+    }
+}
+
+/// A discrete LTI system `x+ = Ad x + Bd u`, `y = C x + D u`.
+#[derive(Clone, Debug, Default)]
+pub struct DiscreteLti {
+    pub ad: Sparse,
+    pub bd: Sparse,
+    pub c: Sparse,
+    pub d: Sparse,
+}
+
+impl DiscreteLti {
+    /// Exact ZOH of the continuous system (row-major A, B, C, D) at step `h`.
+    pub fn zoh(a: &[f64], b: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, h: f64) -> DiscreteLti {
+        let p = c.len() / n;
+        let (ad, bd) = zoh(a, b, n, m, h);
+        DiscreteLti { ad: Sparse::from_dense(&ad, n, n), bd: Sparse::from_dense(&bd, n, m), c: Sparse::from_dense(c, p, n), d: Sparse::from_dense(d, p, m) }
+    }
+
+    /// `y = C x + D u`.
+    #[inline]
+    pub fn output(&self, x: &[f64], u: &[f64], y: &mut [f64]) {
+        self.c.apply(x, y, false);
+        self.d.apply(u, y, true);
+    }
+
+    /// `x_next = Ad x + Bd u`.
+    #[inline]
+    pub fn step(&self, x: &[f64], u: &[f64], x_next: &mut [f64]) {
+        self.ad.apply(x, x_next, false);
+        self.bd.apply(u, x_next, true);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -59,6 +147,19 @@ mod tests {
         let (ad, bd) = zoh(&[-a], &[b], 1, 1, h);
         assert!((ad[0] - (-a * h).exp()).abs() < 1e-15);
         assert!((bd[0] - b * (1.0 - (-a * h).exp()) / a).abs() < 1e-15);
+    }
+
+    #[test]
+    fn column_product_equals_dense() {
+        let m = [1.0, 0.0, 2.0, 0.0, 0.0, 0.0, -3.0, 4.0, 0.5];
+        let x = [0.3, -1.2, 2.5];
+        let mut dense = [0.0; 3];
+        matvec(&m, &x, &mut dense);
+        let mut sp = [0.0; 3];
+        Sparse::from_dense(&m, 3, 3).apply(&x, &mut sp, false);
+        for (a, b) in dense.iter().zip(sp) {
+            assert!((a - b).abs() < 1e-15);
+        }
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! Co-Simulation steps with the exact zero-order hold (matrix exponential, cached per step
 //! size); Model Exchange exposes states, derivatives, nominals and directional derivatives.
 
-use crate::linalg::{matvec, matvec_add, zoh};
+use crate::linalg::{matvec, matvec_add, zoh, DiscreteLti, Sparse};
 use fmu_template::{Model, ModelInfo, Values, Var, VarId};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -194,7 +194,12 @@ pub struct Plant {
     no_feedthrough: bool,
     /// A, B, C, D as last prepared, row-major and contiguous (the parameter slots).
     mats: Vec<f64>,
-    zoh: Vec<(u64, Vec<f64>, Vec<f64>)>,
+    /// the continuous system as (A, B) and (C, D)
+    cont: DiscreteLti,
+    zoh: Vec<(u64, DiscreteLti)>,
+    /// scratch copies of x and u, so that no step allocates
+    sx: Vec<f64>,
+    su: Vec<f64>,
 }
 
 impl Plant {
@@ -252,7 +257,7 @@ impl Plant {
         info.documentation = documentation(spec);
         let id = |i: usize, len: usize| VarId { index: i, slot: info.vars[i].slot, len };
         let (u, y, x, dx) = (id(u0, m), id(y0, p), id(x0, n), id(dx0, n));
-        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], zoh: vec![] }
+        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], sx: vec![0.0; n], su: vec![0.0; m] }
     }
 
     fn split(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
@@ -268,13 +273,18 @@ impl Plant {
         if let Some(i) = self.zoh.iter().position(|z| z.0 == key) {
             return i;
         }
-        let (a, b, _, _) = self.split();
-        let (ad, bd) = zoh(a, b, self.n, self.m, h);
+        let (a, b, c, d) = self.split();
+        let lti = DiscreteLti::zoh(a, b, c, d, self.n, self.m, h);
         if self.zoh.len() >= 8 {
             self.zoh.remove(0);
         }
-        self.zoh.push((key, ad, bd));
+        self.zoh.push((key, lti));
         self.zoh.len() - 1
+    }
+
+    fn load_xu(&mut self, v: &Values) {
+        self.sx.copy_from_slice(v.slice(self.x));
+        self.su.copy_from_slice(v.slice(self.u));
     }
 }
 
@@ -377,47 +387,34 @@ impl Model for Plant {
             }
             self.mats = now.to_vec();
             self.zoh.clear();
+            let (a, b, c, d) = self.split();
+            let (n, m, p) = (self.n, self.m, self.p);
+            self.cont = DiscreteLti { ad: Sparse::from_dense(a, n, n), bd: Sparse::from_dense(b, n, m), c: Sparse::from_dense(c, p, n), d: Sparse::from_dense(d, p, m) };
         }
         Ok(())
     }
 
     fn outputs(&mut self, v: &mut Values, _t: f64) {
-        let (n, m, p) = (self.n, self.m, self.p);
-        let (a, b, c, d) = self.split();
-        let x = v.0[self.x.slot..self.x.slot + n].to_vec();
-        let u = v.0[self.u.slot..self.u.slot + m].to_vec();
-        let mut y = vec![0.0; p];
-        matvec(c, &x, &mut y);
-        if !self.no_feedthrough {
-            matvec_add(d, &u, &mut y);
-        }
-        v.0[self.y.slot..self.y.slot + p].copy_from_slice(&y);
-        let mut dx = vec![0.0; n];
-        if !a.is_empty() {
-            matvec(a, &x, &mut dx);
-            matvec_add(b, &u, &mut dx);
-        }
-        v.0[self.dx.slot..self.dx.slot + n].copy_from_slice(&dx);
+        self.load_xu(v);
+        // y = C x + D u; der(x) = A x + B u (the continuous system's "step" is its derivative)
+        let (y, dx) = (self.y, self.dx);
+        self.cont.output(&self.sx, &self.su, v.slice_mut(y));
+        self.cont.step(&self.sx, &self.su, v.slice_mut(dx));
     }
 
     fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
-        let (n, m) = (self.n, self.m);
         let k = self.zoh_for(h);
-        let (_, ad, bd) = &self.zoh[k];
-        let x = v.0[self.x.slot..self.x.slot + n].to_vec();
-        let u = &v.0[self.u.slot..self.u.slot + m];
-        let mut xn = vec![0.0; n];
-        matvec(ad, &x, &mut xn);
-        matvec_add(bd, u, &mut xn);
-        if let Some(i) = xn.iter().position(|s| !s.is_finite()) {
-            return Err(format!("state {} became {} (the plant diverges for these inputs)", self.info.vars[self.x.index + i].name, xn[i]));
+        self.load_xu(v);
+        let x = self.x;
+        self.zoh[k].1.step(&self.sx, &self.su, v.slice_mut(x));
+        if let Some(i) = v.slice(x).iter().position(|s| !s.is_finite()) {
+            return Err(format!("state {} became {} (the plant diverges for these inputs)", self.info.vars[self.x.index + i].name, v.slice(x)[i]));
         }
-        v.0[self.x.slot..self.x.slot + n].copy_from_slice(&xn);
         Ok(())
     }
 
     fn derivatives(&mut self, v: &Values, dx: &mut [f64]) {
-        dx.copy_from_slice(&v.0[self.dx.slot..self.dx.slot + self.n]);
+        dx.copy_from_slice(v.slice(self.dx));
     }
 
     fn partial(&self, _v: &Values, unknown: usize, known: usize) -> Option<f64> {

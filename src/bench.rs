@@ -1,0 +1,99 @@
+//! `codesign bench`: one closed-loop evaluation (30 s at 1 kHz) on the native path and
+//! through the FMUs (FMI 2.0, FMI 3.0), measured side by side in one run (interleaved
+//! rounds, medians), and pool throughput with 1 and 2 threads.
+
+use crate::cosim::ClosedLoop;
+use crate::fmu::Fmu;
+use crate::native::NativeLoop;
+use crate::pool::{Evaluate, Factory, Pool};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+use suspension_models::Design;
+
+/// Designs the bench cycles through: passive, acceleration loop, position loop, both.
+pub fn designs() -> Vec<Design> {
+    vec![
+        Design::default(),
+        Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.02, kp_zdd_r: 0.02, ki_zdd_f: 0.001, ki_zdd_r: 0.001, ..Default::default() },
+        Design { i_act_f: 2, i_act_r: 2, b_sen_z: true, b_cl_z: true, kp_z_f: 0.5, kp_z_r: 0.4, kd_z_f: 0.005, kd_z_r: 0.004, ..Default::default() },
+        Design {
+            i_act_f: 3, i_act_r: 2, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true,
+            kp_z_f: 1.0, ki_z_f: 0.01, kd_z_f: 0.002, kp_z_r: 0.8, kp_zdd_f: 0.03, ki_zdd_f: 0.005, kd_zdd_f: 1e-5, kp_zdd_r: 0.01, ki_zdd_r: 0.002,
+            ..Default::default()
+        },
+    ]
+}
+
+pub struct Fmus {
+    pub plant: Fmu,
+    pub ctrl: Fmu,
+    pub road: Fmu,
+}
+
+impl Fmus {
+    pub fn open(dir: &Path, version: u8) -> Result<Fmus, String> {
+        let o = |n: &str| Fmu::open(dir.join(format!("fmi{version}")).join(format!("{n}.fmu"))).map_err(|e| e.to_string());
+        Ok(Fmus { plant: o("SuspensionPlant")?, ctrl: o("SuspensionController")?, road: o("RoadDisturbance")? })
+    }
+    pub fn closed_loop(&self) -> Result<ClosedLoop, String> {
+        ClosedLoop::new(&self.plant, &self.ctrl, &self.road, 1e-3, 30.0).map_err(|e| e.to_string())
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[v.len() / 2]
+}
+
+fn time_us(e: &mut dyn Evaluate, d: &Design) -> Result<f64, String> {
+    let t = Instant::now();
+    e.evaluate(d)?;
+    Ok(t.elapsed().as_secs_f64() * 1e6)
+}
+
+pub fn run(fmu_dir: &PathBuf, rounds: usize) -> Result<(), String> {
+    let designs = designs();
+    let mut native = NativeLoop::default_system();
+    let f2 = Arc::new(Fmus::open(fmu_dir, 2)?);
+    let f3 = Fmus::open(fmu_dir, 3)?;
+    let (mut c2, mut c3) = (f2.closed_loop()?, f3.closed_loop()?);
+    // warm-up: caches (ZOH, road) and page faults
+    for e in [&mut native as &mut dyn Evaluate, &mut c2, &mut c3] {
+        e.evaluate(&designs[0])?;
+    }
+    let (mut tn, mut t2, mut t3) = (vec![], vec![], vec![]);
+    for r in 0..rounds {
+        let d = &designs[r % designs.len()];
+        tn.push(time_us(&mut native, d)?);
+        t2.push(time_us(&mut c2, d)?);
+        t3.push(time_us(&mut c3, d)?);
+    }
+    let (n_us, f2_us, f3_us) = (median(tn), median(t2), median(t3));
+    println!("one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds:");
+    println!("  native path      {n_us:>10.1} us");
+    println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
+    println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
+
+    let batch: Vec<Design> = (0..4 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
+    let mut rate = vec![];
+    for threads in [1, 2] {
+        let f = f2.clone();
+        let factory: Factory = Arc::new(move |_| Ok(Box::new(f.closed_loop()?) as Box<dyn Evaluate>));
+        let pool = Pool::new(threads, factory)?;
+        pool.map(&batch[..threads]); // warm-up
+        let t = Instant::now();
+        for r in pool.map(&batch) {
+            r?;
+        }
+        let per_s = batch.len() as f64 / t.elapsed().as_secs_f64();
+        println!("  pool, {threads} thread(s), FMI 2.0: {per_s:>8.1} evaluations/s ({} evaluations)", batch.len());
+        rate.push(per_s);
+    }
+    let speedup = rate[1] / rate[0];
+    println!(
+        "bench: native_us={n_us:.1} fmi2_us={f2_us:.1} fmi3_us={f3_us:.1} fmi2_over_native={:.2} speedup_2_threads={speedup:.2}",
+        f2_us / n_us
+    );
+    Ok(())
+}

@@ -1,0 +1,150 @@
+//! Small SVG line plots (stacked panels sharing the time axis) and CSV writing.
+
+use std::fmt::Write;
+
+pub struct Series<'a> {
+    pub label: &'a str,
+    pub y: &'a [f64],
+}
+
+pub struct Panel<'a> {
+    pub ylabel: &'a str,
+    pub series: Vec<Series<'a>>,
+}
+
+const COLORS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"];
+
+/// Keeps the min and max of each bucket so spikes survive the thinning to ~`n` points.
+fn decimate(t: &[f64], y: &[f64], n: usize) -> Vec<(f64, f64)> {
+    let len = t.len().min(y.len());
+    if len <= n {
+        return (0..len).map(|i| (t[i], y[i])).collect();
+    }
+    let bucket = len.div_ceil(n / 2);
+    let mut out = Vec::with_capacity(n + 2);
+    for start in (0..len).step_by(bucket) {
+        let end = (start + bucket).min(len);
+        let (mut lo, mut hi) = (start, start);
+        for i in start..end {
+            if y[i] < y[lo] {
+                lo = i;
+            }
+            if y[i] > y[hi] {
+                hi = i;
+            }
+        }
+        let (a, b) = if lo < hi { (lo, hi) } else { (hi, lo) };
+        out.push((t[a], y[a]));
+        if b != a {
+            out.push((t[b], y[b]));
+        }
+    }
+    out
+}
+
+fn nice(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if x.abs() >= 1e4 || x.abs() < 1e-2 {
+        format!("{x:.1e}")
+    } else {
+        format!("{}", (x * 1000.0).round() / 1000.0)
+    }
+}
+
+/// Stacked panels over a shared x axis.
+pub fn panels(title: &str, xlabel: &str, t: &[f64], panels: &[Panel]) -> String {
+    let (w, ph, left, top) = (900.0, 220.0, 90.0, 40.0);
+    let h = top + ph * panels.len() as f64 + 50.0;
+    let mut s = String::new();
+    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
+    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+    let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0).max(1e-12));
+    let pw = w - left - 30.0;
+    for (pi, p) in panels.iter().enumerate() {
+        let y0 = top + ph * pi as f64;
+        let inner = ph - 40.0;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for se in &p.series {
+            for &v in se.y.iter().filter(|v| v.is_finite()) {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        if hi - lo < 1e-12 {
+            (lo, hi) = (lo - 1.0, hi + 1.0);
+        }
+        let sx = |x: f64| left + (x - t0) / (t1 - t0) * pw;
+        let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
+        writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
+        for k in 0..=4 {
+            let v = lo + (hi - lo) * k as f64 / 4.0;
+            writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
+        }
+        writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(p.ylabel)).unwrap();
+        for (si, se) in p.series.iter().enumerate() {
+            let pts: String = decimate(t, se.y, 2400).iter().filter(|(_, y)| y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
+            let c = COLORS[si % COLORS.len()];
+            writeln!(s, r#"<polyline fill="none" stroke="{c}" stroke-width="1" points="{pts}"/>"#).unwrap();
+            writeln!(s, r#"<text x="{}" y="{}" fill="{c}">{}</text>"#, left + 10.0 + 150.0 * si as f64, y0 + 14.0, xml(se.label)).unwrap();
+        }
+        if pi == panels.len() - 1 {
+            for k in 0..=6 {
+                let x = t0 + (t1 - t0) * k as f64 / 6.0;
+                writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, sx(x), y0 + inner + 16.0, nice(x)).unwrap();
+            }
+            writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, left + pw / 2.0, y0 + inner + 34.0, xml(xlabel)).unwrap();
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn xml(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// CSV with a quoted header, time first (the FMI Cross-Check layout).
+pub fn csv(columns: &[(&str, &[f64])]) -> String {
+    let mut s = columns.iter().map(|(n, _)| format!("\"{n}\"")).collect::<Vec<_>>().join(",");
+    s.push('\n');
+    let rows = columns.iter().map(|(_, v)| v.len()).min().unwrap_or(0);
+    for r in 0..rows {
+        let line: Vec<String> = columns.iter().map(|(_, v)| format!("{:?}", v[r])).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+pub fn write(path: &std::path::Path, text: &str) -> Result<(), String> {
+    if let Some(d) = path.parent() {
+        std::fs::create_dir_all(d).map_err(|e| format!("cannot create {}: {e}", d.display()))?;
+    }
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_the_extremes() {
+        let t: Vec<f64> = (0..10_000).map(|i| i as f64).collect();
+        let mut y = vec![0.0; 10_000];
+        y[4321] = 7.0;
+        y[8000] = -3.0;
+        let d = decimate(&t, &y, 100);
+        assert!(d.len() <= 102);
+        assert!(d.contains(&(4321.0, 7.0)) && d.contains(&(8000.0, -3.0)));
+    }
+
+    #[test]
+    fn csv_has_a_quoted_header_and_exact_numbers() {
+        let c = csv(&[("time", &[0.0, 0.001]), ("zddot", &[1.5, 0.1 + 0.2])]);
+        assert_eq!(c, "\"time\",\"zddot\"\n0.0,1.5\n0.001,0.30000000000000004\n");
+    }
+}
