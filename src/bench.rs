@@ -2,8 +2,8 @@
 //! through the FMUs (FMI 2.0, FMI 3.0), measured side by side in one run (interleaved
 //! rounds, medians), and pool throughput with 1 and 2 threads.
 
-use crate::cosim::ClosedLoop;
-use crate::fmu::Fmu;
+use crate::cosim::System;
+use crate::system::SystemSpec;
 use crate::native::NativeLoop;
 use crate::pool::{Evaluate, Factory, Pool};
 use std::path::{Path, PathBuf};
@@ -25,20 +25,9 @@ pub fn designs() -> Vec<Design> {
     ]
 }
 
-pub struct Fmus {
-    pub plant: Fmu,
-    pub ctrl: Fmu,
-    pub road: Fmu,
-}
-
-impl Fmus {
-    pub fn open(dir: &Path, version: u8) -> Result<Fmus, String> {
-        let o = |n: &str| Fmu::open(dir.join(format!("fmi{version}")).join(format!("{n}.fmu"))).map_err(|e| e.to_string());
-        Ok(Fmus { plant: o("SuspensionPlant")?, ctrl: o("SuspensionController")?, road: o("RoadDisturbance")? })
-    }
-    pub fn closed_loop(&self) -> Result<ClosedLoop, String> {
-        ClosedLoop::new(&self.plant, &self.ctrl, &self.road, 1e-3, 30.0).map_err(|e| e.to_string())
-    }
+/// The default system over the FMUs in `dir` (FMI `version`).
+pub fn default_system(dir: &Path, version: u8) -> Result<System, String> {
+    System::from_spec(&SystemSpec::default_system(dir, version)).map_err(|e| e.to_string())
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -55,9 +44,7 @@ fn time_us(e: &mut dyn Evaluate, d: &Design) -> Result<f64, String> {
 pub fn run(fmu_dir: &PathBuf, rounds: usize) -> Result<(), String> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
-    let f2 = Arc::new(Fmus::open(fmu_dir, 2)?);
-    let f3 = Fmus::open(fmu_dir, 3)?;
-    let (mut c2, mut c3) = (f2.closed_loop()?, f3.closed_loop()?);
+    let (mut c2, mut c3) = (default_system(fmu_dir, 2)?, default_system(fmu_dir, 3)?);
     // warm-up: caches (ZOH, road) and page faults
     for e in [&mut native as &mut dyn Evaluate, &mut c2, &mut c3] {
         e.evaluate(&designs[0])?;
@@ -78,8 +65,8 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize) -> Result<(), String> {
     let batch: Vec<Design> = (0..4 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
     let mut rate = vec![];
     for threads in [1, 2] {
-        let f = f2.clone();
-        let factory: Factory = Arc::new(move |_| Ok(Box::new(f.closed_loop()?) as Box<dyn Evaluate>));
+        let dir = fmu_dir.clone();
+        let factory: Factory = Arc::new(move |_| Ok(Box::new(default_system(&dir, 2)?) as Box<dyn Evaluate>));
         let pool = Pool::new(threads, factory)?;
         pool.map(&batch[..threads]); // warm-up
         let t = Instant::now();

@@ -1,56 +1,79 @@
-//! The closed loop through FMUs: road -> controller -> plant, Co-Simulation, fixed step.
+//! The master: any system of FMUs, fixed communication step, Gauss-Seidel along the signal
+//! flow; Model Exchange components are integrated by the master.
 //!
-//! Step order (Gauss-Seidel along the signal flow), at each communication point t_k:
-//! 1. read the road's `d_*` and the plant's `z`, `zddot` (plant outputs at t_k);
-//! 2. set them on the controller and read its `u_*` (the controller's sample at t_k);
-//! 3. set `u_*` on the plant;
-//! 4. step road, controller and plant from t_k to t_k + h.
-//! With the plant's D = 0 this reproduces the reference equations exactly.
+//! **Step order.** Components are sorted so that a component whose outputs depend directly on
+//! its inputs (declared in its model structure) comes after every component it reads from.
+//! At each communication point t_k, for each component in that order, the master reads the
+//! outputs its inputs are connected to and sets them; every output it reads is then final for
+//! t_k (its component was handled before it, or has no direct feedthrough). Then every
+//! component advances to t_k + h: Co-Simulation through `doStep`, Model Exchange by the
+//! master's integrator with the inputs held (RK4 with fixed substeps, or adaptive Dopri5 from
+//! `ode_solvers`), handling time events inside the step and those at t_k right after the
+//! component's inputs are set. For the default system the order is road, controller, plant,
+//! which reproduces the reference equations exactly.
 
-use crate::fmu::{Fmu, FmiError, Kind, LoadError, Slave, VarType};
+use crate::fmu::{EventUpdate, FmiError, Fmu, Kind, LoadError, Slave, VarType};
 use crate::native::{Accum, Trace, DIVERGENCE_MM_S2};
+use crate::system::{split, ComponentSpec, SystemSpec};
+use std::cell::RefCell;
 use suspension_models::{Design, DESIGN_KEYS};
 
-const CORNERS: [&str; 4] = ["fr", "fl", "rr", "rl"];
+const TIME_EPS: f64 = 1e-9;
 
-/// Value references the loop needs, resolved by name and checked for type once.
-struct Wiring {
-    d_out: [u32; 4],
-    y_out: [u32; 2],
-    /// z, zddot, d_fr, d_fl, d_rr, d_rl
-    ctrl_in: [u32; 6],
-    u_out: [u32; 4],
-    u_in: [u32; 4],
-    fsat: [u32; 2],
-    design: [(u32, VarType); 18],
+#[derive(Clone, Copy, Debug)]
+enum Start {
+    Real(u32, f64),
+    Int(u32, i32),
+    Bool(u32, bool),
 }
 
-fn real(f: &Fmu, name: &str) -> Result<u32, LoadError> {
-    let v = f.var(name)?;
-    if v.ty != VarType::Real {
-        return Err(LoadError(format!("{}: '{name}' is {:?}, expected a Real/Float64", f.path.display(), v.ty)));
-    }
-    Ok(v.vr)
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Solver {
+    Rk4(usize),
+    Dopri5(f64),
 }
 
-pub struct ClosedLoop {
-    road: Box<dyn Slave>,
-    ctrl: Box<dyn Slave>,
-    plant: Box<dyn Slave>,
-    w: Wiring,
-    pub h: f64,
-    pub samples: usize,
+struct Me {
+    x: Vec<f64>,
+    next_event: Option<f64>,
+    solver: Solver,
+}
+
+struct Component {
+    name: String,
+    _fmu: Fmu,
+    slave: Box<dyn Slave>,
+    starts: Vec<Start>,
+    me: Option<Me>,
+}
+
+/// The connections into one component, grouped by source so that each source is read once.
+struct Inbound {
+    dest: usize,
+    sources: Vec<(usize, Vec<u32>, Vec<usize>)>,
+    dest_vrs: Vec<u32>,
+    dest_conns: Vec<usize>,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Probe {
+    /// the value of connection i
+    Conn(usize),
+    /// read from a component
+    Var(usize, u32),
 }
 
 #[derive(Debug)]
 pub enum EvalError {
     Fmi(FmiError),
+    Solver(String),
 }
 
 impl std::fmt::Display for EvalError {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         match self {
             EvalError::Fmi(e) => write!(f, "{e}"),
+            EvalError::Solver(e) => f.write_str(e),
         }
     }
 }
@@ -61,101 +84,400 @@ impl From<FmiError> for EvalError {
     }
 }
 
-impl ClosedLoop {
-    pub fn new(plant: &Fmu, ctrl: &Fmu, road: &Fmu, h: f64, stop: f64) -> Result<ClosedLoop, LoadError> {
-        let arr4 = |f: &Fmu, fmt: &dyn Fn(&str) -> String| -> Result<[u32; 4], LoadError> {
-            let mut o = [0; 4];
-            for (i, c) in CORNERS.iter().enumerate() {
-                o[i] = real(f, &fmt(c))?;
-            }
-            Ok(o)
-        };
-        let mut design = [(0u32, VarType::Real); 18];
-        for (i, k) in DESIGN_KEYS.iter().enumerate() {
-            let v = ctrl.var(k)?;
-            design[i] = (v.vr, v.ty);
+pub struct System {
+    comps: Vec<Component>,
+    order: Vec<usize>,
+    inbound: Vec<Inbound>,
+    buf: Vec<f64>,
+    z: Probe,
+    zddot: Probe,
+    u: [Probe; 4],
+    d: [Probe; 4],
+    design: Option<(usize, Vec<(u32, VarType)>)>,
+    pub h: f64,
+    pub samples: usize,
+}
+
+/// The closed loop of the paper: the default system.
+pub type ClosedLoop = System;
+
+fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, LoadError> {
+    let mut out = vec![];
+    for (name, val) in &c.start {
+        let v = fmu.var(name)?;
+        let bad = |want: &str| LoadError(format!("component '{}': start value {name} = {val} is not {want}", c.name));
+        out.push(match v.ty {
+            VarType::Real => Start::Real(v.vr, val.as_float().or(val.as_integer().map(|i| i as f64)).ok_or_else(|| bad("a number"))?),
+            VarType::Integer => Start::Int(v.vr, val.as_integer().and_then(|i| i32::try_from(i).ok()).ok_or_else(|| bad("a 32-bit integer"))?),
+            VarType::Boolean => Start::Bool(v.vr, val.as_bool().ok_or_else(|| bad("true or false"))?),
+            _ => return Err(LoadError(format!("component '{}': {name} has a type the master does not set", c.name))),
+        });
+    }
+    Ok(out)
+}
+
+impl System {
+    /// Opens the FMUs, checks every connection, derives the step order and instantiates.
+    pub fn from_spec(spec: &SystemSpec) -> Result<System, LoadError> {
+        let mut comps = vec![];
+        for c in &spec.components {
+            let fmu = Fmu::open(spec.fmu_path(c))?;
+            let kind = if c.interface == "me" { Kind::ModelExchange } else { Kind::CoSimulation };
+            let starts = start_values(&fmu, c)?;
+            let slave = fmu.instantiate(&c.name, kind, false)?;
+            let me = (kind == Kind::ModelExchange).then(|| Me {
+                x: vec![0.0; fmu.md.n_states],
+                next_event: None,
+                solver: if c.solver == "dopri5" { Solver::Dopri5(c.tolerance) } else { Solver::Rk4(c.substeps) },
+            });
+            comps.push(Component { name: c.name.clone(), _fmu: fmu, slave, starts, me });
         }
-        let w = Wiring {
-            d_out: arr4(road, &|c| format!("d_{c}"))?,
-            y_out: [real(plant, "z")?, real(plant, "zddot")?],
-            ctrl_in: {
-                let d = arr4(ctrl, &|c| format!("d_{c}"))?;
-                [real(ctrl, "z")?, real(ctrl, "zddot")?, d[0], d[1], d[2], d[3]]
-            },
-            u_out: arr4(ctrl, &|c| format!("u_{c}"))?,
-            u_in: arr4(plant, &|c| format!("u_{c}"))?,
-            fsat: [real(ctrl, "f_front_sat")?, real(ctrl, "f_rear_sat")?],
-            design,
+        let idx = |name: &str| comps.iter().position(|c| c.name == name).unwrap();
+        // resolve and check the connections
+        let mut conns = vec![];
+        for conn in &spec.connections {
+            let (sc, sv) = split(&conn.from).map_err(LoadError)?;
+            let (dc, dv) = split(&conn.to).map_err(LoadError)?;
+            let (si, di) = (idx(sc), idx(dc));
+            let s = comps[si]._fmu.var(sv)?;
+            let d = comps[di]._fmu.var(dv)?;
+            let ends = format!("connection {} -> {}", conn.from, conn.to);
+            if s.causality != "output" {
+                return Err(LoadError(format!("{ends}: '{}' is {}, not an output", conn.from, s.causality)));
+            }
+            if d.causality != "input" {
+                return Err(LoadError(format!("{ends}: '{}' is {}, not an input", conn.to, d.causality)));
+            }
+            if s.ty != d.ty {
+                return Err(LoadError(format!("{ends}: type mismatch, {:?} -> {:?}", s.ty, d.ty)));
+            }
+            if s.ty != VarType::Real {
+                return Err(LoadError(format!("{ends}: only Real (Float64) connections are supported, this one is {:?}", s.ty)));
+            }
+            if let (Some(a), Some(b)) = (&s.unit, &d.unit) {
+                if a != b {
+                    return Err(LoadError(format!("{ends}: unit mismatch, '{}' is in {a} but '{}' is in {b}", conn.from, conn.to)));
+                }
+            }
+            let feed = comps[si]._fmu.md.feedthrough(s.vr);
+            conns.push((si, s.vr, di, d.vr, feed));
+        }
+        let order = step_order(&comps, &conns)?;
+        let inbound = order
+            .iter()
+            .map(|&dest| {
+                let mut sources: Vec<(usize, Vec<u32>, Vec<usize>)> = vec![];
+                let (mut dest_vrs, mut dest_conns) = (vec![], vec![]);
+                for (ci, &(si, svr, di, dvr, _)) in conns.iter().enumerate().filter(|(_, c)| c.2 == dest) {
+                    let _ = di;
+                    match sources.iter_mut().find(|s| s.0 == si) {
+                        Some(s) => {
+                            s.1.push(svr);
+                            s.2.push(ci);
+                        }
+                        None => sources.push((si, vec![svr], vec![ci])),
+                    }
+                    dest_vrs.push(dvr);
+                    dest_conns.push(ci);
+                }
+                Inbound { dest, sources, dest_vrs, dest_conns }
+            })
+            .collect();
+        let probe = |name: &str| -> Result<Probe, LoadError> {
+            if let Some(i) = spec.connections.iter().position(|c| c.from == name || c.to == name) {
+                return Ok(Probe::Conn(i));
+            }
+            let (c, v) = split(name).map_err(|e| LoadError(format!("probe: {e}")))?;
+            let ci = comps.iter().position(|x| x.name == c).ok_or_else(|| LoadError(format!("probe '{name}': no component '{c}'")))?;
+            Ok(Probe::Var(ci, comps[ci]._fmu.var(v)?.vr))
         };
-        Ok(ClosedLoop {
-            road: road.instantiate("road", Kind::CoSimulation, false)?,
-            ctrl: ctrl.instantiate("controller", Kind::CoSimulation, false)?,
-            plant: plant.instantiate("plant", Kind::CoSimulation, false)?,
-            w,
-            h,
-            samples: (stop / h).round() as usize,
-        })
+        let p = &spec.probes;
+        let (z, zddot) = (probe(&p.z)?, probe(&p.zddot)?);
+        let mut u = [Probe::Conn(0); 4];
+        let mut d = [Probe::Conn(0); 4];
+        for i in 0..4 {
+            u[i] = probe(&p.u[i])?;
+            d[i] = probe(&p.d[i])?;
+        }
+        let design = match comps.iter().position(|c| c.name == spec.design) {
+            Some(ci) => {
+                let mut keys = vec![];
+                for k in DESIGN_KEYS {
+                    let v = comps[ci]._fmu.var(k)?;
+                    keys.push((v.vr, v.ty));
+                }
+                Some((ci, keys))
+            }
+            None => None,
+        };
+        Ok(System { buf: vec![0.0; conns.len()], comps, order, inbound, z, zddot, u, d, design, h: spec.step, samples: (spec.stop / spec.step).round() as usize })
+    }
+
+    /// The component names in step order.
+    pub fn order(&self) -> Vec<&str> {
+        self.order.iter().map(|&i| self.comps[i].name.as_str()).collect()
     }
 
     fn set_design(&mut self, d: &Design) -> Result<(), FmiError> {
+        let Some((ci, keys)) = &self.design else { return Ok(()) };
         let vals = d.to_vec();
-        for (i, &(vr, ty)) in self.w.design.iter().enumerate() {
+        let s = &mut self.comps[*ci].slave;
+        for (i, &(vr, ty)) in keys.iter().enumerate() {
             match ty {
-                VarType::Integer => self.ctrl.set_int(&[vr], &[vals[i] as i32])?,
-                VarType::Boolean => self.ctrl.set_bool(&[vr], &[vals[i] != 0.0])?,
-                _ => self.ctrl.set_real(&[vr], &[vals[i]])?,
+                VarType::Integer => s.set_int(&[vr], &[vals[i] as i32])?,
+                VarType::Boolean => s.set_bool(&[vr], &[vals[i] != 0.0])?,
+                _ => s.set_real(&[vr], &[vals[i]])?,
             }
         }
         Ok(())
     }
 
-    /// One evaluation from t = 0: reset, parameters, initialisation, stepping.
+    /// Reads the sources of component `k`-th in order and sets its inputs.
+    fn propagate(&mut self, k: usize) -> Result<(), FmiError> {
+        let mut tmp = [0.0f64; 32];
+        let ib = &self.inbound[k];
+        for (si, vrs, conns) in &ib.sources {
+            let n = vrs.len();
+            let vals = &mut tmp[..n];
+            self.comps[*si].slave.get_real(vrs, vals)?;
+            for (c, v) in conns.iter().zip(vals.iter()) {
+                self.buf[*c] = *v;
+            }
+        }
+        if !ib.dest_vrs.is_empty() {
+            let n = ib.dest_vrs.len();
+            for (t, c) in tmp[..n].iter_mut().zip(&ib.dest_conns) {
+                *t = self.buf[*c];
+            }
+            self.comps[ib.dest].slave.set_real(&ib.dest_vrs, &tmp[..n])?;
+        }
+        Ok(())
+    }
+
+    fn read(&mut self, p: Probe) -> Result<f64, FmiError> {
+        match p {
+            Probe::Conn(i) => Ok(self.buf[i]),
+            Probe::Var(c, vr) => {
+                let mut o = [0.0];
+                self.comps[c].slave.get_real(&[vr], &mut o)?;
+                Ok(o[0])
+            }
+        }
+    }
+
+    /// One evaluation from t = 0: reset, start values, design, initialisation, stepping.
     pub fn run(&mut self, design: &Design, record: bool) -> Result<Trace, EvalError> {
-        for s in [&mut self.road, &mut self.ctrl, &mut self.plant] {
-            s.reset()?;
+        let stop = Some(self.samples as f64 * self.h);
+        for c in &mut self.comps {
+            c.slave.reset()?;
+            for s in &c.starts {
+                match *s {
+                    Start::Real(vr, v) => c.slave.set_real(&[vr], &[v])?,
+                    Start::Int(vr, v) => c.slave.set_int(&[vr], &[v])?,
+                    Start::Bool(vr, v) => c.slave.set_bool(&[vr], &[v])?,
+                }
+            }
         }
         self.set_design(design)?;
-        let stop = Some(self.samples as f64 * self.h);
-        for s in [&mut self.road, &mut self.ctrl, &mut self.plant] {
-            s.enter_init(0.0, stop, None)?;
+        for c in &mut self.comps {
+            c.slave.enter_init(0.0, stop, None)?;
         }
-        for s in [&mut self.road, &mut self.ctrl, &mut self.plant] {
-            s.exit_init()?;
+        // initial values flow along the step order before initialisation ends
+        for k in 0..self.order.len() {
+            self.propagate(k)?;
         }
-        let w = &self.w;
+        for c in &mut self.comps {
+            c.slave.exit_init()?;
+            if let Some(me) = c.me.as_mut() {
+                me.next_event = event_iteration(c.slave.as_mut())?;
+                c.slave.enter_continuous_time_mode()?;
+                c.slave.get_states(&mut me.x)?;
+            }
+        }
         let mut tr = Trace { ts: self.h, ..Default::default() };
         let mut acc = Accum::default();
-        let (mut d, mut y, mut u, mut fs) = ([0.0; 4], [0.0; 2], [0.0; 4], [0.0; 2]);
+        let (mut u, mut d) = ([0.0; 4], [0.0; 4]);
         for k in 0..self.samples {
             let t = k as f64 * self.h;
-            self.road.get_real(&w.d_out, &mut d)?;
-            self.plant.get_real(&w.y_out, &mut y)?;
-            let ins = [y[0], y[1], d[0], d[1], d[2], d[3]];
-            self.ctrl.set_real(&w.ctrl_in, &ins)?;
-            self.ctrl.get_real(&w.u_out, &mut u)?;
-            self.plant.set_real(&w.u_in, &u)?;
-            acc.add(y[1], &u, &d);
+            for j in 0..self.order.len() {
+                self.propagate(j)?;
+                let c = &mut self.comps[self.order[j]];
+                if let Some(me) = c.me.as_mut() {
+                    if me.next_event.is_some_and(|te| te <= t + TIME_EPS) {
+                        me.next_event = handle_event(c.slave.as_mut(), &mut me.x)?;
+                    }
+                }
+            }
+            let a = self.read(self.zddot)?;
+            for i in 0..4 {
+                u[i] = self.read(self.u[i])?;
+                d[i] = self.read(self.d[i])?;
+            }
+            acc.add(a, &u, &d);
             if record {
-                tr.zddot.push(y[1]);
-                self.ctrl.get_real(&w.fsat, &mut fs)?;
-                tr.z.push(y[0]);
+                tr.zddot.push(a);
+                let z = self.read(self.z)?;
+                tr.z.push(z);
                 for i in 0..4 {
                     tr.u[i].push(u[i]);
                     tr.d[i].push(d[i]);
                 }
-                tr.f_sat[0].push(fs[0]);
-                tr.f_sat[1].push(fs[1]);
+                tr.f_sat[0].push(u[0] - d[0]);
+                tr.f_sat[1].push(u[2] - d[2]);
             }
-            if !y[1].is_finite() || y[1].abs() > DIVERGENCE_MM_S2 {
+            if !a.is_finite() || a.abs() > DIVERGENCE_MM_S2 {
                 tr.unstable_at = Some(k);
                 break;
             }
-            self.road.do_step(t, self.h)?;
-            self.ctrl.do_step(t, self.h)?;
-            self.plant.do_step(t, self.h)?;
+            for c in &mut self.comps {
+                match c.me.as_mut() {
+                    None => c.slave.do_step(t, self.h)?,
+                    Some(me) => integrate(c.slave.as_mut(), me, t, t + self.h)?,
+                }
+            }
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)
     }
 }
 
+/// Topological order of the direct-feedthrough graph (ties: the system file's order).
+fn step_order(comps: &[Component], conns: &[(usize, u32, usize, u32, bool)]) -> Result<Vec<usize>, LoadError> {
+    let n = comps.len();
+    let mut indeg = vec![0; n];
+    let mut edges = vec![vec![]; n];
+    for &(s, _, d, _, feed) in conns {
+        if feed && s != d && !edges[s].contains(&d) {
+            edges[s].push(d);
+            indeg[d] += 1;
+        }
+        if feed && s == d {
+            return Err(LoadError(format!("component '{}' feeds an output that depends on its own inputs back to itself: an algebraic loop", comps[s].name)));
+        }
+    }
+    let mut order = vec![];
+    let mut done = vec![false; n];
+    while order.len() < n {
+        let Some(next) = (0..n).find(|&i| !done[i] && indeg[i] == 0) else {
+            let left: Vec<&str> = (0..n).filter(|&i| !done[i]).map(|i| comps[i].name.as_str()).collect();
+            return Err(LoadError(format!("algebraic loop: the outputs of {} depend directly on each other's inputs; break it with a component without direct feedthrough", left.join(", "))));
+        };
+        done[next] = true;
+        order.push(next);
+        for &d in &edges[next] {
+            indeg[d] -= 1;
+        }
+    }
+    Ok(order)
+}
+
+/// Event iteration in event mode; returns the next time event.
+fn event_iteration(s: &mut dyn Slave) -> Result<Option<f64>, FmiError> {
+    let mut ev = EventUpdate { needs_update: true, ..Default::default() };
+    let mut guard = 0;
+    while ev.needs_update {
+        ev = s.update_discrete_states()?;
+        guard += 1;
+        if guard > 1000 {
+            break;
+        }
+    }
+    Ok(ev.next_event)
+}
+
+fn handle_event(s: &mut dyn Slave, x: &mut [f64]) -> Result<Option<f64>, FmiError> {
+    s.enter_event_mode()?;
+    let next = event_iteration(s)?;
+    s.enter_continuous_time_mode()?;
+    s.get_states(x)?;
+    Ok(next)
+}
+
+fn derivatives(s: &mut dyn Slave, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), FmiError> {
+    s.set_time(t)?;
+    s.set_states(x)?;
+    s.get_derivatives(dx)
+}
+
+/// Advances an ME component from t0 to t1 with its inputs held, stopping at time events
+/// inside the interval (an event at t1 waits for the next communication point's inputs).
+fn integrate(s: &mut dyn Slave, me: &mut Me, t0: f64, t1: f64) -> Result<(), EvalError> {
+    let mut t = t0;
+    while t < t1 - TIME_EPS {
+        let te = me.next_event.filter(|&te| te > t + TIME_EPS && te < t1 - TIME_EPS);
+        let tend = te.unwrap_or(t1);
+        match me.solver {
+            Solver::Rk4(sub) => rk4(s, &mut me.x, t, tend, ((sub as f64) * (tend - t) / (t1 - t0)).ceil().max(1.0) as usize)?,
+            Solver::Dopri5(tol) => dopri5(s, &mut me.x, t, tend, tol)?,
+        }
+        t = tend;
+        s.set_time(t)?;
+        s.set_states(&me.x)?;
+        let step_event = s.completed_integrator_step()?;
+        if te.is_some() || step_event {
+            me.next_event = handle_event(s, &mut me.x)?;
+        }
+    }
+    Ok(())
+}
+
+fn rk4(s: &mut dyn Slave, x: &mut [f64], t0: f64, t1: f64, n: usize) -> Result<(), FmiError> {
+    let nx = x.len();
+    let h = (t1 - t0) / n as f64;
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; nx], vec![0.0; nx], vec![0.0; nx]);
+    for i in 0..n {
+        let t = t0 + i as f64 * h;
+        derivatives(s, t, x, &mut k1)?;
+        for j in 0..nx {
+            tmp[j] = x[j] + 0.5 * h * k1[j];
+        }
+        derivatives(s, t + 0.5 * h, &tmp, &mut k2)?;
+        for j in 0..nx {
+            tmp[j] = x[j] + 0.5 * h * k2[j];
+        }
+        derivatives(s, t + 0.5 * h, &tmp, &mut k3)?;
+        for j in 0..nx {
+            tmp[j] = x[j] + h * k3[j];
+        }
+        derivatives(s, t + h, &tmp, &mut k4)?;
+        for j in 0..nx {
+            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+    }
+    Ok(())
+}
+
+struct OdeFmu<'a> {
+    s: RefCell<&'a mut dyn Slave>,
+    /// the first FMU error; the solver itself cannot carry one
+    err: &'a RefCell<Option<FmiError>>,
+}
+
+impl ode_solvers::System<f64, ode_solvers::DVector<f64>> for OdeFmu<'_> {
+    fn system(&self, t: f64, y: &ode_solvers::DVector<f64>, dy: &mut ode_solvers::DVector<f64>) {
+        if self.err.borrow().is_some() {
+            dy.fill(0.0);
+            return;
+        }
+        let mut s = self.s.borrow_mut();
+        if let Err(e) = derivatives(&mut **s, t, y.as_slice(), dy.as_mut_slice()) {
+            *self.err.borrow_mut() = Some(e);
+            dy.fill(0.0);
+        }
+    }
+}
+
+fn dopri5(s: &mut dyn Slave, x: &mut [f64], t0: f64, t1: f64, tol: f64) -> Result<(), EvalError> {
+    let err = RefCell::new(None);
+    let sys = OdeFmu { s: RefCell::new(s), err: &err };
+    let y0 = ode_solvers::DVector::from_column_slice(x);
+    let mut solver = ode_solvers::Dopri5::new(sys, t0, t1, t1 - t0, y0, tol, tol * 1e-3);
+    let r = solver.integrate();
+    if let Some(e) = err.borrow_mut().take() {
+        return Err(EvalError::Fmi(e));
+    }
+    r.map_err(|e| EvalError::Solver(format!("Dopri5 from t = {t0} to {t1}: {e}")))?;
+    let last = solver.y_out().last().ok_or_else(|| EvalError::Solver("Dopri5 returned no state".into()))?;
+    x.copy_from_slice(last.as_slice());
+    Ok(())
+}

@@ -16,5 +16,6 @@ pub mod native;
 pub mod plot;
 pub mod pool;
 pub mod report;
+pub mod system;
 
 pub use suspension_models as models;

@@ -1,6 +1,6 @@
 //! `codesign`: the command-line front end. Thin: parsing and printing only.
 
-use codesign::{cosim::ClosedLoop, export, fmu::Fmu, native::NativeLoop};
+use codesign::{cosim::System, export, native::NativeLoop, system::SystemSpec};
 use std::path::PathBuf;
 use suspension_models::Design;
 
@@ -130,10 +130,9 @@ fn run(args: &[String]) -> Result<(), String> {
                     Some(d) => d,
                     None => ensure_default_fmus()?,
                 };
-                let open = |n: &str| Fmu::open(dir.join(format!("fmi{ver}")).join(format!("{n}.fmu"))).map_err(|e| e.to_string());
-                let (p, c, r) = (open("SuspensionPlant")?, open("SuspensionController")?, open("RoadDisturbance")?);
-                let mut lp = ClosedLoop::new(&p, &c, &r, 1e-3, 30.0).map_err(|e| e.to_string())?;
-                lp.run(&design, true).map_err(|e| e.to_string())?
+                let spec = SystemSpec::default_system(&dir, if ver == "3" { 3 } else { 2 });
+                let mut sys = System::from_spec(&spec).map_err(|e| e.to_string())?;
+                sys.run(&design, true).map_err(|e| e.to_string())?
             };
             let title = format!("{} path, cost {:.1} %", if native { "native" } else { "FMU" }, design.cost_percent());
             for p in codesign::report::write_trace(&out, &trace, &title)? {

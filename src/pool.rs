@@ -18,7 +18,7 @@ impl Evaluate for crate::native::NativeLoop {
     }
 }
 
-impl Evaluate for crate::cosim::ClosedLoop {
+impl Evaluate for crate::cosim::System {
     fn evaluate(&mut self, design: &Design) -> Result<Metrics, String> {
         self.run(design, false).map(|t| t.metrics).map_err(|e| e.to_string())
     }

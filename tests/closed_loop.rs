@@ -22,8 +22,9 @@ fn designs() -> Vec<Design> {
 }
 
 fn closed_loop(v: u8) -> ClosedLoop {
-    let (p, c, r) = (open(v, "SuspensionPlant"), open(v, "SuspensionController"), open(v, "RoadDisturbance"));
-    ClosedLoop::new(&p, &c, &r, 1e-3, 30.0).unwrap()
+    let sys = ClosedLoop::from_spec(&codesign::system::SystemSpec::default_system(&fmu_dir(), v)).unwrap();
+    assert_eq!(sys.order(), ["road", "controller", "plant"]);
+    sys
 }
 
 #[test]

@@ -39,6 +39,9 @@ pub struct ModelDescription {
     pub n_event_indicators: usize,
     pub default_stop: Option<f64>,
     pub default_step: Option<f64>,
+    /// Per output value reference: the value references it depends on directly (`None`:
+    /// not declared, which means "depends on everything").
+    pub output_deps: Vec<(u32, Option<Vec<u32>>)>,
 }
 
 impl ModelDescription {
@@ -47,6 +50,9 @@ impl ModelDescription {
         let mut md = ModelDescription::default();
         let mut current: Option<Variable> = None;
         let mut depth_in_structure = false;
+        let mut section = String::new();
+        // FMI 2.0 names outputs and dependencies by 1-based ScalarVariable index
+        let mut fmi2_outputs: Vec<(usize, Option<Vec<usize>>)> = vec![];
         let mut saw_root = false;
         loop {
             let ev = r.read_event().map_err(|e| format!("XML error at byte {}: {e}", r.buffer_position()))?;
@@ -107,7 +113,17 @@ impl ModelDescription {
                     md.default_step = get("stepSize").and_then(|s| s.parse().ok());
                 }
                 "ModelStructure" => depth_in_structure = true,
-                "Unknown" if depth_in_structure => {}
+                "Outputs" | "Derivatives" | "InitialUnknowns" if depth_in_structure => section = name.clone(),
+                "Unknown" if depth_in_structure && section == "Outputs" => {
+                    let idx: usize = get("index").and_then(|s| s.parse().ok()).ok_or("<Unknown> in <Outputs> without a valid index")?;
+                    let deps = get("dependencies").map(|d| d.split_whitespace().filter_map(|x| x.parse().ok()).collect());
+                    fmi2_outputs.push((idx, deps));
+                }
+                "Output" if depth_in_structure => {
+                    let vr: u32 = get("valueReference").and_then(|s| s.parse().ok()).ok_or("<Output> without a valid valueReference")?;
+                    let deps = get("dependencies").map(|d| d.split_whitespace().filter_map(|x| x.parse().ok()).collect());
+                    md.output_deps.push((vr, deps));
+                }
                 "ScalarVariable" => {
                     current = Some(variable(&attrs)?);
                     if empty {
@@ -167,6 +183,12 @@ impl ModelDescription {
         }
         if md.fmi_version == 2 {
             md.n_states = count_fmi2_derivatives(xml);
+            let vr_of = |i: usize| md.variables.get(i.wrapping_sub(1)).map(|v| v.vr);
+            for (idx, deps) in fmi2_outputs {
+                let vr = vr_of(idx).ok_or_else(|| format!("<Outputs> names variable index {idx}, which does not exist"))?;
+                let deps = deps.map(|d| d.into_iter().filter_map(vr_of).collect());
+                md.output_deps.push((vr, deps));
+            }
         }
         if md.cs_identifier.is_none() && md.me_identifier.is_none() {
             return Err("the model description declares neither CoSimulation nor ModelExchange".into());
@@ -176,6 +198,16 @@ impl ModelDescription {
 
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Does output `vr` depend directly on an input (an algebraic path through the FMU)?
+    pub fn feedthrough(&self, vr: u32) -> bool {
+        let is_input = |r: &u32| self.variables.iter().any(|v| v.vr == *r && v.causality == "input");
+        match self.output_deps.iter().find(|(o, _)| *o == vr) {
+            Some((_, Some(deps))) => deps.iter().any(is_input),
+            // undeclared: assume the worst when the FMU has inputs at all
+            _ => self.variables.iter().any(|v| v.causality == "input"),
+        }
     }
 }
 
