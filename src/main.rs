@@ -19,7 +19,12 @@ COMMANDS:
         --out DIR         [default: modelDescription]
         --check           only compare with DIR; fail naming every file that differs
     simulate          Closed loop of one design on the default road; last line: FV = <value> um/s^2
+        --system FILE     a system file (TOML; see examples/default_system.toml) [default: embedded]
         --design FILE     TOML with the controller's 18 parameters (missing keys: 0, passive)
+        --plant FMU       another plant FMU (any tool's) in place of the system's plant
+        --map A=B         plant variable B plays the system's A (repeat; e.g. --map zddot=acc)
+        --interface cs|me run the plant as Co-Simulation or Model Exchange [default: cs]
+        --solver rk4|dopri5   ME integrator: RK4 with 10 substeps, or adaptive Dopri5
         --fmu-dir DIR     FMUs to use [default: target/fmu, built if missing]
         --fmi 2|3         FMI version of the FMUs [default: 2]
         --native          the plain-Rust reference loop instead of the FMUs
@@ -119,6 +124,15 @@ fn run(args: &[String]) -> Result<(), String> {
             let dir = a.value("--fmu-dir")?.map(PathBuf::from);
             let ver = a.value("--fmi")?.unwrap_or_else(|| "2".into());
             let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/simulate".into()));
+            let system = a.value("--system")?.map(PathBuf::from);
+            let plant = a.value("--plant")?.map(PathBuf::from);
+            let interface = a.value("--interface")?;
+            let solver = a.value("--solver")?;
+            let mut map = vec![];
+            while let Some(m) = a.value("--map")? {
+                let (x, y) = m.split_once('=').ok_or_else(|| format!("--map {m}: expected SYSTEM_NAME=FMU_NAME"))?;
+                map.push((x.to_string(), y.to_string()));
+            }
             if ver != "2" && ver != "3" {
                 return Err(format!("--fmi {ver}: expected 2 or 3"));
             }
@@ -126,11 +140,20 @@ fn run(args: &[String]) -> Result<(), String> {
             let trace = if native {
                 NativeLoop::default_system().run(&design, true)
             } else {
-                let dir = match dir {
-                    Some(d) => d,
-                    None => ensure_default_fmus()?,
+                let dir = match (dir, &system) {
+                    (Some(d), _) => d,
+                    (None, Some(_)) => PathBuf::new(),
+                    (None, None) => ensure_default_fmus()?,
                 };
-                let spec = SystemSpec::default_system(&dir, if ver == "3" { 3 } else { 2 });
+                let mut spec = match &system {
+                    Some(f) => SystemSpec::load(f)?,
+                    None => SystemSpec::default_system(&dir, if ver == "3" { 3 } else { 2 }),
+                };
+                if plant.is_some() || interface.is_some() || solver.is_some() || !map.is_empty() {
+                    let comp = spec.components.iter().find(|c| c.name == "plant").ok_or("the system has no component 'plant'")?;
+                    let fmu = plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
+                    spec.swap("plant", fmu, interface.as_deref(), solver.as_deref(), &map)?;
+                }
                 let mut sys = System::from_spec(&spec).map_err(|e| e.to_string())?;
                 sys.run(&design, true).map_err(|e| e.to_string())?
             };
@@ -196,7 +219,7 @@ fn ensure_default_fmus() -> Result<PathBuf, String> {
 
 fn load_design(path: &PathBuf) -> Result<Design, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read design file {}: {e}", path.display()))?;
-    let d: Design = toml::from_str(&text).map_err(|e| format!("design file {}: {e}", path.display()))?;
+    let d: Design = toml::from_str(&text).map_err(|e| suspension_models::toml_error(&format!("design file {}", path.display()), &text, &e))?;
     d.validate().map_err(|e| format!("design file {}: {e}", path.display()))?;
     Ok(d)
 }

@@ -112,7 +112,7 @@ impl Default for Probes {
 
 impl SystemSpec {
     pub fn parse(text: &str, origin: &str, base: &Path) -> Result<SystemSpec, String> {
-        let mut s: SystemSpec = toml::from_str(text).map_err(|e| format!("{origin}: {e}"))?;
+        let mut s: SystemSpec = toml::from_str(text).map_err(|e| suspension_models::toml_error(origin, text, &e))?;
         s.base = base.to_path_buf();
         s.validate().map_err(|e| format!("{origin}: {e}"))?;
         Ok(s)
@@ -128,6 +128,38 @@ impl SystemSpec {
     pub fn default_system(fmu_dir: &Path, version: u8) -> SystemSpec {
         let text = DEFAULT_SYSTEM.replace("fmi2/", &format!("fmi{version}/"));
         SystemSpec::parse(&text, "default system", fmu_dir).expect("the embedded system is valid")
+    }
+
+    /// Puts another FMU in place of component `name`; `map` renames that component's
+    /// variables in the connections and probes (system name -> FMU name).
+    pub fn swap(&mut self, name: &str, fmu: PathBuf, interface: Option<&str>, solver: Option<&str>, map: &[(String, String)]) -> Result<(), String> {
+        let c = self.components.iter_mut().find(|c| c.name == name).ok_or_else(|| format!("the system has no component '{name}' to swap"))?;
+        c.fmu = std::path::absolute(&fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
+        c.start.clear();
+        if let Some(i) = interface {
+            c.interface = i.to_string();
+        }
+        if let Some(s) = solver {
+            c.solver = s.to_string();
+        }
+        let rename = |end: &mut String| {
+            if let Ok((comp, var)) = split(end) {
+                if comp == name {
+                    if let Some((_, to)) = map.iter().find(|(from, _)| from == var) {
+                        *end = format!("{comp}.{to}");
+                    }
+                }
+            }
+        };
+        for conn in &mut self.connections {
+            rename(&mut conn.from);
+            rename(&mut conn.to);
+        }
+        let p = &mut self.probes;
+        for end in [&mut p.z, &mut p.zddot].into_iter().chain(p.u.iter_mut()).chain(p.d.iter_mut()) {
+            rename(end);
+        }
+        self.validate()
     }
 
     pub fn fmu_path(&self, c: &ComponentSpec) -> PathBuf {

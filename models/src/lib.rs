@@ -18,3 +18,13 @@ pub const ROAD_SEED0_CSV: &str = include_str!("../data/road_seed0_phases.csv");
 pub use controller::{cost_percent, Controller, Design, ACTUATOR_LIMITS, DESIGN_KEYS};
 pub use plant::{Plant, PlantSpec};
 pub use road::{Road, RoadParams};
+
+/// A TOML error as one line: `origin line L: message` (toml's own text spans several lines).
+pub fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> String {
+    let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let msg = e.message().trim().replace('\n', " ");
+    match line {
+        Some(l) => format!("{origin} line {l}: {msg}"),
+        None => format!("{origin}: {msg}"),
+    }
+}

@@ -66,7 +66,7 @@ impl PlantSpec {
         let value: serde_json::Value = match serde_json::from_str(text) {
             Ok(v) => v,
             Err(json_err) => {
-                let t: toml::Value = toml::from_str(text).map_err(|e| format!("{origin}: neither JSON ({json_err}) nor TOML ({e})"))?;
+                let t: toml::Value = toml::from_str(text).map_err(|e| format!("neither JSON ({json_err}) nor TOML ({})", crate::toml_error(origin, text, &e)))?;
                 serde_json::to_value(t).map_err(|e| format!("{origin}: {e}"))?
             }
         };
