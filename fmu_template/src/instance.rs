@@ -185,7 +185,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn refresh(&mut self) -> Result<(), Status> {
+    /// Re-checks parameters changed since the last prepare (tunable ones in step mode).
+    fn prepare_if_needed(&mut self) -> Result<(), Status> {
         if self.needs_prepare && self.initialized() {
             if let Err(e) = self.model.prepare(&mut self.core.values) {
                 return Err(self.fail(e));
@@ -193,6 +194,11 @@ impl<M: Model> Instance<M> {
             self.needs_prepare = false;
             self.dirty = true;
         }
+        Ok(())
+    }
+
+    fn refresh(&mut self) -> Result<(), Status> {
+        self.prepare_if_needed()?;
         if self.dirty {
             let t = self.core.time;
             self.model.outputs(&mut self.core.values, t);
@@ -362,7 +368,8 @@ impl<M: Model> Instance<M> {
                 self.core.time
             )));
         }
-        self.refresh()?;
+        // a step reads states and inputs, never outputs: no need to compute them first
+        self.prepare_if_needed()?;
         if let Err(e) = self.model.do_step(&mut self.core.values, t, h) {
             return Err(self.fail_model(format!("step from t = {t} with h = {h}: {e}")));
         }
