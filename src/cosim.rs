@@ -63,6 +63,14 @@ enum Probe {
     Var(usize, u32),
 }
 
+#[derive(Clone, Copy, Debug)]
+struct EvalProbes {
+    z: Probe,
+    zddot: Probe,
+    u: [Probe; 4],
+    d: [Probe; 4],
+}
+
 #[derive(Debug)]
 pub enum EvalError {
     Fmi(FmiError),
@@ -89,10 +97,11 @@ pub struct System {
     order: Vec<usize>,
     inbound: Vec<Inbound>,
     buf: Vec<f64>,
-    z: Probe,
-    zddot: Probe,
-    u: [Probe; 4],
-    d: [Probe; 4],
+    /// the signals an evaluation reads (None when the system lacks them)
+    eval_probes: Option<EvalProbes>,
+    eval_missing: String,
+    /// every output of every component, for `run_table`
+    outputs: Vec<(String, usize, u32)>,
     design: Option<(usize, Vec<(u32, VarType)>)>,
     pub h: f64,
     pub samples: usize,
@@ -192,12 +201,25 @@ impl System {
             Ok(Probe::Var(ci, comps[ci]._fmu.var(v)?.vr))
         };
         let p = &spec.probes;
-        let (z, zddot) = (probe(&p.z)?, probe(&p.zddot)?);
-        let mut u = [Probe::Conn(0); 4];
-        let mut d = [Probe::Conn(0); 4];
-        for i in 0..4 {
-            u[i] = probe(&p.u[i])?;
-            d[i] = probe(&p.d[i])?;
+        let eval = || -> Result<EvalProbes, LoadError> {
+            let (z, zddot) = (probe(&p.z)?, probe(&p.zddot)?);
+            let mut u = [Probe::Conn(0); 4];
+            let mut d = [Probe::Conn(0); 4];
+            for i in 0..4 {
+                u[i] = probe(&p.u[i])?;
+                d[i] = probe(&p.d[i])?;
+            }
+            Ok(EvalProbes { z, zddot, u, d })
+        };
+        let (eval_probes, eval_missing) = match eval() {
+            Ok(e) => (Some(e), String::new()),
+            Err(e) => (None, e.to_string()),
+        };
+        let mut outputs = vec![];
+        for (ci, c) in comps.iter().enumerate() {
+            for v in c._fmu.md.variables.iter().filter(|v| v.causality == "output" && v.ty == VarType::Real && v.size == 1) {
+                outputs.push((format!("{}.{}", c.name, v.name), ci, v.vr));
+            }
         }
         let design = match comps.iter().position(|c| c.name == spec.design) {
             Some(ci) => {
@@ -210,7 +232,18 @@ impl System {
             }
             None => None,
         };
-        Ok(System { buf: vec![0.0; conns.len()], comps, order, inbound, z, zddot, u, d, design, h: spec.step, samples: (spec.stop / spec.step).round() as usize })
+        Ok(System {
+            buf: vec![0.0; conns.len()],
+            comps,
+            order,
+            inbound,
+            eval_probes,
+            eval_missing,
+            outputs,
+            design,
+            h: spec.step,
+            samples: (spec.stop / spec.step).round() as usize,
+        })
     }
 
     /// The component names in step order.
@@ -265,8 +298,9 @@ impl System {
         }
     }
 
-    /// One evaluation from t = 0: reset, start values, design, initialisation, stepping.
-    pub fn run(&mut self, design: &Design, record: bool) -> Result<Trace, EvalError> {
+    /// Reset, start values, the design (if any), initialisation with initial values
+    /// propagated along the step order.
+    fn initialize(&mut self, design: Option<&Design>, extra: &[(usize, u32, f64)]) -> Result<(), EvalError> {
         let stop = Some(self.samples as f64 * self.h);
         for c in &mut self.comps {
             c.slave.reset()?;
@@ -278,11 +312,15 @@ impl System {
                 }
             }
         }
-        self.set_design(design)?;
+        for &(ci, vr, v) in extra {
+            self.comps[ci].slave.set_real(&[vr], &[v])?;
+        }
+        if let Some(d) = design {
+            self.set_design(d)?;
+        }
         for c in &mut self.comps {
             c.slave.enter_init(0.0, stop, None)?;
         }
-        // initial values flow along the step order before initialisation ends
         for k in 0..self.order.len() {
             self.propagate(k)?;
         }
@@ -294,29 +332,55 @@ impl System {
                 c.slave.get_states(&mut me.x)?;
             }
         }
+        Ok(())
+    }
+
+    /// The communication point t: inputs along the step order, events at t.
+    fn exchange(&mut self, t: f64) -> Result<(), FmiError> {
+        for j in 0..self.order.len() {
+            self.propagate(j)?;
+            let c = &mut self.comps[self.order[j]];
+            if let Some(me) = c.me.as_mut() {
+                if me.next_event.is_some_and(|te| te <= t + TIME_EPS) {
+                    me.next_event = handle_event(c.slave.as_mut(), &mut me.x)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every component from t to t + h.
+    fn advance(&mut self, t: f64) -> Result<(), EvalError> {
+        for c in &mut self.comps {
+            match c.me.as_mut() {
+                None => c.slave.do_step(t, self.h)?,
+                Some(me) => integrate(c.slave.as_mut(), me, t, t + self.h)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// One evaluation from t = 0: reset, start values, design, initialisation, stepping.
+    pub fn run(&mut self, design: &Design, record: bool) -> Result<Trace, EvalError> {
+        let Some(p) = self.eval_probes else {
+            return Err(EvalError::Solver(format!("this system cannot be evaluated: {}", self.eval_missing)));
+        };
+        self.initialize(Some(design), &[])?;
         let mut tr = Trace { ts: self.h, ..Default::default() };
         let mut acc = Accum::default();
         let (mut u, mut d) = ([0.0; 4], [0.0; 4]);
         for k in 0..self.samples {
             let t = k as f64 * self.h;
-            for j in 0..self.order.len() {
-                self.propagate(j)?;
-                let c = &mut self.comps[self.order[j]];
-                if let Some(me) = c.me.as_mut() {
-                    if me.next_event.is_some_and(|te| te <= t + TIME_EPS) {
-                        me.next_event = handle_event(c.slave.as_mut(), &mut me.x)?;
-                    }
-                }
-            }
-            let a = self.read(self.zddot)?;
+            self.exchange(t)?;
+            let a = self.read(p.zddot)?;
             for i in 0..4 {
-                u[i] = self.read(self.u[i])?;
-                d[i] = self.read(self.d[i])?;
+                u[i] = self.read(p.u[i])?;
+                d[i] = self.read(p.d[i])?;
             }
             acc.add(a, &u, &d);
             if record {
                 tr.zddot.push(a);
-                let z = self.read(self.z)?;
+                let z = self.read(p.z)?;
                 tr.z.push(z);
                 for i in 0..4 {
                     tr.u[i].push(u[i]);
@@ -329,15 +393,51 @@ impl System {
                 tr.unstable_at = Some(k);
                 break;
             }
-            for c in &mut self.comps {
-                match c.me.as_mut() {
-                    None => c.slave.do_step(t, self.h)?,
-                    Some(me) => integrate(c.slave.as_mut(), me, t, t + self.h)?,
-                }
-            }
+            self.advance(t)?;
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)
+    }
+
+    /// Resolves "component.variable" (or "variable" for a one-component system).
+    pub fn resolve(&self, name: &str) -> Result<(usize, u32), String> {
+        let (ci, var) = match split(name) {
+            Ok((c, v)) if self.comps.iter().any(|x| x.name == c) => (self.comps.iter().position(|x| x.name == c).unwrap(), v),
+            _ if self.comps.len() == 1 => (0, name),
+            _ => return Err(format!("'{name}': expected component.variable")),
+        };
+        let v = self.comps[ci]._fmu.var(var).map_err(|e| e.to_string())?;
+        if v.ty != VarType::Real {
+            return Err(format!("'{name}' is {:?}; only Real inputs can be driven from a CSV", v.ty));
+        }
+        Ok((ci, v.vr))
+    }
+
+    /// A plain simulation: every Real output of every component at each communication
+    /// point. `inputs(t)` gives the values of `driven` (component, vr) at t.
+    pub fn run_table(&mut self, starts: &[(usize, u32, f64)], driven: &[(usize, u32)], inputs: &dyn Fn(f64) -> Vec<f64>) -> Result<(Vec<String>, Vec<Vec<f64>>), EvalError> {
+        self.initialize(None, starts)?;
+        let names: Vec<String> = std::iter::once("time".to_string()).chain(self.outputs.iter().map(|o| o.0.clone())).collect();
+        let mut rows = vec![];
+        for k in 0..=self.samples {
+            let t = k as f64 * self.h;
+            for (&(ci, vr), v) in driven.iter().zip(inputs(t)) {
+                self.comps[ci].slave.set_real(&[vr], &[v])?;
+            }
+            self.exchange(t)?;
+            let mut row = vec![t];
+            for i in 0..self.outputs.len() {
+                let (_, ci, vr) = self.outputs[i];
+                let mut o = [0.0];
+                self.comps[ci].slave.get_real(&[vr], &mut o)?;
+                row.push(o[0]);
+            }
+            rows.push(row);
+            if k < self.samples {
+                self.advance(t)?;
+            }
+        }
+        Ok((names, rows))
     }
 }
 

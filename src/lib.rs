@@ -16,6 +16,8 @@ pub mod native;
 pub mod plot;
 pub mod pool;
 pub mod report;
+pub mod run;
+pub mod ssp;
 pub mod system;
 
 pub use suspension_models as models;

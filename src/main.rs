@@ -10,6 +10,15 @@ USAGE:
     codesign <COMMAND> [OPTIONS]
 
 COMMANDS:
+    run FILE          Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate;
+                      CSV with a quoted header, time first, every Real output
+        --start NAME=VALUE  start value (repeat; component.variable in an SSP)
+        --stop-time T     [default: the FMU's default experiment, else 1 s; SSP: 30 s]
+        --step H          communication step [default: the FMU's, else T/500; SSP: 1 ms]
+        --input CSV       inputs by name (time first; values hold until the next row)
+        --output CSV      write the result there [default: print it]
+    ssp export FILE   The default system as an SSP 1.0 archive (FMUs under resources/)
+        --fmi 2|3         [default: 2]
     fmu build         Build the FMUs (FMI 2.0 and 3.0, CS and ME) into DIR/fmi2, DIR/fmi3
         --out DIR         output folder [default: target/fmu]
         --plant FILE      plant file (JSON or TOML: A, B, C, D, names, units) for the plant FMU
@@ -89,6 +98,42 @@ fn run(args: &[String]) -> Result<(), String> {
     }
     let cmd: Vec<&str> = args.iter().take(2).map(String::as_str).collect();
     match cmd.as_slice() {
+        ["run", ..] => {
+            let mut a = Args { rest: args[1..].to_vec() };
+            let num = |x: Option<String>, what: &str| -> Result<Option<f64>, String> {
+                x.map(|s| s.parse::<f64>().map_err(|_| format!("{what} {s}: not a number"))).transpose()
+            };
+            let stop = num(a.value("--stop-time")?, "--stop-time")?;
+            let step = num(a.value("--step")?, "--step")?;
+            let input = a.value("--input")?.map(PathBuf::from);
+            let output = a.value("--output")?.map(PathBuf::from);
+            let mut start = vec![];
+            while let Some(s) = a.value("--start")? {
+                let (n, v) = s.split_once('=').ok_or_else(|| format!("--start {s}: expected NAME=VALUE"))?;
+                start.push((n.to_string(), v.to_string()));
+            }
+            let file = a.rest.first().cloned().ok_or("run needs a .fmu or .ssp file")?;
+            a.rest.remove(0);
+            a.done()?;
+            let csv = codesign::run::run(&codesign::run::RunOptions { file: PathBuf::from(file), start, stop, step, input, output: output.clone() })?;
+            match output {
+                Some(p) => println!("wrote {}", p.display()),
+                None => print!("{csv}"),
+            }
+            Ok(())
+        }
+        ["ssp", "export", ..] => {
+            let mut a = Args { rest: args[2..].to_vec() };
+            let ver = a.value("--fmi")?.unwrap_or_else(|| "2".into());
+            let out = PathBuf::from(a.rest.first().cloned().ok_or("ssp export needs an output file (.ssp)")?);
+            a.rest.remove(0);
+            a.done()?;
+            let dir = ensure_default_fmus()?;
+            let spec = SystemSpec::default_system(&dir, if ver == "3" { 3 } else { 2 });
+            codesign::ssp::write(&spec, &out)?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
         ["fmu", "build", ..] => {
             let mut a = Args { rest: args[2..].to_vec() };
             let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| default_fmu_dir().display().to_string()));

@@ -170,7 +170,7 @@ impl SystemSpec {
         }
     }
 
-    fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), String> {
         if !(self.step > 0.0 && self.step.is_finite()) {
             return Err(format!("step = {} must be a positive number of seconds", self.step));
         }

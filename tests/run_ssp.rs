@@ -1,0 +1,86 @@
+//! `codesign run` on a single FMU and on an SSP, and the SSP round trip of the default system.
+
+mod common;
+use codesign::cosim::System;
+use codesign::run::{run, RunOptions};
+use codesign::system::SystemSpec;
+use common::*;
+use suspension_models::linalg::DiscreteLti;
+use suspension_models::{Design, PlantSpec};
+
+fn parse(csv: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut l = csv.lines();
+    let h = l.next().unwrap().split(',').map(|s| s.trim_matches('"').to_string()).collect();
+    (h, l.map(|r| r.split(',').map(|x| x.parse().unwrap()).collect()).collect())
+}
+
+#[test]
+fn run_a_plant_fmu_with_start_values_and_an_input_table() {
+    let s = PlantSpec::surrogate();
+    let f = |m: &Vec<Vec<f64>>| m.iter().flatten().copied().collect::<Vec<_>>();
+    let lti = DiscreteLti::zoh(&f(&s.a), &f(&s.b), &f(&s.c), &f(&s.d), 8, 4, 1e-3);
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "\"time\",\"u_rl\"\n0,0\n0.005,2\n").unwrap();
+    for v in [2, 3] {
+        let file = fmu_dir().join(format!("fmi{v}/SuspensionPlant.fmu"));
+        let csv = run(&RunOptions { file, start: vec![("u_fr".into(), "1".into())], stop: Some(0.02), step: Some(1e-3), input: Some(input.clone()), output: None }).unwrap();
+        let (h, rows) = parse(&csv);
+        assert_eq!(h, ["time", "z", "zdot", "zddot", "theta"]);
+        assert_eq!(rows.len(), 21);
+        // reference: the ZOH recursion with u_fr = 1 and u_rl = 0 before 5 ms, 2 from then on
+        let (mut x, mut xn, mut y) = (vec![0.0; 8], vec![0.0; 8], vec![0.0; 4]);
+        for (k, r) in rows.iter().enumerate() {
+            lti.output(&x, &[0.0; 4], &mut y);
+            for j in 0..4 {
+                assert!((r[j + 1] - y[j]).abs() <= 1e-12 * y[j].abs().max(1e-9), "FMI {v} k {k} col {}: {} vs {}", h[j + 1], r[j + 1], y[j]);
+            }
+            let u = [1.0, 0.0, 0.0, if k >= 5 { 2.0 } else { 0.0 }];
+            lti.step(&x, &u, &mut xn);
+            std::mem::swap(&mut x, &mut xn);
+        }
+    }
+}
+
+#[test]
+fn the_default_system_survives_an_ssp_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("default.ssp");
+    for v in [2, 3] {
+        let spec = SystemSpec::default_system(&fmu_dir(), v);
+        codesign::ssp::write(&spec, &path).unwrap();
+        let ssp = codesign::ssp::read(&path, 1e-3).unwrap();
+        assert_eq!(ssp.spec.components.len(), 3);
+        assert_eq!(ssp.spec.connections.len(), 10);
+        assert_eq!(ssp.spec.stop, 30.0);
+        let mut a = System::from_spec(&ssp.spec).unwrap();
+        let mut b = System::from_spec(&spec).unwrap();
+        assert_eq!(a.order(), b.order());
+        let (fa, fb) = (a.run(&Design::default(), false).unwrap().fv(), b.run(&Design::default(), false).unwrap().fv());
+        assert_eq!(fa.to_bits(), fb.to_bits(), "FMI {v}");
+        // and `codesign run` on it writes every output
+        let csv = run(&RunOptions { file: path.clone(), start: vec![("road.k".into(), "6".into())], stop: Some(0.01), step: None, input: None, output: None }).unwrap();
+        let (h, rows) = parse(&csv);
+        assert!(h.contains(&"plant.zddot".to_string()) && h.contains(&"controller.cost_percent".to_string()), "{h:?}");
+        assert_eq!(rows.len(), 11);
+    }
+}
+
+#[test]
+fn bad_ssp_and_run_inputs_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("x.ssp");
+    std::fs::write(&p, b"nope").unwrap();
+    let e = codesign::ssp::read(&p, 1e-3).err().unwrap();
+    assert!(e.contains("not a valid SSP (zip) archive"), "{e}");
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "\"time\",\"nonexistent\"\n0,1\n").unwrap();
+    let file = fmu_dir().join("fmi2/SuspensionPlant.fmu");
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None }).err().unwrap();
+    assert!(e.contains("no variable 'nonexistent'"), "{e}");
+    std::fs::write(&input, "\"t\",\"u_fr\"\n0,1\n").unwrap();
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None }).err().unwrap();
+    assert!(e.contains("the first column must be \"time\""), "{e}");
+    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None }).err().unwrap();
+    assert!(e.contains("'abc' is not a number"), "{e}");
+}
