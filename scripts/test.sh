@@ -18,10 +18,10 @@ if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev
 fi
 
 VENV=${CODESIGN_VENV:-.venv}
-if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy" >/dev/null 2>&1; then
-  step "creating the Python venv $VENV with fmpy, scipy, numpy"
+if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu" >/dev/null 2>&1; then
+  step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu"
   python3 -m venv "$VENV"
-  "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy
+  "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu
 fi
 
 step "building the workspace and the FMUs (release)"
@@ -34,3 +34,20 @@ cargo test --release --workspace
 
 step "FMPy cross-checks"
 "$VENV/bin/python" python/fmpy_checks.py target/fmu
+
+step "plant swap: a pythonfmu plant and the 4-state plant through codesign simulate"
+# FV within 1 um/s^2 of the reference, read from the command's last line
+check_fv() {
+  local want=$1 tol=$2; shift 2
+  local line; line=$("$@" | tail -n 1)
+  echo "$* -> $line"
+  python3 -c "import sys; fv = float('$line'.split()[2]); sys.exit(0 if abs(fv - $want) <= $tol else 1)" \
+    || { echo "FAIL: expected FV = $want +- $tol" >&2; exit 1; }
+}
+mkdir -p target/pyfmu
+"$VENV/bin/pythonfmu" build -f python/nonlinear_plant.py models/data/surrogate_plant.json -d target/pyfmu >/dev/null
+check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/NonlinearPlant.fmu --out target/out/pyfmu
+./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null
+native4=$(./target/release/codesign simulate --native --plant-file examples/plant_4state.json --out target/out/native4 | tail -n 1 | cut -d' ' -f3)
+check_fv "$native4" 1e-3 ./target/release/codesign simulate --plant target/fmu4/fmi3/SuspensionPlant.fmu --out target/out/fmu4
+echo "plant swap: 2 passed, 0 failed"

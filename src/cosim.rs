@@ -102,6 +102,8 @@ pub struct System {
     eval_missing: String,
     /// every output of every component, for `run_table`
     outputs: Vec<(String, usize, u32)>,
+    /// what the master decided on the user's behalf (printed by the CLI)
+    pub notes: Vec<String>,
     design: Option<(usize, Vec<(u32, VarType)>)>,
     pub h: f64,
     pub samples: usize,
@@ -171,7 +173,31 @@ impl System {
             let feed = comps[si]._fmu.md.feedthrough(s.vr);
             conns.push((si, s.vr, di, d.vr, feed));
         }
-        let order = step_order(&comps, &conns)?;
+        // declared feedthrough orders the components; undeclared feedthrough too, unless that
+        // makes a cycle, in which case those edges are dropped and the master says so
+        let strict: Vec<_> = conns.iter().map(|&(a, b, c, d, f)| (a, b, c, d, f.unwrap_or(true))).collect();
+        let mut notes = vec![];
+        let order = match step_order(&comps, &strict) {
+            Ok(o) => o,
+            Err(e) => {
+                let weak: Vec<String> = conns.iter().filter(|c| c.4.is_none()).map(|c| comps[c.0].name.clone()).collect();
+                let relaxed: Vec<_> = conns.iter().map(|&(a, b, c, d, f)| (a, b, c, d, f.unwrap_or(false))).collect();
+                match step_order(&comps, &relaxed) {
+                    Ok(o) if !weak.is_empty() => {
+                        let mut w = weak;
+                        w.sort();
+                        w.dedup();
+                        notes.push(format!(
+                            "note: {} declare(s) no output dependencies; treated as without direct feedthrough to break the loop (outputs are read at the communication point, before the inputs of that instant)",
+                            w.join(", ")
+                        ));
+                        o
+                    }
+                    _ => return Err(e),
+                }
+            }
+        };
+        let conns = strict;
         let inbound = order
             .iter()
             .map(|&dest| {
@@ -240,6 +266,7 @@ impl System {
             eval_probes,
             eval_missing,
             outputs,
+            notes,
             design,
             h: spec.step,
             samples: (spec.stop / spec.step).round() as usize,

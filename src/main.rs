@@ -37,6 +37,7 @@ COMMANDS:
         --fmu-dir DIR     FMUs to use [default: target/fmu, built if missing]
         --fmi 2|3         FMI version of the FMUs [default: 2]
         --native          the plain-Rust reference loop instead of the FMUs
+        --plant-file FILE with --native: a plant file (JSON/TOML) instead of the surrogate
         --out DIR         where simulation.csv and simulation.svg go [default: out/simulate]
     road              The road profile and its actuator disturbances, CSV + SVG
         --seed S          0 = the default road [default: 0]
@@ -170,6 +171,10 @@ fn run(args: &[String]) -> Result<(), String> {
             let ver = a.value("--fmi")?.unwrap_or_else(|| "2".into());
             let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/simulate".into()));
             let system = a.value("--system")?.map(PathBuf::from);
+            let plant_file = a.value("--plant-file")?.map(PathBuf::from);
+            if plant_file.is_some() && !native {
+                return Err("--plant-file goes with --native; for the FMU path export it first (codesign fmu build --plant FILE) and pass --plant FMU".into());
+            }
             let plant = a.value("--plant")?.map(PathBuf::from);
             let interface = a.value("--interface")?;
             let solver = a.value("--solver")?;
@@ -183,7 +188,11 @@ fn run(args: &[String]) -> Result<(), String> {
             }
             a.done()?;
             let trace = if native {
-                NativeLoop::default_system().run(&design, true)
+                let nl = match &plant_file {
+                    Some(f) => NativeLoop::new(&suspension_models::PlantSpec::load(f)?, &suspension_models::RoadParams::default(), 2)?,
+                    None => NativeLoop::default_system(),
+                };
+                nl.run(&design, true)
             } else {
                 let dir = match (dir, &system) {
                     (Some(d), _) => d,
@@ -200,6 +209,9 @@ fn run(args: &[String]) -> Result<(), String> {
                     spec.swap("plant", fmu, interface.as_deref(), solver.as_deref(), &map)?;
                 }
                 let mut sys = System::from_spec(&spec).map_err(|e| e.to_string())?;
+                for n in &sys.notes {
+                    eprintln!("{n}");
+                }
                 sys.run(&design, true).map_err(|e| e.to_string())?
             };
             let title = format!("{} path, cost {:.1} %", if native { "native" } else { "FMU" }, design.cost_percent());

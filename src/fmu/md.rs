@@ -201,12 +201,13 @@ impl ModelDescription {
     }
 
     /// Does output `vr` depend directly on an input (an algebraic path through the FMU)?
-    pub fn feedthrough(&self, vr: u32) -> bool {
+    /// `Some(true/false)` when the model structure says so, `None` when it does not say.
+    pub fn feedthrough(&self, vr: u32) -> Option<bool> {
         let is_input = |r: &u32| self.variables.iter().any(|v| v.vr == *r && v.causality == "input");
         match self.output_deps.iter().find(|(o, _)| *o == vr) {
-            Some((_, Some(deps))) => deps.iter().any(is_input),
-            // undeclared: assume the worst when the FMU has inputs at all
-            _ => self.variables.iter().any(|v| v.causality == "input"),
+            Some((_, Some(deps))) => Some(deps.iter().any(is_input)),
+            _ if !self.variables.iter().any(|v| v.causality == "input") => Some(false),
+            _ => None,
         }
     }
 }

@@ -8,6 +8,7 @@
 pub mod md;
 mod fmi2;
 mod fmi3;
+mod libpython;
 mod logcap;
 
 pub use md::{ModelDescription, VarType, Variable};
@@ -199,6 +200,9 @@ impl Fmu {
             Kind::ModelExchange => self.md.me_identifier.as_ref(),
         }
         .ok_or_else(|| err(format!("this FMU does not support {kind:?}")))?;
+        if libpython::needs_libpython(&self.library(id)) {
+            libpython::ensure_loaded().map_err(err)?;
+        }
         match self.md.fmi_version {
             2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
             _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>).map_err(err),
