@@ -67,8 +67,24 @@ pub struct Instance<M: Model> {
     needs_prepare: bool,
     logger: Logger,
     pub logging_on: bool,
-    /// FMI 2.0 value reference -> (variable, element); FMI 3.0 uses vr - 1 = variable index.
-    scalars: Vec<(usize, usize)>,
+    /// Indexed by value reference of this instance's standard: FMI 2.0 has one per element,
+    /// FMI 3.0 one per variable. Flat, so get/set touch nothing else.
+    refs: Vec<Ref>,
+}
+
+/// What get/set need to know about one value reference.
+#[derive(Clone, Copy, Debug)]
+struct Ref {
+    var: usize,
+    elem: usize,
+    slot: usize,
+    len: usize,
+    ty: Type,
+    causality: Causality,
+    variability: Variability,
+    exact_local: bool,
+    min: f64,
+    max: f64,
 }
 
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
@@ -89,7 +105,8 @@ impl<M: Model> Instance<M> {
         logging_on: bool,
         logger: Logger,
     ) -> Result<Self, String> {
-        let model = M::new(resources)?;
+        let mut model = M::new(resources)?;
+        model.configure(interface);
         let info = model.info();
         let expected = info.token();
         if let Some(t) = token {
@@ -99,13 +116,32 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
-        let mut scalars = vec![(usize::MAX, 0)];
+        let time = Ref {
+            var: usize::MAX, elem: 0, slot: 0, len: 0, ty: Type::Real, causality: Causality::Local,
+            variability: Variability::Continuous, exact_local: false, min: f64::NEG_INFINITY, max: f64::INFINITY,
+        };
+        let mut refs = vec![time];
         for (i, v) in info.vars.iter().enumerate() {
-            for e in 0..v.len() {
-                scalars.push((i, e));
+            let r = |elem: usize, slot: usize, len: usize| Ref {
+                var: i,
+                elem,
+                slot,
+                len,
+                ty: v.ty,
+                causality: v.causality,
+                variability: v.variability,
+                exact_local: v.causality == Causality::Local && v.initial == Some(Initial::Exact) && v.derivative_of.is_none(),
+                min: v.min.unwrap_or(f64::NEG_INFINITY),
+                max: v.max.unwrap_or(f64::INFINITY),
+            };
+            if fmi_version == 2 {
+                refs.extend((0..v.len()).map(|e| r(e, v.slot + e, 1)));
+            } else {
+                refs.push(r(0, v.slot, v.len()));
             }
         }
         let mut values = Values(info.start_values());
+        let _ = info;
         model.init_internal(&mut values);
         Ok(Instance {
             name: name.to_string(),
@@ -117,7 +153,7 @@ impl<M: Model> Instance<M> {
             needs_prepare: true,
             logger,
             logging_on,
-            scalars,
+            refs,
         })
     }
 
@@ -161,17 +197,15 @@ impl<M: Model> Instance<M> {
 
     /// Resolves a value reference to (variable, first element, element count).
     fn resolve(&self, vr: u32) -> Result<(usize, usize, usize), Status> {
-        let unknown = || self.fail(format!("unknown value reference {vr}"));
-        if vr == 0 {
-            return Err(self.fail("value reference 0 is 'time', which is not settable and has no value here: use the host's time"));
-        }
-        if self.fmi_version == 2 {
-            let &(i, e) = self.scalars.get(vr as usize).ok_or_else(unknown)?;
-            Ok((i, e, 1))
-        } else {
-            let i = vr as usize - 1;
-            let v = self.model.info().vars.get(i).ok_or_else(unknown)?;
-            Ok((i, 0, v.len()))
+        self.entry(vr).map(|r| (r.var, r.elem, r.len))
+    }
+
+    #[inline]
+    fn entry(&self, vr: u32) -> Result<Ref, Status> {
+        match self.refs.get(vr as usize) {
+            Some(r) if r.var != usize::MAX => Ok(*r),
+            Some(_) => Err(self.fail("value reference 0 is 'time', which is not settable and has no value here: use the host's time")),
+            None => Err(self.fail(format!("unknown value reference {vr}"))),
         }
     }
 
@@ -218,21 +252,15 @@ impl<M: Model> Instance<M> {
         self.refresh()?;
         let mut k = 0;
         for &vr in vrs {
-            let (i, e, n) = self.resolve(vr)?;
-            let var = self.var(i);
-            if var.ty != ty {
-                return Err(self.fail(format!(
-                    "{fname}: value reference {vr} is '{}', a {} variable",
-                    var.name,
-                    self.type_name(var.ty)
-                )));
+            let r = self.entry(vr)?;
+            if r.ty != ty {
+                return Err(self.wrong_type(fname, vr, &r));
             }
-            if k + n > out.len() {
+            if k + r.len > out.len() {
                 return Err(self.fail(format!("{fname}: nValues is too small for the requested variables")));
             }
-            let slot = var.slot + e;
-            out[k..k + n].copy_from_slice(&self.core.values.0[slot..slot + n]);
-            k += n;
+            out[k..k + r.len].copy_from_slice(&self.core.values.0[r.slot..r.slot + r.len]);
+            k += r.len;
         }
         if k != out.len() {
             return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", out.len())));
@@ -240,42 +268,46 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
-    fn settable_in_mode(&self, var: &Var) -> bool {
+    fn wrong_type(&self, fname: &str, vr: u32, r: &Ref) -> Status {
+        self.fail(format!("{fname}: value reference {vr} is '{}', a {} variable", self.var(r.var).name, self.type_name(r.ty)))
+    }
+
+    fn settable_in_mode(&self, r: &Ref) -> bool {
         use Mode::*;
         let mode = self.core.mode;
-        match var.causality {
-            Causality::Parameter => match var.variability {
+        match r.causality {
+            Causality::Parameter => match r.variability {
                 Variability::Fixed => matches!(mode, Instantiated | Initialization),
                 Variability::Tunable => matches!(mode, Instantiated | Initialization | Event | Step),
                 _ => false,
             },
             Causality::Input => match mode {
                 Instantiated | Initialization | Event | Step => true,
-                ContinuousTime => var.variability == Variability::Continuous,
+                ContinuousTime => r.variability == Variability::Continuous,
                 _ => false,
             },
             // start values of states
-            Causality::Local => var.initial == Some(Initial::Exact) && matches!(mode, Instantiated | Initialization),
+            Causality::Local => r.exact_local && matches!(mode, Instantiated | Initialization),
             _ => false,
         }
     }
 
-    fn check_value(&self, var: &Var, elem: usize, x: f64) -> Result<(), String> {
+    fn check_value(&self, r: &Ref, elem: usize, x: f64) -> Result<(), String> {
+        if x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || x.fract() == 0.0) {
+            return Ok(());
+        }
         // the name is formatted only on failure: this runs for every value a host sets
-        let bad = |why: String| Err(format!("{} = {x} {why}", var.element_name(elem)));
-        if !x.is_finite() {
-            return bad("is not a finite number".into());
-        }
-        if var.ty == Type::Integer && x.fract() != 0.0 {
-            return bad("is not an integer".into());
-        }
-        if let Some(lo) = var.min.filter(|&lo| x < lo) {
-            return bad(format!("is below its minimum {lo}"));
-        }
-        if let Some(hi) = var.max.filter(|&hi| x > hi) {
-            return bad(format!("is above its maximum {hi}"));
-        }
-        Ok(())
+        let var = self.var(r.var);
+        let why = if !x.is_finite() {
+            "is not a finite number".to_string()
+        } else if r.ty == Type::Integer && x.fract() != 0.0 {
+            "is not an integer".to_string()
+        } else if x < r.min {
+            format!("is below its minimum {}", r.min)
+        } else {
+            format!("is above its maximum {}", r.max)
+        };
+        Err(format!("{} = {x} {why}", var.element_name(elem)))
     }
 
     /// Writes `vals` (as f64) to `vrs` of type `ty`, all or nothing.
@@ -285,16 +317,12 @@ impl<M: Model> Instance<M> {
         // validate everything first: a refused call sets nothing
         let mut k = 0;
         for &vr in vrs {
-            let (i, e, n) = self.resolve(vr)?;
-            let var = self.var(i);
-            if var.ty != ty {
-                return Err(self.fail(format!(
-                    "{fname}: value reference {vr} is '{}', a {} variable",
-                    var.name,
-                    self.type_name(var.ty)
-                )));
+            let r = self.entry(vr)?;
+            if r.ty != ty {
+                return Err(self.wrong_type(fname, vr, &r));
             }
-            if !self.settable_in_mode(var) {
+            if !self.settable_in_mode(&r) {
+                let var = self.var(r.var);
                 return Err(self.fail(format!(
                     "{fname}: '{}' ({} {}) cannot be set in {:?} mode",
                     var.name,
@@ -303,27 +331,25 @@ impl<M: Model> Instance<M> {
                     self.core.mode
                 )));
             }
-            if k + n > vals.len() {
+            if k + r.len > vals.len() {
                 return Err(self.fail(format!("{fname}: nValues is too small for the given variables")));
             }
-            for j in 0..n {
-                if let Err(msg) = self.check_value(var, e + j, vals[k + j]) {
+            for j in 0..r.len {
+                if let Err(msg) = self.check_value(&r, r.elem + j, vals[k + j]) {
                     return Err(self.fail(format!("{fname}: {msg}; nothing was set")));
                 }
             }
-            k += n;
+            k += r.len;
         }
         if k != vals.len() {
             return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len())));
         }
         let mut k = 0;
         for &vr in vrs {
-            let (i, e, n) = self.resolve(vr)?;
-            let var = &self.model.info().vars[i];
-            let (slot, is_param) = (var.slot + e, var.causality == Causality::Parameter);
-            self.core.values.0[slot..slot + n].copy_from_slice(&vals[k..k + n]);
-            self.needs_prepare |= is_param;
-            k += n;
+            let r = self.refs[vr as usize];
+            self.core.values.0[r.slot..r.slot + r.len].copy_from_slice(&vals[k..k + r.len]);
+            self.needs_prepare |= r.causality == Causality::Parameter;
+            k += r.len;
         }
         self.dirty = true;
         Ok(())
@@ -489,6 +515,7 @@ impl<M: Model> Instance<M> {
         self.check_mode("Reset", &[Mode::Instantiated, Mode::Configuration, Mode::Initialization,
             Mode::Event, Mode::ContinuousTime, Mode::Step, Mode::Terminated, Mode::Error])?;
         let mut values = Values(self.model.info().start_values());
+        self.model.invalidate();
         self.model.init_internal(&mut values);
         self.core = Core { values, time: 0.0, mode: Mode::Instantiated, next_event: None, stop_time: None };
         self.dirty = true;
@@ -546,6 +573,7 @@ impl<M: Model> Instance<M> {
             return Err(self.fail(format!("{fname}: the FMU state belongs to a model of another size")));
         }
         self.core = core.clone();
+        self.model.invalidate();
         self.needs_prepare = true;
         self.dirty = true;
         self.refresh()

@@ -65,7 +65,12 @@ pub trait Model: Sized + Send + 'static {
     fn prepare(&mut self, v: &mut Values) -> Result<(), String>;
     /// Sets internal slots to their initial values (at instantiation and reset), after the
     /// start values of the variables are in place.
-    fn init_internal(&self, _v: &mut Values) {}
+    fn init_internal(&mut self, _v: &mut Values) {}
+    /// Values may have changed behind the model's back (reset, FMU state restored): drop any
+    /// cache of parameters that `prepare` would not rebuild before the next use.
+    fn invalidate(&mut self) {}
+    /// Told once, at instantiation, which interface the instance serves.
+    fn configure(&mut self, _interface: Interface) {}
     /// Computes outputs, derivatives and calculated values at time `t` from states, inputs
     /// and discrete states. Called before any get when something changed.
     fn outputs(&mut self, v: &mut Values, t: f64);

@@ -167,6 +167,8 @@ pub struct Controller {
     u: [VarId; 4],
     f_sat: [VarId; 2],
     cost: VarId,
+    /// (design, sample period, delay) as of the last prepare; None until then
+    cached: Option<(Design, f64, usize)>,
     /// internal slots: k_next, PID state (4), then history of (f_front, f_rear), newest first
     k_next: usize,
     pid: usize,
@@ -228,7 +230,13 @@ impl Controller {
         let hist = info.add_internal(2 * (MAX_DELAY + 1));
         info.time_events = true;
         info.documentation = DOC.to_string();
-        Controller { info, z, zddot, d, design: design.try_into().unwrap(), ts, delay, u, f_sat, cost, k_next, pid, hist }
+        Controller { info, z, zddot, d, design: design.try_into().unwrap(), ts, delay, u, f_sat, cost, cached: None, k_next, pid, hist }
+    }
+
+    /// The parameters in force: cached between parameter changes (the template prepares after
+    /// every change once initialised), read afresh before.
+    fn params(&self, v: &Values) -> (Design, f64, usize) {
+        self.cached.unwrap_or_else(|| (self.design(v), v.get(self.ts), v.int(self.delay) as usize))
     }
 
     fn design(&self, v: &Values) -> Design {
@@ -268,15 +276,19 @@ impl Model for Controller {
         &self.info
     }
 
-    fn prepare(&mut self, _v: &mut Values) -> Result<(), String> {
+    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
         // Every constraint is a min/max of the variable table, checked when set.
+        self.cached = None;
+        self.cached = Some(self.params(v));
         Ok(())
     }
 
+    fn invalidate(&mut self) {
+        self.cached = None;
+    }
+
     fn outputs(&mut self, v: &mut Values, t: f64) {
-        let d = self.design(v);
-        let ts = v.get(self.ts);
-        let delay = v.int(self.delay) as usize;
+        let (d, ts, delay) = self.params(v);
         let h = self.hist;
         // A sample due now but not yet committed (Co-Simulation at a communication point):
         // the output is what committing it would give.
@@ -300,9 +312,7 @@ impl Model for Controller {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let d = self.design(v);
-        let ts = v.get(self.ts);
-        let delay = v.int(self.delay) as usize;
+        let (d, ts, delay) = self.params(v);
         while self.due(v, ts, t + h - 2.0 * TIME_EPS) {
             self.commit(v, &d, ts, delay);
         }
@@ -310,9 +320,7 @@ impl Model for Controller {
     }
 
     fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
-        let d = self.design(v);
-        let ts = v.get(self.ts);
-        let delay = v.int(self.delay) as usize;
+        let (d, ts, delay) = self.params(v);
         while self.due(v, ts, t) {
             self.commit(v, &d, ts, delay);
         }

@@ -197,6 +197,8 @@ pub struct Plant {
     /// the continuous system as (A, B) and (C, D)
     cont: DiscreteLti,
     zoh: Vec<(u64, DiscreteLti)>,
+    /// Model Exchange instance: der(x_*) are needed at every output evaluation
+    me: bool,
     /// scratch copies of x and u, so that no step allocates
     sx: Vec<f64>,
     su: Vec<f64>,
@@ -257,7 +259,7 @@ impl Plant {
         info.documentation = documentation(spec);
         let id = |i: usize, len: usize| VarId { index: i, slot: info.vars[i].slot, len };
         let (u, y, x, dx) = (id(u0, m), id(y0, p), id(x0, n), id(dx0, n));
-        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], sx: vec![0.0; n], su: vec![0.0; m] }
+        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], me: true, sx: vec![0.0; n], su: vec![0.0; m] }
     }
 
     fn split(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
@@ -346,7 +348,7 @@ fn documentation(spec: &PlantSpec) -> String {
 <p>{n} states, {m} inputs, {p} outputs. Matrices are parameters (FMI 3.0: arrays <code>A</code> [{n}x{n}], <code>B</code> [{n}x{m}], <code>C</code> [{p}x{n}], <code>D</code> [{p}x{m}], row-major; FMI 2.0: scalars <code>A[i,j]</code>), so another model of the same size loads by start values alone. {}</p>\n\
 <p>Inputs: {}.<br>Outputs: {}.<br>States (<code>x_*</code>): {}.</p>\n\
 <h2>Co-Simulation</h2><p>Exact zero-order hold: over a communication step h with inputs held, <code>x(t+h) = Ad x(t) + Bd u(t)</code> with <code>[[Ad, Bd], [0, I]] = expm([[A, B], [0, 0]] h)</code>, cached per step size. Outputs at a communication point are <code>C x + D u</code> with the inputs set at that point.</p>\n\
-<h2>Model Exchange</h2><p>Continuous states <code>x_*</code>, derivatives <code>der(x_*)</code>, nominals 1, directional and adjoint derivatives (the matrix entries). No events.</p>\n\
+<h2>Model Exchange</h2><p>(In Co-Simulation the <code>der(x_*)</code> locals are not evaluated.) Continuous states <code>x_*</code>, derivatives <code>der(x_*)</code>, nominals 1, directional and adjoint derivatives (the matrix entries). No events.</p>\n\
 <h2>Default model</h2><p>The default matrices are a <em>surrogate</em> of the active-suspension rig of Haemers et al., Machines 2021, 9(3), 55, built from the paper's published parameters and frequency-response points. They are not the paper's identified model.</p>",
         if spec.d.iter().flatten().all(|&x| x == 0.0) {
             "This FMU was exported with D = 0 and declares no direct feedthrough; a non-zero D is refused at initialisation (export another FMU with <code>codesign fmu build --plant FILE</code>)."
@@ -394,12 +396,19 @@ impl Model for Plant {
         Ok(())
     }
 
+    fn configure(&mut self, interface: fmu_template::Interface) {
+        self.me = interface == fmu_template::Interface::ModelExchange;
+    }
+
     fn outputs(&mut self, v: &mut Values, _t: f64) {
         self.load_xu(v);
-        // y = C x + D u; der(x) = A x + B u (the continuous system's "step" is its derivative)
+        // y = C x + D u; der(x) = A x + B u (the continuous system's "step" is its derivative),
+        // which Co-Simulation never needs
         let (y, dx) = (self.y, self.dx);
         self.cont.output(&self.sx, &self.su, v.slice_mut(y));
-        self.cont.step(&self.sx, &self.su, v.slice_mut(dx));
+        if self.me {
+            self.cont.step(&self.sx, &self.su, v.slice_mut(dx));
+        }
     }
 
     fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
