@@ -5,7 +5,7 @@
 use fmu_template::{fmi2, fmi3, Model, ModelInfo, Values, Var, VarId};
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::path::Path;
-use std::sync::Mutex;
+use std::cell::RefCell;
 
 struct Lag {
     info: ModelInfo,
@@ -58,14 +58,18 @@ impl Model for Lag {
     }
 }
 
-static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+thread_local! {
+    // the FMU logs synchronously on the calling thread, and tests run in parallel threads
+    static LOG: RefCell<Vec<String>> = const { RefCell::new(Vec::new()) };
+}
 
 unsafe extern "C" fn logger3(_env: *mut c_void, status: c_int, _cat: *const c_char, msg: *const c_char) {
-    LOG.lock().unwrap().push(format!("{status}: {}", CStr::from_ptr(msg).to_str().unwrap()));
+    let m = format!("{status}: {}", CStr::from_ptr(msg).to_str().unwrap());
+    LOG.with(|l| l.borrow_mut().push(m));
 }
 
 fn last_log() -> String {
-    LOG.lock().unwrap().last().cloned().unwrap_or_default()
+    LOG.with(|l| l.borrow().last().cloned().unwrap_or_default())
 }
 
 const OK: c_int = 0;
