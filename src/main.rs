@@ -10,6 +10,18 @@ USAGE:
     codesign <COMMAND> [OPTIONS]
 
 COMMANDS:
+    pareto            The paper's cost/performance sweep: one GA per cost cap (0..100 %)
+        --out DIR         pareto.csv, pareto.json, pareto.svg, points/ [default: out/pareto]
+        --seed S          [default: 1]; the same seed gives the same table
+        --caps N          number of caps [default: 15]
+        --population N  --elite N  --crossover-fraction F  --stall N  --tolerance F
+        --max-generations N  --max-time S     GA settings [default: the paper's Table 4]
+        --config FILE     TOML with any of: seed, caps, population, elite_count,
+                          crossover_fraction, max_stall_generations, function_tolerance,
+                          max_generations, max_time (flags override it)
+        --threads N       evaluation threads [default: all cores]
+        --fmu             evaluate through the FMUs (target/fmu, FMI 2.0) instead of natively
+        --resume          continue from DIR/checkpoint.json after an interruption
     run FILE          Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate;
                       CSV with a quoted header, time first, every Real output
         --start NAME=VALUE  start value (repeat; component.variable in an SSP)
@@ -99,6 +111,7 @@ fn run(args: &[String]) -> Result<(), String> {
     }
     let cmd: Vec<&str> = args.iter().take(2).map(String::as_str).collect();
     match cmd.as_slice() {
+        ["pareto", ..] => pareto(args[1..].to_vec()),
         ["run", ..] => {
             let mut a = Args { rest: args[1..].to_vec() };
             let num = |x: Option<String>, what: &str| -> Result<Option<f64>, String> {
@@ -279,4 +292,82 @@ fn load_design(path: &PathBuf) -> Result<Design, String> {
     let d: Design = toml::from_str(&text).map_err(|e| suspension_models::toml_error(&format!("design file {}", path.display()), &text, &e))?;
     d.validate().map_err(|e| format!("design file {}: {e}", path.display()))?;
     Ok(d)
+}
+
+#[derive(serde::Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct SweepConfig {
+    seed: Option<u64>,
+    caps: Option<usize>,
+    population: Option<usize>,
+    elite_count: Option<usize>,
+    crossover_fraction: Option<f64>,
+    max_stall_generations: Option<usize>,
+    function_tolerance: Option<f64>,
+    max_generations: Option<usize>,
+    max_time: Option<f64>,
+}
+
+fn pareto(rest: Vec<String>) -> Result<(), String> {
+    use codesign::pareto;
+    use codesign::pool::{Evaluate, Factory, Pool};
+    use std::sync::Arc;
+    let mut a = Args { rest };
+    let cfg: SweepConfig = match a.value("--config")? {
+        Some(f) => {
+            let text = std::fs::read_to_string(&f).map_err(|e| format!("cannot read config file {f}: {e}"))?;
+            toml::from_str(&text).map_err(|e| suspension_models::toml_error(&format!("config file {f}"), &text, &e))?
+        }
+        None => SweepConfig::default(),
+    };
+    fn parse<T: std::str::FromStr>(a: &mut Args, flag: &str) -> Result<Option<T>, String> {
+        a.value(flag)?.map(|v| v.parse::<T>().map_err(|_| format!("{flag} {v}: not a valid value"))).transpose()
+    }
+    let mut ga = codesign::ga::GaSettings::default();
+    let seed = parse(&mut a, "--seed")?.or(cfg.seed).unwrap_or(1);
+    let caps = parse(&mut a, "--caps")?.or(cfg.caps).unwrap_or(15);
+    if let Some(v) = parse(&mut a, "--population")?.or(cfg.population) { ga.population = v; }
+    if let Some(v) = parse(&mut a, "--elite")?.or(cfg.elite_count) { ga.elite_count = v; }
+    if let Some(v) = parse(&mut a, "--crossover-fraction")?.or(cfg.crossover_fraction) { ga.crossover_fraction = v; }
+    if let Some(v) = parse(&mut a, "--stall")?.or(cfg.max_stall_generations) { ga.max_stall_generations = v; }
+    if let Some(v) = parse(&mut a, "--tolerance")?.or(cfg.function_tolerance) { ga.function_tolerance = v; }
+    if let Some(v) = parse(&mut a, "--max-generations")?.or(cfg.max_generations) { ga.max_generations = v; }
+    if let Some(v) = parse(&mut a, "--max-time")?.or(cfg.max_time) { ga.max_time = v; }
+    let threads: usize = parse(&mut a, "--threads")?.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/pareto".into()));
+    let fmu = a.flag("--fmu");
+    let resume = a.flag("--resume");
+    let quiet = a.flag("--quiet");
+    a.done()?;
+    let settings = pareto::SweepSettings { caps, seed, ga };
+    settings.ga.validate()?;
+    let (factory, name): (Factory, &str) = if fmu {
+        let dir = ensure_default_fmus()?;
+        (Arc::new(move |_| Ok(Box::new(codesign::bench::default_system(&dir, 2)?) as Box<dyn Evaluate>)), "fmu-fmi2")
+    } else {
+        (Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>)), "native")
+    };
+    let pool = Pool::new(threads, factory)?;
+    let mut ev = pareto::Evaluator::new(pool, name);
+    let sum = pareto::sweep(&settings, &out, resume, &mut ev, !quiet)?;
+    for p in pareto::write_outputs(&out, &sum.points)? {
+        println!("wrote {}", p.display());
+    }
+    let native = NativeLoop::default_system();
+    for p in sum.points.iter().filter(|p| p.nondominated) {
+        let tr = native.run(&p.design, true);
+        let dir = out.join("points").join(format!("point_{:02}", p.point));
+        let title = format!("point {}: cost {:.1} %, FV {:.0} um/s^2", p.point, p.cost_percent, p.fv);
+        codesign::report::write_trace(&dir, &tr, &title)?;
+    }
+    println!("{:>5} {:>7} {:>7} {:>12}  front", "point", "cap %", "cost %", "FV um/s^2");
+    for p in &sum.points {
+        println!("{:>5} {:>7.1} {:>7.1} {:>12.1}  {}", p.point, p.cap_percent, p.cost_percent, p.fv, if p.nondominated { "*" } else { "" });
+    }
+    let paper = 8.0 * 3600.0 + 18.0 * 60.0;
+    println!(
+        "pareto: {} caps in {:.1} s, {} designs evaluated ({:.0} /s, {} thread(s), {} path), {:.0}x faster than the paper's 8 h 18 min",
+        caps, sum.seconds, sum.evaluations, sum.evaluations as f64 / sum.seconds.max(1e-9), threads, name, paper / sum.seconds.max(1e-9)
+    );
+    Ok(())
 }

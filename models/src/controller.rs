@@ -47,6 +47,17 @@ const GAINS: [(&str, &str, f64, &str); 12] = [
     ("kd_zdd_r", "Td_zdd_r", 0.01, "Nm.s3/mm"),
 ];
 
+/// Bounds of the 18 genes in [`DESIGN_KEYS`] order: (lower, upper, integer).
+pub fn design_bounds() -> [(f64, f64, bool); 18] {
+    let mut b = [(0.0, 1.0, true); 18];
+    b[0] = (0.0, 3.0, true);
+    b[1] = (0.0, 3.0, true);
+    for (i, (_, _, hi, _)) in GAINS.iter().enumerate() {
+        b[6 + i] = (0.0, *hi, false);
+    }
+    b
+}
+
 /// One point of the design space: the controller FMU's 18 parameters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

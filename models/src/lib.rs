@@ -15,7 +15,7 @@ pub const SURROGATE_JSON: &str = include_str!("../data/surrogate_plant.json");
 /// Phases of the default road (seed 0).
 pub const ROAD_SEED0_CSV: &str = include_str!("../data/road_seed0_phases.csv");
 
-pub use controller::{cost_percent, Controller, Design, ACTUATOR_LIMITS, DESIGN_KEYS};
+pub use controller::{cost_percent, design_bounds, Controller, Design, ACTUATOR_LIMITS, DESIGN_KEYS};
 pub use plant::{Plant, PlantSpec};
 pub use road::{Road, RoadParams};
 

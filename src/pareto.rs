@@ -1,0 +1,263 @@
+//! `codesign pareto`: the paper's cost-capped sweep. One GA per cap (0 % to 100 % in equal
+//! steps) minimises FV subject to cost <= cap; each cap's GA starts with the previous cap's
+//! best design in its population, so FV never increases from one cap to the next. State is
+//! checkpointed after every generation; `--resume` continues to exactly the table of an
+//! uninterrupted run.
+
+use crate::ga::{self, GaSettings, GaState, Gene};
+use crate::native::Metrics;
+use crate::plot;
+use crate::pool::Pool;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use suspension_models::{design_bounds, Design, DESIGN_KEYS};
+
+/// FV given to unstable designs [um/s^2]: worse than any stable one, still ordered.
+pub const UNSTABLE_FV: f64 = 1e12;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    pub point: usize,
+    pub cap_percent: f64,
+    pub cost_percent: f64,
+    pub fv: f64,
+    pub nondominated: bool,
+    pub design: Design,
+    pub generations: usize,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepSettings {
+    pub caps: usize,
+    pub seed: u64,
+    pub ga: GaSettings,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Checkpoint {
+    settings: SweepSettings,
+    evaluator: String,
+    done: Vec<Point>,
+    current: Option<GaState>,
+}
+
+pub fn genes() -> Vec<Gene> {
+    design_bounds().iter().map(|&(lo, hi, int)| Gene { lo, hi, int }).collect()
+}
+
+fn key(x: &[f64]) -> [u64; 18] {
+    let mut k = [0u64; 18];
+    for (o, v) in k.iter_mut().zip(x) {
+        *o = v.to_bits();
+    }
+    k
+}
+
+/// Evaluates batches through the pool, each distinct design once per sweep.
+pub struct Evaluator {
+    pool: Pool,
+    cache: HashMap<[u64; 18], Metrics>,
+    pub evaluations: usize,
+    pub name: String,
+}
+
+impl Evaluator {
+    pub fn new(pool: Pool, name: &str) -> Evaluator {
+        Evaluator { pool, cache: HashMap::new(), evaluations: 0, name: name.into() }
+    }
+
+    pub fn fv(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, String> {
+        let mut todo: Vec<Design> = vec![];
+        let mut keys = vec![];
+        for x in xs {
+            let k = key(x);
+            if !self.cache.contains_key(&k) && !keys.contains(&k) {
+                keys.push(k);
+                todo.push(Design::from_vec(x.as_slice().try_into().map_err(|_| "a design has 18 genes".to_string())?));
+            }
+        }
+        for (k, r) in keys.into_iter().zip(self.pool.map(&todo)) {
+            self.cache.insert(k, r?);
+        }
+        self.evaluations += todo.len();
+        Ok(xs.iter().map(|x| {
+            let m = self.cache[&key(x)];
+            if m.unstable || !m.fv.is_finite() { UNSTABLE_FV } else { m.fv }
+        }).collect())
+    }
+}
+
+pub fn caps(n: usize) -> Vec<f64> {
+    (0..n).map(|i| if n == 1 { 100.0 } else { 100.0 * i as f64 / (n - 1) as f64 }).collect()
+}
+
+/// Marks the points no other point beats in both cost and FV.
+pub fn mark_front(points: &mut [Point]) {
+    let snapshot: Vec<(f64, f64)> = points.iter().map(|p| (p.cost_percent, p.fv)).collect();
+    for (i, p) in points.iter_mut().enumerate() {
+        p.nondominated = !snapshot.iter().enumerate().any(|(j, &(c, f))| {
+            j != i && c <= p.cost_percent && f <= p.fv && (c < p.cost_percent || f < p.fv)
+        }) && !snapshot[..i].iter().any(|&(c, f)| c == p.cost_percent && f == p.fv);
+    }
+}
+
+fn save(path: &Path, cp: &Checkpoint) -> Result<(), String> {
+    // write then rename: a kill never leaves a half-written checkpoint
+    let tmp = path.with_extension("json.tmp");
+    let text = serde_json::to_string(cp).map_err(|e| e.to_string())?;
+    std::fs::write(&tmp, text).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+pub struct Summary {
+    pub points: Vec<Point>,
+    pub seconds: f64,
+    pub evaluations: usize,
+}
+
+/// The sweep; writes OUT/checkpoint.json as it goes and returns the table.
+pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, progress: bool) -> Result<Summary, String> {
+    s.ga.validate()?;
+    if s.caps < 2 {
+        return Err(format!("caps = {}: the sweep needs at least 2 caps (0 % and 100 %)", s.caps));
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let cp_path = out.join("checkpoint.json");
+    let mut cp = if resume {
+        let text = std::fs::read_to_string(&cp_path).map_err(|e| format!("--resume: cannot read {}: {e}", cp_path.display()))?;
+        let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| format!("--resume: {} is not a checkpoint of this program: {e}", cp_path.display()))?;
+        let same = serde_json::to_string(&cp.settings).unwrap() == serde_json::to_string(s).unwrap() && cp.evaluator == ev.name;
+        if !same {
+            return Err(format!("--resume: {} was written with other settings or another evaluator; rerun with the same flags, or without --resume", cp_path.display()));
+        }
+        cp
+    } else {
+        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None }
+    };
+    let genes = genes();
+    let t0 = Instant::now();
+    let capv = caps(s.caps);
+    for ci in cp.done.len()..s.caps {
+        let cap = capv[ci];
+        let seed = s.seed.wrapping_mul(1_000_003).wrapping_add(ci as u64);
+        let start = match cp.current.take() {
+            Some(st) => st,
+            None => {
+                let seeds: Vec<Vec<f64>> = cp.done.last().map(|p| vec![p.design.to_vec().to_vec()]).unwrap_or_default();
+                ga::fresh(ga::initial(&s.ga, &genes, &seeds, seed))
+            }
+        };
+        let tc = Instant::now();
+        let ev_before = ev.evaluations;
+        let mut failure = None;
+        let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
+            match ev.fv(xs) {
+                Ok(f) => f.into_iter().zip(xs).map(|(f, x)| (f, (Design::from_vec(x.as_slice().try_into().unwrap()).cost_percent() - cap).max(0.0))).collect(),
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    xs.iter().map(|_| (UNSTABLE_FV, 0.0)).collect()
+                }
+            }
+        };
+        let mut write_err = None;
+        let mut after = |st: &GaState| -> bool {
+            cp.current = Some(st.clone());
+            if let Err(e) = save(&cp_path, &cp) {
+                write_err.get_or_insert(e);
+                return false;
+            }
+            if progress {
+                let b = st.best.last().copied().unwrap_or(f64::NAN);
+                let rate = st.evaluations as f64 / tc.elapsed().as_secs_f64().max(1e-9);
+                eprint!("\rcap {:>2}/{} ({cap:5.1} %): generation {:>3}, best FV {b:>10.1} um/s^2, {rate:>7.0} designs/s   ", ci + 1, s.caps, st.generation);
+                let _ = std::io::stderr().flush();
+            }
+            true
+        };
+        let (st, _stop) = ga::run(&s.ga, &genes, seed, start, &mut evaluate, &mut after);
+        if let Some(e) = failure.or(write_err) {
+            return Err(e);
+        }
+        let _ = ev_before;
+        let i = ga::best_index(&st.scores);
+        let design = Design::from_vec(st.population[i].as_slice().try_into().unwrap());
+        cp.done.push(Point { point: ci + 1, cap_percent: cap, cost_percent: design.cost_percent(), fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });
+        cp.current = None;
+        save(&cp_path, &cp)?;
+        if progress {
+            eprintln!();
+        }
+    }
+    let mut points = cp.done;
+    mark_front(&mut points);
+    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations })
+}
+
+/// pareto.csv, pareto.json and pareto.svg (cost vs FV).
+pub fn write_outputs(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, String> {
+    let mut csv = String::from("\"point\",\"cap_percent\",\"cost_percent\",\"fv_um_s2\",\"nondominated\"");
+    for k in DESIGN_KEYS {
+        csv.push_str(&format!(",\"{k}\""));
+    }
+    csv.push('\n');
+    for p in points {
+        csv.push_str(&format!("{},{:?},{:?},{:?},{}", p.point, p.cap_percent, p.cost_percent, p.fv, p.nondominated as u8));
+        for v in p.design.to_vec() {
+            csv.push_str(&format!(",{v:?}"));
+        }
+        csv.push('\n');
+    }
+    let csv_path = out.join("pareto.csv");
+    plot::write(&csv_path, &csv)?;
+    let json_path = out.join("pareto.json");
+    plot::write(&json_path, &serde_json::to_string_pretty(points).map_err(|e| e.to_string())?)?;
+    let svg_path = out.join("pareto.svg");
+    plot::write(&svg_path, &front_svg(points))?;
+    Ok(vec![csv_path, json_path, svg_path])
+}
+
+fn front_svg(points: &[Point]) -> String {
+    let (w, h, l, t, pw, ph) = (800.0, 520.0, 90.0, 40.0, 670.0, 420.0);
+    let fv: Vec<f64> = points.iter().map(|p| p.fv).filter(|f| *f < UNSTABLE_FV).collect();
+    let (lo, hi) = (fv.iter().copied().fold(f64::INFINITY, f64::min), fv.iter().copied().fold(0.0, f64::max));
+    let (lo, hi) = if hi > lo { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo - 1.0, hi + 1.0) };
+    let sx = |c: f64| l + c / 100.0 * pw;
+    let sy = |f: f64| t + ph - (f - lo) / (hi - lo) * ph;
+    let mut s = format!(r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#);
+    s.push_str(&format!(r##"<text x="{}" y="22" font-size="15" text-anchor="middle">cost / performance front (surrogate rig, default road)</text><rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##, w / 2.0));
+    for k in 0..=5 {
+        let c = 20.0 * k as f64;
+        let f = lo + (hi - lo) * k as f64 / 5.0;
+        s.push_str(&format!(r#"<text x="{}" y="{}" text-anchor="middle">{c}</text><text x="{}" y="{}" text-anchor="end">{:.0}</text>"#, sx(c), t + ph + 16.0, l - 5.0, sy(f) + 4.0, f));
+    }
+    s.push_str(&format!(r#"<text x="{}" y="{}" text-anchor="middle">cost [%]</text><text transform="translate(20,{}) rotate(-90)" text-anchor="middle">FV [um/s^2]</text>"#, l + pw / 2.0, t + ph + 34.0, t + ph / 2.0));
+    let front: Vec<String> = points.iter().filter(|p| p.nondominated && p.fv < UNSTABLE_FV).map(|p| format!("{:.1},{:.1}", sx(p.cost_percent), sy(p.fv))).collect();
+    s.push_str(&format!(r##"<polyline fill="none" stroke="#1f77b4" points="{}"/>"##, front.join(" ")));
+    for p in points.iter().filter(|p| p.fv < UNSTABLE_FV) {
+        let c = if p.nondominated { "#1f77b4" } else { "#aaa" };
+        s.push_str(&format!(r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{c}"><title>point {}: cap {:.1} %, cost {:.1} %, FV {:.0}</title></circle>"#, sx(p.cost_percent), sy(p.fv), p.point, p.cap_percent, p.cost_percent, p.fv));
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pt(c: f64, f: f64) -> Point {
+        Point { point: 0, cap_percent: c, cost_percent: c, fv: f, nondominated: false, design: Design::default(), generations: 1 }
+    }
+
+    #[test]
+    fn the_front_keeps_only_undominated_points() {
+        let mut p = vec![pt(0.0, 10.0), pt(10.0, 8.0), pt(20.0, 8.0), pt(30.0, 5.0), pt(30.0, 5.0)];
+        mark_front(&mut p);
+        assert_eq!(p.iter().map(|x| x.nondominated).collect::<Vec<_>>(), [true, true, false, true, false]);
+        assert_eq!(caps(15).len(), 15);
+        assert!((caps(15)[1] - 100.0 / 14.0).abs() < 1e-12 && caps(15)[14] == 100.0);
+    }
+}
