@@ -5,24 +5,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-step() { printf '\n== %s\n' "$*"; }
-
-if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q 'libclang[-.0-9]*\.so'; then
-  step "installing libclang-dev (needed by the fmi crate's bindgen)"
-  if [ "$(id -u)" -eq 0 ]; then
-    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
-  else
-    echo "libclang is missing: run 'sudo apt-get install libclang-dev' and try again" >&2
-    exit 1
-  fi
-fi
-
-VENV=${CODESIGN_VENV:-.venv}
-if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu" >/dev/null 2>&1; then
-  step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu"
-  python3 -m venv "$VENV"
-  "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu
-fi
+. scripts/setup.sh
+need_venv
 
 step "building the workspace and the FMUs (release)"
 # one workspace build: features unify, so the tests below reuse every compiled crate

@@ -14,6 +14,7 @@ pub mod export;
 pub mod fmu;
 pub mod ga;
 pub mod native;
+pub mod nsga2;
 pub mod pareto;
 pub mod plot;
 pub mod pool;

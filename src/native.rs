@@ -93,6 +93,41 @@ pub struct NativeLoop {
     pub d: [Vec<f64>; 4],
 }
 
+/// The part of the discrete system that output rows `rows` observe: the states their C rows
+/// touch, closed under Ad. For the surrogate that is the heave block (the pitch block never
+/// reaches z or zddot), which halves the work per step. Outputs come back in `rows` order.
+fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, rows: &[usize]) -> DiscreteLti {
+    use suspension_models::linalg::Sparse;
+    let mut keep = vec![false; n];
+    for &r in rows {
+        for j in 0..n {
+            keep[j] |= c[r * n + j] != 0.0;
+        }
+    }
+    let mut grew = true;
+    while grew {
+        grew = false;
+        for i in 0..n {
+            for j in 0..n {
+                if keep[i] && ad[i * n + j] != 0.0 && !keep[j] {
+                    keep[j] = true;
+                    grew = true;
+                }
+            }
+        }
+    }
+    let idx: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
+    let pick = |src: &[f64], cols: usize, rs: &[usize], cs: &[usize]| -> Vec<f64> { rs.iter().flat_map(|&r| cs.iter().map(move |&k| src[r * cols + k])).collect() };
+    let all_u: Vec<usize> = (0..m).collect();
+    let k = idx.len();
+    DiscreteLti {
+        ad: Sparse::from_dense(&pick(ad, n, &idx, &idx), k, k),
+        bd: Sparse::from_dense(&pick(bd, m, &idx, &all_u), k, m),
+        c: Sparse::from_dense(&pick(c, n, rows, &idx), rows.len(), k),
+        d: Sparse::from_dense(&pick(d, m, rows, &all_u), rows.len(), m),
+    }
+}
+
 impl NativeLoop {
     pub fn new(plant: &PlantSpec, road: &RoadParams, delay: usize) -> Result<NativeLoop, String> {
         let outputs = plant.outputs();
@@ -105,13 +140,16 @@ impl NativeLoop {
         let (a, b) = (flat(&plant.a), flat(&plant.b));
         let dmat = flat(&plant.d);
         let feedthrough = dmat.iter().any(|&x| x != 0.0);
-        let lti = DiscreteLti::zoh(&a, &b, &flat(&plant.c), &dmat, plant.n(), plant.m(), road.ts);
+        let (ad, bd) = suspension_models::linalg::zoh(&a, &b, plant.n(), plant.m(), road.ts);
+        let lti = observed(&ad, &bd, &flat(&plant.c), &dmat, plant.n(), plant.m(), &[iz, ia]);
+        let nr = lti.ad.rows;
+
         if delay == 0 && feedthrough {
             return Err("delay 0 with a non-zero D is an algebraic loop; use delay >= 1".into());
         }
         let samples = road.window_samples();
         let d = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
-        Ok(NativeLoop { n: plant.n(), p: plant.p(), lti, feedthrough, iz, ia, ts: road.ts, delay, samples, d })
+        Ok(NativeLoop { n: nr, p: 2, lti, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d })
     }
 
     /// The default system: surrogate plant, default road, 2 samples of delay.

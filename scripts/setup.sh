@@ -1,0 +1,23 @@
+# Sourced by scripts/test.sh and scripts/pareto.sh: installs what a fresh Debian machine with a
+# Rust toolchain and Python 3 lacks. VENV is set to the Python venv it prepares.
+
+step() { printf '\n== %s\n' "$*" >&2; }
+
+if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev/null | grep -q 'libclang[-.0-9]*\.so'; then
+  step "installing libclang-dev (needed by the fmi crate's bindgen)"
+  if [ "$(id -u)" -eq 0 ]; then
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libclang-dev >/dev/null
+  else
+    echo "libclang is missing: run 'sudo apt-get install libclang-dev' and try again" >&2
+    exit 1
+  fi
+fi
+
+VENV=${CODESIGN_VENV:-.venv}
+need_venv() {
+  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu" >/dev/null 2>&1; then
+    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu"
+    python3 -m venv "$VENV"
+    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu
+  fi
+}

@@ -1,0 +1,69 @@
+//! The sweep: same seed, same table; FV never increases with the cap; a run killed mid-way
+//! and resumed ends with exactly the table of an uninterrupted run. Reduced GA settings.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_codesign");
+const SMALL: [&str; 10] = ["--population", "24", "--elite", "2", "--stall", "3", "--max-generations", "8", "--threads", "1"];
+
+fn sweep(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    Command::new(BIN).arg("pareto").args(SMALL).args(["--quiet", "--out", out.to_str().unwrap()]).args(extra).output().unwrap()
+}
+
+fn table(out: &std::path::Path) -> String {
+    std::fs::read_to_string(out.join("pareto.csv")).unwrap()
+}
+
+#[test]
+fn same_seed_same_table_and_fv_never_increases() {
+    let (a, b, c) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for d in [&a, &b] {
+        let o = sweep(d.path(), &["--seed", "7"]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_eq!(table(a.path()), table(b.path()));
+    assert!(sweep(c.path(), &["--seed", "8"]).status.success());
+    assert_ne!(table(a.path()), table(c.path()), "another seed should explore differently");
+    let rows: Vec<Vec<f64>> = table(a.path()).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 15);
+    for w in rows.windows(2) {
+        assert!(w[1][3] <= w[0][3], "FV rose from cap {} to cap {}: {} -> {}", w[0][1], w[1][1], w[0][3], w[1][3]);
+        assert!(w[1][2] <= w[1][1] + 1e-9, "cost {} above its cap {}", w[1][2], w[1][1]);
+    }
+    assert_eq!(rows[0][3].round(), 85_526.0, "at a 0 % cap only the passive rig is allowed");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("pareto.json")).unwrap()).unwrap();
+    assert_eq!(json.as_array().unwrap().len(), 15);
+    assert!(a.path().join("pareto.svg").exists() && a.path().join("points/point_01/simulation.svg").exists());
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_table() {
+    let (full, cut) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    assert!(sweep(full.path(), &["--seed", "3"]).status.success());
+    let mut child = Command::new(BIN).arg("pareto").args(SMALL).args(["--quiet", "--seed", "3", "--out", cut.path().to_str().unwrap()]).spawn().unwrap();
+    let cp = cut.path().join("checkpoint.json");
+    let t0 = Instant::now();
+    // kill once a few caps are done, in the middle of a later cap
+    loop {
+        if let Ok(text) = std::fs::read_to_string(&cp) {
+            if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
+                if v["done"].as_array().map_or(0, |d| d.len()) >= 4 && !v["current"].is_null() {
+                    break;
+                }
+            }
+        }
+        assert!(t0.elapsed() < Duration::from_secs(120), "the sweep never reached cap 5");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!cut.path().join("pareto.csv").exists(), "the sweep finished before it could be killed");
+    let o = sweep(cut.path(), &["--seed", "3", "--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(table(full.path()), table(cut.path()));
+    // resuming with other settings is refused, naming the file
+    let o = sweep(cut.path(), &["--seed", "4", "--resume"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("checkpoint.json was written with other settings"));
+}
