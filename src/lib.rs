@@ -8,6 +8,7 @@
 //! The default plant is a surrogate of the Haemers et al. (Machines 2021) rig built from its
 //! published parameters and frequency-response points, not the paper's identified model.
 
+pub mod archive;
 pub mod bench;
 pub mod cosim;
 pub mod export;

@@ -22,6 +22,12 @@ COMMANDS:
         --threads N       evaluation threads [default: all cores]
         --fmu             evaluate through the FMUs (target/fmu, FMI 2.0) instead of natively
         --resume          continue from DIR/checkpoint.json after an interruption
+        --exact           also every hardware/architecture combination (46 after removing
+                          those equivalent to a cheaper one), gains by a GA restricted to them
+                          (population 60): exact.csv/json/svg, and GA vs exact per cap
+        --nsga2           also the whole front from one NSGA-II run: nsga2.csv/json/svg
+        --nsga2-generations N   [default: 250, population 100]
+        Both print the hypervolume of each front against (100 % cost, passive FV).
     run FILE          Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate;
                       CSV with a quoted header, time first, every Real output
         --start NAME=VALUE  start value (repeat; component.variable in an SSP)
@@ -338,6 +344,9 @@ fn pareto(rest: Vec<String>) -> Result<(), String> {
     let fmu = a.flag("--fmu");
     let resume = a.flag("--resume");
     let quiet = a.flag("--quiet");
+    let do_exact = a.flag("--exact");
+    let do_nsga2 = a.flag("--nsga2");
+    let nsga2_gens: usize = parse(&mut a, "--nsga2-generations")?.unwrap_or(250);
     a.done()?;
     let settings = pareto::SweepSettings { caps, seed, ga };
     settings.ga.validate()?;
@@ -363,6 +372,42 @@ fn pareto(rest: Vec<String>) -> Result<(), String> {
     println!("{:>5} {:>7} {:>7} {:>12}  front", "point", "cap %", "cost %", "FV um/s^2");
     for p in &sum.points {
         println!("{:>5} {:>7.1} {:>7.1} {:>12.1}  {}", p.point, p.cap_percent, p.cost_percent, p.fv, if p.nondominated { "*" } else { "" });
+    }
+    let passive = NativeLoop::default_system().run(&suspension_models::Design::default(), false).fv();
+    let refp = pareto::reference(passive);
+    let mut fronts: Vec<(&str, Vec<pareto::Point>)> = vec![("GA sweep", sum.points.iter().filter(|p| p.nondominated).cloned().collect())];
+    if do_exact {
+        let t = std::time::Instant::now();
+        let pop = settings.ga.population.min(60);
+        let ga_x = codesign::ga::GaSettings { population: pop, elite_count: (pop / 10).max(1), ..settings.ga.clone() };
+        let pts = pareto::exact(&ga_x, seed, &mut ev, !quiet)?;
+        for f in pareto::write_named(&out, "exact", &pts)? {
+            println!("wrote {}", f.display());
+        }
+        let front: Vec<pareto::Point> = pts.iter().filter(|p| p.nondominated).cloned().collect();
+        println!("exact front: {} combinations in {:.1} s; GA sweep vs exact at each cap:", pts.len(), t.elapsed().as_secs_f64());
+        let mut worst: f64 = 0.0;
+        for p in &sum.points {
+            if let Some(best) = pareto::best_within(&front, p.cap_percent) {
+                let gap = (p.fv - best) / best * 100.0;
+                worst = worst.max(gap);
+                println!("  cap {:>5.1} %: GA {:>10.1}, exact {:>10.1}, gap {:>6.2} %", p.cap_percent, p.fv, best, gap);
+            }
+        }
+        println!("largest gap of the GA to the exact front: {worst:.2} %");
+        fronts.push(("exact", front));
+    }
+    if do_nsga2 {
+        let ns = codesign::nsga2::Nsga2Settings { generations: nsga2_gens, ..Default::default() };
+        let pts = pareto::nsga2(&ns, seed, &mut ev)?;
+        for f in pareto::write_named(&out, "nsga2", &pts)? {
+            println!("wrote {}", f.display());
+        }
+        fronts.push(("NSGA-II", pts));
+    }
+    println!("hypervolume against (cost {:.0} %, FV {:.1} um/s^2) [% x um/s^2]:", refp[0], refp[1]);
+    for (name, f) in &fronts {
+        println!("  {name:<9} {:>14.1}  ({} points)", pareto::hypervolume(f, refp), f.len());
     }
     let paper = 8.0 * 3600.0 + 18.0 * 60.0;
     println!(

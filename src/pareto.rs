@@ -198,6 +198,11 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
 
 /// pareto.csv, pareto.json and pareto.svg (cost vs FV).
 pub fn write_outputs(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, String> {
+    write_named(out, "pareto", points)
+}
+
+/// NAME.csv, NAME.json and NAME.svg.
+pub fn write_named(out: &Path, name: &str, points: &[Point]) -> Result<Vec<PathBuf>, String> {
     let mut csv = String::from("\"point\",\"cap_percent\",\"cost_percent\",\"fv_um_s2\",\"nondominated\"");
     for k in DESIGN_KEYS {
         csv.push_str(&format!(",\"{k}\""));
@@ -210,11 +215,11 @@ pub fn write_outputs(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, Strin
         }
         csv.push('\n');
     }
-    let csv_path = out.join("pareto.csv");
+    let csv_path = out.join(format!("{name}.csv"));
     plot::write(&csv_path, &csv)?;
-    let json_path = out.join("pareto.json");
+    let json_path = out.join(format!("{name}.json"));
     plot::write(&json_path, &serde_json::to_string_pretty(points).map_err(|e| e.to_string())?)?;
-    let svg_path = out.join("pareto.svg");
+    let svg_path = out.join(format!("{name}.svg"));
     plot::write(&svg_path, &front_svg(points))?;
     Ok(vec![csv_path, json_path, svg_path])
 }
@@ -253,6 +258,21 @@ mod tests {
     }
 
     #[test]
+    fn combinations_are_the_46_distinct_architectures() {
+        let c = combinations();
+        assert_eq!(c.len(), 1 + 15 * 3);
+        let mut costs: Vec<String> = c.iter().map(|k| format!("{k:?}")).collect();
+        costs.sort();
+        costs.dedup();
+        assert_eq!(costs.len(), 46);
+        // a combination with the acceleration loop on the front axle only frees those gains
+        let g = restricted_genes([2, 0, 0, 1]);
+        let free: Vec<usize> = (0..18).filter(|&i| g[i].hi > g[i].lo).collect();
+        assert_eq!(free, vec![12, 13, 14]);
+        assert_eq!((g[0].lo, g[3].lo, g[5].lo), (2.0, 1.0, 1.0));
+    }
+
+    #[test]
     fn the_front_keeps_only_undominated_points() {
         let mut p = vec![pt(0.0, 10.0), pt(10.0, 8.0), pt(20.0, 8.0), pt(30.0, 5.0), pt(30.0, 5.0)];
         mark_front(&mut p);
@@ -260,4 +280,129 @@ mod tests {
         assert_eq!(caps(15).len(), 15);
         assert!((caps(15)[1] - 100.0 / 14.0).abs() < 1e-12 && caps(15)[14] == 100.0);
     }
+}
+
+/// The hardware/architecture combinations worth optimising: per loop the sensor and the loop
+/// come together (one without the other is the cheaper "neither"), no loop without an
+/// actuator and no actuator without a loop (both are the passive rig at a higher cost).
+pub fn combinations() -> Vec<[u8; 4]> {
+    let mut out = vec![[0, 0, 0, 0]];
+    for f in 0..4u8 {
+        for r in 0..4u8 {
+            if f == 0 && r == 0 {
+                continue;
+            }
+            for (z, a) in [(1, 0), (0, 1), (1, 1)] {
+                out.push([f, r, z, a]);
+            }
+        }
+    }
+    out
+}
+
+/// The GA's genes with everything but the combination's active gains pinned (lo = hi).
+pub fn restricted_genes(c: [u8; 4]) -> Vec<Gene> {
+    let mut g = genes();
+    let pin = |g: &mut Gene, v: f64| {
+        g.lo = v;
+        g.hi = v;
+    };
+    pin(&mut g[0], c[0] as f64);
+    pin(&mut g[1], c[1] as f64);
+    pin(&mut g[2], c[2] as f64);
+    pin(&mut g[3], c[3] as f64);
+    pin(&mut g[4], c[2] as f64);
+    pin(&mut g[5], c[3] as f64);
+    // gains: z front (6..9), z rear (9..12), zdd front (12..15), zdd rear (15..18)
+    for (start, loop_on, axle) in [(6, c[2], c[0]), (9, c[2], c[1]), (12, c[3], c[0]), (15, c[3], c[1])] {
+        if loop_on == 0 || axle == 0 {
+            for k in start..start + 3 {
+                pin(&mut g[k], 0.0);
+            }
+        }
+    }
+    g
+}
+
+/// `--exact`: every combination, its gains optimised by the GA restricted to them.
+pub fn exact(ga_s: &GaSettings, seed: u64, ev: &mut Evaluator, progress: bool) -> Result<Vec<Point>, String> {
+    ga_s.validate()?;
+    let mut points = vec![];
+    let combos = combinations();
+    for (k, c) in combos.iter().enumerate() {
+        let genes = restricted_genes(*c);
+        let s = seed.wrapping_mul(7_919).wrapping_add(k as u64);
+        let st = ga::fresh(ga::initial(ga_s, &genes, &[], s));
+        let mut failure = None;
+        let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
+            match ev.fv(xs) {
+                Ok(f) => f.into_iter().map(|f| (f, 0.0)).collect(),
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    xs.iter().map(|_| (UNSTABLE_FV, 0.0)).collect()
+                }
+            }
+        };
+        let (st, _) = ga::run(ga_s, &genes, s, st, &mut evaluate, &mut |_| true);
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        let i = ga::best_index(&st.scores);
+        let design = Design::from_vec(st.population[i].as_slice().try_into().unwrap());
+        if progress {
+            eprint!("\rexact: combination {:>2}/{} (classes {}/{}, loops z {} zdd {}): FV {:>10.1}   ", k + 1, combos.len(), c[0], c[1], c[2], c[3], st.scores[i].0);
+        }
+        points.push(Point { point: k + 1, cap_percent: design.cost_percent(), cost_percent: design.cost_percent(), fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });
+    }
+    if progress {
+        eprintln!();
+    }
+    mark_front(&mut points);
+    Ok(points)
+}
+
+/// `--nsga2`: the whole front from one bi-objective run (cost, FV).
+pub fn nsga2(s: &crate::nsga2::Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<Vec<Point>, String> {
+    let genes = genes();
+    let mut failure = None;
+    let mut evaluate = |xs: &[Vec<f64>]| -> Vec<crate::nsga2::Eval> {
+        let f = ev.fv(xs).unwrap_or_else(|e| {
+            failure.get_or_insert(e);
+            vec![UNSTABLE_FV; xs.len()]
+        });
+        xs.iter().zip(f).map(|(x, f)| crate::nsga2::Eval { f: [Design::from_vec(x.as_slice().try_into().unwrap()).cost_percent(), f], violation: 0.0 }).collect()
+    };
+    let passive = vec![Design::default().to_vec().to_vec()];
+    let (pop, evs) = crate::nsga2::run(s, &genes, seed, &passive, &mut evaluate);
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let mut points: Vec<Point> = pop
+        .iter()
+        .zip(&evs)
+        .enumerate()
+        .map(|(k, (x, e))| Point { point: k + 1, cap_percent: e.f[0], cost_percent: e.f[0], fv: e.f[1], nondominated: false, design: Design::from_vec(x.as_slice().try_into().unwrap()), generations: s.generations })
+        .collect();
+    mark_front(&mut points);
+    points.retain(|p| p.nondominated);
+    points.sort_by(|a, b| a.cost_percent.total_cmp(&b.cost_percent));
+    for (k, p) in points.iter_mut().enumerate() {
+        p.point = k + 1;
+    }
+    Ok(points)
+}
+
+/// Hypervolume reference: 100 % cost and the passive FV; both fronts' points must beat it.
+pub fn reference(passive_fv: f64) -> [f64; 2] {
+    [100.0 + 1e-9, passive_fv * 1.0000001]
+}
+
+pub fn hypervolume(points: &[Point], reference: [f64; 2]) -> f64 {
+    let pts: Vec<[f64; 2]> = points.iter().filter(|p| p.fv < UNSTABLE_FV).map(|p| [p.cost_percent, p.fv]).collect();
+    crate::nsga2::hypervolume(&pts, reference)
+}
+
+/// Best FV among `front` points that cost at most `cap`.
+pub fn best_within(front: &[Point], cap: f64) -> Option<f64> {
+    front.iter().filter(|p| p.cost_percent <= cap + 1e-9).map(|p| p.fv).min_by(f64::total_cmp)
 }

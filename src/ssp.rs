@@ -23,23 +23,7 @@ fn local(name: &[u8]) -> String {
 pub fn read(path: &Path, step: f64) -> Result<Ssp, String> {
     let shown = path.display().to_string();
     let err = |m: String| format!("{shown}: {m}");
-    let file = std::fs::File::open(path).map_err(|e| err(format!("cannot open: {e}")))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| err(format!("not a valid SSP (zip) archive: {e}")))?;
-    let dir = tempfile::Builder::new().prefix("codesign-ssp-").tempdir().map_err(|e| err(e.to_string()))?;
-    for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| err(format!("corrupt archive entry {i}: {e}")))?;
-        let Some(rel) = entry.enclosed_name() else {
-            return Err(err(format!("archive entry '{}' would be extracted outside the SSP folder; refusing to open it", entry.name())));
-        };
-        let out = dir.path().join(rel);
-        if entry.is_dir() {
-            std::fs::create_dir_all(&out).map_err(|e| err(e.to_string()))?;
-            continue;
-        }
-        std::fs::create_dir_all(out.parent().unwrap()).map_err(|e| err(e.to_string()))?;
-        let mut f = std::fs::File::create(&out).map_err(|e| err(e.to_string()))?;
-        std::io::copy(&mut entry, &mut f).map_err(|e| err(e.to_string()))?;
-    }
+    let dir = crate::archive::extract(path, "SSP")?;
     let ssd = std::fs::read_to_string(dir.path().join("SystemStructure.ssd")).map_err(|_| err("no SystemStructure.ssd at the archive root".into()))?;
     let spec = parse_ssd(&ssd, dir.path(), step).map_err(|e| err(format!("SystemStructure.ssd: {e}")))?;
     Ok(Ssp { spec, dir })

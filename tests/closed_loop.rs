@@ -8,18 +8,7 @@ use codesign::native::NativeLoop;
 use common::*;
 use suspension_models::Design;
 
-fn designs() -> Vec<Design> {
-    vec![
-        Design::default(),
-        Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.02, kp_zdd_r: 0.02, ki_zdd_f: 0.001, ki_zdd_r: 0.001, ..Default::default() },
-        Design { i_act_f: 2, i_act_r: 2, b_sen_z: true, b_cl_z: true, kp_z_f: 0.5, kp_z_r: 0.4, kd_z_f: 0.005, kd_z_r: 0.004, ..Default::default() },
-        Design {
-            i_act_f: 3, i_act_r: 2, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true,
-            kp_z_f: 1.0, ki_z_f: 0.01, kd_z_f: 0.002, kp_z_r: 0.8, kp_zdd_f: 0.03, ki_zdd_f: 0.005, kd_zdd_f: 1e-5, kp_zdd_r: 0.01, ki_zdd_r: 0.002,
-            ..Default::default()
-        },
-    ]
-}
+use codesign::bench::designs;
 
 fn closed_loop(v: u8) -> ClosedLoop {
     let sys = ClosedLoop::from_spec(&codesign::system::SystemSpec::default_system(&fmu_dir(), v)).unwrap();

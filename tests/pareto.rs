@@ -67,3 +67,28 @@ fn a_killed_sweep_resumes_to_the_same_table() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("checkpoint.json was written with other settings"));
 }
+
+#[test]
+fn exact_and_nsga2_fronts_and_the_comparison_table() {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(BIN)
+        .arg("pareto")
+        .args(["--population", "10", "--elite", "1", "--stall", "2", "--max-generations", "3", "--threads", "2", "--quiet", "--exact", "--nsga2", "--nsga2-generations", "4", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let exact = std::fs::read_to_string(out.path().join("exact.csv")).unwrap();
+    assert_eq!(exact.lines().count(), 1 + 46);
+    assert!(out.path().join("nsga2.csv").exists());
+    assert!(text.contains("largest gap of the GA to the exact front"), "{text}");
+    for m in ["GA sweep", "exact", "NSGA-II"] {
+        let line = text.lines().find(|l| l.trim_start().starts_with(m) && l.contains("points)")).unwrap_or_else(|| panic!("no hypervolume line for {m}: {text}"));
+        let hv: f64 = line.split_whitespace().nth(if m == "GA sweep" { 2 } else { 1 }).unwrap().parse().unwrap();
+        assert!(hv > 0.0, "{line}");
+    }
+    // the exact front's passive point is the paper's passive FV
+    let passive = exact.lines().nth(1).unwrap();
+    assert!(passive.contains(",0.0,") && passive.split(',').nth(3).unwrap().starts_with("85526"), "{passive}");
+}

@@ -127,25 +127,7 @@ impl Fmu {
         let path = path.as_ref().to_path_buf();
         let shown = path.display().to_string();
         let err = |m: String| LoadError(format!("{shown}: {m}"));
-        let file = std::fs::File::open(&path).map_err(|e| err(format!("cannot open: {e}")))?;
-        let mut zip = zip::ZipArchive::new(file).map_err(|e| err(format!("not a valid FMU (zip) archive: {e}")))?;
-        let dir = tempfile::Builder::new().prefix("codesign-fmu-").tempdir().map_err(|e| err(format!("cannot create a temporary folder: {e}")))?;
-        for i in 0..zip.len() {
-            let mut entry = zip.by_index(i).map_err(|e| err(format!("corrupt archive entry {i}: {e}")))?;
-            let Some(rel) = entry.enclosed_name() else {
-                return Err(err(format!("archive entry '{}' would be extracted outside the FMU folder; refusing to open it", entry.name())));
-            };
-            let out = dir.path().join(rel);
-            if entry.is_dir() {
-                std::fs::create_dir_all(&out).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
-                continue;
-            }
-            if let Some(p) = out.parent() {
-                std::fs::create_dir_all(p).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
-            }
-            let mut f = std::fs::File::create(&out).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
-            std::io::copy(&mut entry, &mut f).map_err(|e| err(format!("extracting {}: {e}", entry.name())))?;
-        }
+        let dir = crate::archive::extract(&path, "FMU").map_err(LoadError)?;
         let xml = std::fs::read(dir.path().join("modelDescription.xml")).map_err(|_| err("the archive has no modelDescription.xml at its root".into()))?;
         let xml = String::from_utf8(xml).map_err(|e| err(format!("modelDescription.xml is not UTF-8 text: {e}")))?;
         let md = ModelDescription::parse(&xml).map_err(|e| err(format!("modelDescription.xml: {e}")))?;
