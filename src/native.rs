@@ -90,7 +90,8 @@ pub struct NativeLoop {
     pub ts: f64,
     pub delay: usize,
     pub samples: usize,
-    pub d: [Vec<f64>; 4],
+    /// road disturbance per sample, the four corners side by side
+    d: Vec<[f64; 4]>,
 }
 
 /// The part of the discrete system that output rows `rows` observe: the states their C rows
@@ -148,7 +149,8 @@ impl NativeLoop {
             return Err("delay 0 with a non-zero D is an algebraic loop; use delay >= 1".into());
         }
         let samples = road.window_samples();
-        let d = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
+        let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
+        let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
         Ok(NativeLoop { n: nr, p: 2, lti, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d })
     }
 
@@ -165,37 +167,39 @@ impl NativeLoop {
         let mut y = vec![0.0; p];
         let mut u = [0.0; 4];
         let mut pid = PidState::default();
-        let mut hist = vec![(0.0, 0.0); self.delay + 1];
+        // ring buffer of the efforts: f[k - j] at (head + j) % len
+        let len = self.delay + 1;
+        let mut hist = vec![(0.0, 0.0); len];
+        let mut head = 0;
         let mut tr = Trace { ts: self.ts, ..Default::default() };
         let mut acc = Accum::default();
         for k in 0..self.samples {
             // D u is added below once u is known (zero for the default plant)
             self.lti.c.apply(&x, &mut y, false);
+            let dk = self.d[k];
             // with delay >= 1 the effort applied now is known before this sample's PID
-            let apply = |hist: &[(f64, f64)], u: &mut [f64; 4], idx: usize| {
-                let (ff, fr) = hist[idx];
-                let (sf, sr) = (saturate(ff, design.i_act_f), saturate(fr, design.i_act_r));
-                *u = [sf + self.d[0][k], sf + self.d[1][k], sr + self.d[2][k], sr + self.d[3][k]];
+            let apply = |f: (f64, f64), u: &mut [f64; 4]| {
+                let (sf, sr) = (saturate(f.0, design.i_act_f), saturate(f.1, design.i_act_r));
+                *u = [sf + dk[0], sf + dk[1], sr + dk[2], sr + dk[3]];
                 (sf, sr)
             };
             if self.feedthrough {
-                apply(&hist, &mut u, self.delay - 1);
+                apply(hist[(head + self.delay - 1) % len], &mut u);
                 self.lti.d.apply(&u, &mut y, true);
             }
             let (f, next) = pid_sample(design, self.ts, &pid, y[self.iz], y[self.ia]);
             pid = next;
-            hist.rotate_right(1);
-            hist[0] = f;
-            let (sf, sr) = apply(&hist, &mut u, self.delay);
+            head = (head + len - 1) % len;
+            hist[head] = f;
+            let (sf, sr) = apply(hist[(head + self.delay) % len], &mut u);
             let a = y[self.ia];
-            let dk = [self.d[0][k], self.d[1][k], self.d[2][k], self.d[3][k]];
             acc.add(a, &u, &dk);
             if record {
                 tr.zddot.push(a);
                 tr.z.push(y[self.iz]);
                 for i in 0..4 {
                     tr.u[i].push(u[i]);
-                    tr.d[i].push(self.d[i][k]);
+                    tr.d[i].push(dk[i]);
                 }
                 tr.f_sat[0].push(sf);
                 tr.f_sat[1].push(sr);

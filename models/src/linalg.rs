@@ -83,17 +83,12 @@ impl Sparse {
         if self.rows == 0 {
             return;
         }
-        if self.rows == 8 {
-            // the surrogate's size: a fixed-width accumulator the compiler keeps in registers
-            let mut acc: [f64; 8] = out.try_into().unwrap();
-            for (&c, col) in self.index.iter().zip(self.values.chunks_exact(8)) {
-                let xc = x[c];
-                for r in 0..8 {
-                    acc[r] += col[r] * xc;
-                }
-            }
-            out.copy_from_slice(&acc);
-            return;
+        // common sizes get a fixed-width accumulator the compiler keeps in registers
+        match self.rows {
+            2 => return self.apply_fixed::<2>(x, out),
+            4 => return self.apply_fixed::<4>(x, out),
+            8 => return self.apply_fixed::<8>(x, out),
+            _ => {}
         }
         for (&c, col) in self.index.iter().zip(self.values.chunks_exact(self.rows)) {
             let xc = x[c];
@@ -101,6 +96,20 @@ impl Sparse {
                 *o += v * xc;
             }
         }
+    }
+}
+
+impl Sparse {
+    #[inline]
+    fn apply_fixed<const R: usize>(&self, x: &[f64], out: &mut [f64]) {
+        let mut acc: [f64; R] = out[..R].try_into().unwrap();
+        for (&c, col) in self.index.iter().zip(self.values.chunks_exact(R)) {
+            let xc = x[c];
+            for r in 0..R {
+                acc[r] += col[r] * xc;
+            }
+        }
+        out[..R].copy_from_slice(&acc);
     }
 }
 
