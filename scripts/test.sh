@@ -19,6 +19,9 @@ cargo test --release --workspace
 step "FMPy cross-checks"
 "$VENV/bin/python" python/fmpy_checks.py target/fmu
 
+step "the closed loop in FMPy, in the master's step order, against codesign simulate"
+"$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
+
 step "plant swap: a pythonfmu plant and the 4-state plant through codesign simulate"
 # FV within 1 um/s^2 of the reference, read from the command's last line
 check_fv() {

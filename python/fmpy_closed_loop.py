@@ -1,0 +1,170 @@
+"""The closed loop of our three FMUs driven by FMPy's low-level API, in the Rust master's
+documented step order (src/cosim.rs): at each communication point read road.d_* and
+plant.z/zddot, set them on the controller, read controller.u_* and set them on the plant,
+then step road, controller and plant. Compared with `codesign simulate` (FV and the
+zddot and u_* series, 1e-9 relative), for FMI 2.0 and FMI 3.0 Co-Simulation, and timed
+side by side with the Rust master.
+
+Usage: python python/fmpy_closed_loop.py [FMU_DIR] [CODESIGN_BINARY]
+The last line is 'N passed, N failed'.
+"""
+
+import csv
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+CORNERS = ["fr", "fl", "rr", "rl"]
+H, N = 1e-3, 30000
+# an active design (acceleration loop, class 1 actuators), besides the passive rig
+ACTIVE = {"i_act_f": 1, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.02, "kp_zdd_r": 0.02, "ki_zdd_f": 0.001, "ki_zdd_r": 0.001}
+
+
+class Component:
+    def __init__(self, path, version):
+        self.md = read_model_description(path)
+        self.dir = extract(path)
+        cls = FMU2Slave if version == 2 else FMU3Slave
+        # FMPy takes FMI 3.0's instantiationToken as `guid` too
+        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.md.modelName)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.version = version
+        self.fmu.instantiate()
+
+    def refs(self, names):
+        return [self.vr[n] for n in names]
+
+    def init(self):
+        if self.version == 2:
+            self.fmu.setupExperiment(startTime=0.0, stopTime=N * H)
+            self.fmu.enterInitializationMode()
+        else:
+            self.fmu.enterInitializationMode(startTime=0.0, stopTime=N * H)
+
+    def get(self, refs):
+        return self.fmu.getReal(refs) if self.version == 2 else self.fmu.getFloat64(refs)
+
+    def set(self, refs, values):
+        if self.version == 2:
+            self.fmu.setReal(refs, values)
+        else:
+            self.fmu.setFloat64(refs, values)
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def set_design(ctrl, design):
+    for k, v in design.items():
+        ref = [ctrl.vr[k]]
+        if isinstance(v, bool):
+            ctrl.fmu.setBoolean(ref, [v])
+        elif isinstance(v, int):
+            (ctrl.fmu.setInteger if ctrl.version == 2 else ctrl.fmu.setInt32)(ref, [v])
+        else:
+            ctrl.set(ref, [v])
+
+
+def run_fmpy(fmu_dir, version, design):
+    d = os.path.join(fmu_dir, f"fmi{version}")
+    road = Component(os.path.join(d, "RoadDisturbance.fmu"), version)
+    ctrl = Component(os.path.join(d, "SuspensionController.fmu"), version)
+    plant = Component(os.path.join(d, "SuspensionPlant.fmu"), version)
+    d_out = road.refs([f"d_{c}" for c in CORNERS])
+    y_out = plant.refs(["z", "zddot"])
+    c_in = ctrl.refs(["z", "zddot"] + [f"d_{c}" for c in CORNERS])
+    u_out = ctrl.refs([f"u_{c}" for c in CORNERS])
+    u_in = plant.refs([f"u_{c}" for c in CORNERS])
+    comps = [road, ctrl, plant]
+    set_design(ctrl, design)
+    for c in comps:
+        c.init()
+    # initial values flow along the step order, as the Rust master does
+    dv, yv = road.get(d_out), plant.get(y_out)
+    ctrl.set(c_in, list(yv) + list(dv))
+    plant.set(u_in, ctrl.get(u_out))
+    for c in comps:
+        c.fmu.exitInitializationMode()
+    zddot = np.empty(N)
+    u = np.empty((N, 4))
+    t0 = time.perf_counter()
+    for k in range(N):
+        t = k * H
+        dv = road.get(d_out)
+        yv = plant.get(y_out)
+        ctrl.set(c_in, list(yv) + list(dv))
+        uv = ctrl.get(u_out)
+        plant.set(u_in, uv)
+        zddot[k] = yv[1]
+        u[k] = uv
+        for c in comps:
+            c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+    seconds = time.perf_counter() - t0
+    for c in comps:
+        c.close()
+    return zddot, u, seconds
+
+
+def run_rust(binary, fmu_dir, version, design):
+    out = tempfile.mkdtemp()
+    dfile = os.path.join(out, "design.toml")
+    with open(dfile, "w") as f:
+        for k, v in design.items():
+            f.write(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n")
+    p = subprocess.run([binary, "simulate", "--fmu-dir", fmu_dir, "--fmi", str(version), "--design", dfile, "--out", out], capture_output=True, text=True, check=True)
+    with open(os.path.join(out, "simulation.csv")) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    shutil.rmtree(out, ignore_errors=True)
+    fv = float(p.stdout.strip().splitlines()[-1].split()[2])
+    return data[:, head.index("zddot")], data[:, [head.index(f"u_{c}") for c in CORNERS]], fv
+
+
+def main():
+    fmu_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "target", "fmu")
+    binary = sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "target", "release", "codesign")
+    results = []
+
+    def check(name, ok, detail):
+        results.append(ok)
+        print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
+
+    t_py = {}
+    for v in (2, 3):
+        for label, design in (("passive", {}), ("active", ACTIVE)):
+            zf, uf, t = run_fmpy(fmu_dir, v, design)
+            t_py[v] = t
+            zr, ur, fv_rust = run_rust(binary, fmu_dir, v, design)
+            fv_py = 1000.0 * np.sqrt(np.mean(zf ** 2))
+            check(f"FMI {v} {label} FV, FMPy loop vs codesign simulate", abs(fv_py - fv_rust) <= 1e-9 * fv_rust + 1e-3, f"{fv_py:.6f} vs {fv_rust:.3f} um/s^2 (the CLI prints 3 decimals)")
+            dz = np.max(np.abs(zf - zr)) / np.max(np.abs(zr))
+            check(f"FMI {v} {label} zddot series", dz <= 1e-9, f"max deviation {dz:.1e} of the peak")
+            du = np.max(np.abs(uf - ur))
+            check(f"FMI {v} {label} u_* series", du <= 1e-9, f"max deviation {du:.1e} Nm")
+    # speed, side by side in this run: one evaluation through FMPy's Python loop and through
+    # the Rust master (codesign bench, same FMUs)
+    b = subprocess.run([binary, "bench", "--rounds", "4", "--fmu-dir", fmu_dir], capture_output=True, text=True, check=True)
+    fields = dict(kv.split("=") for kv in b.stdout.strip().splitlines()[-1].split()[1:])
+    for v in (2, 3):
+        rust_s = float(fields[f"fmi{v}_us"]) * 1e-6
+        print(f"speed FMI {v}: one evaluation, FMPy Python loop {t_py[v]:.2f} s, Rust master {rust_s * 1e3:.1f} ms, ratio {t_py[v] / rust_s:.0f}x")
+    passed = sum(results)
+    print(f"{passed} passed, {len(results) - passed} failed")
+    return 0 if passed == len(results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
