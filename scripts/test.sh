@@ -22,6 +22,11 @@ step "FMPy cross-checks"
 step "the closed loop in FMPy, in the master's step order, against codesign simulate"
 "$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
 
+step "FMI Cross-Check files, validated by FMPy"
+rm -rf target/crosscheck
+./target/release/codesign crosscheck export target/crosscheck --fmu-dir target/fmu >/dev/null
+"$VENV/bin/python" python/crosscheck_validate.py target/crosscheck
+
 step "plant swap: a pythonfmu plant and the 4-state plant through codesign simulate"
 # FV within 1 um/s^2 of the reference, read from the command's last line
 check_fv() {

@@ -11,6 +11,7 @@
 pub mod archive;
 pub mod bench;
 pub mod cosim;
+pub mod crosscheck;
 pub mod export;
 pub mod fmu;
 pub mod ga;

@@ -35,6 +35,8 @@ COMMANDS:
         --step H          communication step [default: the FMU's, else T/500; SSP: 1 ms]
         --input CSV       inputs by name (time first; values hold until the next row)
         --output CSV      write the result there [default: print it]
+    crosscheck export DIR   FMI Cross-Check files per FMU: <Model>_ref.csv, _in.csv, _ref.opt
+        --fmu-dir DIR     [default: target/fmu, built if missing]
     ssp export FILE   The default system as an SSP 1.0 archive (FMUs under resources/)
         --fmi 2|3         [default: 2]
     fmu build         Build the FMUs (FMI 2.0 and 3.0, CS and ME) into DIR/fmi2, DIR/fmi3
@@ -139,6 +141,21 @@ fn run(args: &[String]) -> Result<(), String> {
             match output {
                 Some(p) => println!("wrote {}", p.display()),
                 None => print!("{csv}"),
+            }
+            Ok(())
+        }
+        ["crosscheck", "export", ..] => {
+            let mut a = Args { rest: args[2..].to_vec() };
+            let dir = a.value("--fmu-dir")?.map(PathBuf::from);
+            let out = PathBuf::from(a.rest.first().cloned().ok_or("crosscheck export needs an output folder")?);
+            a.rest.remove(0);
+            a.done()?;
+            let dir = match dir {
+                Some(d) => d,
+                None => ensure_default_fmus()?,
+            };
+            for p in codesign::crosscheck::export(&dir, &out)? {
+                println!("wrote {}", p.display());
             }
             Ok(())
         }
