@@ -117,13 +117,13 @@ def run_fmpy(fmu_dir, version, design):
     return zddot, u, seconds
 
 
-def run_rust(binary, fmu_dir, version, design):
+def run_rust(binary, fmu_dir, version, design, order="gauss-seidel"):
     out = tempfile.mkdtemp()
     dfile = os.path.join(out, "design.toml")
     with open(dfile, "w") as f:
         for k, v in design.items():
             f.write(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n")
-    p = subprocess.run([binary, "simulate", "--fmu-dir", fmu_dir, "--fmi", str(version), "--design", dfile, "--out", out], capture_output=True, text=True, check=True)
+    p = subprocess.run([binary, "simulate", "--fmu-dir", fmu_dir, "--fmi", str(version), "--design", dfile, "--order", order, "--out", out], capture_output=True, text=True, check=True)
     with open(os.path.join(out, "simulation.csv")) as f:
         rows = list(csv.reader(f))
     head = rows[0]
@@ -154,6 +154,22 @@ def main():
             check(f"FMI {v} {label} zddot series", dz <= 1e-9, f"max deviation {dz:.1e} of the peak")
             du = np.max(np.abs(uf - ur))
             check(f"FMI {v} {label} u_* series", du <= 1e-9, f"max deviation {du:.1e} Nm")
+    # fmpy.ssp on the default system's SSP (FMI 2.0; fmpy.ssp has no FMI 3.0). Its order is
+    # Jacobi: each component gets the previous step's connector values, steps, and its outputs
+    # are read after the step, so its row k holds the values at t_{k+1}. Expected, exactly:
+    # row k = the master in Jacobi order at sample k + 1.
+    from fmpy.ssp.simulation import simulate_ssp
+    ssp = os.path.join(tempfile.mkdtemp(), "default.ssp")
+    subprocess.run([binary, "ssp", "export", ssp, "--fmi", "2"], capture_output=True, check=True, env=dict(os.environ, CODESIGN_FMU_DIR=fmu_dir))
+    r = simulate_ssp(ssp, stop_time=N * H, step_size=H)
+    zs = np.asarray(r["plant.zddot"])
+    zj, _, _ = run_rust(binary, fmu_dir, 2, {}, order="jacobi")
+    dev = np.max(np.abs(zs[:-1] - zj[1:])) / np.max(np.abs(zj))
+    check("fmpy.ssp vs the master in Jacobi order (one sample apart, as expected)", dev <= 1e-12, f"max deviation {dev:.1e} of the peak")
+    zg, _, _ = run_rust(binary, fmu_dir, 2, {})
+    shift = np.max(np.abs(zj[1:] - zg[:-1])) / np.max(np.abs(zg))
+    check("Jacobi = Gauss-Seidel one sample later (the plant sees d one sample late)", shift <= 1e-9, f"max deviation {shift:.1e} of the peak")
+
     # speed, side by side in this run: one evaluation through FMPy's Python loop and through
     # the Rust master (codesign bench, same FMUs)
     b = subprocess.run([binary, "bench", "--rounds", "4", "--fmu-dir", fmu_dir], capture_output=True, text=True, check=True)

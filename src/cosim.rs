@@ -107,6 +107,7 @@ pub struct System {
     design: Option<(usize, Vec<(u32, VarType)>)>,
     pub h: f64,
     pub samples: usize,
+    jacobi: bool,
 }
 
 /// The closed loop of the paper: the default system.
@@ -270,6 +271,7 @@ impl System {
             design,
             h: spec.step,
             samples: (spec.stop / spec.step).round() as usize,
+            jacobi: spec.order == "jacobi",
         })
     }
 
@@ -348,8 +350,13 @@ impl System {
         for c in &mut self.comps {
             c.slave.enter_init(0.0, stop, None)?;
         }
-        for k in 0..self.order.len() {
-            self.propagate(k)?;
+        if self.jacobi {
+            // the connections carry zeros into the first step, as in fmpy.ssp
+            self.buf.fill(0.0);
+        } else {
+            for k in 0..self.order.len() {
+                self.propagate(k)?;
+            }
         }
         for c in &mut self.comps {
             c.slave.exit_init()?;
@@ -362,8 +369,37 @@ impl System {
         Ok(())
     }
 
+    /// Jacobi: every component gets the values the connections carried after the previous
+    /// step (outputs read after stepping), then all step.
+    fn jacobi_step(&mut self, t: f64) -> Result<(), EvalError> {
+        let mut tmp = [0.0f64; 32];
+        for ib in &self.inbound {
+            if !ib.dest_vrs.is_empty() {
+                let n = ib.dest_vrs.len();
+                for (x, c) in tmp[..n].iter_mut().zip(&ib.dest_conns) {
+                    *x = self.buf[*c];
+                }
+                self.comps[ib.dest].slave.set_real(&ib.dest_vrs, &tmp[..n])?;
+            }
+        }
+        self.advance(t)?;
+        for ib in &self.inbound {
+            for (si, vrs, conns) in &ib.sources {
+                let vals = &mut tmp[..vrs.len()];
+                self.comps[*si].slave.get_real(vrs, vals)?;
+                for (c, v) in conns.iter().zip(vals.iter()) {
+                    self.buf[*c] = *v;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The communication point t: inputs along the step order, events at t.
     fn exchange(&mut self, t: f64) -> Result<(), FmiError> {
+        if self.jacobi {
+            return Ok(());
+        }
         for j in 0..self.order.len() {
             self.propagate(j)?;
             let c = &mut self.comps[self.order[j]];
@@ -420,7 +456,11 @@ impl System {
                 tr.unstable_at = Some(k);
                 break;
             }
-            self.advance(t)?;
+            if self.jacobi {
+                self.jacobi_step(t)?;
+            } else {
+                self.advance(t)?;
+            }
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)

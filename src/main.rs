@@ -39,6 +39,7 @@ COMMANDS:
         --fmu-dir DIR     [default: target/fmu, built if missing]
     ssp export FILE   The default system as an SSP 1.0 archive (FMUs under resources/)
         --fmi 2|3         [default: 2]
+    (FMU folders default to $CODESIGN_FMU_DIR, else target/fmu, built there if missing)
     fmu build         Build the FMUs (FMI 2.0 and 3.0, CS and ME) into DIR/fmi2, DIR/fmi3
         --out DIR         output folder [default: target/fmu]
         --plant FILE      plant file (JSON or TOML: A, B, C, D, names, units) for the plant FMU
@@ -54,6 +55,7 @@ COMMANDS:
         --map A=B         plant variable B plays the system's A (repeat; e.g. --map zddot=acc)
         --interface cs|me run the plant as Co-Simulation or Model Exchange [default: cs]
         --solver rk4|dopri5   ME integrator: RK4 with 10 substeps, or adaptive Dopri5
+        --order gauss-seidel|jacobi   step order [default: gauss-seidel; see src/cosim.rs]
         --fmu-dir DIR     FMUs to use [default: target/fmu, built if missing]
         --fmi 2|3         FMI version of the FMUs [default: 2]
         --native          the plain-Rust reference loop instead of the FMUs
@@ -214,6 +216,7 @@ fn run(args: &[String]) -> Result<(), String> {
             let plant = a.value("--plant")?.map(PathBuf::from);
             let interface = a.value("--interface")?;
             let solver = a.value("--solver")?;
+            let order = a.value("--order")?;
             let mut map = vec![];
             while let Some(m) = a.value("--map")? {
                 let (x, y) = m.split_once('=').ok_or_else(|| format!("--map {m}: expected SYSTEM_NAME=FMU_NAME"))?;
@@ -239,6 +242,10 @@ fn run(args: &[String]) -> Result<(), String> {
                     Some(f) => SystemSpec::load(f)?,
                     None => SystemSpec::default_system(&dir, if ver == "3" { 3 } else { 2 }),
                 };
+                if let Some(o) = &order {
+                    spec.order = o.clone();
+                    spec.validate()?;
+                }
                 if plant.is_some() || interface.is_some() || solver.is_some() || !map.is_empty() {
                     let comp = spec.components.iter().find(|c| c.name == "plant").ok_or("the system has no component 'plant'")?;
                     let fmu = plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
@@ -296,7 +303,11 @@ fn run(args: &[String]) -> Result<(), String> {
     }
 }
 
+/// `CODESIGN_FMU_DIR`, else the workspace's target/fmu.
 fn default_fmu_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("CODESIGN_FMU_DIR") {
+        return PathBuf::from(d);
+    }
     export::workspace_dir().join("target").join("fmu")
 }
 

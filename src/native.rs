@@ -92,6 +92,9 @@ pub struct NativeLoop {
     pub samples: usize,
     /// road disturbance per sample, the four corners side by side
     d: Vec<[f64; 4]>,
+    /// samples by which the plant sees the disturbance late (0: the reference equations;
+    /// 1: what a Jacobi step order does to the default system)
+    pub d_lag: usize,
 }
 
 /// The part of the discrete system that output rows `rows` observe: the states their C rows
@@ -151,7 +154,7 @@ impl NativeLoop {
         let samples = road.window_samples();
         let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
         let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
-        Ok(NativeLoop { n: nr, p: 2, lti, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d })
+        Ok(NativeLoop { n: nr, p: 2, lti, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d, d_lag: 0 })
     }
 
     /// The default system: surrogate plant, default road, 2 samples of delay.
@@ -176,7 +179,7 @@ impl NativeLoop {
         for k in 0..self.samples {
             // D u is added below once u is known (zero for the default plant)
             self.lti.c.apply(&x, &mut y, false);
-            let dk = self.d[k];
+            let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |f: (f64, f64), u: &mut [f64; 4]| {
                 let (sf, sr) = (saturate(f.0, design.i_act_f), saturate(f.1, design.i_act_r));

@@ -82,7 +82,7 @@ pub fn run(o: &RunOptions) -> Result<String, String> {
                 tolerance: 1e-10,
                 start: BTreeMap::new(),
             };
-            let spec = SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), base: PathBuf::new() };
+            let spec = SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), order: "gauss-seidel".into(), base: PathBuf::new() };
             (spec, None)
         }
         _ => return Err(format!("{}: expected a .fmu or .ssp file", o.file.display())),

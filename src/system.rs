@@ -42,9 +42,18 @@ pub struct SystemSpec {
     pub connections: Vec<ConnectionSpec>,
     #[serde(default)]
     pub probes: Probes,
+    /// "gauss-seidel" (the default, see cosim.rs) or "jacobi": every component gets the
+    /// connection values of the previous communication point, all step, then outputs are
+    /// read (the order of fmpy.ssp and of libcosim's fixed-step algorithm)
+    #[serde(default = "default_order")]
+    pub order: String,
     /// Folder that relative FMU paths start from (the system file's folder).
     #[serde(skip)]
     pub base: PathBuf,
+}
+
+fn default_order() -> String {
+    "gauss-seidel".into()
 }
 
 fn default_design() -> String {
@@ -171,6 +180,9 @@ impl SystemSpec {
     }
 
     pub fn validate(&self) -> Result<(), String> {
+        if !matches!(self.order.as_str(), "gauss-seidel" | "jacobi") {
+            return Err(format!("order = '{}' (expected \"gauss-seidel\" or \"jacobi\")", self.order));
+        }
         if !(self.step > 0.0 && self.step.is_finite()) {
             return Err(format!("step = {} must be a positive number of seconds", self.step));
         }

@@ -198,3 +198,28 @@ fn the_cli_names_bad_design_and_system_files() {
     let e = run(&["simulate", "--bogus"]);
     assert!(e.contains("unexpected argument '--bogus'"), "{e}");
 }
+
+#[test]
+fn jacobi_order_differs_exactly_by_a_one_sample_late_disturbance() {
+    // Jacobi (fmpy.ssp's order): the controller's u is read before its new d arrives, so the
+    // plant sees the road one sample late and, the loop being time-invariant, the whole
+    // response comes one sample later: the same FV, the series shifted by one
+    let mut late = NativeLoop::default_system();
+    late.d_lag = 1;
+    let on_time = NativeLoop::default_system();
+    for v in [2, 3] {
+        let mut spec = SystemSpec::default_system(&fmu_dir(), v);
+        spec.order = "jacobi".into();
+        let mut sys = System::from_spec(&spec).unwrap();
+        for d in [Design::default(), active()] {
+            let j = sys.run(&d, true).unwrap();
+            let (l, g) = (late.run(&d, true), on_time.run(&d, true));
+            assert!(rel(j.fv(), l.fv()) < 1e-9, "FMI {v} Jacobi: FV {} vs native with a late disturbance {}", j.fv(), l.fv());
+            let peak = g.zddot.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            let shifted = j.zddot[1..].iter().zip(&g.zddot).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            let unshifted = j.zddot.iter().zip(&g.zddot).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(shifted <= 1e-9 * peak, "FMI {v}: Jacobi series is not Gauss-Seidel's one sample later ({shifted})");
+            assert!(unshifted > 1e-3 * peak, "FMI {v}: the orders should differ sample by sample");
+        }
+    }
+}
