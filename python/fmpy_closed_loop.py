@@ -1,5 +1,6 @@
 """The closed loop of our three FMUs driven by FMPy's low-level API, in the Rust master's
-documented step order (src/cosim.rs): at each communication point read road.d_* and
+documented step order (src/cosim.rs), and the default system's SSP in fmpy.ssp and libcosim
+(libcosimpy), whose Jacobi order the master reproduces with --order jacobi. At each communication point read road.d_* and
 plant.z/zddot, set them on the controller, read controller.u_* and set them on the plant,
 then step road, controller and plant. Compared with `codesign simulate` (FV and the
 zddot and u_* series, 1e-9 relative), for FMI 2.0 and FMI 3.0 Co-Simulation, and timed
@@ -166,6 +167,24 @@ def main():
     zj, _, _ = run_rust(binary, fmu_dir, 2, {}, order="jacobi")
     dev = np.max(np.abs(zs[:-1] - zj[1:])) / np.max(np.abs(zj))
     check("fmpy.ssp vs the master in Jacobi order (one sample apart, as expected)", dev <= 1e-12, f"max deviation {dev:.1e} of the peak")
+    # libcosim (libcosimpy) on the same SSP: its fixed-step algorithm is Jacobi too; the value
+    # observed after step k is the master's Jacobi sample k + 1
+    from libcosimpy.CosimLogging import CosimLogLevel
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(ssp, step_size=int(round(H * 1e9)))
+    pi = ex.slave_index_from_instance_name("plant")
+    ref = {(v.name.decode() if isinstance(v.name, bytes) else v.name): v.reference for v in ex.slave_variables(pi)}["zddot"]
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    zl = np.empty(N)
+    for k in range(N):
+        ex.step()
+        zl[k] = obs.last_real_values(pi, [ref])[0]
+    dev = np.max(np.abs(zl[:-1] - zj[1:])) / np.max(np.abs(zj))
+    check("libcosim vs the master in Jacobi order (one sample apart, as expected)", dev <= 1e-12, f"max deviation {dev:.1e} of the peak")
     zg, _, _ = run_rust(binary, fmu_dir, 2, {})
     shift = np.max(np.abs(zj[1:] - zg[:-1])) / np.max(np.abs(zg))
     check("Jacobi = Gauss-Seidel one sample later (the plant sees d one sample late)", shift <= 1e-9, f"max deviation {shift:.1e} of the peak")

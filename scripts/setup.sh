@@ -15,9 +15,9 @@ fi
 
 VENV=${CODESIGN_VENV:-.venv}
 need_venv() {
-  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu" >/dev/null 2>&1; then
-    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu"
+  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy" >/dev/null 2>&1; then
+    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu, libcosimpy"
     python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu
+    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu libcosimpy
   fi
 }

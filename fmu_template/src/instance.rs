@@ -204,7 +204,7 @@ impl<M: Model> Instance<M> {
     fn entry(&self, vr: u32) -> Result<Ref, Status> {
         match self.refs.get(vr as usize) {
             Some(r) if r.var != usize::MAX => Ok(*r),
-            Some(_) => Err(self.fail("value reference 0 is 'time', which is not settable and has no value here: use the host's time")),
+            Some(_) => Err(self.fail("value reference 0 is 'time', the independent variable: it can be read, not set")),
             None => Err(self.fail(format!("unknown value reference {vr}"))),
         }
     }
@@ -252,6 +252,13 @@ impl<M: Model> Instance<M> {
         self.refresh()?;
         let mut k = 0;
         for &vr in vrs {
+            // the independent variable reads as the instance's time (importers such as libcosim
+            // read every variable, as the Modelica Reference FMUs allow)
+            if vr == 0 && ty == Type::Real && k < out.len() {
+                out[k] = self.core.time;
+                k += 1;
+                continue;
+            }
             let r = self.entry(vr)?;
             if r.ty != ty {
                 return Err(self.wrong_type(fname, vr, &r));

@@ -232,3 +232,20 @@ fn fmi2_state_machine_guid_and_nulls() {
         fmi2::free_instance::<Lag>(std::ptr::null_mut());
     }
 }
+
+#[test]
+fn time_reads_as_the_instance_time_and_cannot_be_set() {
+    unsafe {
+        let i = new3();
+        assert_eq!(fmi3::enter_initialization_mode::<Lag>(i, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi3::exit_initialization_mode::<Lag>(i), OK);
+        let (mut e, mut t, mut er, mut last) = (0u8, 0u8, 0u8, 0.0);
+        assert_eq!(fmi3::do_step::<Lag>(i, 0.0, 0.25, 1, &mut e, &mut t, &mut er, &mut last), OK);
+        let mut v = [0.0];
+        assert_eq!(fmi3::get_as::<Lag, f64>(i, "get", fmu_template::Type::Real, [0u32].as_ptr(), 1, v.as_mut_ptr(), 1, |x| x), OK);
+        assert_eq!(v[0], 0.25);
+        assert_eq!(fmi3::set_as::<Lag, f64>(i, "set", fmu_template::Type::Real, [0u32].as_ptr(), 1, [1.0].as_ptr(), 1, |x| x), ERROR);
+        assert!(last_log().contains("can be read, not set"), "{}", last_log());
+        fmi3::free_instance::<Lag>(i);
+    }
+}
