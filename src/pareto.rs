@@ -90,6 +90,52 @@ impl Evaluator {
     }
 }
 
+/// The cheapest design equivalent to `d`: a sensor without its loop, a loop without its
+/// sensor, gains of inactive loops or axles, and actuators without any loop are all dropped.
+/// The closed loop computes exactly the same, so FV is unchanged and the cost can only fall.
+pub fn canonical(d: &Design) -> Design {
+    let mut c = *d;
+    let (z, a) = (d.b_sen_z && d.b_cl_z, d.b_sen_zdd && d.b_cl_zdd);
+    (c.b_sen_z, c.b_cl_z, c.b_sen_zdd, c.b_cl_zdd) = (z, z, a, a);
+    let mut v = c.to_vec();
+    for (start, on, axle) in [(6, z, c.i_act_f), (9, z, c.i_act_r), (12, a, c.i_act_f), (15, a, c.i_act_r)] {
+        if !on || axle == 0 {
+            v[start..start + 3].fill(0.0);
+        }
+    }
+    let mut c = Design::from_vec(&v);
+    if !z && !a {
+        c = Design::default();
+    }
+    c
+}
+
+/// The previous cap's best and its architectural neighbours (each loop toggled with its
+/// sensor, each axle's class one up or down), as seeds for the next cap's GA: the GA's
+/// integer moves alone rarely add a loop whose gains all start at zero.
+fn neighbours(d: &Design) -> Vec<Vec<f64>> {
+    let mut out = vec![d.to_vec().to_vec()];
+    let mut push = |x: Design| {
+        let v = x.to_vec().to_vec();
+        if !out.contains(&v) {
+            out.push(v);
+        }
+    };
+    let mut t = *d;
+    (t.b_sen_z, t.b_cl_z) = (!d.b_cl_z, !d.b_cl_z);
+    push(t);
+    let mut t = *d;
+    (t.b_sen_zdd, t.b_cl_zdd) = (!d.b_cl_zdd, !d.b_cl_zdd);
+    push(t);
+    for (f, r) in [(1i8, 0i8), (-1, 0), (0, 1), (0, -1)] {
+        let (nf, nr) = (d.i_act_f as i8 + f, d.i_act_r as i8 + r);
+        if (0..4).contains(&nf) && (0..4).contains(&nr) {
+            push(Design { i_act_f: nf as u8, i_act_r: nr as u8, ..*d });
+        }
+    }
+    out
+}
+
 pub fn caps(n: usize) -> Vec<f64> {
     (0..n).map(|i| if n == 1 { 100.0 } else { 100.0 * i as f64 / (n - 1) as f64 }).collect()
 }
@@ -146,21 +192,26 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
         let start = match cp.current.take() {
             Some(st) => st,
             None => {
-                let seeds: Vec<Vec<f64>> = cp.done.last().map(|p| vec![p.design.to_vec().to_vec()]).unwrap_or_default();
+                let seeds: Vec<Vec<f64>> = cp.done.last().map(|p| neighbours(&p.design)).unwrap_or_default();
                 ga::fresh(ga::initial(&s.ga, &genes, &seeds, seed))
             }
         };
         let tc = Instant::now();
         let ev_before = ev.evaluations;
         let mut failure = None;
+        // Deb's penalty never uses an infeasible design's own FV (it scores the worst feasible
+        // FV plus the violation), so only designs within the cap are simulated
         let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
-            match ev.fv(xs) {
-                Ok(f) => f.into_iter().zip(xs).map(|(f, x)| (f, (Design::from_vec(x.as_slice().try_into().unwrap()).cost_percent() - cap).max(0.0))).collect(),
+            let viol: Vec<f64> = xs.iter().map(|x| (Design::from_vec(x.as_slice().try_into().unwrap()).cost_percent() - cap).max(0.0)).collect();
+            let feasible: Vec<Vec<f64>> = xs.iter().zip(&viol).filter(|(_, v)| **v <= 0.0).map(|(x, _)| x.clone()).collect();
+            let mut fv = match ev.fv(&feasible) {
+                Ok(f) => f.into_iter(),
                 Err(e) => {
                     failure.get_or_insert(e);
-                    xs.iter().map(|_| (UNSTABLE_FV, 0.0)).collect()
+                    vec![UNSTABLE_FV; feasible.len()].into_iter()
                 }
-            }
+            };
+            viol.iter().map(|&v| if v <= 0.0 { (fv.next().unwrap(), 0.0) } else { (UNSTABLE_FV, v) }).collect()
         };
         let mut write_err = None;
         let mut after = |st: &GaState| -> bool {
@@ -183,7 +234,7 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
         }
         let _ = ev_before;
         let i = ga::best_index(&st.scores);
-        let design = Design::from_vec(st.population[i].as_slice().try_into().unwrap());
+        let design = canonical(&Design::from_vec(st.population[i].as_slice().try_into().unwrap()));
         cp.done.push(Point { point: ci + 1, cap_percent: cap, cost_percent: design.cost_percent(), fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });
         cp.current = None;
         save(&cp_path, &cp)?;
@@ -255,6 +306,18 @@ mod tests {
 
     fn pt(c: f64, f: f64) -> Point {
         Point { point: 0, cap_percent: c, cost_percent: c, fv: f, nondominated: false, design: Design::default(), generations: 1 }
+    }
+
+    #[test]
+    fn canonical_designs_drop_what_does_nothing() {
+        let d = Design { i_act_f: 2, i_act_r: 1, b_sen_z: true, b_cl_z: false, b_sen_zdd: true, b_cl_zdd: true, kp_z_f: 1.0, kp_zdd_f: 0.01, kd_zdd_r: 0.001, ..Default::default() };
+        let c = canonical(&d);
+        assert!(!c.b_sen_z && c.kp_z_f == 0.0 && c.kp_zdd_f == 0.01 && c.kd_zdd_r == 0.001);
+        assert!(c.cost_percent() < d.cost_percent());
+        let native = crate::native::NativeLoop::default_system();
+        assert_eq!(native.run(&d, false).fv().to_bits(), native.run(&c, false).fv().to_bits());
+        let idle = Design { i_act_f: 3, b_sen_z: true, kp_z_f: 1.0, ..Default::default() };
+        assert_eq!(canonical(&idle), Design::default());
     }
 
     #[test]
