@@ -42,4 +42,4 @@ check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/Nonline
 ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null
 native4=$(./target/release/codesign simulate --native --plant-file examples/plant_4state.json --out target/out/native4 | tail -n 1 | cut -d' ' -f3)
 check_fv "$native4" 1e-3 ./target/release/codesign simulate --plant target/fmu4/fmi3/SuspensionPlant.fmu --out target/out/fmu4
-echo "plant swap: 2 passed, 0 failed"
+echo "swaps: 2 passed, 0 failed"
