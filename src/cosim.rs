@@ -204,8 +204,7 @@ impl System {
             .map(|&dest| {
                 let mut sources: Vec<(usize, Vec<u32>, Vec<usize>)> = vec![];
                 let (mut dest_vrs, mut dest_conns) = (vec![], vec![]);
-                for (ci, &(si, svr, di, dvr, _)) in conns.iter().enumerate().filter(|(_, c)| c.2 == dest) {
-                    let _ = di;
+                for (ci, &(si, svr, _, dvr, _)) in conns.iter().enumerate().filter(|(_, c)| c.2 == dest) {
                     match sources.iter_mut().find(|s| s.0 == si) {
                         Some(s) => {
                             s.1.push(svr);

@@ -197,7 +197,6 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
             }
         };
         let tc = Instant::now();
-        let ev_before = ev.evaluations;
         let mut failure = None;
         // Deb's penalty never uses an infeasible design's own FV (it scores the worst feasible
         // FV plus the violation), so only designs within the cap are simulated
@@ -232,7 +231,6 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
         if let Some(e) = failure.or(write_err) {
             return Err(e);
         }
-        let _ = ev_before;
         let i = ga::best_index(&st.scores);
         let design = canonical(&Design::from_vec(st.population[i].as_slice().try_into().unwrap()));
         cp.done.push(Point { point: ci + 1, cap_percent: cap, cost_percent: design.cost_percent(), fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });

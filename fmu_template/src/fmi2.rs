@@ -26,9 +26,6 @@ pub struct EventInfo {
     pub next_event_time: f64,
 }
 
-const OK: c_int = 0;
-const ERROR: c_int = 3;
-
 fn st(r: Result<(), Status>) -> Result<Status, Status> {
     r.map(|_| Status::Ok)
 }
@@ -427,9 +424,6 @@ pub unsafe fn get_boolean_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut 
         Ok(Status::Ok)
     }) as c_int
 }
-
-#[allow(dead_code)]
-const _: (c_int, c_int) = (OK, ERROR);
 
 /// Exports every FMI 2.0 and FMI 3.0 function for model type `$m`.
 #[macro_export]

@@ -2,7 +2,7 @@
 //! `fmi3Boolean` arrives as `u8` so that a host passing 2 for true is not undefined behaviour.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Instance, Interface, Status};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 
@@ -354,14 +354,6 @@ pub unsafe fn enter_configuration_mode<M: Model>(c: *mut c_void) -> c_int {
         Err(i.fail("fmi3EnterConfigurationMode: this FMU has no structural parameters"))
     }) as c_int
 }
-
-#[doc(hidden)]
-pub fn mode_is_step(m: Mode) -> bool {
-    m == Mode::Step
-}
-
-#[doc(hidden)]
-pub fn _core_type(_: &Core) {}
 
 /// See [`crate::export_fmu!`].
 #[macro_export]

@@ -103,9 +103,6 @@ impl Var {
     pub fn len(&self) -> usize {
         self.dims.iter().product::<usize>().max(1)
     }
-    pub fn is_empty(&self) -> bool {
-        false
-    }
     pub fn id(&self, index: usize) -> VarId {
         VarId { index, slot: self.slot, len: self.len() }
     }
@@ -122,10 +119,6 @@ impl Var {
         }
         let parts: Vec<String> = idx.iter().map(|x| x.to_string()).collect();
         format!("{}[{}]", self.name, parts.join(","))
-    }
-    pub fn settable(&self) -> bool {
-        matches!(self.causality, Causality::Parameter | Causality::Input)
-            || (self.initial == Some(Initial::Exact) && self.derivative_of.is_none() && self.causality == Causality::Local)
     }
 }
 

@@ -141,7 +141,6 @@ impl<M: Model> Instance<M> {
             }
         }
         let mut values = Values(info.start_values());
-        let _ = info;
         model.init_internal(&mut values);
         Ok(Instance {
             name: name.to_string(),

@@ -121,7 +121,7 @@ fn common_attrs(v: &Var, name: &str, vr: usize) -> String {
     s
 }
 
-fn type_attrs(v: &Var, fmi3: bool) -> String {
+fn type_attrs(v: &Var) -> String {
     let mut s = String::new();
     if v.ty == Type::Real {
         if let Some(u) = &v.unit {
@@ -139,7 +139,6 @@ fn type_attrs(v: &Var, fmi3: bool) -> String {
     if let (Type::Real, Some(n)) = (v.ty, v.nominal) {
         write!(s, " nominal=\"{}\"", num(n)).unwrap();
     }
-    let _ = fmi3;
     s
 }
 
@@ -169,7 +168,6 @@ fn initial_unknowns(info: &ModelInfo) -> Vec<usize> {
 
 pub fn fmi2(info: &ModelInfo) -> String {
     let id = &info.name;
-    let ms = !info.states.is_empty() || info.time_events || true;
     let mut x = String::new();
     writeln!(x, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>").unwrap();
     writeln!(
@@ -182,7 +180,7 @@ pub fn fmi2(info: &ModelInfo) -> String {
     )
     .unwrap();
     let dd = info.directional_derivatives;
-    if ms {
+    {
         writeln!(x, "  <ModelExchange modelIdentifier=\"{id}\" completedIntegratorStepNotNeeded=\"true\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{dd}\"/>").unwrap();
     }
     writeln!(x, "  <CoSimulation modelIdentifier=\"{id}\" canHandleVariableCommunicationStepSize=\"true\" canNotUseMemoryManagementFunctions=\"true\" canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\" providesDirectionalDerivative=\"{dd}\"/>").unwrap();
@@ -200,7 +198,7 @@ pub fn fmi2(info: &ModelInfo) -> String {
                 Type::Integer => "Integer",
                 Type::Boolean => "Boolean",
             };
-            let mut t = type_attrs(v, false);
+            let mut t = type_attrs(v);
             if has_start(v) {
                 write!(t, " start=\"{}\"", start_str(v, &v.start[e..e + 1])).unwrap();
             }
@@ -270,7 +268,7 @@ pub fn fmi3(info: &ModelInfo) -> String {
             Type::Integer => "Int32",
             Type::Boolean => "Boolean",
         };
-        let mut t = type_attrs(v, true);
+        let mut t = type_attrs(v);
         if has_start(v) {
             write!(t, " start=\"{}\"", start_str(v, &v.start)).unwrap();
         }

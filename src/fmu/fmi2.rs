@@ -3,7 +3,7 @@
 use super::logcap::{self, Sink};
 use super::{EventUpdate, Fmu, FmiError, FmiResult, Kind, Slave};
 use fmi::fmi2::binding as b;
-use std::ffi::{c_void, CString};
+use std::ffi::CString;
 
 pub struct Inst {
     lib: b::Fmi2Binding,
@@ -211,5 +211,3 @@ impl Slave for Inst {
     }
 }
 
-#[allow(dead_code)]
-fn _assert_ptr(_: *mut c_void) {}

@@ -23,10 +23,10 @@ unsafe extern "C" fn log_message(env: b::fmi3InstanceEnvironment, _status: b::fm
         return;
     }
     let sink = &*(env as *const Sink);
-    let cat = if category.is_null() { "" } else { CStr::from_ptr(category).to_str().unwrap_or("") };
+    let cat = if category.is_null() { String::new() } else { CStr::from_ptr(category).to_string_lossy().into_owned() };
     let msg = CStr::from_ptr(message).to_string_lossy();
-    let _ = cat;
-    sink.push(msg.into_owned());
+    // the category says why the FMU spoke (e.g. logStatusError); keep it with the message
+    sink.push(if cat.is_empty() { msg.into_owned() } else { format!("[{cat}] {msg}") });
 }
 
 impl Inst {
