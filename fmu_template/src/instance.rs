@@ -602,8 +602,8 @@ impl<M: Model> Instance<M> {
         b
     }
 
-    pub fn deserialize(&self, b: &[u8]) -> Result<Core, Status> {
-        let bad = |why: &str| self.fail(format!("DeserializeFMUstate: {why}"));
+    pub fn deserialize(&self, b: &[u8], fname: &str) -> Result<Core, Status> {
+        let bad = |why: &str| self.fail(format!("{fname}: {why}"));
         let mut r = Reader { b, p: 0 };
         if r.take(8) != Some(b"SCFMUST1".as_slice()) {
             return Err(bad("not an FMU state of this FMU (bad header)"));

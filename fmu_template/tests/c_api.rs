@@ -249,3 +249,16 @@ fn time_reads_as_the_instance_time_and_cannot_be_set() {
         fmi3::free_instance::<Lag>(i);
     }
 }
+
+#[test]
+fn fmi3_state_errors_name_the_fmi3_function() {
+    unsafe {
+        let i = new3();
+        let mut s: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi3::deserialize_fmu_state::<Lag>(i, b"garbage".as_ptr(), 7, &mut s), ERROR);
+        assert!(last_log().contains("fmi3DeserializeFMUState"), "{}", last_log());
+        assert_eq!(fmi3::get_fmu_state::<Lag>(i, std::ptr::null_mut()), ERROR);
+        assert!(last_log().contains("fmi3GetFMUState: FMUstate is null"), "{}", last_log());
+        fmi3::free_instance::<Lag>(i);
+    }
+}
