@@ -9,12 +9,18 @@
 //! published parameters and frequency-response points, not the paper's identified model.
 
 pub mod archive;
+pub mod baseline;
 pub mod bench;
+pub mod bode;
+pub mod compare;
 pub mod cosim;
 pub mod crosscheck;
 pub mod export;
 pub mod fmu;
+pub mod frf;
 pub mod ga;
+pub mod linear;
+pub mod lqr;
 pub mod native;
 pub mod nsga2;
 pub mod pareto;
@@ -24,5 +30,6 @@ pub mod report;
 pub mod run;
 pub mod ssp;
 pub mod system;
+pub mod tuning;
 
 pub use suspension_models as models;

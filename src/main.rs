@@ -66,6 +66,29 @@ COMMANDS:
         --k K             ISO 8608 roughness factor 3..9 [default: 5]
         --out DIR         [default: out/road]
 
+    bode              Frequency response of a plant FMU from each actuator input and from all
+                      four together, to zddot and z: simulated (periodic multisine, one DFT bin
+                      per frequency) and, for our LTI plant FMUs, analytic (sampled and
+                      continuous). bode.csv, bode.svg (published points overlaid), and the
+                      phase-margin P/PI gains derived from the simulated response
+        --plant FMU       [default: the default plant FMU, FMI 2.0]
+        --map A=B         plant variable B plays A (u_fr, u_fl, u_rr, u_rl, z, zddot; repeat)
+        --fmin F  --fmax F  --points N   frequency grid [Hz] [default: 1, 100, 40]
+        --df F            frequency resolution [Hz]; grid points are multiples [default: 0.25]
+        --settle S        simulated time before the analysed windows [s] [default: 3]
+        --amplitude A     peak excitation per input [Nm] [default: 0.5]
+        --step H          communication step [s] [default: 0.001]
+        --excitation multisine|sine   all frequencies at once, or one run each [default: multisine]
+        --out DIR         [default: out/bode]
+    compare           The co-design front against the paper's baselines (phase-margin P and
+                      PI for PM 30/60/90 deg, LQR with Q, R = I and Bryson's rule, full state
+                      and with an estimator), each with actuator classes [1,1], [2,2], [3,3]:
+                      compare.csv, compare.md, compare.svg (the paper's Figure 16 layout)
+        --front FILE      a pareto.json [default: out/pareto/pareto.json; when missing the
+                          default sweep runs first, about 5 min on 2 cores]
+        --plant-file FILE plant (JSON/TOML) for the baselines [default: the embedded surrogate]
+        --delay N         effort delay [samples] [default: 2, the rig's]
+        --out DIR         [default: out/compare]
     bench             Time one evaluation on the native and FMU paths side by side, and the
                       pool with 1 and 2 threads; last line: bench: native_us=.. fmi2_us=.. ...
         --rounds N        interleaved rounds [default: 20]
@@ -288,6 +311,8 @@ fn run(args: &[String]) -> Result<(), String> {
             }
             Ok(())
         }
+        ["bode", ..] => bode(args[1..].to_vec()),
+        ["compare", ..] => compare(args[1..].to_vec()),
         ["bench", ..] => {
             let mut a = Args { rest: args[1..].to_vec() };
             let rounds: usize = a.value("--rounds")?.map(|r| r.parse().map_err(|_| format!("--rounds {r}: not a whole number"))).transpose()?.unwrap_or(20);
@@ -301,6 +326,101 @@ fn run(args: &[String]) -> Result<(), String> {
         }
         _ => Err(format!("unknown command '{}' (see codesign --help)", args.join(" "))),
     }
+}
+
+fn bode(rest: Vec<String>) -> Result<(), String> {
+    let mut a = Args { rest };
+    let num = |a: &mut Args, flag: &str, default: f64| -> Result<f64, String> {
+        a.value(flag)?.map(|v| v.parse::<f64>().map_err(|_| format!("{flag} {v}: not a number"))).transpose().map(|x| x.unwrap_or(default))
+    };
+    let plant = a.value("--plant")?.map(PathBuf::from);
+    let mut map = vec![];
+    while let Some(m) = a.value("--map")? {
+        let (x, y) = m.split_once('=').ok_or_else(|| format!("--map {m}: expected SYSTEM_NAME=FMU_NAME"))?;
+        map.push((x.to_string(), y.to_string()));
+    }
+    let (f_lo, f_hi) = (num(&mut a, "--fmin", 1.0)?, num(&mut a, "--fmax", 100.0)?);
+    let points = num(&mut a, "--points", 40.0)? as usize;
+    let sim = codesign::frf::SimSettings {
+        ts: num(&mut a, "--step", 1e-3)?,
+        df: num(&mut a, "--df", 0.25)?,
+        settle: num(&mut a, "--settle", 3.0)?,
+        amplitude: num(&mut a, "--amplitude", 0.5)?,
+        sine: match a.value("--excitation")?.as_deref() {
+            None | Some("multisine") => false,
+            Some("sine") => true,
+            Some(x) => return Err(format!("--excitation {x}: expected multisine or sine")),
+        },
+    };
+    let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/bode".into()));
+    a.done()?;
+    let fmu = match plant {
+        Some(p) => p,
+        None => ensure_default_fmus()?.join("fmi2").join("SuspensionPlant.fmu"),
+    };
+    let r = codesign::bode::run(&codesign::bode::BodeOptions { fmu, map, f_lo, f_hi, points, sim, out })?;
+    for f in &r.files {
+        println!("wrote {}", f.display());
+    }
+    println!("{} frequencies, {} channels; the two analysed windows differ by {:.1e} (relative)", r.simulated.f_hz.len(), codesign::frf::CHANNELS.len(), r.window_mismatch);
+    if r.window_mismatch > 1e-3 {
+        eprintln!("warning: the response has not settled or the plant is not linear; raise --settle or lower --amplitude");
+    }
+    println!("phase-margin gains of the acceleration loop, from the simulated response (all four actuators):");
+    for t in &r.tuned {
+        println!("  {:<2} PM {:>2.0} deg: phase {:>6.1} deg at {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}", t.kind, t.pm_deg, t.phase_deg, t.f_hz, t.gain_db, t.kp, t.ki);
+    }
+    match r.difference {
+        Some((db, deg)) => println!("bode: simulated vs analytic (sampled), 1-100 Hz: max {db:.2e} dB, {deg:.2e} deg"),
+        None => println!("bode: the plant FMU carries no matrices (not one of ours); simulated response only"),
+    }
+    Ok(())
+}
+
+fn compare(rest: Vec<String>) -> Result<(), String> {
+    let mut a = Args { rest };
+    let front_file = a.value("--front")?.map(PathBuf::from);
+    let plant = match a.value("--plant-file")? {
+        Some(f) => suspension_models::PlantSpec::load(&PathBuf::from(f))?,
+        None => suspension_models::PlantSpec::surrogate(),
+    };
+    let delay: usize = a.value("--delay")?.map(|d| d.parse().map_err(|_| format!("--delay {d}: expected a whole number of samples"))).transpose()?.unwrap_or(2);
+    let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/compare".into()));
+    a.done()?;
+    let front_file = match front_file {
+        Some(f) => f,
+        None => {
+            let f = PathBuf::from("out/pareto/pareto.json");
+            if !f.exists() {
+                eprintln!("{} is missing: running the default sweep first (codesign pareto --out out/pareto)", f.display());
+                pareto(vec!["--out".into(), "out/pareto".into(), "--quiet".into()])?;
+            }
+            f
+        }
+    };
+    let text = std::fs::read_to_string(&front_file).map_err(|e| format!("cannot read front file {}: {e}", front_file.display()))?;
+    let points: Vec<codesign::pareto::Point> = serde_json::from_str(&text).map_err(|e| format!("front file {}: not a pareto.json ({e})", front_file.display()))?;
+    let mut front: Vec<codesign::pareto::Point> = points.into_iter().filter(|p| p.nondominated).collect();
+    if front.is_empty() {
+        return Err(format!("front file {}: no nondominated points", front_file.display()));
+    }
+    front.sort_by(|x, y| x.cost_percent.total_cmp(&y.cost_percent));
+    let (tuned, baselines) = codesign::baseline::all(&plant, delay)?;
+    println!("phase-margin gains from the sampled response u(all four) -> zddot:");
+    for t in &tuned {
+        println!("  {:<2} PM {:>2.0} deg: {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}", t.kind, t.pm_deg, t.f_hz, t.gain_db, t.kp, t.ki);
+    }
+    for f in codesign::compare::write(&out, &front, &baselines)? {
+        println!("wrote {}", f.display());
+    }
+    println!("{:<32} {:>7} {:>10} {:>9}  {}", "baseline", "cost %", "FV", "rho", "verdict (linear / simulated)");
+    for b in &baselines {
+        println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear, if b.simulated_settles { "settles" } else { "does not settle" });
+    }
+    let stable: Vec<&codesign::baseline::Baseline> = baselines.iter().filter(|b| b.linear.settles() && b.simulated_settles).collect();
+    let below = stable.iter().filter(|b| codesign::compare::gap(&front, b).is_some_and(|g| g.1 < 0.0)).count();
+    println!("compare: {} baselines, {} stable, {} of those below the front", baselines.len(), stable.len(), below);
+    Ok(())
 }
 
 /// `CODESIGN_FMU_DIR`, else the workspace's target/fmu.

@@ -84,6 +84,8 @@ pub struct NativeLoop {
     n: usize,
     p: usize,
     lti: DiscreteLti,
+    /// indices (in the plant's state vector) of the states the loop keeps, see [`observed_states`]
+    pub kept: Vec<usize>,
     feedthrough: bool,
     iz: usize,
     ia: usize,
@@ -95,13 +97,13 @@ pub struct NativeLoop {
     /// samples by which the plant sees the disturbance late (0: the reference equations;
     /// 1: what a Jacobi step order does to the default system)
     pub d_lag: usize,
+    /// false: efforts pass unsaturated (the linear loop, for stability checks)
+    pub saturation: bool,
 }
 
-/// The part of the discrete system that output rows `rows` observe: the states their C rows
-/// touch, closed under Ad. For the surrogate that is the heave block (the pitch block never
-/// reaches z or zddot), which halves the work per step. Outputs come back in `rows` order.
-fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, rows: &[usize]) -> DiscreteLti {
-    use suspension_models::linalg::Sparse;
+/// The states that output rows `rows` observe: those their C rows touch, closed under Ad.
+/// For the surrogate that is the heave block (the pitch block never reaches z or zddot).
+pub fn observed_states(ad: &[f64], c: &[f64], n: usize, rows: &[usize]) -> Vec<usize> {
     let mut keep = vec![false; n];
     for &r in rows {
         for j in 0..n {
@@ -120,15 +122,52 @@ fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, ro
             }
         }
     }
-    let idx: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
-    let pick = |src: &[f64], cols: usize, rs: &[usize], cs: &[usize]| -> Vec<f64> { rs.iter().flat_map(|&r| cs.iter().map(move |&k| src[r * cols + k])).collect() };
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// Rows `rs` and columns `cs` of a row-major matrix with `cols` columns.
+pub fn pick(src: &[f64], cols: usize, rs: &[usize], cs: &[usize]) -> Vec<f64> {
+    rs.iter().flat_map(|&r| cs.iter().map(move |&k| src[r * cols + k])).collect()
+}
+
+/// The observed part of the discrete system, which halves the work per step for the
+/// surrogate. Outputs come back in `rows` order.
+fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, rows: &[usize]) -> (DiscreteLti, Vec<usize>) {
+    use suspension_models::linalg::Sparse;
+    let idx = observed_states(ad, c, n, rows);
     let all_u: Vec<usize> = (0..m).collect();
     let k = idx.len();
-    DiscreteLti {
+    let lti = DiscreteLti {
         ad: Sparse::from_dense(&pick(ad, n, &idx, &idx), k, k),
         bd: Sparse::from_dense(&pick(bd, m, &idx, &all_u), k, m),
         c: Sparse::from_dense(&pick(c, n, rows, &idx), rows.len(), k),
         d: Sparse::from_dense(&pick(d, m, rows, &all_u), rows.len(), m),
+    };
+    (lti, idx)
+}
+
+/// A control law on the sample grid: from the measured z [mm] and zddot [mm/s^2] (and, for
+/// idealised state feedback, the plant's observed state `x`) to the front and rear efforts
+/// before saturation. `applied` then reports the saturated efforts the plant received at
+/// this sample, for laws that track them (an estimator).
+pub trait Law {
+    fn effort(&mut self, z: f64, zddot: f64, x: &[f64]) -> (f64, f64);
+    fn applied(&mut self, _f: (f64, f64)) {}
+}
+
+/// The architecture's PID loops (the controller FMU's law).
+pub struct PidLaw<'a> {
+    design: &'a Design,
+    ts: f64,
+    state: PidState,
+}
+
+impl Law for PidLaw<'_> {
+    #[inline]
+    fn effort(&mut self, z: f64, zddot: f64, _x: &[f64]) -> (f64, f64) {
+        let (f, next) = pid_sample(self.design, self.ts, &self.state, z, zddot);
+        self.state = next;
+        f
     }
 }
 
@@ -145,7 +184,7 @@ impl NativeLoop {
         let dmat = flat(&plant.d);
         let feedthrough = dmat.iter().any(|&x| x != 0.0);
         let (ad, bd) = suspension_models::linalg::zoh(&a, &b, plant.n(), plant.m(), road.ts);
-        let lti = observed(&ad, &bd, &flat(&plant.c), &dmat, plant.n(), plant.m(), &[iz, ia]);
+        let (lti, kept) = observed(&ad, &bd, &flat(&plant.c), &dmat, plant.n(), plant.m(), &[iz, ia]);
         let nr = lti.ad.rows;
 
         if delay == 0 && feedthrough {
@@ -154,7 +193,7 @@ impl NativeLoop {
         let samples = road.window_samples();
         let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
         let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
-        Ok(NativeLoop { n: nr, p: 2, lti, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d, d_lag: 0 })
+        Ok(NativeLoop { n: nr, p: 2, lti, kept, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d, d_lag: 0, saturation: true })
     }
 
     /// The default system: surrogate plant, default road, 2 samples of delay.
@@ -164,12 +203,22 @@ impl NativeLoop {
 
     /// Runs one design; `record` keeps every series (otherwise only zddot).
     pub fn run(&self, design: &Design, record: bool) -> Trace {
+        let mut law = PidLaw { design, ts: self.ts, state: PidState::default() };
+        self.run_law(&mut law, (design.i_act_f, design.i_act_r), record)
+    }
+
+    /// The road disturbance [Nm] at sample k, corners fr, fl, rr, rl.
+    pub fn disturbance(&self, k: usize) -> [f64; 4] {
+        self.d[k]
+    }
+
+    /// Runs any control law with actuator classes `classes` (front, rear).
+    pub fn run_law<L: Law>(&self, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
         let (n, p) = (self.n, self.p);
         let mut x = vec![0.0; n];
         let mut xn = vec![0.0; n];
         let mut y = vec![0.0; p];
         let mut u = [0.0; 4];
-        let mut pid = PidState::default();
         // ring buffer of the efforts: f[k - j] at (head + j) % len
         let len = self.delay + 1;
         let mut hist = vec![(0.0, 0.0); len];
@@ -182,7 +231,7 @@ impl NativeLoop {
             let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |f: (f64, f64), u: &mut [f64; 4]| {
-                let (sf, sr) = (saturate(f.0, design.i_act_f), saturate(f.1, design.i_act_r));
+                let (sf, sr) = if self.saturation { (saturate(f.0, classes.0), saturate(f.1, classes.1)) } else { f };
                 *u = [sf + dk[0], sf + dk[1], sr + dk[2], sr + dk[3]];
                 (sf, sr)
             };
@@ -190,11 +239,11 @@ impl NativeLoop {
                 apply(hist[(head + self.delay - 1) % len], &mut u);
                 self.lti.d.apply(&u, &mut y, true);
             }
-            let (f, next) = pid_sample(design, self.ts, &pid, y[self.iz], y[self.ia]);
-            pid = next;
+            let f = law.effort(y[self.iz], y[self.ia], &x);
             head = (head + len - 1) % len;
             hist[head] = f;
             let (sf, sr) = apply(hist[(head + self.delay) % len], &mut u);
+            law.applied((sf, sr));
             let a = y[self.ia];
             acc.add(a, &u, &dk);
             if record {

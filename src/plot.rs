@@ -103,6 +103,83 @@ pub fn panels(title: &str, xlabel: &str, t: &[f64], panels: &[Panel]) -> String 
     s
 }
 
+/// A curve on an x-y panel; `dash` draws it dashed.
+pub struct Curve<'a> {
+    pub label: &'a str,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub dash: bool,
+}
+
+/// A panel of [`xy`]: curves and labelled markers (circles).
+pub struct XyPanel<'a> {
+    pub ylabel: &'a str,
+    pub curves: Vec<Curve<'a>>,
+    pub markers: Vec<(&'a str, Vec<(f64, f64)>)>,
+}
+
+/// Stacked panels over a shared logarithmic x axis (a Bode plot).
+pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
+    let (w, ph, left, top) = (900.0, 260.0, 90.0, 40.0);
+    let h = top + ph * panels.len() as f64 + 50.0;
+    let pw = w - left - 30.0;
+    let xs = panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.x.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.0)))).filter(|x| *x > 0.0);
+    let (x0, x1) = xs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
+    let (l0, l1) = (x0.log10().floor(), x1.log10().ceil().max(x0.log10().floor() + 1.0));
+    let mut s = String::new();
+    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
+    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+    let sx = |x: f64| left + (x.log10() - l0) / (l1 - l0) * pw;
+    for (pi, p) in panels.iter().enumerate() {
+        let y0 = top + ph * pi as f64;
+        let inner = ph - 40.0;
+        let ys = p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))).filter(|v| v.is_finite());
+        let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        if !lo.is_finite() {
+            (lo, hi) = (-1.0, 1.0);
+        }
+        if hi - lo < 1e-12 {
+            (lo, hi) = (lo - 1.0, hi + 1.0);
+        }
+        let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
+        writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
+        for k in 0..=4 {
+            let v = lo + (hi - lo) * k as f64 / 4.0;
+            writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
+        }
+        let mut d = l0;
+        while d <= l1 + 1e-9 {
+            let x = sx(10f64.powf(d));
+            writeln!(s, r##"<line x1="{x}" x2="{x}" y1="{y0}" y2="{}" stroke="#ddd"/>"##, y0 + inner).unwrap();
+            if pi == panels.len() - 1 {
+                writeln!(s, r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#, y0 + inner + 16.0, nice(10f64.powf(d))).unwrap();
+            }
+            d += 1.0;
+        }
+        writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(p.ylabel)).unwrap();
+        let mut legend = 0.0;
+        for (ci, c) in p.curves.iter().enumerate() {
+            let pts: String = c.x.iter().zip(c.y).filter(|(x, y)| **x > 0.0 && y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
+            let col = COLORS[ci % COLORS.len()];
+            let dash = if c.dash { r#" stroke-dasharray="6,3""# } else { "" };
+            writeln!(s, r#"<polyline fill="none" stroke="{col}" stroke-width="1.2"{dash} points="{pts}"/>"#).unwrap();
+            writeln!(s, r#"<text x="{}" y="{}" fill="{col}">{}</text>"#, left + 10.0 + legend, y0 + 14.0, xml(c.label)).unwrap();
+            legend += 7.0 * c.label.len() as f64 + 20.0;
+        }
+        for (label, pts) in &p.markers {
+            for (x, y) in pts {
+                writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="none" stroke="black"/>"#, sx(*x), sy(*y)).unwrap();
+            }
+            writeln!(s, r#"<text x="{}" y="{}">o {}</text>"#, left + 10.0 + legend, y0 + 14.0, xml(label)).unwrap();
+        }
+        if pi == panels.len() - 1 {
+            writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, left + pw / 2.0, y0 + inner + 34.0, xml(xlabel)).unwrap();
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
 fn xml(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }

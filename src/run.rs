@@ -60,6 +60,26 @@ impl InputTable {
     }
 }
 
+/// A system of one FMU (Co-Simulation when it has it, else Model Exchange with RK4), its
+/// component named after the model; stop time and step from the default experiment unless given.
+pub fn single_fmu_spec(file: &Path, stop: Option<f64>, step: Option<f64>) -> Result<SystemSpec, String> {
+    let fmu = Fmu::open(file).map_err(|e| e.to_string())?;
+    let md = &fmu.md;
+    let stop = stop.or(md.default_stop).unwrap_or(1.0);
+    let step = step.or(md.default_step).unwrap_or(stop / 500.0);
+    let interface = if md.cs_identifier.is_some() { "cs" } else { "me" };
+    let c = ComponentSpec {
+        name: md.model_name.replace('.', "_"),
+        fmu: std::path::absolute(file).map_err(|e| e.to_string())?,
+        interface: interface.into(),
+        solver: "rk4".into(),
+        substeps: 10,
+        tolerance: 1e-10,
+        start: BTreeMap::new(),
+    };
+    Ok(SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), order: "gauss-seidel".into(), base: PathBuf::new() })
+}
+
 pub fn run(o: &RunOptions) -> Result<String, String> {
     let ext = o.file.extension().and_then(|e| e.to_str()).unwrap_or("");
     let (mut spec, _keep) = match ext {
@@ -67,24 +87,7 @@ pub fn run(o: &RunOptions) -> Result<String, String> {
             let s = crate::ssp::read(&o.file, o.step.unwrap_or(1e-3))?;
             (s.spec.clone(), Some(s))
         }
-        "fmu" => {
-            let fmu = Fmu::open(&o.file).map_err(|e| e.to_string())?;
-            let md = &fmu.md;
-            let stop = o.stop.or(md.default_stop).unwrap_or(1.0);
-            let step = o.step.or(md.default_step).unwrap_or(stop / 500.0);
-            let interface = if md.cs_identifier.is_some() { "cs" } else { "me" };
-            let c = ComponentSpec {
-                name: md.model_name.replace('.', "_"),
-                fmu: std::path::absolute(&o.file).map_err(|e| e.to_string())?,
-                interface: interface.into(),
-                solver: "rk4".into(),
-                substeps: 10,
-                tolerance: 1e-10,
-                start: BTreeMap::new(),
-            };
-            let spec = SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), order: "gauss-seidel".into(), base: PathBuf::new() };
-            (spec, None)
-        }
+        "fmu" => (single_fmu_spec(&o.file, o.stop, o.step)?, None),
         _ => return Err(format!("{}: expected a .fmu or .ssp file", o.file.display())),
     };
     if let Some(s) = o.stop {

@@ -1,0 +1,160 @@
+//! The classical baselines: gains re-derived by hand, stability verdicts against the
+//! eigenvalues of the closed-loop linear model, the LTI form of the PID against the PID path.
+
+use codesign::baseline::{self, eigen_verdict, settles, Verdict};
+use codesign::linear::{closed_loop, LinearPlant, LtiLaw};
+use codesign::native::NativeLoop;
+use nalgebra::{Complex, DMatrix};
+use std::f64::consts::PI;
+use suspension_models::{Design, PlantSpec};
+
+const TS: f64 = 1e-3;
+
+/// u(all four) -> zddot of the sampled surrogate at f, straight from the matrices.
+fn g_all(f: f64) -> Complex<f64> {
+    let p = PlantSpec::surrogate();
+    let n = p.n();
+    let flat = |x: &[Vec<f64>]| x.iter().flatten().copied().collect::<Vec<f64>>();
+    let (ad, bd) = suspension_models::linalg::zoh(&flat(&p.a), &flat(&p.b), n, 4, TS);
+    let c = |v: f64| Complex::new(v, 0.0);
+    let z = Complex::from_polar(1.0, 2.0 * PI * f * TS);
+    let m = DMatrix::from_fn(n, n, |i, j| if i == j { z } else { c(0.0) } - c(ad[i * n + j]));
+    let b = DMatrix::from_fn(n, 1, |i, _| c((0..4).map(|j| bd[i * 4 + j]).sum()));
+    let x = m.lu().solve(&b).unwrap();
+    let ia = p.outputs().iter().position(|o| o == "zddot").unwrap();
+    (0..n).map(|j| c(p.c[ia][j]) * x[j]).sum()
+}
+
+/// Frequency in [lo, hi] where the phase of G is `target` deg (phase falls with f there).
+fn bisect(target: f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if g_all(mid).arg().to_degrees() > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn phase_margin_gains_rederived_by_hand() {
+    let (tuned, _, _) = baseline::tuned_gains(&PlantSpec::surrogate(), TS).unwrap();
+    let find = |kind: &str, pm: f64| tuned.iter().find(|t| t.kind == kind && t.pm_deg == pm).unwrap().clone();
+
+    // P, PM 60: angle G = -120 deg, Kp = 1 / |G|
+    let f = bisect(-120.0, 10.0, 20.0);
+    let kp = 1.0 / g_all(f).norm();
+    let t = find("P", 60.0);
+    assert!((t.f_hz - f).abs() / f < 1e-4, "{} vs {f}", t.f_hz);
+    assert!((t.kp - kp).abs() / kp < 1e-4, "{} vs {kp}", t.kp);
+    // the published point (-120 deg at 15.8 Hz, 28.38 dB) gives 10^(-28.38/20) = 0.0381
+    assert!((kp - 10f64.powf(-28.38 / 20.0)).abs() / kp < 0.03, "{kp}");
+
+    // PI, PM 60: angle G = -180 + 60 + 90 - 60 = -90 deg; Ti w = tan 60 deg; |C G| = 1
+    let f = bisect(-90.0, 5.0, 12.0);
+    let w = 2.0 * PI * f;
+    let ti = 3f64.sqrt() / w;
+    let kp = ti * w / ((1.0 + (ti * w).powi(2)).sqrt() * g_all(f).norm());
+    let t = find("PI", 60.0);
+    assert!((t.kp - kp).abs() / kp < 1e-4, "{} vs {kp}", t.kp);
+    assert!((t.ki - kp / ti).abs() / (kp / ti) < 1e-4, "{} vs {}", t.ki, kp / ti);
+    // the controller then has angle -30 deg and gain 1/|G| at the crossover
+    let w = 2.0 * PI * t.f_hz;
+    let c = Complex::new(t.kp, 0.0) + Complex::new(0.0, -t.ki / w);
+    assert!((c.arg().to_degrees() + 30.0).abs() < 1e-6);
+}
+
+fn p_design(kp: f64, class: u8) -> Design {
+    Design { i_act_f: class, i_act_r: class, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: kp, kp_zdd_r: kp, ..Design::default() }
+}
+
+/// The linear verdict (eigenvalues) and the simulated one, saturation off.
+fn verdicts(native: &NativeLoop, plant: &LinearPlant, law: &LtiLaw, sim: Option<&Design>) -> (Verdict, f64, bool) {
+    let (rho, v) = eigen_verdict(&closed_loop(plant, law, native.delay).unwrap());
+    let tr = match sim {
+        Some(d) => native.run(d, true),
+        None => native.run_law(&mut law.clone(), (3, 3), true),
+    };
+    (v, rho, settles(&tr))
+}
+
+#[test]
+fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
+    let spec = PlantSpec::surrogate();
+    let mut native = baseline::verdict_loop(&spec, 2).unwrap();
+    native.saturation = false;
+    let plant = LinearPlant::new(&spec, TS).unwrap();
+    let k = plant.kept.len();
+    let rho_p = |kp: f64| eigen_verdict(&closed_loop(&plant, &LtiLaw::pid(&p_design(kp, 3), TS, k), 2).unwrap()).0;
+
+    // the stability limit of the P loop, by bisection on the spectral radius
+    let (mut lo, mut hi) = (0.05, 0.5);
+    assert!(rho_p(lo) < 1.0 && rho_p(hi) > 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if rho_p(mid) < 1.0 { lo = mid } else { hi = mid }
+    }
+    let crit = lo;
+    // shared/plant/README.md: with the 2-sample delay P = 0.17 on zddot is unstable, 0.04 stable
+    assert!(crit > 0.04 && crit < 0.17, "critical P gain {crit}");
+
+    let mut cases: Vec<(String, Design)> = [0.01, 0.04, 0.1, 0.17, 0.3, 0.97 * crit, 1.03 * crit].iter().map(|kp| (format!("P {kp:.4}"), p_design(*kp, 3))).collect();
+    let (tuned, _, _) = baseline::tuned_gains(&spec, TS).unwrap();
+    for t in &tuned {
+        cases.push((format!("{} PM {}", t.kind, t.pm_deg), baseline::pid_design(t, 3)));
+    }
+    let z_pid = Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_cl_z: true, kp_z_f: 2.0, kp_z_r: 1.5, ki_z_f: 0.01, ki_z_r: 0.005, kd_z_f: 0.01, kd_z_r: 0.008, ..Design::default() };
+    cases.push(("z PID".into(), z_pid));
+    let (mut stable, mut unstable) = (0, 0);
+    for (name, d) in &cases {
+        let (v, rho, sim) = verdicts(&native, &plant, &LtiLaw::pid(d, TS, k), Some(d));
+        assert_eq!(v.settles(), sim, "{name}: eigenvalues say {v:?} (rho {rho}), the simulation {}", if sim { "settles" } else { "does not settle" });
+        if sim { stable += 1 } else { unstable += 1 }
+    }
+    // LQR, full state and with the estimator, both weightings
+    let (a, b2, _, _) = plant.reduced();
+    let window = NativeLoop::default_system();
+    let l = baseline::kalman_gain(&plant, &window).unwrap();
+    for bryson in [None, Some(3)] {
+        let (q, r) = baseline::lqr_weights(&plant, &window, bryson);
+        let gain = codesign::lqr::lqr(&a, &b2, &q, &r).unwrap();
+        for law in [LtiLaw::state_feedback(&gain), LtiLaw::estimator(&gain, &l, &plant)] {
+            let (v, rho, sim) = verdicts(&native, &plant, &law, None);
+            assert_eq!(v.settles(), sim, "LQR {bryson:?}: eigenvalues say {v:?} (rho {rho})");
+            if sim { stable += 1 } else { unstable += 1 }
+        }
+    }
+    assert!(stable >= 5 && unstable >= 3, "{stable} stable, {unstable} unstable cases");
+}
+
+#[test]
+fn pid_as_an_lti_law_runs_like_the_pid_path() {
+    let native = NativeLoop::default_system();
+    let k = native.kept.len();
+    let designs = [
+        p_design(0.03, 2),
+        Design { i_act_f: 3, i_act_r: 1, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true, kp_z_f: 1.2, ki_z_f: 0.004, kd_z_f: 0.007, kp_z_r: 0.4, kd_z_r: 0.002, kp_zdd_f: 0.02, ki_zdd_f: 0.006, kd_zdd_r: 0.0003, ..Design::default() },
+    ];
+    for d in &designs {
+        let a = native.run(d, false).fv();
+        let b = native.run_law(&mut LtiLaw::pid(d, TS, k), (d.i_act_f, d.i_act_r), false).fv();
+        assert!((a - b).abs() <= 1e-9 * a, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn every_baseline_is_reported_with_agreeing_verdicts() {
+    let (tuned, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
+    assert_eq!(tuned.len(), 6);
+    assert_eq!(all.len(), 6 * 3 + 3 * 2 * 2);
+    for b in &all {
+        assert!(b.cost_percent > 0.0 && b.cost_percent <= 100.0 + 1e-9, "{}", b.label());
+        assert_eq!(b.linear.settles(), b.simulated_settles, "{}: {:?}, rho {}", b.label(), b.linear, b.spectral_radius);
+        assert!(!b.fv.is_nan());
+    }
+    // P tuning costs what method.md §6 says an acceleration loop with [1,1] costs: 18.6 %
+    let p11 = all.iter().find(|b| b.method == "P" && b.classes == [1, 1]).unwrap();
+    assert!((p11.cost_percent - 18.6).abs() < 0.05);
+}

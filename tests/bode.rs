@@ -1,0 +1,80 @@
+//! `codesign bode`: the response simulated through the plant FMUs against the analytic one.
+
+mod common;
+
+use codesign::frf::{self, SimSettings, CHANNELS};
+use suspension_models::PlantSpec;
+
+fn names() -> ([String; 4], Vec<String>) {
+    (["u_fr", "u_fl", "u_rr", "u_rl"].map(String::from), vec!["zddot".into(), "z".into()])
+}
+
+#[test]
+fn simulated_response_matches_the_analytic_one_from_1_to_100_hz() {
+    let spec = PlantSpec::surrogate();
+    let outs = spec.outputs();
+    let idx = [outs.iter().position(|o| o == "zddot").unwrap(), outs.iter().position(|o| o == "z").unwrap()];
+    let (inputs, outputs) = names();
+    for (version, sine) in [(2, false), (3, false), (2, true)] {
+        let s = SimSettings { sine, ..SimSettings::default() };
+        let f = frf::grid(1.0, 100.0, if sine { 8 } else { 40 }, s.df);
+        assert!(f[0] == 1.0 && *f.last().unwrap() == 100.0);
+        let fmu = common::fmu_dir().join(format!("fmi{version}/SuspensionPlant.fmu"));
+        let sim = frf::simulate(&fmu, &inputs, &outputs, &f, &s).unwrap();
+        let an = frf::analytic(&spec, &idx, &f, Some(s.ts));
+        for ch in 0..CHANNELS.len() {
+            for o in 0..2 {
+                let (db, deg) = frf::difference(&sim.response.g[ch][o], &an.g[ch][o]);
+                assert!(db < 0.1 && deg < 1.0, "FMI {version} {} -> {}: {db} dB, {deg} deg", CHANNELS[ch], outputs[o]);
+                // far inside the acceptance: the response is exact once settled
+                assert!(db < 1e-4 && deg < 1e-3, "FMI {version} {} -> {}: {db} dB, {deg} deg", CHANNELS[ch], outputs[o]);
+            }
+        }
+        assert!(sim.window_mismatch < 1e-4, "{}", sim.window_mismatch);
+    }
+}
+
+#[test]
+fn one_actuator_is_a_quarter_of_all_four_on_heave() {
+    // zddot at the CoG sees only the total force: each input alone gives 1/4 (-12.04 dB)
+    let (inputs, outputs) = names();
+    let s = SimSettings::default();
+    let f = frf::grid(2.0, 50.0, 6, s.df);
+    let sim = frf::simulate(&common::fmu_dir().join("fmi2/SuspensionPlant.fmu"), &inputs, &outputs, &f, &s).unwrap();
+    for ch in 0..4 {
+        for (a, b) in sim.response.g[ch][0].iter().zip(&sim.response.g[frf::ALL][0]) {
+            assert!((a * 4.0 - b).norm() < 1e-6 * b.norm());
+        }
+    }
+}
+
+#[test]
+fn bode_writes_the_table_and_the_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = codesign::bode::BodeOptions { fmu: common::fmu_dir().join("fmi3/SuspensionPlant.fmu"), map: vec![], f_lo: 1.0, f_hi: 100.0, points: 20, sim: SimSettings::default(), out: dir.path().to_path_buf() };
+    let r = codesign::bode::run(&o).unwrap();
+    let (db, deg) = r.difference.expect("our plant FMU carries its matrices");
+    assert!(db < 0.1 && deg < 1.0);
+    let csv = std::fs::read_to_string(dir.path().join("bode.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + CHANNELS.len() * 2 * r.simulated.f_hz.len());
+    assert!(csv.lines().nth(1).unwrap().split(',').all(|x| !x.is_empty()));
+    let svg = std::fs::read_to_string(dir.path().join("bode.svg")).unwrap();
+    assert_eq!(svg.matches("<circle").count(), 2 * codesign::bode::PUBLISHED.len());
+    assert_eq!(r.tuned.len(), 6);
+}
+
+#[test]
+fn bad_bode_settings_are_named() {
+    let (inputs, outputs) = names();
+    let fmu = common::fmu_dir().join("fmi2/SuspensionPlant.fmu");
+    let s = SimSettings::default();
+    let e = frf::simulate(&fmu, &inputs, &outputs, &[600.0], &s).err().unwrap();
+    assert!(e.contains("600") && e.contains("500"), "{e}");
+    let e = frf::simulate(&fmu, &inputs, &outputs, &[1.0], &SimSettings { df: 0.3, ..s.clone() }).err().unwrap();
+    assert!(e.contains("--df 0.3"), "{e}");
+    let bad = ["u_fr", "u_fl", "u_rr", "nope"].map(String::from);
+    let e = frf::simulate(&fmu, &bad, &outputs, &[1.0], &s).err().unwrap();
+    assert!(e.contains("nope"), "{e}");
+    let e = frf::simulate(&fmu, &inputs, &["acc".to_string()], &[1.0], &s).err().unwrap();
+    assert!(e.contains("acc"), "{e}");
+}
