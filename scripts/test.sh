@@ -42,4 +42,17 @@ check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/Nonline
 ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null
 native4=$(./target/release/codesign simulate --native --plant-file examples/plant_4state.json --out target/out/native4 | tail -n 1 | cut -d' ' -f3)
 check_fv "$native4" 1e-3 ./target/release/codesign simulate --plant target/fmu4/fmi3/SuspensionPlant.fmu --out target/out/fmu4
+
+step "frequency response (codesign bode) of our plant FMU and of the pythonfmu plant"
+./target/release/codesign bode --out target/out/bode | tee target/out/bode.txt | tail -n 1
+python3 -c "import re,sys; l=open('target/out/bode.txt').read().splitlines()[-1]; db,deg=map(float,re.findall(r'max (\S+) dB, (\S+) deg',l)[0]); sys.exit(0 if db<0.1 and deg<1 else 1)" \
+  || { echo "FAIL: simulated and analytic responses differ by more than 0.1 dB / 1 deg" >&2; exit 1; }
+./target/release/codesign bode --plant target/pyfmu/NonlinearPlant.fmu --out target/out/bode_py > target/out/bode_py.txt
+kp() { grep "P  PM 60" "$1" | sed 's/.*kp = \([0-9.]*\).*/\1/'; }
+python3 -c "import sys; a,b=$(kp target/out/bode.txt),$(kp target/out/bode_py.txt); print('P PM 60 gain: LTI FMU', a, 'pythonfmu plant', b); sys.exit(0 if abs(a-b)<=0.01*a else 1)" \
+  || { echo "FAIL: the pythonfmu plant's tuned gain differs from the LTI plant's by more than 1 %" >&2; exit 1; }
+
+step "baselines against the co-design front (codesign compare; runs the default sweep when out/pareto has no front)"
+./target/release/codesign compare | tail -n 1
+for f in compare.csv compare.md compare.svg; do test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; exit 1; }; done
 echo "swaps: 2 passed, 0 failed"

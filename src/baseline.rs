@@ -108,9 +108,16 @@ pub struct Baseline {
     pub spectral_radius: f64,
     pub linear: Verdict,
     pub simulated_settles: bool,
+    /// a point of the co-design search space (P/PI gains within method.md §5's bounds);
+    /// false for LQR, a control law outside the architecture
+    pub in_design_space: bool,
 }
 
 impl Baseline {
+    pub fn stable(&self) -> bool {
+        self.linear.settles() && self.simulated_settles
+    }
+
     pub fn label(&self) -> String {
         format!("{} {} [{},{}]", self.method, self.tuning, self.classes[0], self.classes[1])
     }
@@ -176,10 +183,14 @@ pub fn kalman_gain(plant: &LinearPlant, native: &NativeLoop) -> Result<DMatrix<f
 }
 
 /// `tr` on the evaluation window, `long` on the verdict loop's.
-fn evaluate(method: &str, tuning: String, class: u8, gains: String, cost: f64, tr: &Trace, long: &Trace, phi: &DMatrix<f64>) -> Baseline {
+#[allow(clippy::too_many_arguments)]
+fn evaluate(method: &str, tuning: String, class: u8, gains: String, design: Option<&Design>, cost: f64, tr: &Trace, long: &Trace, phi: &DMatrix<f64>) -> Baseline {
     let (rho, linear) = eigen_verdict(phi);
     let m = tr.metrics;
-    Baseline { method: method.into(), tuning, classes: [class, class], cost_percent: cost, gains, fv: m.fv, peak_zddot: m.peak_zddot, rms_effort: m.rms_effort, spectral_radius: rho, linear, simulated_settles: settles(long) }
+    Baseline {
+        method: method.into(), tuning, classes: [class, class], cost_percent: cost, gains, fv: m.fv, peak_zddot: m.peak_zddot, rms_effort: m.rms_effort,
+        spectral_radius: rho, linear, simulated_settles: settles(long), in_design_space: design.is_some_and(|d| d.validate().is_ok()),
+    }
 }
 
 /// Every baseline on `plant` (the default road, `delay` samples of effort delay).
@@ -196,7 +207,7 @@ pub fn all(spec: &PlantSpec, delay: usize) -> Result<(Vec<Tuned>, Vec<Baseline>)
             let (tr, tl) = (native.run(&d, false), long.run(&d, true));
             let phi = closed_loop(&plant, &LtiLaw::pid(&d, native.ts, k), delay)?;
             let gains = format!("kp={:.5} ki={:.5}", t.kp, t.ki);
-            out.push(evaluate(t.kind, format!("PM {:.0}", t.pm_deg), c, gains, d.cost_percent(), &tr, &tl, &phi));
+            out.push(evaluate(t.kind, format!("PM {:.0}", t.pm_deg), c, gains, Some(&d), d.cost_percent(), &tr, &tl, &phi));
         }
     }
     let (a, b2, _, _) = plant.reduced();
@@ -210,7 +221,7 @@ pub fn all(spec: &PlantSpec, delay: usize) -> Result<(Vec<Tuned>, Vec<Baseline>)
                 let phi = closed_loop(&plant, &law, delay)?;
                 let tr = native.run_law(&mut law.clone(), (c, c), false);
                 let tl = long.run_law(&mut law.clone(), (c, c), true);
-                out.push(evaluate(method, name.into(), c, format!("|K|={:.4e}", gain.norm()), cost, &tr, &tl, &phi));
+                out.push(evaluate(method, name.into(), c, format!("|K|={:.4e}", gain.norm()), None, cost, &tr, &tl, &phi));
             }
         }
     }

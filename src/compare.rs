@@ -21,27 +21,57 @@ fn verdict(b: &Baseline) -> &'static str {
     }
 }
 
+const MD_HEAD: &str = "# Co-design front vs classical baselines
+
+Surrogate of the Haemers et al. rig (not the paper's identified model), default road, the
+rig's 2-sample effort delay. Phase-margin gains come from the sampled (1 kHz, zero-order
+hold) response u(all four) -> zddot; every baseline runs on the native loop with
+saturation. Verdict: eigenvalues of the closed-loop linear model (saturation inactive) and
+the simulated decay after the road; both must agree that it settles for \"stable\". An
+unstable loop saturates into a bounded limit cycle, so its FV is finite but not a result.
+\"In the search space\": P/PI gains within method.md §5's bounds (kp_zdd <= 0.05,
+ki_zdd <= 0.01), i.e. designs the co-design GA could have found.
+
+";
+
+/// One line: how many baselines are stable, and which of them reach below the front.
+pub fn summary(front: &[Point], baselines: &[Baseline]) -> String {
+    let stable: Vec<&Baseline> = baselines.iter().filter(|b| b.stable()).collect();
+    let below: Vec<&&Baseline> = stable.iter().filter(|b| gap(front, b).is_some_and(|g| g.1 < 0.0)).collect();
+    let outside = below.iter().filter(|b| !b.in_design_space).count();
+    let names: Vec<String> = below.iter().map(|b| b.label()).collect();
+    format!(
+        "{} baselines, {} stable; {} of the stable ones below the front{}{}",
+        baselines.len(),
+        stable.len(),
+        below.len(),
+        if below.is_empty() { String::new() } else { format!(" ({})", names.join(", ")) },
+        if below.is_empty() { String::new() } else { format!(", {outside} of them with gains outside the co-design search space") }
+    )
+}
+
 pub fn write(out: &Path, front: &[Point], baselines: &[Baseline]) -> Result<Vec<PathBuf>, String> {
-    let mut csv = String::from("\"series\",\"label\",\"cost_percent\",\"fv_um_s2\",\"verdict\",\"linear_verdict\",\"spectral_radius\",\"simulated_settles\",\"peak_zddot_mm_s2\",\"rms_effort_nm\",\"gains\",\"front_fv_at_cost\",\"gap_percent\"\n");
-    let mut md = String::from("| series | design | cost [%] | FV [um/s^2] | verdict | spectral radius | gains | front FV at that cost | gap [%] |\n|---|---|---:|---:|---|---:|---|---:|---:|\n");
+    let mut csv = String::from("\"series\",\"label\",\"cost_percent\",\"fv_um_s2\",\"verdict\",\"linear_verdict\",\"spectral_radius\",\"simulated_settles\",\"peak_zddot_mm_s2\",\"rms_effort_nm\",\"gains\",\"in_design_space\",\"front_fv_at_cost\",\"gap_percent\"\n");
+    let mut md = String::from(MD_HEAD);
+    md.push_str("| series | design | cost [%] | FV [um/s^2] | verdict | spectral radius | gains | in the search space | front FV at that cost | gap [%] |\n|---|---|---:|---:|---|---:|---|---|---:|---:|\n");
     for p in front {
-        writeln!(csv, "co-design front,point {},{:?},{:?},stable,,,,,,,,", p.point, p.cost_percent, p.fv).unwrap();
-        writeln!(md, "| co-design front | point {} (cap {:.1} %) | {:.1} | {:.0} | stable | | | | |", p.point, p.cap_percent, p.cost_percent, p.fv).unwrap();
+        writeln!(csv, "co-design front,point {},{:?},{:?},stable,,,,,,,1,,", p.point, p.cost_percent, p.fv).unwrap();
+        writeln!(md, "| co-design front | point {} (cap {:.1} %) | {:.1} | {:.0} | stable | | | yes | | |", p.point, p.cap_percent, p.cost_percent, p.fv).unwrap();
     }
     for b in baselines {
         let g = gap(front, b);
         let (gf, gp) = g.map(|(f, p)| (format!("{f:?}"), format!("{p:?}"))).unwrap_or_default();
         writeln!(
             csv,
-            "{},{},{:?},{:?},{},{:?},{:?},{},{:?},{:?},{},{gf},{gp}",
-            b.method, b.label(), b.cost_percent, b.fv, verdict(b), b.linear, b.spectral_radius, b.simulated_settles, b.peak_zddot, b.rms_effort, b.gains
+            "{},{},{:?},{:?},{},{:?},{:?},{},{:?},{:?},{},{},{gf},{gp}",
+            b.method, b.label(), b.cost_percent, b.fv, verdict(b), b.linear, b.spectral_radius, b.simulated_settles, b.peak_zddot, b.rms_effort, b.gains, b.in_design_space as u8
         )
         .unwrap();
         let (mf, mg) = g.map(|(f, p)| (format!("{f:.0}"), format!("{p:+.1}"))).unwrap_or_default();
-        writeln!(md, "| {} | {} [{},{}] | {:.1} | {:.0} | {} | {:.6} | {} | {mf} | {mg} |", b.method, b.tuning, b.classes[0], b.classes[1], b.cost_percent, b.fv, verdict(b), b.spectral_radius, b.gains).unwrap();
+        let space = if b.in_design_space { "yes" } else if b.method.starts_with("LQR") { "no (another control law)" } else { "no (gains beyond the bounds)" };
+        writeln!(md, "| {} | {} [{},{}] | {:.1} | {:.0} | {} | {:.6} | {} | {space} | {mf} | {mg} |", b.method, b.tuning, b.classes[0], b.classes[1], b.cost_percent, b.fv, verdict(b), b.spectral_radius, b.gains).unwrap();
     }
-    let beaten = baselines.iter().filter(|b| verdict(b).starts_with("stable") && gap(front, b).is_some_and(|g| g.1 < 0.0)).count();
-    writeln!(md, "\n{} baselines, {} stable; {} of the stable ones reach below the front.", baselines.len(), baselines.iter().filter(|b| verdict(b).starts_with("stable")).count(), beaten).unwrap();
+    writeln!(md, "\n{}", summary(front, baselines)).unwrap();
     let (csv_path, md_path, svg_path) = (out.join("compare.csv"), out.join("compare.md"), out.join("compare.svg"));
     plot::write(&csv_path, &csv)?;
     plot::write(&md_path, &md)?;

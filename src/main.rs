@@ -417,9 +417,7 @@ fn compare(rest: Vec<String>) -> Result<(), String> {
     for b in &baselines {
         println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear, if b.simulated_settles { "settles" } else { "does not settle" });
     }
-    let stable: Vec<&codesign::baseline::Baseline> = baselines.iter().filter(|b| b.linear.settles() && b.simulated_settles).collect();
-    let below = stable.iter().filter(|b| codesign::compare::gap(&front, b).is_some_and(|g| g.1 < 0.0)).count();
-    println!("compare: {} baselines, {} stable, {} of those below the front", baselines.len(), stable.len(), below);
+    println!("compare: {}", codesign::compare::summary(&front, &baselines));
     Ok(())
 }
 

@@ -158,3 +158,30 @@ fn every_baseline_is_reported_with_agreeing_verdicts() {
     let p11 = all.iter().find(|b| b.method == "P" && b.classes == [1, 1]).unwrap();
     assert!((p11.cost_percent - 18.6).abs() < 0.05);
 }
+
+#[test]
+fn compare_writes_the_table_and_the_figure_16_layout() {
+    use codesign::pareto::Point;
+    let native = NativeLoop::default_system();
+    let active = p_design(0.03, 1);
+    let front: Vec<Point> = [Design::default(), active]
+        .iter()
+        .enumerate()
+        .map(|(i, d)| Point { point: i + 1, cap_percent: d.cost_percent(), cost_percent: d.cost_percent(), fv: native.run(d, false).fv(), nondominated: true, design: *d, generations: 0 })
+        .collect();
+    let (_, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    codesign::compare::write(dir.path(), &front, &all).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + front.len() + all.len());
+    // a P [1,1] baseline's gap is measured against the active front point (same cost class)
+    let p = all.iter().find(|b| b.method == "P" && b.tuning == "PM 60" && b.classes == [1, 1]).unwrap();
+    let (f, g) = codesign::compare::gap(&front, p).unwrap();
+    assert_eq!(f, front[1].fv);
+    assert!((g - (p.fv - f) / f * 100.0).abs() < 1e-12);
+    let md = std::fs::read_to_string(dir.path().join("compare.md")).unwrap();
+    assert_eq!(md.lines().filter(|l| l.starts_with("| P ") || l.starts_with("| PI ") || l.starts_with("| LQR")).count(), all.len());
+    let svg = std::fs::read_to_string(dir.path().join("compare.svg")).unwrap();
+    assert_eq!(svg.matches("<title>").count(), front.len() + all.len());
+    assert!(svg.ends_with("</svg>\n"));
+}
