@@ -67,7 +67,7 @@ mod tests {
     #[test]
     fn scalar_riccati_has_its_closed_form() {
         // p = a^2 p - a^2 b^2 p^2 / (r + b^2 p) + q  <=>  b^2 p^2 + (r (1 - a^2) - q b^2) p - q r = 0
-        let (a, b, q, r) = (1.2, 0.5, 2.0, 3.0);
+        let (a, b, q, r) = (1.2f64, 0.5, 2.0, 3.0);
         let (qa, qb, qc) = (b * b, r * (1.0 - a * a) - q * b * b, -q * r);
         let want = (-qb + (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
         let m = |x: f64| DMatrix::from_element(1, 1, x);

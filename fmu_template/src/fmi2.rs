@@ -1,7 +1,7 @@
 //! FMI 2.0 C functions, generic over the model; [`crate::export_fmu!`] exports them by name.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Core, Instance, Interface, Mode, Status};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 
@@ -156,30 +156,19 @@ pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi2Reset", |i| st(i.reset())) as c_int
 }
 
-unsafe fn get_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: fn(f64) -> T) -> c_int {
+unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: fn(f64) -> T) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let out = c_slice_mut(out, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
-        with_scratch(n, |tmp| {
-            i.get(fname, ty, vrs, tmp)?;
-            for (o, x) in out.iter_mut().zip(tmp.iter()) {
-                *o = conv(*x);
-            }
-            Ok(Status::Ok)
-        })
+        get_values(i, fname, ty, vrs, out, conv)
     }) as c_int
 }
 
-unsafe fn set_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: fn(T) -> f64) -> c_int {
+unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: fn(T) -> f64) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let vals = c_slice(vals, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
-        with_scratch(vals.len(), |tmp| {
-            for (t, &v) in tmp.iter_mut().zip(vals) {
-                *t = conv(v);
-            }
-            st(i.set(fname, ty, vrs, tmp))
-        })
+        set_values(i, fname, ty, vrs, vals, conv)
     }) as c_int
 }
 

@@ -2,7 +2,7 @@
 //! `fmi3Boolean` arrives as `u8` so that a host passing 2 for true is not undefined behaviour.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, guard, with_scratch, no_panic, resource_dir, Instance, Interface, Status};
+use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Instance, Interface, Status};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 
@@ -119,30 +119,19 @@ pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi3Reset", |i| st(i.reset())) as c_int
 }
 
-pub unsafe fn get_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, out: *mut T, nv: usize, conv: fn(f64) -> T) -> c_int {
+pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, out: *mut T, nv: usize, conv: fn(f64) -> T) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let out = c_slice_mut(out, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
-        with_scratch(nv, |tmp| {
-            i.get(fname, ty, vrs, tmp)?;
-            for (o, x) in out.iter_mut().zip(tmp.iter()) {
-                *o = conv(*x);
-            }
-            Ok(Status::Ok)
-        })
+        get_values(i, fname, ty, vrs, out, conv)
     }) as c_int
 }
 
-pub unsafe fn set_as<M: Model, T: Copy>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, vals: *const T, nv: usize, conv: fn(T) -> f64) -> c_int {
+pub unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, vals: *const T, nv: usize, conv: fn(T) -> f64) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let vals = c_slice(vals, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
-        with_scratch(vals.len(), |tmp| {
-            for (t, &v) in tmp.iter_mut().zip(vals) {
-                *t = conv(v);
-            }
-            st(i.set(fname, ty, vrs, tmp))
-        })
+        set_values(i, fname, ty, vrs, vals, conv)
     }) as c_int
 }
 

@@ -72,19 +72,39 @@ pub struct Instance<M: Model> {
     refs: Vec<Ref>,
 }
 
-/// What get/set need to know about one value reference.
+/// What get/set need to know about one value reference (40 bytes: a set touches one line).
 #[derive(Clone, Copy, Debug)]
 struct Ref {
-    var: usize,
-    elem: usize,
-    slot: usize,
-    len: usize,
+    var: u32,
+    elem: u32,
+    slot: u32,
+    len: u32,
     ty: Type,
     causality: Causality,
-    variability: Variability,
-    exact_local: bool,
+    /// bit `mode as u16` set: the value may be set in that mode
+    settable: u16,
     min: f64,
     max: f64,
+}
+
+const NO_VAR: u32 = u32::MAX;
+
+/// The modes in which a variable may be set (FMI 2.0 Table "setXXX", FMI 3.0 §2.3.1).
+fn settable_modes(causality: Causality, variability: Variability, exact_local: bool) -> u16 {
+    use Mode::*;
+    let modes: &[Mode] = match causality {
+        Causality::Parameter => match variability {
+            Variability::Fixed => &[Instantiated, Initialization],
+            Variability::Tunable => &[Instantiated, Initialization, Event, Step],
+            _ => &[],
+        },
+        Causality::Input if variability == Variability::Continuous => &[Instantiated, Initialization, Event, Step, ContinuousTime],
+        Causality::Input => &[Instantiated, Initialization, Event, Step],
+        // start values of states
+        Causality::Local if exact_local => &[Instantiated, Initialization],
+        _ => &[],
+    };
+    modes.iter().fold(0, |m, &x| m | 1 << x as u16)
 }
 
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
@@ -116,21 +136,18 @@ impl<M: Model> Instance<M> {
                 ));
             }
         }
-        let time = Ref {
-            var: usize::MAX, elem: 0, slot: 0, len: 0, ty: Type::Real, causality: Causality::Local,
-            variability: Variability::Continuous, exact_local: false, min: f64::NEG_INFINITY, max: f64::INFINITY,
-        };
+        let time = Ref { var: NO_VAR, elem: 0, slot: 0, len: 0, ty: Type::Real, causality: Causality::Local, settable: 0, min: f64::NEG_INFINITY, max: f64::INFINITY };
         let mut refs = vec![time];
         for (i, v) in info.vars.iter().enumerate() {
+            let exact_local = v.causality == Causality::Local && v.initial == Some(Initial::Exact) && v.derivative_of.is_none();
             let r = |elem: usize, slot: usize, len: usize| Ref {
-                var: i,
-                elem,
-                slot,
-                len,
+                var: i as u32,
+                elem: elem as u32,
+                slot: slot as u32,
+                len: len as u32,
                 ty: v.ty,
                 causality: v.causality,
-                variability: v.variability,
-                exact_local: v.causality == Causality::Local && v.initial == Some(Initial::Exact) && v.derivative_of.is_none(),
+                settable: settable_modes(v.causality, v.variability, exact_local),
                 min: v.min.unwrap_or(f64::NEG_INFINITY),
                 max: v.max.unwrap_or(f64::INFINITY),
             };
@@ -179,15 +196,20 @@ impl<M: Model> Instance<M> {
         self.fail(msg)
     }
 
+    /// Inlined so that each call site's constant `allowed` folds into one mask test.
+    #[inline(always)]
     pub fn check_mode(&self, fname: &str, allowed: &[Mode]) -> Result<(), Status> {
-        if allowed.contains(&self.core.mode) {
+        let mask = allowed.iter().fold(0u16, |m, &x| m | 1 << x as u16);
+        if mask & (1 << self.core.mode as u16) != 0 {
             Ok(())
         } else {
-            Err(self.fail(format!(
-                "{fname} must not be called in {:?} mode (allowed: {:?})",
-                self.core.mode, allowed
-            )))
+            Err(self.wrong_mode(fname, allowed))
         }
+    }
+
+    #[cold]
+    fn wrong_mode(&self, fname: &str, allowed: &[Mode]) -> Status {
+        self.fail(format!("{fname} must not be called in {:?} mode (allowed: {:?})", self.core.mode, allowed))
     }
 
     pub fn var(&self, index: usize) -> &Var {
@@ -196,13 +218,13 @@ impl<M: Model> Instance<M> {
 
     /// Resolves a value reference to (variable, first element, element count).
     fn resolve(&self, vr: u32) -> Result<(usize, usize, usize), Status> {
-        self.entry(vr).map(|r| (r.var, r.elem, r.len))
+        self.entry(vr).map(|r| (r.var as usize, r.elem as usize, r.len as usize))
     }
 
     #[inline]
-    fn entry(&self, vr: u32) -> Result<Ref, Status> {
+    fn entry(&self, vr: u32) -> Result<&Ref, Status> {
         match self.refs.get(vr as usize) {
-            Some(r) if r.var != usize::MAX => Ok(*r),
+            Some(r) if r.var != NO_VAR => Ok(r),
             Some(_) => Err(self.fail("value reference 0 is 'time', the independent variable: it can be read, not set")),
             None => Err(self.fail(format!("unknown value reference {vr}"))),
         }
@@ -259,14 +281,19 @@ impl<M: Model> Instance<M> {
                 continue;
             }
             let r = self.entry(vr)?;
+            let (slot, len) = (r.slot as usize, r.len as usize);
             if r.ty != ty {
-                return Err(self.wrong_type(fname, vr, &r));
+                return Err(self.wrong_type(fname, vr, r));
             }
-            if k + r.len > out.len() {
+            if k + len > out.len() {
                 return Err(self.fail(format!("{fname}: nValues is too small for the requested variables")));
             }
-            out[k..k + r.len].copy_from_slice(&self.core.values.0[r.slot..r.slot + r.len]);
-            k += r.len;
+            if len == 1 {
+                out[k] = self.core.values.0[slot];
+            } else {
+                out[k..k + len].copy_from_slice(&self.core.values.0[slot..slot + len]);
+            }
+            k += len;
         }
         if k != out.len() {
             return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", out.len())));
@@ -275,35 +302,17 @@ impl<M: Model> Instance<M> {
     }
 
     fn wrong_type(&self, fname: &str, vr: u32, r: &Ref) -> Status {
-        self.fail(format!("{fname}: value reference {vr} is '{}', a {} variable", self.var(r.var).name, self.type_name(r.ty)))
-    }
-
-    fn settable_in_mode(&self, r: &Ref) -> bool {
-        use Mode::*;
-        let mode = self.core.mode;
-        match r.causality {
-            Causality::Parameter => match r.variability {
-                Variability::Fixed => matches!(mode, Instantiated | Initialization),
-                Variability::Tunable => matches!(mode, Instantiated | Initialization | Event | Step),
-                _ => false,
-            },
-            Causality::Input => match mode {
-                Instantiated | Initialization | Event | Step => true,
-                ContinuousTime => r.variability == Variability::Continuous,
-                _ => false,
-            },
-            // start values of states
-            Causality::Local => r.exact_local && matches!(mode, Instantiated | Initialization),
-            _ => false,
-        }
+        self.fail(format!("{fname}: value reference {vr} is '{}', a {} variable", self.var(r.var as usize).name, self.type_name(r.ty)))
     }
 
     fn check_value(&self, r: &Ref, elem: usize, x: f64) -> Result<(), String> {
-        if x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || x.fract() == 0.0) {
+        // `as i64` instead of fract(): on baseline x86-64 fract is a libm call, and the
+        // compiler evaluates it for every value, Real or not
+        if x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || (x as i64) as f64 == x) {
             return Ok(());
         }
         // the name is formatted only on failure: this runs for every value a host sets
-        let var = self.var(r.var);
+        let var = self.var(r.var as usize);
         let why = if !x.is_finite() {
             "is not a finite number".to_string()
         } else if r.ty == Type::Integer && x.fract() != 0.0 {
@@ -322,13 +331,15 @@ impl<M: Model> Instance<M> {
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
         // validate everything first: a refused call sets nothing
         let mut k = 0;
+        let mode_bit = 1u16 << self.core.mode as u16;
         for &vr in vrs {
             let r = self.entry(vr)?;
+            let len = r.len as usize;
             if r.ty != ty {
-                return Err(self.wrong_type(fname, vr, &r));
+                return Err(self.wrong_type(fname, vr, r));
             }
-            if !self.settable_in_mode(&r) {
-                let var = self.var(r.var);
+            if r.settable & mode_bit == 0 {
+                let var = self.var(r.var as usize);
                 return Err(self.fail(format!(
                     "{fname}: '{}' ({} {}) cannot be set in {:?} mode",
                     var.name,
@@ -337,25 +348,30 @@ impl<M: Model> Instance<M> {
                     self.core.mode
                 )));
             }
-            if k + r.len > vals.len() {
+            if k + len > vals.len() {
                 return Err(self.fail(format!("{fname}: nValues is too small for the given variables")));
             }
-            for j in 0..r.len {
-                if let Err(msg) = self.check_value(&r, r.elem + j, vals[k + j]) {
+            for j in 0..len {
+                if let Err(msg) = self.check_value(r, r.elem as usize + j, vals[k + j]) {
                     return Err(self.fail(format!("{fname}: {msg}; nothing was set")));
                 }
             }
-            k += r.len;
+            k += len;
         }
         if k != vals.len() {
             return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len())));
         }
         let mut k = 0;
         for &vr in vrs {
-            let r = self.refs[vr as usize];
-            self.core.values.0[r.slot..r.slot + r.len].copy_from_slice(&vals[k..k + r.len]);
+            let r = &self.refs[vr as usize];
+            let (slot, len) = (r.slot as usize, r.len as usize);
+            if len == 1 {
+                self.core.values.0[slot] = vals[k];
+            } else {
+                self.core.values.0[slot..slot + len].copy_from_slice(&vals[k..k + len]);
+            }
             self.needs_prepare |= r.causality == Causality::Parameter;
-            k += r.len;
+            k += len;
         }
         self.dirty = true;
         Ok(())
@@ -682,6 +698,44 @@ pub fn guard<M: Model>(ptr: *mut Instance<M>, fname: &str, f: impl FnOnce(&mut I
             Status::Fatal
         }
     }
+}
+
+/// `x` as a slice of f64 when `T` is f64 (the common case needs no conversion buffer).
+fn as_f64<T: 'static>(x: &[T]) -> Option<&[f64]> {
+    // SAFETY: T is f64, checked through its TypeId
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>()).then(|| unsafe { std::slice::from_raw_parts(x.as_ptr() as *const f64, x.len()) })
+}
+
+fn as_f64_mut<T: 'static>(x: &mut [T]) -> Option<&mut [f64]> {
+    // SAFETY: as in as_f64
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>()).then(|| unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr() as *mut f64, x.len()) })
+}
+
+/// The getters of both standards for any C value type.
+pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], out: &mut [T], conv: fn(f64) -> T) -> Result<Status, Status> {
+    if let Some(o) = as_f64_mut(out) {
+        return i.get(fname, ty, vrs, o).map(|_| Status::Ok);
+    }
+    with_scratch(out.len(), |tmp| {
+        i.get(fname, ty, vrs, tmp)?;
+        for (o, x) in out.iter_mut().zip(tmp.iter()) {
+            *o = conv(*x);
+        }
+        Ok(Status::Ok)
+    })
+}
+
+/// The setters of both standards for any C value type.
+pub fn set_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], vals: &[T], conv: fn(T) -> f64) -> Result<Status, Status> {
+    if let Some(v) = as_f64(vals) {
+        return i.set(fname, ty, vrs, v).map(|_| Status::Ok);
+    }
+    with_scratch(vals.len(), |tmp| {
+        for (t, &v) in tmp.iter_mut().zip(vals) {
+            *t = conv(v);
+        }
+        i.set(fname, ty, vrs, tmp).map(|_| Status::Ok)
+    })
 }
 
 /// Runs `f` on a zeroed scratch buffer of `n` values, on the stack when small: the get/set
