@@ -86,9 +86,9 @@ COMMANDS:
                       compare.csv, compare.md, compare.svg (the paper's Figure 16 layout)
         --front FILE      a pareto.json [default: out/pareto/pareto.json; when missing the
                           default sweep runs first, about 5 min on 2 cores]
-        --plant-file FILE plant (JSON/TOML) for the baselines [default: the embedded surrogate]
-        --delay N         effort delay [samples] [default: 2, the rig's]
         --out DIR         [default: out/compare]
+                          (the default system: surrogate plant, default road, 2-sample delay,
+                          the system the sweep optimises)
     bench             Time one evaluation on the native and FMU paths side by side, and the
                       pool with 1 and 2 threads; last line: bench: native_us=.. fmi2_us=.. ...
         --rounds N        interleaved rounds [default: 20]
@@ -380,11 +380,6 @@ fn bode(rest: Vec<String>) -> Result<(), String> {
 fn compare(rest: Vec<String>) -> Result<(), String> {
     let mut a = Args { rest };
     let front_file = a.value("--front")?.map(PathBuf::from);
-    let plant = match a.value("--plant-file")? {
-        Some(f) => suspension_models::PlantSpec::load(&PathBuf::from(f))?,
-        None => suspension_models::PlantSpec::surrogate(),
-    };
-    let delay: usize = a.value("--delay")?.map(|d| d.parse().map_err(|_| format!("--delay {d}: expected a whole number of samples"))).transpose()?.unwrap_or(2);
     let out = PathBuf::from(a.value("--out")?.unwrap_or_else(|| "out/compare".into()));
     a.done()?;
     let front_file = match front_file {
@@ -405,7 +400,8 @@ fn compare(rest: Vec<String>) -> Result<(), String> {
         return Err(format!("front file {}: no nondominated points", front_file.display()));
     }
     front.sort_by(|x, y| x.cost_percent.total_cmp(&y.cost_percent));
-    let (tuned, baselines) = codesign::baseline::all(&plant, delay)?;
+    // the sweep optimises the default system, so the baselines run on it too
+    let (tuned, baselines) = codesign::baseline::all(&suspension_models::PlantSpec::surrogate(), 2)?;
     println!("phase-margin gains from the sampled response u(all four) -> zddot:");
     for t in &tuned {
         println!("  {:<2} PM {:>2.0} deg: {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}", t.kind, t.pm_deg, t.f_hz, t.gain_db, t.kp, t.ki);

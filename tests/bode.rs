@@ -76,5 +76,9 @@ fn bad_bode_settings_are_named() {
     let e = frf::simulate(&fmu, &bad, &outputs, &[1.0], &s).err().unwrap();
     assert!(e.contains("nope"), "{e}");
     let e = frf::simulate(&fmu, &inputs, &["acc".to_string()], &[1.0], &s).err().unwrap();
-    assert!(e.contains("acc"), "{e}");
+    assert!(e.contains("acc") && e.contains("--map acc=NAME"), "{e}");
+    // not a plant: its u_* are outputs
+    let ctrl = common::fmu_dir().join("fmi2/SuspensionController.fmu");
+    let e = frf::simulate(&ctrl, &inputs, &outputs, &[1.0], &s).err().unwrap();
+    assert!(e.contains("'u_fr' is a continuous output, not an input") && e.contains("--map u_fr=NAME"), "{e}");
 }
