@@ -146,6 +146,12 @@ fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, ro
     (lti, idx)
 }
 
+/// `i % len` for `i < 2 len`, without a division.
+#[inline]
+fn wrap(i: usize, len: usize) -> usize {
+    if i >= len { i - len } else { i }
+}
+
 /// A control law on the sample grid: from the measured z [mm] and zddot [mm/s^2] (and, for
 /// idealised state feedback, the plant's observed state `x`) to the front and rear efforts
 /// before saturation. `applied` then reports the saturated efforts the plant received at
@@ -236,13 +242,13 @@ impl NativeLoop {
                 (sf, sr)
             };
             if self.feedthrough {
-                apply(hist[(head + self.delay - 1) % len], &mut u);
+                apply(hist[wrap(head + self.delay - 1, len)], &mut u);
                 self.lti.d.apply(&u, &mut y, true);
             }
             let f = law.effort(y[self.iz], y[self.ia], &x);
-            head = (head + len - 1) % len;
+            head = if head == 0 { len - 1 } else { head - 1 };
             hist[head] = f;
-            let (sf, sr) = apply(hist[(head + self.delay) % len], &mut u);
+            let (sf, sr) = apply(hist[wrap(head + self.delay, len)], &mut u);
             law.applied((sf, sr));
             let a = y[self.ia];
             acc.add(a, &u, &dk);
