@@ -41,26 +41,38 @@ fn time_us(e: &mut dyn Evaluate, d: &Design) -> Result<f64, String> {
     Ok(t.elapsed().as_secs_f64() * 1e6)
 }
 
-pub fn run(fmu_dir: &PathBuf, rounds: usize) -> Result<(), String> {
+/// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
+pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(), String> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
     let (mut c2, mut c3) = (default_system(fmu_dir, 2)?, default_system(fmu_dir, 3)?);
+    let mut other = against.map(|d| default_system(d, 2)).transpose()?;
     // warm-up: caches (ZOH, road) and page faults
     for e in [&mut native as &mut dyn Evaluate, &mut c2, &mut c3] {
         e.evaluate(&designs[0])?;
     }
-    let (mut tn, mut t2, mut t3) = (vec![], vec![], vec![]);
+    if let Some(o) = other.as_mut() {
+        o.evaluate(&designs[0])?;
+    }
+    let (mut tn, mut t2, mut t3, mut to) = (vec![], vec![], vec![], vec![]);
     for r in 0..rounds {
         let d = &designs[r % designs.len()];
         tn.push(time_us(&mut native, d)?);
         t2.push(time_us(&mut c2, d)?);
         t3.push(time_us(&mut c3, d)?);
+        if let Some(o) = other.as_mut() {
+            to.push(time_us(o, d)?);
+        }
     }
     let (n_us, f2_us, f3_us) = (median(tn), median(t2), median(t3));
     println!("one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds:");
     println!("  native path      {n_us:>10.1} us");
     println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
     println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
+    if let Some(dir) = against {
+        let o_us = median(to);
+        println!("  FMU path FMI 2.0 of {} {o_us:>10.1} us   ({:.2} x {})", dir.display(), o_us / f2_us, fmu_dir.display());
+    }
 
     let batch: Vec<Design> = (0..4 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
     let mut rate = vec![];

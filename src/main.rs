@@ -93,6 +93,7 @@ COMMANDS:
                       pool with 1 and 2 threads; last line: bench: native_us=.. fmi2_us=.. ...
         --rounds N        interleaved rounds [default: 20]
         --fmu-dir DIR     [default: target/fmu, built if missing]
+        --against DIR     also time the FMUs of DIR (another build) in the same rounds
 
     -h, --help        this text
 ";
@@ -317,12 +318,13 @@ fn run(args: &[String]) -> Result<(), String> {
             let mut a = Args { rest: args[1..].to_vec() };
             let rounds: usize = a.value("--rounds")?.map(|r| r.parse().map_err(|_| format!("--rounds {r}: not a whole number"))).transpose()?.unwrap_or(20);
             let dir = a.value("--fmu-dir")?.map(PathBuf::from);
+            let against = a.value("--against")?.map(PathBuf::from);
             a.done()?;
             let dir = match dir {
                 Some(d) => d,
                 None => ensure_default_fmus()?,
             };
-            codesign::bench::run(&dir, rounds.max(1))
+            codesign::bench::run(&dir, rounds.max(1), against.as_deref())
         }
         _ => Err(format!("unknown command '{}' (see codesign --help)", args.join(" "))),
     }
