@@ -89,6 +89,13 @@ struct Ref {
 
 const NO_VAR: u32 = u32::MAX;
 
+/// Finite, within [min, max], and whole for Int32. `as i64` rather than fract(): on baseline
+/// x86-64 fract is a libm call, which the compiler evaluated for every value, Real or not.
+#[inline(always)]
+fn value_ok(r: &Ref, x: f64) -> bool {
+    x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || (x as i64) as f64 == x)
+}
+
 /// The modes in which a variable may be set (FMI 2.0 Table "setXXX", FMI 3.0 §2.3.1).
 fn settable_modes(causality: Causality, variability: Variability, exact_local: bool) -> u16 {
     use Mode::*;
@@ -271,34 +278,58 @@ impl<M: Model> Instance<M> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step, Terminated, Error])?;
         self.refresh()?;
+        // hot path: every check in one pass, the message only when one fails (cold)
+        let values = &self.core.values.0;
         let mut k = 0;
         for &vr in vrs {
-            // the independent variable reads as the instance's time (importers such as libcosim
-            // read every variable, as the Modelica Reference FMUs allow)
-            if vr == 0 && ty == Type::Real && k < out.len() {
-                out[k] = self.core.time;
+            match self.refs.get(vr as usize) {
+                Some(r) if r.var != NO_VAR && r.ty == ty && k + r.len as usize <= out.len() => {
+                    let (slot, len) = (r.slot as usize, r.len as usize);
+                    if len == 1 {
+                        out[k] = values[slot];
+                    } else {
+                        out[k..k + len].copy_from_slice(&values[slot..slot + len]);
+                    }
+                    k += len;
+                }
+                // the independent variable reads as the instance's time (importers such as
+                // libcosim read every variable, as the Modelica Reference FMUs allow)
+                Some(_) if vr == 0 && ty == Type::Real && k < out.len() => {
+                    out[k] = self.core.time;
+                    k += 1;
+                }
+                _ => return Err(self.get_error(fname, ty, vrs, out.len())),
+            }
+        }
+        if k != out.len() {
+            return Err(self.get_error(fname, ty, vrs, out.len()));
+        }
+        Ok(())
+    }
+
+    /// Why a get was refused, logged.
+    #[cold]
+    #[inline(never)]
+    fn get_error(&self, fname: &str, ty: Type, vrs: &[u32], n: usize) -> Status {
+        let mut k = 0;
+        for &vr in vrs {
+            if vr == 0 && ty == Type::Real && k < n {
                 k += 1;
                 continue;
             }
-            let r = self.entry(vr)?;
-            let (slot, len) = (r.slot as usize, r.len as usize);
+            let r = match self.entry(vr) {
+                Ok(r) => r,
+                Err(s) => return s,
+            };
             if r.ty != ty {
-                return Err(self.wrong_type(fname, vr, r));
+                return self.wrong_type(fname, vr, r);
             }
-            if k + len > out.len() {
-                return Err(self.fail(format!("{fname}: nValues is too small for the requested variables")));
+            if k + r.len as usize > n {
+                return self.fail(format!("{fname}: nValues is too small for the requested variables"));
             }
-            if len == 1 {
-                out[k] = self.core.values.0[slot];
-            } else {
-                out[k..k + len].copy_from_slice(&self.core.values.0[slot..slot + len]);
-            }
-            k += len;
+            k += r.len as usize;
         }
-        if k != out.len() {
-            return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", out.len())));
-        }
-        Ok(())
+        self.fail(format!("{fname}: nValues = {n} but the variables hold {k} values"))
     }
 
     fn wrong_type(&self, fname: &str, vr: u32, r: &Ref) -> Status {
@@ -306,9 +337,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn check_value(&self, r: &Ref, elem: usize, x: f64) -> Result<(), String> {
-        // `as i64` instead of fract(): on baseline x86-64 fract is a libm call, and the
-        // compiler evaluates it for every value, Real or not
-        if x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || (x as i64) as f64 == x) {
+        if value_ok(r, x) {
             return Ok(());
         }
         // the name is formatted only on failure: this runs for every value a host sets
@@ -329,37 +358,26 @@ impl<M: Model> Instance<M> {
     pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
-        // validate everything first: a refused call sets nothing
-        let mut k = 0;
+        // validate everything first, a refused call sets nothing; the hot path only decides,
+        // the message comes from the cold re-check
         let mode_bit = 1u16 << self.core.mode as u16;
+        let mut k = 0;
         for &vr in vrs {
-            let r = self.entry(vr)?;
-            let len = r.len as usize;
-            if r.ty != ty {
-                return Err(self.wrong_type(fname, vr, r));
-            }
-            if r.settable & mode_bit == 0 {
-                let var = self.var(r.var as usize);
-                return Err(self.fail(format!(
-                    "{fname}: '{}' ({} {}) cannot be set in {:?} mode",
-                    var.name,
-                    var.variability.as_str(),
-                    var.causality.as_str(),
-                    self.core.mode
-                )));
-            }
-            if k + len > vals.len() {
-                return Err(self.fail(format!("{fname}: nValues is too small for the given variables")));
-            }
-            for j in 0..len {
-                if let Err(msg) = self.check_value(r, r.elem as usize + j, vals[k + j]) {
-                    return Err(self.fail(format!("{fname}: {msg}; nothing was set")));
+            let ok = match self.refs.get(vr as usize) {
+                Some(r) if r.var != NO_VAR && r.ty == ty && r.settable & mode_bit != 0 && k + r.len as usize <= vals.len() => {
+                    let len = r.len as usize;
+                    let in_range = vals[k..k + len].iter().all(|&x| value_ok(r, x));
+                    k += len;
+                    in_range
                 }
+                _ => false,
+            };
+            if !ok {
+                return Err(self.set_error(fname, ty, vrs, vals));
             }
-            k += len;
         }
         if k != vals.len() {
-            return Err(self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len())));
+            return Err(self.set_error(fname, ty, vrs, vals));
         }
         let mut k = 0;
         for &vr in vrs {
@@ -375,6 +393,44 @@ impl<M: Model> Instance<M> {
         }
         self.dirty = true;
         Ok(())
+    }
+
+    /// Why a set was refused, logged.
+    #[cold]
+    #[inline(never)]
+    fn set_error(&self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Status {
+        let mode_bit = 1u16 << self.core.mode as u16;
+        let mut k = 0;
+        for &vr in vrs {
+            let r = match self.entry(vr) {
+                Ok(r) => r,
+                Err(s) => return s,
+            };
+            let len = r.len as usize;
+            if r.ty != ty {
+                return self.wrong_type(fname, vr, r);
+            }
+            if r.settable & mode_bit == 0 {
+                let var = self.var(r.var as usize);
+                return self.fail(format!(
+                    "{fname}: '{}' ({} {}) cannot be set in {:?} mode",
+                    var.name,
+                    var.variability.as_str(),
+                    var.causality.as_str(),
+                    self.core.mode
+                ));
+            }
+            if k + len > vals.len() {
+                return self.fail(format!("{fname}: nValues is too small for the given variables"));
+            }
+            for j in 0..len {
+                if let Err(msg) = self.check_value(r, r.elem as usize + j, vals[k + j]) {
+                    return self.fail(format!("{fname}: {msg}; nothing was set"));
+                }
+            }
+            k += len;
+        }
+        self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len()))
     }
 
     pub fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), Status> {
