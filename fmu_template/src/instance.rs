@@ -111,6 +111,12 @@ fn settable_modes(causality: Causality, variability: Variability, exact_local: b
         Causality::Local if exact_local => &[Instantiated, Initialization],
         _ => &[],
     };
+    mode_mask(modes)
+}
+
+/// Bit `mode as u16` set for each mode listed.
+#[inline(always)]
+fn mode_mask(modes: &[Mode]) -> u16 {
     modes.iter().fold(0, |m, &x| m | 1 << x as u16)
 }
 
@@ -206,8 +212,7 @@ impl<M: Model> Instance<M> {
     /// Inlined so that each call site's constant `allowed` folds into one mask test.
     #[inline(always)]
     pub fn check_mode(&self, fname: &str, allowed: &[Mode]) -> Result<(), Status> {
-        let mask = allowed.iter().fold(0u16, |m, &x| m | 1 << x as u16);
-        if mask & (1 << self.core.mode as u16) != 0 {
+        if mode_mask(allowed) & mode_mask(&[self.core.mode]) != 0 {
             Ok(())
         } else {
             Err(self.wrong_mode(fname, allowed))
@@ -360,7 +365,7 @@ impl<M: Model> Instance<M> {
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
         // validate everything first, a refused call sets nothing; the hot path only decides,
         // the message comes from the cold re-check
-        let mode_bit = 1u16 << self.core.mode as u16;
+        let mode_bit = mode_mask(&[self.core.mode]);
         let mut k = 0;
         for &vr in vrs {
             let ok = match self.refs.get(vr as usize) {
@@ -399,7 +404,7 @@ impl<M: Model> Instance<M> {
     #[cold]
     #[inline(never)]
     fn set_error(&self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Status {
-        let mode_bit = 1u16 << self.core.mode as u16;
+        let mode_bit = mode_mask(&[self.core.mode]);
         let mut k = 0;
         for &vr in vrs {
             let r = match self.entry(vr) {
