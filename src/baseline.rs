@@ -76,6 +76,10 @@ pub fn verdict_loop(plant: &PlantSpec, delay: usize) -> Result<NativeLoop, Strin
     NativeLoop::new(plant, &suspension_models::RoadParams { t_rest_after: VERDICT_REST_S, ..Default::default() }, delay)
 }
 
+fn rms(s: &[f64]) -> f64 {
+    (s.iter().map(|a| a * a).sum::<f64>() / s.len() as f64).sqrt()
+}
+
 /// Simulated verdict on a run of [`verdict_loop`]: no divergence, and zddot still decaying.
 pub fn settles(tr: &Trace) -> bool {
     if tr.unstable_at.is_some() {
@@ -86,7 +90,6 @@ pub fn settles(tr: &Trace) -> bool {
     if n < 2 * w {
         return false;
     }
-    let rms = |s: &[f64]| (s.iter().map(|a| a * a).sum::<f64>() / s.len() as f64).sqrt();
     let (prev, last) = (rms(&tr.zddot[n - 2 * w..n - w]), rms(&tr.zddot[n - w..]));
     last < 0.9 * prev || last < 1e-9
 }
@@ -123,19 +126,19 @@ impl Baseline {
     }
 }
 
+/// P then PI tuning for each of [`MARGINS`], from the response `g` on `f_hz`.
+pub fn tunings(f_hz: &[f64], g: &[C64]) -> Vec<Result<Tuned, String>> {
+    let p = MARGINS.iter().map(|&pm| tuning::p(f_hz, g, pm));
+    p.chain(MARGINS.iter().map(|&pm| tuning::pi(f_hz, g, pm))).collect()
+}
+
 /// The phase-margin gains from the sampled response u(all four) -> zddot of `plant`.
 pub fn tuned_gains(plant: &PlantSpec, ts: f64) -> Result<(Vec<Tuned>, Vec<f64>, Vec<C64>), String> {
     let ia = plant.outputs().iter().position(|o| o == "zddot").ok_or("the plant has no output 'zddot'")?;
     let f = frf::dense(0.5, 0.45 / ts);
     let r = frf::analytic(plant, &[ia], &f, Some(ts));
     let g = r.g[frf::ALL][0].clone();
-    let mut out = vec![];
-    for pm in MARGINS {
-        out.push(tuning::p(&f, &g, pm)?);
-    }
-    for pm in MARGINS {
-        out.push(tuning::pi(&f, &g, pm)?);
-    }
+    let out = tunings(&f, &g).into_iter().collect::<Result<Vec<Tuned>, String>>()?;
     Ok((out, f, g))
 }
 
@@ -150,7 +153,7 @@ pub fn lqr_weights(plant: &LinearPlant, native: &NativeLoop, bryson: Option<u8>)
     let (ad, _, _, _) = plant.reduced();
     let k = ad.nrows();
     let Some(class) = bryson else { return (DMatrix::identity(k, k), DMatrix::identity(2, 2)) };
-    let bd = DMatrix::from_fn(k, 4, |i, j| plant.bd[(plant.kept[i], j)]);
+    let bd = plant.observed_bd();
     let (mut x, mut xmax) = (nalgebra::DVector::zeros(k), vec![0.0f64; k]);
     for s in 0..native.samples {
         let d = nalgebra::DVector::from_row_slice(&native.disturbance(s));
@@ -167,17 +170,15 @@ pub fn lqr_weights(plant: &LinearPlant, native: &NativeLoop, bryson: Option<u8>)
 /// Kalman predictor gain for the estimator realisation (see the module text).
 pub fn kalman_gain(plant: &LinearPlant, native: &NativeLoop) -> Result<DMatrix<f64>, String> {
     let (ad, _, c, _) = plant.reduced();
-    let k = ad.nrows();
     let n = native.samples as f64;
     let mut cov = DMatrix::<f64>::zeros(4, 4);
     for s in 0..native.samples {
         let d = nalgebra::DVector::from_row_slice(&native.disturbance(s));
         cov += &d * d.transpose() / n;
     }
-    let bd = DMatrix::from_fn(k, 4, |i, j| plant.bd[(plant.kept[i], j)]);
+    let bd = plant.observed_bd();
     let w = &bd * cov * bd.transpose();
     let passive = native.run(&Design::default(), true);
-    let rms = |s: &[f64]| (s.iter().map(|a| a * a).sum::<f64>() / s.len() as f64).sqrt();
     let v = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![(0.01 * rms(&passive.z)).powi(2), (0.01 * rms(&passive.zddot)).powi(2)]));
     lqr::kalman(&ad, &c, &w, &v)
 }

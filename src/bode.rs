@@ -66,23 +66,16 @@ pub fn run(o: &BodeOptions) -> Result<BodeResult, String> {
     };
     let difference = analytic.as_ref().map(|(s, _)| {
         let mut w = (0.0f64, 0.0f64);
+        let (i0, i1) = (f.partition_point(|x| *x < 1.0), f.partition_point(|x| *x <= 100.0));
         for ch in 0..CHANNELS.len() {
             for oi in 0..outputs.len() {
-                let (i0, i1) = (f.partition_point(|x| *x < 1.0), f.partition_point(|x| *x <= 100.0));
                 let d = frf::difference(&sim.response.g[ch][oi][i0..i1], &s.g[ch][oi][i0..i1]);
                 w = (w.0.max(d.0), w.1.max(d.1));
             }
         }
         w
     });
-    let g = &sim.response.g[frf::ALL][0];
-    let mut tuned = vec![];
-    for pm in crate::baseline::MARGINS {
-        tuned.extend(tuning::p(&f, g, pm).ok());
-    }
-    for pm in crate::baseline::MARGINS {
-        tuned.extend(tuning::pi(&f, g, pm).ok());
-    }
+    let tuned = crate::baseline::tunings(&f, &sim.response.g[frf::ALL][0]).into_iter().filter_map(Result::ok).collect();
     let files = write(o, &sim.response, analytic.as_ref())?;
     Ok(BodeResult { files, simulated: sim.response, window_mismatch: sim.window_mismatch, analytic, difference, tuned })
 }

@@ -14,10 +14,10 @@ pub fn gap(front: &[Point], b: &Baseline) -> Option<(f64, f64)> {
 }
 
 fn verdict(b: &Baseline) -> &'static str {
-    match (b.linear, b.simulated_settles) {
-        (Verdict::Unstable, _) | (_, false) => "unstable",
-        (Verdict::Marginal, true) => "stable (integrator at z = 1)",
-        (Verdict::Stable, true) => "stable",
+    match (b.stable(), b.linear) {
+        (false, _) => "unstable",
+        (true, Verdict::Marginal) => "stable (integrator at z = 1)",
+        (true, _) => "stable",
     }
 }
 
@@ -112,7 +112,7 @@ fn svg(front: &[Point], baselines: &[Baseline]) -> String {
     }
     for (i, b) in baselines.iter().enumerate() {
         let color = STYLE.iter().find(|x| x.0 == b.method).map_or("#000", |x| x.1);
-        let stable = verdict(b).starts_with("stable");
+        let stable = b.stable();
         let fill = if stable { color } else { "none" };
         // nudge markers that share a cost apart horizontally
         let (x, y) = (sx(b.cost_percent) + ((i % 3) as f64 - 1.0) * 4.0, sy(if b.fv.is_finite() { b.fv } else { hi }));

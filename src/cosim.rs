@@ -465,14 +465,20 @@ impl System {
         Ok(tr)
     }
 
-    /// Resolves "component.variable" (or "variable" for a one-component system).
-    pub fn resolve(&self, name: &str) -> Result<(usize, u32), String> {
+    /// Looks up "component.variable" (or "variable" for a one-component system): its
+    /// component and its model-description entry.
+    pub fn variable(&self, name: &str) -> Result<(usize, &crate::fmu::md::Variable), String> {
         let (ci, var) = match split(name) {
             Ok((c, v)) if self.comps.iter().any(|x| x.name == c) => (self.comps.iter().position(|x| x.name == c).unwrap(), v),
             _ if self.comps.len() == 1 => (0, name),
             _ => return Err(format!("'{name}': expected component.variable")),
         };
-        let v = self.comps[ci]._fmu.var(var).map_err(|e| e.to_string())?;
+        Ok((ci, self.comps[ci]._fmu.var(var).map_err(|e| e.to_string())?))
+    }
+
+    /// [`System::variable`] for a Real variable to drive: (component, value reference).
+    pub fn resolve(&self, name: &str) -> Result<(usize, u32), String> {
+        let (ci, v) = self.variable(name)?;
         if v.ty != VarType::Real {
             return Err(format!("'{name}' is {:?}; only Real inputs can be driven from a CSV", v.ty));
         }

@@ -176,17 +176,16 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
     }
     let settle = (s.settle / s.ts).ceil() as usize;
     let samples = settle + 2 * period;
-    let md = crate::fmu::Fmu::open(fmu).map_err(|e| e.to_string())?;
+    let spec = crate::run::single_fmu_spec(fmu, Some(samples as f64 * s.ts), Some(s.ts))?;
+    let mut sys = System::from_spec(&spec).map_err(|e| e.to_string())?;
     for (names, want) in [(&inputs[..], "input"), (outputs, "output")] {
         for n in names {
-            let v = md.var(n).map_err(|e| format!("{e}; name the plant's variable with --map {n}=NAME"))?;
+            let (_, v) = sys.variable(n).map_err(|e| format!("{e}; name the plant's variable with --map {n}=NAME"))?;
             if v.causality != want {
                 return Err(format!("{}: '{n}' is a {} {}, not an {want}; name the plant's {want} with --map {n}=NAME", fmu.display(), v.variability, v.causality));
             }
         }
     }
-    let spec = crate::run::single_fmu_spec(fmu, Some(samples as f64 * s.ts), Some(s.ts))?;
-    let mut sys = System::from_spec(&spec).map_err(|e| e.to_string())?;
     let comp = spec.components[0].name.clone();
     let driven: Vec<(usize, u32)> = inputs.iter().map(|n| sys.resolve(n)).collect::<Result<_, _>>().map_err(|e| format!("{}: {e}", fmu.display()))?;
     let runs: Vec<Vec<f64>> = if s.sine { f_hz.iter().map(|f| vec![*f]).collect() } else { vec![f_hz.to_vec()] };

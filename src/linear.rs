@@ -55,11 +55,16 @@ impl LinearPlant {
         })
     }
 
+    /// The observed rows of Bd: the four actuator inputs into the observed states.
+    pub fn observed_bd(&self) -> DMatrix<f64> {
+        DMatrix::from_fn(self.kept.len(), 4, |i, j| self.bd[(self.kept[i], j)])
+    }
+
     /// The observed subsystem with the two axle efforts as inputs: (Ad, B2, C, D2).
     pub fn reduced(&self) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let k = &self.kept;
         let ad = DMatrix::from_fn(k.len(), k.len(), |i, j| self.ad[(k[i], k[j])]);
-        let b2 = DMatrix::from_fn(k.len(), 4, |i, j| self.bd[(k[i], j)]) * axle_map();
+        let b2 = self.observed_bd() * axle_map();
         let c = DMatrix::from_fn(2, k.len(), |i, j| self.c[(i, k[j])]);
         (ad, b2, c, &self.d * axle_map())
     }

@@ -130,6 +130,20 @@ impl Args {
             Some(_) => Err(format!("{name} needs a value")),
         }
     }
+    /// Every `name A=B` given (the flag repeats), as (A, B); `form` names the two sides.
+    fn pairs(&mut self, name: &str, form: &str) -> Result<Vec<(String, String)>, String> {
+        let mut out = vec![];
+        while let Some(m) = self.value(name)? {
+            let (x, y) = m.split_once('=').ok_or_else(|| format!("{name} {m}: expected {form}"))?;
+            out.push((x.to_string(), y.to_string()));
+        }
+        Ok(out)
+    }
+
+    /// The number after `name`, if given.
+    fn number(&mut self, name: &str) -> Result<Option<f64>, String> {
+        self.value(name)?.map(|v| v.parse::<f64>().map_err(|_| format!("{name} {v}: not a number"))).transpose()
+    }
     fn done(self) -> Result<(), String> {
         match self.rest.first() {
             None => Ok(()),
@@ -148,18 +162,11 @@ fn run(args: &[String]) -> Result<(), String> {
         ["pareto", ..] => pareto(args[1..].to_vec()),
         ["run", ..] => {
             let mut a = Args { rest: args[1..].to_vec() };
-            let num = |x: Option<String>, what: &str| -> Result<Option<f64>, String> {
-                x.map(|s| s.parse::<f64>().map_err(|_| format!("{what} {s}: not a number"))).transpose()
-            };
-            let stop = num(a.value("--stop-time")?, "--stop-time")?;
-            let step = num(a.value("--step")?, "--step")?;
+            let stop = a.number("--stop-time")?;
+            let step = a.number("--step")?;
             let input = a.value("--input")?.map(PathBuf::from);
             let output = a.value("--output")?.map(PathBuf::from);
-            let mut start = vec![];
-            while let Some(s) = a.value("--start")? {
-                let (n, v) = s.split_once('=').ok_or_else(|| format!("--start {s}: expected NAME=VALUE"))?;
-                start.push((n.to_string(), v.to_string()));
-            }
+            let start = a.pairs("--start", "NAME=VALUE")?;
             let file = a.rest.first().cloned().ok_or("run needs a .fmu or .ssp file")?;
             a.rest.remove(0);
             a.done()?;
@@ -241,11 +248,7 @@ fn run(args: &[String]) -> Result<(), String> {
             let interface = a.value("--interface")?;
             let solver = a.value("--solver")?;
             let order = a.value("--order")?;
-            let mut map = vec![];
-            while let Some(m) = a.value("--map")? {
-                let (x, y) = m.split_once('=').ok_or_else(|| format!("--map {m}: expected SYSTEM_NAME=FMU_NAME"))?;
-                map.push((x.to_string(), y.to_string()));
-            }
+            let map = a.pairs("--map", "SYSTEM_NAME=FMU_NAME")?;
             if ver != "2" && ver != "3" {
                 return Err(format!("--fmi {ver}: expected 2 or 3"));
             }
@@ -332,22 +335,16 @@ fn run(args: &[String]) -> Result<(), String> {
 
 fn bode(rest: Vec<String>) -> Result<(), String> {
     let mut a = Args { rest };
-    let num = |a: &mut Args, flag: &str, default: f64| -> Result<f64, String> {
-        a.value(flag)?.map(|v| v.parse::<f64>().map_err(|_| format!("{flag} {v}: not a number"))).transpose().map(|x| x.unwrap_or(default))
-    };
     let plant = a.value("--plant")?.map(PathBuf::from);
-    let mut map = vec![];
-    while let Some(m) = a.value("--map")? {
-        let (x, y) = m.split_once('=').ok_or_else(|| format!("--map {m}: expected SYSTEM_NAME=FMU_NAME"))?;
-        map.push((x.to_string(), y.to_string()));
-    }
-    let (f_lo, f_hi) = (num(&mut a, "--fmin", 1.0)?, num(&mut a, "--fmax", 100.0)?);
-    let points = num(&mut a, "--points", 40.0)? as usize;
+    let map = a.pairs("--map", "SYSTEM_NAME=FMU_NAME")?;
+    let (f_lo, f_hi) = (a.number("--fmin")?.unwrap_or(1.0), a.number("--fmax")?.unwrap_or(100.0));
+    let points = a.number("--points")?.unwrap_or(40.0) as usize;
+    let d = codesign::frf::SimSettings::default();
     let sim = codesign::frf::SimSettings {
-        ts: num(&mut a, "--step", 1e-3)?,
-        df: num(&mut a, "--df", 0.25)?,
-        settle: num(&mut a, "--settle", 3.0)?,
-        amplitude: num(&mut a, "--amplitude", 0.5)?,
+        ts: a.number("--step")?.unwrap_or(d.ts),
+        df: a.number("--df")?.unwrap_or(d.df),
+        settle: a.number("--settle")?.unwrap_or(d.settle),
+        amplitude: a.number("--amplitude")?.unwrap_or(d.amplitude),
         sine: match a.value("--excitation")?.as_deref() {
             None | Some("multisine") => false,
             Some("sine") => true,

@@ -52,39 +52,49 @@ fn nice(x: f64) -> String {
     }
 }
 
+fn header(s: &mut String, w: f64, h: f64, title: &str) {
+    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
+    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+}
+
+/// The y range of a panel's finite values; a unit margin around a constant or empty series.
+fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    if hi - lo < 1e-12 {
+        (lo, hi) = (lo - 1.0, hi + 1.0);
+    }
+    (lo, hi)
+}
+
+/// A panel's frame, five y ticks with grid lines, and its y label.
+fn y_axis(s: &mut String, left: f64, y0: f64, pw: f64, inner: f64, (lo, hi): (f64, f64), ylabel: &str) {
+    let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
+    writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
+    for k in 0..=4 {
+        let v = lo + (hi - lo) * k as f64 / 4.0;
+        writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
+    }
+    writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(ylabel)).unwrap();
+}
+
 /// Stacked panels over a shared x axis.
 pub fn panels(title: &str, xlabel: &str, t: &[f64], panels: &[Panel]) -> String {
     let (w, ph, left, top) = (900.0, 220.0, 90.0, 40.0);
     let h = top + ph * panels.len() as f64 + 50.0;
     let mut s = String::new();
-    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
-    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+    header(&mut s, w, h, title);
     let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0).max(1e-12));
     let pw = w - left - 30.0;
     for (pi, p) in panels.iter().enumerate() {
         let y0 = top + ph * pi as f64;
         let inner = ph - 40.0;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for se in &p.series {
-            for &v in se.y.iter().filter(|v| v.is_finite()) {
-                lo = lo.min(v);
-                hi = hi.max(v);
-            }
-        }
-        if !lo.is_finite() {
-            (lo, hi) = (-1.0, 1.0);
-        }
-        if hi - lo < 1e-12 {
-            (lo, hi) = (lo - 1.0, hi + 1.0);
-        }
+        let (lo, hi) = y_range(p.series.iter().flat_map(|se| se.y.iter().copied()));
         let sx = |x: f64| left + (x - t0) / (t1 - t0) * pw;
         let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
-        writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
-        for k in 0..=4 {
-            let v = lo + (hi - lo) * k as f64 / 4.0;
-            writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
-        }
-        writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(p.ylabel)).unwrap();
+        y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
         for (si, se) in p.series.iter().enumerate() {
             let pts: String = decimate(t, se.y, 2400).iter().filter(|(_, y)| y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
             let c = COLORS[si % COLORS.len()];
@@ -127,26 +137,14 @@ pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
     let (x0, x1) = xs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
     let (l0, l1) = (x0.log10().floor(), x1.log10().ceil().max(x0.log10().floor() + 1.0));
     let mut s = String::new();
-    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
-    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+    header(&mut s, w, h, title);
     let sx = |x: f64| left + (x.log10() - l0) / (l1 - l0) * pw;
     for (pi, p) in panels.iter().enumerate() {
         let y0 = top + ph * pi as f64;
         let inner = ph - 40.0;
-        let ys = p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))).filter(|v| v.is_finite());
-        let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        if !lo.is_finite() {
-            (lo, hi) = (-1.0, 1.0);
-        }
-        if hi - lo < 1e-12 {
-            (lo, hi) = (lo - 1.0, hi + 1.0);
-        }
+        let (lo, hi) = y_range(p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))));
         let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
-        writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
-        for k in 0..=4 {
-            let v = lo + (hi - lo) * k as f64 / 4.0;
-            writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
-        }
+        y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
         let mut d = l0;
         while d <= l1 + 1e-9 {
             let x = sx(10f64.powf(d));
@@ -156,7 +154,6 @@ pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
             }
             d += 1.0;
         }
-        writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(p.ylabel)).unwrap();
         let mut legend = 0.0;
         for (ci, c) in p.curves.iter().enumerate() {
             let pts: String = c.x.iter().zip(c.y).filter(|(x, y)| **x > 0.0 && y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
