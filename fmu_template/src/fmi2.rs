@@ -42,14 +42,6 @@ fn inst<M: Model>(c: *mut c_void) -> *mut Instance<M> {
     c as *mut Instance<M>
 }
 
-fn only<M: Model>(i: &Instance<M>, fname: &str, want: Interface) -> Result<(), Status> {
-    if i.interface == want {
-        Ok(())
-    } else {
-        Err(i.fail(format!("{fname} is a {want} function, but this instance was instantiated for {}", i.interface)))
-    }
-}
-
 pub fn get_types_platform() -> *const c_char {
     c"default".as_ptr()
 }
@@ -156,7 +148,8 @@ pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi2Reset", |i| st(i.reset())) as c_int
 }
 
-unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: fn(f64) -> T) -> c_int {
+#[inline(always)]
+unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: impl Fn(f64) -> T) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let out = c_slice_mut(out, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
@@ -164,7 +157,8 @@ unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: T
     }) as c_int
 }
 
-unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: fn(T) -> f64) -> c_int {
+#[inline(always)]
+unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: impl Fn(T) -> f64) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, n).ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
         let vals = c_slice(vals, n).ok_or_else(|| i.fail(format!("{fname}: value is null")))?;
@@ -311,14 +305,14 @@ pub unsafe fn get_directional_derivative<M: Model>(c: *mut c_void, u: *const u32
 
 pub unsafe fn enter_event_mode<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi2EnterEventMode", |i| {
-        only(i, "fmi2EnterEventMode", Interface::ModelExchange)?;
+        i.only("fmi2EnterEventMode", Interface::ModelExchange)?;
         st(i.enter_event_mode())
     }) as c_int
 }
 
 pub unsafe fn new_discrete_states<M: Model>(c: *mut c_void, info: *mut EventInfo) -> c_int {
     guard(inst::<M>(c), "fmi2NewDiscreteStates", |i| {
-        only(i, "fmi2NewDiscreteStates", Interface::ModelExchange)?;
+        i.only("fmi2NewDiscreteStates", Interface::ModelExchange)?;
         if info.is_null() {
             return Err(i.fail("fmi2NewDiscreteStates: eventInfo is null"));
         }
@@ -338,14 +332,14 @@ pub unsafe fn new_discrete_states<M: Model>(c: *mut c_void, info: *mut EventInfo
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi2EnterContinuousTimeMode", |i| {
-        only(i, "fmi2EnterContinuousTimeMode", Interface::ModelExchange)?;
+        i.only("fmi2EnterContinuousTimeMode", Interface::ModelExchange)?;
         st(i.enter_continuous_time_mode())
     }) as c_int
 }
 
 pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int {
     guard(inst::<M>(c), "fmi2CompletedIntegratorStep", |i| {
-        only(i, "fmi2CompletedIntegratorStep", Interface::ModelExchange)?;
+        i.only("fmi2CompletedIntegratorStep", Interface::ModelExchange)?;
         if enter.is_null() || term.is_null() {
             return Err(i.fail("fmi2CompletedIntegratorStep: a null output argument"));
         }
@@ -357,14 +351,14 @@ pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _no_prior: c_i
 
 pub unsafe fn set_time<M: Model>(c: *mut c_void, t: f64) -> c_int {
     guard(inst::<M>(c), "fmi2SetTime", |i| {
-        only(i, "fmi2SetTime", Interface::ModelExchange)?;
+        i.only("fmi2SetTime", Interface::ModelExchange)?;
         st(i.set_time(t))
     }) as c_int
 }
 
 pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx: usize) -> c_int {
     guard(inst::<M>(c), "fmi2SetContinuousStates", |i| {
-        only(i, "fmi2SetContinuousStates", Interface::ModelExchange)?;
+        i.only("fmi2SetContinuousStates", Interface::ModelExchange)?;
         let x = c_slice(x, nx).ok_or_else(|| i.fail("fmi2SetContinuousStates: x is null"))?;
         st(i.set_states(x))
     }) as c_int
@@ -373,7 +367,7 @@ pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx:
 /// Shared by the three state-vector getters.
 unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> c_int {
     guard(inst::<M>(c), fname, |i| {
-        only(i, fname, Interface::ModelExchange)?;
+        i.only(fname, Interface::ModelExchange)?;
         let x = c_slice_mut(x, nx).ok_or_else(|| i.fail(format!("{fname}: array is null")))?;
         st(f(i, fname, x))
     }) as c_int
@@ -391,7 +385,7 @@ pub unsafe fn get_nominals<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> 
 
 pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: usize) -> c_int {
     guard(inst::<M>(c), "fmi2GetEventIndicators", |i| {
-        only(i, "fmi2GetEventIndicators", Interface::ModelExchange)?;
+        i.only("fmi2GetEventIndicators", Interface::ModelExchange)?;
         if ni != 0 {
             return Err(i.fail(format!("fmi2GetEventIndicators: ni = {ni}, but this model has no event indicators")));
         }
@@ -401,7 +395,7 @@ pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: u
 
 pub unsafe fn do_step<M: Model>(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int {
     guard(inst::<M>(c), "fmi2DoStep", |i| {
-        only(i, "fmi2DoStep", Interface::CoSimulation)?;
+        i.only("fmi2DoStep", Interface::CoSimulation)?;
         st(i.do_step(t, h))
     }) as c_int
 }
@@ -414,7 +408,7 @@ pub unsafe fn unsupported<M: Model>(c: *mut c_void, fname: &str) -> c_int {
 
 pub unsafe fn get_real_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut f64) -> c_int {
     guard(inst::<M>(c), "fmi2GetRealStatus", |i| {
-        only(i, "fmi2GetRealStatus", Interface::CoSimulation)?;
+        i.only("fmi2GetRealStatus", Interface::CoSimulation)?;
         if kind != 2 || v.is_null() {
             return Err(i.fail(format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is available, with a non-null value (kind = {kind})")));
         }
@@ -425,7 +419,7 @@ pub unsafe fn get_real_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut f64
 
 pub unsafe fn get_boolean_status<M: Model>(c: *mut c_void, kind: c_int, v: *mut c_int) -> c_int {
     guard(inst::<M>(c), "fmi2GetBooleanStatus", |i| {
-        only(i, "fmi2GetBooleanStatus", Interface::CoSimulation)?;
+        i.only("fmi2GetBooleanStatus", Interface::CoSimulation)?;
         if kind != 3 || v.is_null() {
             return Err(i.fail(format!("fmi2GetBooleanStatus: only fmi2Terminated (3) is available, with a non-null value (kind = {kind})")));
         }

@@ -24,14 +24,6 @@ fn inst<M: Model>(c: *mut c_void) -> *mut Instance<M> {
     c as *mut Instance<M>
 }
 
-fn only<M: Model>(i: &Instance<M>, fname: &str, want: Interface) -> Result<(), Status> {
-    if i.interface == want {
-        Ok(())
-    } else {
-        Err(i.fail(format!("{fname} is a {want} function, but this instance was instantiated for {}", i.interface)))
-    }
-}
-
 pub fn get_version() -> *const c_char {
     c"3.0".as_ptr()
 }
@@ -106,7 +98,7 @@ pub unsafe fn exit_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
 
 pub unsafe fn enter_event_mode<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi3EnterEventMode", |i| {
-        only(i, "fmi3EnterEventMode", Interface::ModelExchange)?;
+        i.only("fmi3EnterEventMode", Interface::ModelExchange)?;
         st(i.enter_event_mode())
     }) as c_int
 }
@@ -119,7 +111,8 @@ pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi3Reset", |i| st(i.reset())) as c_int
 }
 
-pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, out: *mut T, nv: usize, conv: fn(f64) -> T) -> c_int {
+#[inline(always)]
+pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, out: *mut T, nv: usize, conv: impl Fn(f64) -> T) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let out = c_slice_mut(out, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
@@ -127,7 +120,8 @@ pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, t
     }) as c_int
 }
 
-pub unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, vals: *const T, nv: usize, conv: fn(T) -> f64) -> c_int {
+#[inline(always)]
+pub unsafe fn set_as<M: Model, T: Copy + 'static>(c: *mut c_void, fname: &str, ty: Type, vr: *const u32, nvr: usize, vals: *const T, nv: usize, conv: impl Fn(T) -> f64) -> c_int {
     guard(inst::<M>(c), fname, |i| {
         let vrs = c_slice(vr, nvr).ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         let vals = c_slice(vals, nv).ok_or_else(|| i.fail(format!("{fname}: values is null")))?;
@@ -230,7 +224,7 @@ pub unsafe fn get_directional_derivative<M: Model>(c: *mut c_void, fname: &str, 
 
 pub unsafe fn update_discrete_states<M: Model>(c: *mut c_void, need: *mut u8, term: *mut u8, nom: *mut u8, vals: *mut u8, ne_def: *mut u8, ne: *mut f64) -> c_int {
     guard(inst::<M>(c), "fmi3UpdateDiscreteStates", |i| {
-        only(i, "fmi3UpdateDiscreteStates", Interface::ModelExchange)?;
+        i.only("fmi3UpdateDiscreteStates", Interface::ModelExchange)?;
         if [need, term, nom, vals, ne_def].iter().any(|p| p.is_null()) || ne.is_null() {
             return Err(i.fail("fmi3UpdateDiscreteStates: a null output argument"));
         }
@@ -247,14 +241,14 @@ pub unsafe fn update_discrete_states<M: Model>(c: *mut c_void, need: *mut u8, te
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: *mut c_void) -> c_int {
     guard(inst::<M>(c), "fmi3EnterContinuousTimeMode", |i| {
-        only(i, "fmi3EnterContinuousTimeMode", Interface::ModelExchange)?;
+        i.only("fmi3EnterContinuousTimeMode", Interface::ModelExchange)?;
         st(i.enter_continuous_time_mode())
     }) as c_int
 }
 
 pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _np: u8, enter: *mut u8, term: *mut u8) -> c_int {
     guard(inst::<M>(c), "fmi3CompletedIntegratorStep", |i| {
-        only(i, "fmi3CompletedIntegratorStep", Interface::ModelExchange)?;
+        i.only("fmi3CompletedIntegratorStep", Interface::ModelExchange)?;
         if enter.is_null() || term.is_null() {
             return Err(i.fail("fmi3CompletedIntegratorStep: a null output argument"));
         }
@@ -266,14 +260,14 @@ pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _np: u8, enter
 
 pub unsafe fn set_time<M: Model>(c: *mut c_void, t: f64) -> c_int {
     guard(inst::<M>(c), "fmi3SetTime", |i| {
-        only(i, "fmi3SetTime", Interface::ModelExchange)?;
+        i.only("fmi3SetTime", Interface::ModelExchange)?;
         st(i.set_time(t))
     }) as c_int
 }
 
 pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx: usize) -> c_int {
     guard(inst::<M>(c), "fmi3SetContinuousStates", |i| {
-        only(i, "fmi3SetContinuousStates", Interface::ModelExchange)?;
+        i.only("fmi3SetContinuousStates", Interface::ModelExchange)?;
         let x = c_slice(x, nx).ok_or_else(|| i.fail("fmi3SetContinuousStates: continuousStates is null"))?;
         st(i.set_states(x))
     }) as c_int
@@ -281,7 +275,7 @@ pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx:
 
 unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> c_int {
     guard(inst::<M>(c), fname, |i| {
-        only(i, fname, Interface::ModelExchange)?;
+        i.only(fname, Interface::ModelExchange)?;
         let x = c_slice_mut(x, nx).ok_or_else(|| i.fail(format!("{fname}: array is null")))?;
         st(f(i, fname, x))
     }) as c_int
@@ -299,7 +293,7 @@ pub unsafe fn get_nominals<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> 
 
 pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: usize) -> c_int {
     guard(inst::<M>(c), "fmi3GetEventIndicators", |i| {
-        only(i, "fmi3GetEventIndicators", Interface::ModelExchange)?;
+        i.only("fmi3GetEventIndicators", Interface::ModelExchange)?;
         if ni != 0 {
             return Err(i.fail(format!("fmi3GetEventIndicators: nEventIndicators = {ni}, but this model has none")));
         }
@@ -320,7 +314,7 @@ pub unsafe fn get_number_of<M: Model>(c: *mut c_void, fname: &str, n: *mut usize
 #[allow(clippy::too_many_arguments)]
 pub unsafe fn do_step<M: Model>(c: *mut c_void, t: f64, h: f64, _np: u8, event: *mut u8, term: *mut u8, early: *mut u8, last: *mut f64) -> c_int {
     guard(inst::<M>(c), "fmi3DoStep", |i| {
-        only(i, "fmi3DoStep", Interface::CoSimulation)?;
+        i.only("fmi3DoStep", Interface::CoSimulation)?;
         if event.is_null() || term.is_null() || early.is_null() || last.is_null() {
             return Err(i.fail("fmi3DoStep: a null output argument"));
         }

@@ -89,11 +89,14 @@ struct Ref {
 
 const NO_VAR: u32 = u32::MAX;
 
+/// Longest scalar set taken by the one-lookup path of [`Instance::set`].
+const SCALARS: usize = 16;
+
 /// Finite, within [min, max], and whole for Int32. `as i64` rather than fract(): on baseline
 /// x86-64 fract is a libm call, which the compiler evaluated for every value, Real or not.
 #[inline(always)]
-fn value_ok(r: &Ref, x: f64) -> bool {
-    x.is_finite() && x >= r.min && x <= r.max && (r.ty != Type::Integer || (x as i64) as f64 == x)
+fn value_ok(r: &Ref, ty: Type, x: f64) -> bool {
+    x.is_finite() && x >= r.min && x <= r.max && (ty != Type::Integer || (x as i64) as f64 == x)
 }
 
 /// The modes in which a variable may be set (FMI 2.0 Table "setXXX", FMI 3.0 §2.3.1).
@@ -253,17 +256,42 @@ impl<M: Model> Instance<M> {
     }
 
     /// Re-checks parameters changed since the last prepare (tunable ones in step mode).
+    #[inline(always)]
     fn prepare_if_needed(&mut self) -> Result<(), Status> {
         if self.needs_prepare && self.initialized() {
-            if let Err(e) = self.model.prepare(&mut self.core.values) {
-                return Err(self.fail(e));
-            }
-            self.needs_prepare = false;
-            self.dirty = true;
+            return self.prepare_now();
         }
         Ok(())
     }
 
+    #[cold]
+    #[inline(never)]
+    fn prepare_now(&mut self) -> Result<(), Status> {
+        if let Err(e) = self.model.prepare(&mut self.core.values) {
+            return Err(self.fail(e));
+        }
+        self.needs_prepare = false;
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Refuses a function of the other interface (a CS function on a ME instance and back).
+    #[inline(always)]
+    pub fn only(&self, fname: &str, want: Interface) -> Result<(), Status> {
+        if self.interface == want {
+            Ok(())
+        } else {
+            Err(self.wrong_interface(fname, want))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn wrong_interface(&self, fname: &str, want: Interface) -> Status {
+        self.fail(format!("{fname} is a {want} function, but this instance was instantiated for {}", self.interface))
+    }
+
+    #[inline(always)]
     fn refresh(&mut self) -> Result<(), Status> {
         self.prepare_if_needed()?;
         if self.dirty {
@@ -279,6 +307,7 @@ impl<M: Model> Instance<M> {
     }
 
     /// Reads the values of `vrs` (type `ty`) into `out` as f64.
+    #[inline]
     pub fn get(&mut self, fname: &str, ty: Type, vrs: &[u32], out: &mut [f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step, Terminated, Error])?;
@@ -342,7 +371,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn check_value(&self, r: &Ref, elem: usize, x: f64) -> Result<(), String> {
-        if value_ok(r, x) {
+        if value_ok(r, r.ty, x) {
             return Ok(());
         }
         // the name is formatted only on failure: this runs for every value a host sets
@@ -360,18 +389,44 @@ impl<M: Model> Instance<M> {
     }
 
     /// Writes `vals` (as f64) to `vrs` of type `ty`, all or nothing.
+    #[inline]
     pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
         // validate everything first, a refused call sets nothing; the hot path only decides,
         // the message comes from the cold re-check
         let mode_bit = mode_mask(&[self.core.mode]);
+        // scalars (every FMI 2.0 call, most FMI 3.0 ones): one lookup per value, the slots
+        // kept for the write; anything else, or anything refused, takes the general path
+        if vrs.len() == vals.len() && vrs.len() <= SCALARS {
+            let mut slots = [0u32; SCALARS];
+            let mut parameter = false;
+            let fast = vrs.iter().zip(vals).zip(&mut slots).all(|((&vr, &x), slot)| match self.refs.get(vr as usize) {
+                Some(r) if r.settable & mode_bit != 0 && r.ty == ty && r.len == 1 && value_ok(r, ty, x) => {
+                    *slot = r.slot;
+                    parameter |= r.causality == Causality::Parameter;
+                    true
+                }
+                _ => false,
+            });
+            if fast {
+                let values = &mut self.core.values.0;
+                for (&slot, &x) in slots.iter().zip(vals) {
+                    values[slot as usize] = x;
+                }
+                self.needs_prepare |= parameter;
+                self.dirty = true;
+                return Ok(());
+            }
+        }
         let mut k = 0;
         for &vr in vrs {
             let ok = match self.refs.get(vr as usize) {
-                Some(r) if r.var != NO_VAR && r.ty == ty && r.settable & mode_bit != 0 && k + r.len as usize <= vals.len() => {
+                // `settable` is 0 for `time` and unused references
+                Some(r) if r.settable & mode_bit != 0 && r.ty == ty && k + r.len as usize <= vals.len() => {
                     let len = r.len as usize;
-                    let in_range = vals[k..k + len].iter().all(|&x| value_ok(r, x));
+                    // `ty` rather than r.ty: a constant at each inlined call site
+                    let in_range = if len == 1 { value_ok(r, ty, vals[k]) } else { vals[k..k + len].iter().all(|&x| value_ok(r, ty, x)) };
                     k += len;
                     in_range
                 }
@@ -384,7 +439,7 @@ impl<M: Model> Instance<M> {
         if k != vals.len() {
             return Err(self.set_error(fname, ty, vrs, vals));
         }
-        let mut k = 0;
+        let (mut k, mut parameter) = (0, false);
         for &vr in vrs {
             let r = &self.refs[vr as usize];
             let (slot, len) = (r.slot as usize, r.len as usize);
@@ -393,9 +448,10 @@ impl<M: Model> Instance<M> {
             } else {
                 self.core.values.0[slot..slot + len].copy_from_slice(&vals[k..k + len]);
             }
-            self.needs_prepare |= r.causality == Causality::Parameter;
+            parameter |= r.causality == Causality::Parameter;
             k += len;
         }
+        self.needs_prepare |= parameter;
         self.dirty = true;
         Ok(())
     }
@@ -466,6 +522,7 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
         self.check_mode("DoStep", &[Mode::Step])?;
         if !(h > 0.0) || !h.is_finite() {
@@ -735,6 +792,9 @@ fn mode_from(c: u8) -> Option<Mode> {
 }
 
 /// Runs one C entry point: null check, refusal after Fatal, and a panic turned into Fatal.
+/// Inlined into every entry point: get/set/doStep run several times per communication
+/// step, and a non-inlined guard with its closure cost as much as the work itself.
+#[inline(always)]
 pub fn guard<M: Model>(ptr: *mut Instance<M>, fname: &str, f: impl FnOnce(&mut Instance<M>) -> Result<Status, Status>) -> Status {
     if ptr.is_null() {
         return Status::Error;
@@ -742,23 +802,34 @@ pub fn guard<M: Model>(ptr: *mut Instance<M>, fname: &str, f: impl FnOnce(&mut I
     // SAFETY: a non-null instance pointer is one this library handed out and not yet freed.
     let inst = unsafe { &mut *ptr };
     if inst.core.mode == Mode::Fatal {
-        inst.log(Status::Error, "logStatusError", &format!("{fname}: the instance is in Fatal state; only FreeInstance is allowed"));
-        return Status::Error;
+        return after_fatal(inst, fname);
     }
     match catch_unwind(AssertUnwindSafe(|| f(inst))) {
         Ok(Ok(s)) | Ok(Err(s)) => s,
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            let inst = unsafe { &mut *ptr };
-            inst.core.mode = Mode::Fatal;
-            inst.log(Status::Fatal, "logStatusFatal", &format!("{fname}: internal error (panic): {msg}"));
-            Status::Fatal
-        }
+        Err(payload) => on_panic(ptr, fname, payload),
     }
+}
+
+#[cold]
+#[inline(never)]
+fn after_fatal<M: Model>(inst: &Instance<M>, fname: &str) -> Status {
+    inst.log(Status::Error, "logStatusError", &format!("{fname}: the instance is in Fatal state; only FreeInstance is allowed"));
+    Status::Error
+}
+
+#[cold]
+#[inline(never)]
+fn on_panic<M: Model>(ptr: *mut Instance<M>, fname: &str, payload: Box<dyn std::any::Any + Send>) -> Status {
+    let msg = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into());
+    // SAFETY: as in guard; the closure that panicked no longer holds the reference
+    let inst = unsafe { &mut *ptr };
+    inst.core.mode = Mode::Fatal;
+    inst.log(Status::Fatal, "logStatusFatal", &format!("{fname}: internal error (panic): {msg}"));
+    Status::Fatal
 }
 
 /// `x` as a slice of f64 when `T` is f64 (the common case needs no conversion buffer).
@@ -773,7 +844,8 @@ fn as_f64_mut<T: 'static>(x: &mut [T]) -> Option<&mut [f64]> {
 }
 
 /// The getters of both standards for any C value type.
-pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], out: &mut [T], conv: fn(f64) -> T) -> Result<Status, Status> {
+#[inline(always)]
+pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], out: &mut [T], conv: impl Fn(f64) -> T) -> Result<Status, Status> {
     if let Some(o) = as_f64_mut(out) {
         return i.get(fname, ty, vrs, o).map(|_| Status::Ok);
     }
@@ -787,7 +859,8 @@ pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str,
 }
 
 /// The setters of both standards for any C value type.
-pub fn set_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], vals: &[T], conv: fn(T) -> f64) -> Result<Status, Status> {
+#[inline(always)]
+pub fn set_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], vals: &[T], conv: impl Fn(T) -> f64) -> Result<Status, Status> {
     if let Some(v) = as_f64(vals) {
         return i.set(fname, ty, vrs, v).map(|_| Status::Ok);
     }

@@ -1,7 +1,7 @@
 //! FMI 2.0 instance on the `fmi` crate's raw bindings.
 
 use super::logcap::{self, Sink};
-use super::{EventUpdate, Fmu, FmiError, FmiResult, Kind, Slave};
+use super::{EventUpdate, Fmu, FmiResult, Kind, Slave};
 use fmi::fmi2::binding as b;
 use std::ffi::CString;
 
@@ -43,12 +43,9 @@ impl Inst {
         Ok(Inst { lib, c, _callbacks: callbacks, name, kind, sink, states: vec![] })
     }
 
+    #[inline(always)]
     fn check(&self, call: &str, s: b::fmi2Status) -> FmiResult<()> {
-        if s == b::fmi2Status_fmi2OK || s == b::fmi2Status_fmi2Warning {
-            Ok(())
-        } else {
-            Err(FmiError { instance: self.name.clone(), call: call.into(), status: s as i32, messages: self.sink.all() })
-        }
+        logcap::checked(s == b::fmi2Status_fmi2OK || s == b::fmi2Status_fmi2Warning, &self.name, &self.sink, call, s as i32)
     }
 }
 

@@ -1,8 +1,8 @@
 //! FMI 3.0 instance on the `fmi` crate's raw bindings (its own instance type has no FMU-state
 //! calls); log messages come to our callback with the sink as instance environment.
 
-use super::logcap::Sink;
-use super::{EventUpdate, Fmu, FmiError, FmiResult, Kind, Slave};
+use super::logcap::{self, Sink};
+use super::{EventUpdate, Fmu, FmiResult, Kind, Slave};
 use fmi::fmi3::binding as b;
 use std::ffi::{c_void, CStr, CString};
 
@@ -57,12 +57,9 @@ impl Inst {
         Ok(Inst { lib, p, name, kind, sink, states: vec![] })
     }
 
+    #[inline(always)]
     fn check(&self, call: &str, s: b::fmi3Status) -> FmiResult<()> {
-        if s == b::fmi3Status_fmi3OK || s == b::fmi3Status_fmi3Warning {
-            Ok(())
-        } else {
-            Err(FmiError { instance: self.name.clone(), call: call.into(), status: s as i32, messages: self.sink.all() })
-        }
+        logcap::checked(s == b::fmi3Status_fmi3OK || s == b::fmi3Status_fmi3Warning, &self.name, &self.sink, call, s as i32)
     }
 }
 

@@ -62,3 +62,20 @@ impl log::Log for Capture {
     }
     fn flush(&self) {}
 }
+
+/// A call's status as a result: Ok for OK and Warning, otherwise the error with the messages
+/// the instance logged. Inlined at every call: the master makes several calls per step.
+#[inline(always)]
+pub fn checked(ok: bool, instance: &str, sink: &Sink, call: &str, status: i32) -> super::FmiResult<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(failed(instance, sink, call, status))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn failed(instance: &str, sink: &Sink, call: &str, status: i32) -> super::FmiError {
+    super::FmiError { instance: instance.to_string(), call: call.into(), status, messages: sink.all() }
+}
