@@ -76,6 +76,14 @@ impl Sparse {
     /// `out (+)= M x`.
     #[inline]
     pub fn apply(&self, x: &[f64], out: &mut [f64], add: bool) {
+        const NONE: Sparse = Sparse { rows: 0, cols: 0, index: Vec::new(), values: Vec::new() };
+        self.pair(x, &NONE, &[], out, add)
+    }
+
+    /// `out (+)= M x + N u` in one pass (`N` with the same rows, or none): the sum runs over
+    /// M's columns, then N's, as two separate products would.
+    #[inline]
+    pub fn pair(&self, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64], add: bool) {
         let out = &mut out[..self.rows];
         if !add {
             out.fill(0.0);
@@ -83,34 +91,53 @@ impl Sparse {
         if self.rows == 0 {
             return;
         }
-        // common sizes get a fixed-width accumulator the compiler keeps in registers
+        // common sizes get a fixed-width accumulator the compiler keeps in registers, 4-wide
+        // where the CPU has AVX (no FMA: the roundings, and so the results, stay the same)
         match self.rows {
-            2 => return self.apply_fixed::<2>(x, out),
-            4 => return self.apply_fixed::<4>(x, out),
-            8 => return self.apply_fixed::<8>(x, out),
+            2 => return pair_fixed::<2>(self, x, n, u, out),
+            4 => return wide::<4>(self, x, n, u, out),
+            8 => return wide::<8>(self, x, n, u, out),
             _ => {}
         }
-        for (&c, col) in self.index.iter().zip(self.values.chunks_exact(self.rows)) {
-            let xc = x[c];
-            for (o, v) in out.iter_mut().zip(col) {
-                *o += v * xc;
+        for (m, v) in [(self, x), (n, u)] {
+            for (&c, col) in m.index.iter().zip(m.values.chunks_exact(m.rows.max(1))) {
+                let vc = v[c];
+                for (o, e) in out.iter_mut().zip(col) {
+                    *o += e * vc;
+                }
             }
         }
     }
 }
 
-impl Sparse {
-    #[inline]
-    fn apply_fixed<const R: usize>(&self, x: &[f64], out: &mut [f64]) {
-        let mut acc: [f64; R] = out[..R].try_into().unwrap();
-        for (&c, col) in self.index.iter().zip(self.values.chunks_exact(R)) {
-            let xc = x[c];
+#[inline(always)]
+fn pair_fixed<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
+    let mut acc: [f64; R] = out[..R].try_into().unwrap();
+    for (s, v) in [(m, x), (n, u)] {
+        for (&c, col) in s.index.iter().zip(s.values.chunks_exact(R)) {
+            let vc = v[c];
             for r in 0..R {
-                acc[r] += col[r] * xc;
+                acc[r] += col[r] * vc;
             }
         }
-        out[..R].copy_from_slice(&acc);
     }
+    out[..R].copy_from_slice(&acc);
+}
+
+#[inline(always)]
+fn wide<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, checked just above
+        return unsafe { pair_avx::<R>(m, x, n, u, out) };
+    }
+    pair_fixed::<R>(m, x, n, u, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
+    pair_fixed::<R>(m, x, n, u, out)
 }
 
 /// A discrete LTI system `x+ = Ad x + Bd u`, `y = C x + D u`.
@@ -133,15 +160,13 @@ impl DiscreteLti {
     /// `y = C x + D u`.
     #[inline]
     pub fn output(&self, x: &[f64], u: &[f64], y: &mut [f64]) {
-        self.c.apply(x, y, false);
-        self.d.apply(u, y, true);
+        self.c.pair(x, &self.d, u, y, false);
     }
 
     /// `x_next = Ad x + Bd u`.
     #[inline]
     pub fn step(&self, x: &[f64], u: &[f64], x_next: &mut [f64]) {
-        self.ad.apply(x, x_next, false);
-        self.bd.apply(u, x_next, true);
+        self.ad.pair(x, &self.bd, u, x_next, false);
     }
 }
 
