@@ -1,12 +1,14 @@
 //! One steady-state FMU-path evaluation, for profilers:
-//! valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*profile_fmu::measured*'
+//! valgrind --tool=callgrind --collect-atstart=no --toggle-collect="*profile_fmu::measured*" target/release/examples/profile_fmu target/fmu [N]
 fn main() {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/fmu".into()));
     let mut lp = codesign::bench::default_system(&dir, 2).unwrap();
-    lp.samples = 3000;
     let d = codesign::bench::designs()[1];
     lp.run(&d, false).unwrap(); // warm-up: road synthesis, ZOH
-    measured(&mut lp, &d);
+    let n: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(1);
+    for _ in 0..n {
+        measured(&mut lp, &d);
+    }
 }
 
 #[inline(never)]

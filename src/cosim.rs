@@ -11,6 +11,15 @@
 //! `ode_solvers`), handling time events inside the step and those at t_k right after the
 //! component's inputs are set. For the default system the order is road, controller, plant,
 //! which reproduces the reference equations exactly.
+//!
+//! **Replay.** A Co-Simulation component with no connected inputs, whose variables no probe
+//! reads and which is not the design component (the road) produces the same outputs in every
+//! evaluation of a system: nothing an evaluation changes reaches it. The first evaluation
+//! that runs to the end records the values its connections carry at each communication
+//! point; later evaluations with the same step and length write those values and skip the
+//! component's get and doStep calls (it is still reset and initialised). This assumes the
+//! FMU is deterministic, which FMI does not promise: `replay = false` in the system file
+//! steps every component every time. Gauss-Seidel only; `run_table` never replays.
 
 use crate::fmu::{EventUpdate, FmiError, Fmu, Kind, LoadError, Slave, VarType};
 use crate::native::{Accum, Trace, DIVERGENCE_MM_S2};
@@ -47,12 +56,17 @@ struct Component {
     me: Option<Me>,
 }
 
-/// The connections into one component, grouped by source so that each source is read once.
-struct Inbound {
-    dest: usize,
-    sources: Vec<(usize, Vec<u32>, Vec<usize>)>,
-    dest_vrs: Vec<u32>,
-    dest_conns: Vec<usize>,
+/// One thing the master does at a communication point. The connection values live in
+/// `System::buf`, one slot per connection, the slots a `Get` fills side by side.
+enum Op {
+    /// outputs `vrs` of `comp` into `buf[at..at + vrs.len()]`
+    Get { comp: usize, vrs: Vec<u32>, at: usize },
+    /// inputs `vrs` of `comp` from the slots `from`
+    Set { comp: usize, vrs: Vec<u32>, from: Vec<usize> },
+    /// time events of a Model Exchange `comp` due at t (not during initialisation)
+    Events { comp: usize },
+    /// `comp` from t to t + h
+    Advance { comp: usize },
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -95,7 +109,11 @@ impl From<FmiError> for EvalError {
 pub struct System {
     comps: Vec<Component>,
     order: Vec<usize>,
-    inbound: Vec<Inbound>,
+    /// at each communication point: Gauss-Seidel gets, sets and events along the step order
+    /// (Jacobi: nothing)
+    exchange: Vec<Op>,
+    /// then: every component advances (Jacobi: sets, advances, gets)
+    step: Vec<Op>,
     buf: Vec<f64>,
     /// the signals an evaluation reads (None when the system lacks them)
     eval_probes: Option<EvalProbes>,
@@ -108,6 +126,22 @@ pub struct System {
     pub h: f64,
     pub samples: usize,
     jacobi: bool,
+    replay: Replay,
+    /// no component skipped (the `skip` of [`perform`] when not replaying)
+    none: Vec<bool>,
+}
+
+/// Recorded outputs of the input-free components (see the module documentation).
+#[derive(Default)]
+struct Replay {
+    /// the components replayed
+    sources: Vec<bool>,
+    /// connections they feed, in recording order
+    conns: Vec<usize>,
+    /// `conns.len()` values per communication point
+    table: Vec<f64>,
+    /// (step bits, samples) of a complete recording
+    valid: Option<(u64, usize)>,
 }
 
 /// The closed loop of the paper: the default system.
@@ -199,28 +233,11 @@ impl System {
             }
         };
         let conns = strict;
-        let inbound = order
-            .iter()
-            .map(|&dest| {
-                let mut sources: Vec<(usize, Vec<u32>, Vec<usize>)> = vec![];
-                let (mut dest_vrs, mut dest_conns) = (vec![], vec![]);
-                for (ci, &(si, svr, _, dvr, _)) in conns.iter().enumerate().filter(|(_, c)| c.2 == dest) {
-                    match sources.iter_mut().find(|s| s.0 == si) {
-                        Some(s) => {
-                            s.1.push(svr);
-                            s.2.push(ci);
-                        }
-                        None => sources.push((si, vec![svr], vec![ci])),
-                    }
-                    dest_vrs.push(dvr);
-                    dest_conns.push(ci);
-                }
-                Inbound { dest, sources, dest_vrs, dest_conns }
-            })
-            .collect();
+        let jacobi = spec.order == "jacobi";
+        let (exchange, step, slot) = schedule(&comps, &order, &conns, jacobi);
         let probe = |name: &str| -> Result<Probe, LoadError> {
             if let Some(i) = spec.connections.iter().position(|c| c.from == name || c.to == name) {
-                return Ok(Probe::Conn(i));
+                return Ok(Probe::Conn(slot[i]));
             }
             let (c, v) = split(name).map_err(|e| LoadError(format!("probe: {e}")))?;
             let ci = comps.iter().position(|x| x.name == c).ok_or_else(|| LoadError(format!("probe '{name}': no component '{c}'")))?;
@@ -258,11 +275,14 @@ impl System {
             }
             None => None,
         };
+        let replay = replay_plan(spec, &comps, &conns, &slot, eval_probes.as_ref(), design.as_ref().map(|d| d.0));
         Ok(System {
             buf: vec![0.0; conns.len()],
             comps,
             order,
-            inbound,
+            exchange,
+            step,
+            none: vec![false; replay.sources.len()],
             eval_probes,
             eval_missing,
             outputs,
@@ -270,8 +290,16 @@ impl System {
             design,
             h: spec.step,
             samples: (spec.stop / spec.step).round() as usize,
-            jacobi: spec.order == "jacobi",
+            jacobi,
+            replay,
         })
+    }
+
+    /// The components the next evaluation replays instead of stepping (empty until one
+    /// evaluation has run to the end; see the module documentation).
+    pub fn replayed(&self) -> Vec<&str> {
+        let ready = self.replay.valid == Some((self.h.to_bits(), self.samples));
+        self.comps.iter().zip(&self.replay.sources).filter(|(_, &r)| r && ready).map(|(c, _)| c.name.as_str()).collect()
     }
 
     /// The component names in step order.
@@ -289,28 +317,6 @@ impl System {
                 VarType::Boolean => s.set_bool(&[vr], &[vals[i] != 0.0])?,
                 _ => s.set_real(&[vr], &[vals[i]])?,
             }
-        }
-        Ok(())
-    }
-
-    /// Reads the sources of component `k`-th in order and sets its inputs.
-    fn propagate(&mut self, k: usize) -> Result<(), FmiError> {
-        let mut tmp = [0.0f64; 32];
-        let ib = &self.inbound[k];
-        for (si, vrs, conns) in &ib.sources {
-            let n = vrs.len();
-            let vals = &mut tmp[..n];
-            self.comps[*si].slave.get_real(vrs, vals)?;
-            for (c, v) in conns.iter().zip(vals.iter()) {
-                self.buf[*c] = *v;
-            }
-        }
-        if !ib.dest_vrs.is_empty() {
-            let n = ib.dest_vrs.len();
-            for (t, c) in tmp[..n].iter_mut().zip(&ib.dest_conns) {
-                *t = self.buf[*c];
-            }
-            self.comps[ib.dest].slave.set_real(&ib.dest_vrs, &tmp[..n])?;
         }
         Ok(())
     }
@@ -349,14 +355,9 @@ impl System {
         for c in &mut self.comps {
             c.slave.enter_init(0.0, stop, None)?;
         }
-        if self.jacobi {
-            // the connections carry zeros into the first step, as in fmpy.ssp
-            self.buf.fill(0.0);
-        } else {
-            for k in 0..self.order.len() {
-                self.propagate(k)?;
-            }
-        }
+        // Jacobi: the connections carry zeros into the first step, as in fmpy.ssp
+        self.buf.fill(0.0);
+        perform(&self.exchange, &mut self.comps, &mut self.buf, &self.none, 0.0, self.h, true)?;
         for c in &mut self.comps {
             c.slave.exit_init()?;
             if let Some(me) = c.me.as_mut() {
@@ -368,58 +369,16 @@ impl System {
         Ok(())
     }
 
-    /// Jacobi: every component gets the values the connections carried after the previous
-    /// step (outputs read after stepping), then all step.
-    fn jacobi_step(&mut self, t: f64) -> Result<(), EvalError> {
-        let mut tmp = [0.0f64; 32];
-        for ib in &self.inbound {
-            if !ib.dest_vrs.is_empty() {
-                let n = ib.dest_vrs.len();
-                for (x, c) in tmp[..n].iter_mut().zip(&ib.dest_conns) {
-                    *x = self.buf[*c];
-                }
-                self.comps[ib.dest].slave.set_real(&ib.dest_vrs, &tmp[..n])?;
-            }
-        }
-        self.advance(t)?;
-        for ib in &self.inbound {
-            for (si, vrs, conns) in &ib.sources {
-                let vals = &mut tmp[..vrs.len()];
-                self.comps[*si].slave.get_real(vrs, vals)?;
-                for (c, v) in conns.iter().zip(vals.iter()) {
-                    self.buf[*c] = *v;
-                }
-            }
-        }
-        Ok(())
+    /// The communication point t: the exchange ops (replayed components skipped).
+    fn exchange(&mut self, t: f64, replaying: bool) -> Result<(), EvalError> {
+        let skip = if replaying { &self.replay.sources } else { &self.none };
+        perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.h, false)
     }
 
-    /// The communication point t: inputs along the step order, events at t.
-    fn exchange(&mut self, t: f64) -> Result<(), FmiError> {
-        if self.jacobi {
-            return Ok(());
-        }
-        for j in 0..self.order.len() {
-            self.propagate(j)?;
-            let c = &mut self.comps[self.order[j]];
-            if let Some(me) = c.me.as_mut() {
-                if me.next_event.is_some_and(|te| te <= t + TIME_EPS) {
-                    me.next_event = handle_event(c.slave.as_mut(), &mut me.x)?;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Every component from t to t + h.
-    fn advance(&mut self, t: f64) -> Result<(), EvalError> {
-        for c in &mut self.comps {
-            match c.me.as_mut() {
-                None => c.slave.do_step(t, self.h)?,
-                Some(me) => integrate(c.slave.as_mut(), me, t, t + self.h)?,
-            }
-        }
-        Ok(())
+    /// Every component from t to t + h (Jacobi: with the exchange around it).
+    fn advance(&mut self, t: f64, replaying: bool) -> Result<(), EvalError> {
+        let skip = if replaying { &self.replay.sources } else { &self.none };
+        perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.h, false)
     }
 
     /// One evaluation from t = 0: reset, start values, design, initialisation, stepping.
@@ -428,12 +387,28 @@ impl System {
             return Err(EvalError::Solver(format!("this system cannot be evaluated: {}", self.eval_missing)));
         };
         self.initialize(Some(design), &[])?;
+        let key = (self.h.to_bits(), self.samples);
+        let replaying = self.replay.valid == Some(key);
+        let recording = !replaying && !self.replay.conns.is_empty() && !self.jacobi;
+        if recording {
+            self.replay.valid = None;
+            self.replay.table.clear();
+        }
+        let w = self.replay.conns.len();
         let mut tr = Trace { ts: self.h, ..Default::default() };
         let mut acc = Accum::default();
         let (mut u, mut d) = ([0.0; 4], [0.0; 4]);
         for k in 0..self.samples {
             let t = k as f64 * self.h;
-            self.exchange(t)?;
+            if replaying {
+                for (&c, &v) in self.replay.conns.iter().zip(&self.replay.table[k * w..(k + 1) * w]) {
+                    self.buf[c] = v;
+                }
+            }
+            self.exchange(t, replaying)?;
+            if recording {
+                self.replay.table.extend(self.replay.conns.iter().map(|&c| self.buf[c]));
+            }
             let a = self.read(p.zddot)?;
             for i in 0..4 {
                 u[i] = self.read(p.u[i])?;
@@ -455,11 +430,10 @@ impl System {
                 tr.unstable_at = Some(k);
                 break;
             }
-            if self.jacobi {
-                self.jacobi_step(t)?;
-            } else {
-                self.advance(t)?;
-            }
+            self.advance(t, replaying)?;
+        }
+        if recording && tr.unstable_at.is_none() {
+            self.replay.valid = Some(key);
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)
@@ -496,7 +470,7 @@ impl System {
             for (&(ci, vr), v) in driven.iter().zip(inputs(t)) {
                 self.comps[ci].slave.set_real(&[vr], &[v])?;
             }
-            self.exchange(t)?;
+            self.exchange(t, false)?;
             let mut row = vec![t];
             for i in 0..self.outputs.len() {
                 let (_, ci, vr) = self.outputs[i];
@@ -506,11 +480,115 @@ impl System {
             }
             rows.push(row);
             if k < self.samples {
-                self.advance(t)?;
+                self.advance(t, false)?;
             }
         }
         Ok((names, rows))
     }
+}
+
+/// The exchange and step ops of a system, and the buffer slot of each connection: the
+/// connections into one component from one source get neighbouring slots, read by one `Get`.
+fn schedule(comps: &[Component], order: &[usize], conns: &[(usize, u32, usize, u32, bool)], jacobi: bool) -> (Vec<Op>, Vec<Op>, Vec<usize>) {
+    let mut slot = vec![0; conns.len()];
+    let (mut gets, mut sets) = (vec![], vec![]);
+    let mut next = 0;
+    for &dest in order {
+        let into: Vec<usize> = (0..conns.len()).filter(|&i| conns[i].2 == dest).collect();
+        let mut sources = vec![];
+        for &i in &into {
+            if !sources.contains(&conns[i].0) {
+                sources.push(conns[i].0);
+            }
+        }
+        let mut dest_gets = vec![];
+        for si in sources {
+            let group: Vec<usize> = into.iter().copied().filter(|&i| conns[i].0 == si).collect();
+            for (j, &i) in group.iter().enumerate() {
+                slot[i] = next + j;
+            }
+            dest_gets.push(Op::Get { comp: si, vrs: group.iter().map(|&i| conns[i].1).collect(), at: next });
+            next += group.len();
+        }
+        let set = (!into.is_empty()).then(|| Op::Set { comp: dest, vrs: into.iter().map(|&i| conns[i].3).collect(), from: into.iter().map(|&i| slot[i]).collect() });
+        gets.push(dest_gets);
+        sets.push(set);
+    }
+    let advances = (0..comps.len()).map(|comp| Op::Advance { comp });
+    if jacobi {
+        let step = sets.into_iter().flatten().chain(advances).chain(gets.into_iter().flatten()).collect();
+        return (vec![], step, slot);
+    }
+    let mut exchange = vec![];
+    for ((dest_gets, set), &dest) in gets.into_iter().zip(sets).zip(order) {
+        exchange.extend(dest_gets);
+        exchange.extend(set);
+        if comps[dest].me.is_some() {
+            exchange.push(Op::Events { comp: dest });
+        }
+    }
+    (exchange, advances.collect(), slot)
+}
+
+/// Carries out `ops` at t (components marked in `skip` neither read nor advanced; no events
+/// during initialisation).
+fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: &[bool], t: f64, h: f64, init: bool) -> Result<(), EvalError> {
+    for op in ops {
+        match op {
+            Op::Get { comp, vrs, at } => {
+                if !skip[*comp] {
+                    comps[*comp].slave.get_real(vrs, &mut buf[*at..*at + vrs.len()])?;
+                }
+            }
+            Op::Set { comp, vrs, from } => {
+                let slave = &mut comps[*comp].slave;
+                let gather = |vals: &mut [f64]| {
+                    for (v, &i) in vals.iter_mut().zip(from) {
+                        *v = buf[i];
+                    }
+                };
+                if vrs.len() <= 16 {
+                    let mut tmp = [0.0; 16];
+                    gather(&mut tmp[..vrs.len()]);
+                    slave.set_real(vrs, &tmp[..vrs.len()])?;
+                } else {
+                    let mut tmp = vec![0.0; vrs.len()];
+                    gather(&mut tmp);
+                    slave.set_real(vrs, &tmp)?;
+                }
+            }
+            Op::Events { comp } => {
+                let c = &mut comps[*comp];
+                if let Some(me) = c.me.as_mut().filter(|_| !init) {
+                    if me.next_event.is_some_and(|te| te <= t + TIME_EPS) {
+                        me.next_event = handle_event(c.slave.as_mut(), &mut me.x)?;
+                    }
+                }
+            }
+            Op::Advance { comp } => {
+                let c = &mut comps[*comp];
+                match c.me.as_mut() {
+                    None if skip[*comp] => {}
+                    None => c.slave.do_step(t, h)?,
+                    Some(me) => integrate(c.slave.as_mut(), me, t, t + h)?,
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The components to replay and the slots of the connections they feed (see the module
+/// documentation).
+fn replay_plan(spec: &SystemSpec, comps: &[Component], conns: &[(usize, u32, usize, u32, bool)], slot: &[usize], probes: Option<&EvalProbes>, design: Option<usize>) -> Replay {
+    let probed = |ci: usize| {
+        probes.is_some_and(|p| [p.z, p.zddot].iter().chain(&p.u).chain(&p.d).any(|q| matches!(q, Probe::Var(c, _) if *c == ci)))
+    };
+    let sources: Vec<bool> = (0..comps.len())
+        .map(|ci| spec.replay && spec.order != "jacobi" && comps[ci].me.is_none() && design != Some(ci) && !probed(ci) && !conns.iter().any(|c| c.2 == ci))
+        .collect();
+    let conns = (0..conns.len()).filter(|&i| sources[conns[i].0]).map(|i| slot[i]).collect();
+    Replay { sources, conns, ..Default::default() }
 }
 
 /// Topological order of the direct-feedthrough graph (ties: the system file's order).

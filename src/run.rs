@@ -77,7 +77,7 @@ pub fn single_fmu_spec(file: &Path, stop: Option<f64>, step: Option<f64>) -> Res
         tolerance: 1e-10,
         start: BTreeMap::new(),
     };
-    Ok(SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), order: "gauss-seidel".into(), base: PathBuf::new() })
+    Ok(SystemSpec { step, stop, design: String::new(), components: vec![c], connections: vec![], probes: Default::default(), order: "gauss-seidel".into(), replay: true, base: PathBuf::new() })
 }
 
 pub fn run(o: &RunOptions) -> Result<String, String> {

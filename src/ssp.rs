@@ -106,7 +106,7 @@ pub fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, String
         }
     }
     let stop = stop.unwrap_or(30.0);
-    let spec = SystemSpec { step, stop, design: "controller".into(), components: comps, connections: conns, probes: Default::default(), order: "gauss-seidel".into(), base: base.to_path_buf() };
+    let spec = SystemSpec { step, stop, design: "controller".into(), components: comps, connections: conns, probes: Default::default(), order: "gauss-seidel".into(), replay: true, base: base.to_path_buf() };
     spec.validate()?;
     Ok(spec)
 }

@@ -47,6 +47,11 @@ pub struct SystemSpec {
     /// read (the order of fmpy.ssp and of libcosim's fixed-step algorithm)
     #[serde(default = "default_order")]
     pub order: String,
+    /// Record the outputs of input-free Co-Simulation components (the road) in the first
+    /// complete evaluation and replay them in later ones instead of stepping those FMUs
+    /// (cosim.rs, "Replay"); false steps every component in every evaluation
+    #[serde(default = "default_replay")]
+    pub replay: bool,
     /// Folder that relative FMU paths start from (the system file's folder).
     #[serde(skip)]
     pub base: PathBuf,
@@ -54,6 +59,10 @@ pub struct SystemSpec {
 
 fn default_order() -> String {
     "gauss-seidel".into()
+}
+
+fn default_replay() -> bool {
+    true
 }
 
 fn default_design() -> String {

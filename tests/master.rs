@@ -223,3 +223,34 @@ fn jacobi_order_differs_exactly_by_a_one_sample_late_disturbance() {
         }
     }
 }
+
+#[test]
+fn replaying_the_road_changes_no_bit() {
+    // the road has no inputs: after one complete evaluation its outputs are replayed; every
+    // sample of every signal must equal stepping it, whatever ran before
+    let designs = [Design::default(), active(), Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_cl_z: true, kp_z_f: 2.0, kp_z_r: 2.0, kd_z_f: 0.01, ..Default::default() }];
+    for v in [2, 3] {
+        let mut stepped = with_interfaces(v, |s| s.replay = false);
+        let mut replayed = with_interfaces(v, |_| {});
+        assert!(replayed.replayed().is_empty(), "nothing to replay before a first evaluation");
+        replayed.run(&designs[1], false).unwrap();
+        assert_eq!(replayed.replayed(), vec!["road"], "FMI {v}");
+        for d in designs.iter().chain(designs.iter().rev()) {
+            let (a, b) = (stepped.run(d, true).unwrap(), replayed.run(d, true).unwrap());
+            assert_eq!(a.fv().to_bits(), b.fv().to_bits(), "FMI {v}: FV {} stepped vs {} replayed", a.fv(), b.fv());
+            for (x, y) in [(&a.zddot, &b.zddot), (&a.z, &b.z), (&a.d[0], &b.d[0]), (&a.d[3], &b.d[3]), (&a.u[2], &b.u[2])] {
+                assert!(x.len() == y.len() && x.iter().zip(y.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "FMI {v}: a series differs");
+            }
+        }
+        assert!(stepped.replayed().is_empty(), "replay = false");
+        // another length: recorded again, not replayed from the 30-s table
+        let full = replayed.run(&active(), false).unwrap().fv();
+        replayed.samples = 12_000;
+        assert!(replayed.replayed().is_empty());
+        stepped.samples = 12_000;
+        let (a, b) = (stepped.run(&active(), false).unwrap().fv(), replayed.run(&active(), false).unwrap().fv());
+        assert_eq!(a.to_bits(), b.to_bits(), "FMI {v}: 12 s");
+        assert_ne!(a, full);
+        assert_eq!(replayed.replayed(), vec!["road"]);
+    }
+}
