@@ -35,10 +35,23 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time_us(e: &mut dyn Evaluate, d: &Design) -> Result<f64, String> {
-    let t = Instant::now();
-    e.evaluate(d)?;
-    Ok(t.elapsed().as_secs_f64() * 1e6)
+/// Evaluations of one path in a row per round: the first warms the caches and branch
+/// predictors the other paths used in between (as in the GA, where a worker runs one path);
+/// the others are timed.
+const BURST: usize = 3;
+
+/// Alternated batches per thread count.
+const POOL_ROUNDS: usize = 5;
+
+fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), String> {
+    for i in 0..BURST {
+        let t = Instant::now();
+        e.evaluate(d)?;
+        if i > 0 {
+            into.push(t.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    Ok(())
 }
 
 /// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
@@ -54,40 +67,64 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
     if let Some(o) = other.as_mut() {
         o.evaluate(&designs[0])?;
     }
-    let (mut tn, mut t2, mut t3, mut to) = (vec![], vec![], vec![], vec![]);
+    // the calls alone: as many empty gets as an evaluation makes calls
+    let calls = c2.calls_per_step();
+    let (mut tn, mut t2, mut t3, mut to, mut tf) = (vec![], vec![], vec![], vec![], vec![]);
     for r in 0..rounds {
         let d = &designs[r % designs.len()];
-        tn.push(time_us(&mut native, d)?);
-        t2.push(time_us(&mut c2, d)?);
-        t3.push(time_us(&mut c3, d)?);
+        time_us(&mut native, d, &mut tn)?;
+        time_us(&mut c2, d, &mut t2)?;
+        time_us(&mut c3, d, &mut t3)?;
         if let Some(o) = other.as_mut() {
-            to.push(time_us(o, d)?);
+            time_us(o, d, &mut to)?;
         }
+        let t = Instant::now();
+        for _ in 0..calls * c2.samples {
+            c2.empty_call(0).map_err(|e| e.to_string())?;
+        }
+        tf.push(t.elapsed().as_secs_f64() * 1e6);
     }
-    let (n_us, f2_us, f3_us) = (median(tn), median(t2), median(t3));
-    println!("one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds:");
+    let (n_us, f2_us, f3_us, floor_us) = (median(tn), median(t2), median(t3), median(tf));
+    println!("one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds ({} timed of {BURST} in a row each):", BURST - 1);
     println!("  native path      {n_us:>10.1} us");
     println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
     println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
+    println!(
+        "  FMI calls alone  {floor_us:>10.1} us   ({calls} calls per step x {} steps, each an empty fmi2GetReal: {:.1} ns; replayed: {})",
+        c2.samples,
+        floor_us * 1e3 / (calls * c2.samples) as f64,
+        if c2.replayed().is_empty() { "nothing".to_string() } else { c2.replayed().join(", ") }
+    );
     if let Some(dir) = against {
         let o_us = median(to);
         println!("  FMU path FMI 2.0 of {} {o_us:>10.1} us   ({:.2} x {})", dir.display(), o_us / f2_us, fmu_dir.display());
     }
 
-    let batch: Vec<Design> = (0..4 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
-    let mut rate = vec![];
-    for threads in [1, 2] {
-        let dir = fmu_dir.clone();
-        let factory: Factory = Arc::new(move |_| Ok(Box::new(default_system(&dir, 2)?) as Box<dyn Evaluate>));
-        let pool = Pool::new(threads, factory)?;
-        pool.map(&batch[..threads]); // warm-up
-        let t = Instant::now();
-        for r in pool.map(&batch) {
-            r?;
+    // both pools alive, their batches alternated: a slow spell of this shared machine hits
+    // both thread counts rather than one
+    let batch: Vec<Design> = (0..2 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
+    let pools = [1, 2]
+        .map(|threads| {
+            let dir = fmu_dir.clone();
+            let factory: Factory = Arc::new(move |_| Ok(Box::new(default_system(&dir, 2)?) as Box<dyn Evaluate>));
+            let pool = Pool::new(threads, factory)?;
+            pool.map(&batch[..threads]); // warm-up: each worker's road recording
+            Ok::<_, String>(pool)
+        });
+    let pools: Vec<Pool> = pools.into_iter().collect::<Result<_, _>>()?;
+    let mut per_s = [vec![], vec![]];
+    for _ in 0..POOL_ROUNDS {
+        for (pool, out) in pools.iter().zip(per_s.iter_mut()) {
+            let t = Instant::now();
+            for r in pool.map(&batch) {
+                r?;
+            }
+            out.push(batch.len() as f64 / t.elapsed().as_secs_f64());
         }
-        let per_s = batch.len() as f64 / t.elapsed().as_secs_f64();
-        println!("  pool, {threads} thread(s), FMI 2.0: {per_s:>8.1} evaluations/s ({} evaluations)", batch.len());
-        rate.push(per_s);
+    }
+    let rate: Vec<f64> = per_s.into_iter().map(median).collect();
+    for (threads, r) in [1, 2].iter().zip(&rate) {
+        println!("  pool, {threads} thread(s), FMI 2.0: {r:>8.1} evaluations/s (median of {POOL_ROUNDS} alternated batches of {})", batch.len());
     }
     let speedup = rate[1] / rate[0];
     println!(

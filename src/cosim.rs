@@ -302,6 +302,28 @@ impl System {
         self.comps.iter().zip(&self.replay.sources).filter(|(_, &r)| r && ready).map(|(c, _)| c.name.as_str()).collect()
     }
 
+    /// FMI calls the master makes per communication step of an evaluation (gets, sets and
+    /// doSteps; Model Exchange components count their integrator's calls as none).
+    pub fn calls_per_step(&self) -> usize {
+        let replaying = self.replay.valid == Some((self.h.to_bits(), self.samples));
+        let skip = |c: usize| replaying && self.replay.sources[c];
+        self.exchange
+            .iter()
+            .chain(&self.step)
+            .filter(|op| match op {
+                Op::Get { comp, .. } => !skip(*comp),
+                Op::Set { .. } => true,
+                Op::Events { .. } => false,
+                Op::Advance { comp } => self.comps[*comp].me.is_none() && !skip(*comp),
+            })
+            .count()
+    }
+
+    /// One get of nothing from component `comp`: the cost of an FMI call itself.
+    pub fn empty_call(&mut self, comp: usize) -> Result<(), FmiError> {
+        self.comps[comp].slave.get_real(&[], &mut [])
+    }
+
     /// The component names in step order.
     pub fn order(&self) -> Vec<&str> {
         self.order.iter().map(|&i| self.comps[i].name.as_str()).collect()

@@ -246,8 +246,16 @@ impl Controller {
 
     /// The parameters in force: cached between parameter changes (the template prepares after
     /// every change once initialised), read afresh before.
-    fn params(&self, v: &Values) -> (Design, f64, usize) {
-        self.cached.unwrap_or_else(|| (self.design(v), v.get(self.ts), v.int(self.delay) as usize))
+    /// `f` sees them by reference: a Design is 18 values, copied twice a step otherwise.
+    #[inline]
+    fn with_params<R>(&self, v: &mut Values, f: impl FnOnce(&mut Values, &Design, f64, usize) -> R) -> R {
+        match &self.cached {
+            Some((d, ts, delay)) => f(v, d, *ts, *delay),
+            None => {
+                let (d, ts, delay) = (self.design(v), v.get(self.ts), v.int(self.delay) as usize);
+                f(v, &d, ts, delay)
+            }
+        }
     }
 
     fn design(&self, v: &Values) -> Design {
@@ -289,8 +297,7 @@ impl Model for Controller {
 
     fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
         // Every constraint is a min/max of the variable table, checked when set.
-        self.cached = None;
-        self.cached = Some(self.params(v));
+        self.cached = Some((self.design(v), v.get(self.ts), v.int(self.delay) as usize));
         Ok(())
     }
 
@@ -299,7 +306,31 @@ impl Model for Controller {
     }
 
     fn outputs(&mut self, v: &mut Values, t: f64) {
-        let (d, ts, delay) = self.params(v);
+        let (f, cost) = self.with_params(v, |v, d, ts, delay| (self.effort(v, d, ts, delay, t), d.cost_percent()));
+        let (sf, sr) = f;
+        for (i, u) in self.u.iter().enumerate() {
+            let s = if i < 2 { sf } else { sr };
+            v.set(*u, s + v.get(self.d[i]));
+        }
+        v.set(self.f_sat[0], sf);
+        v.set(self.f_sat[1], sr);
+        v.set(self.cost, cost);
+    }
+
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
+        self.commit_due(v, t + h - 2.0 * TIME_EPS);
+        Ok(())
+    }
+
+    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
+        self.commit_due(v, t);
+        Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _| ts)))
+    }
+}
+
+impl Controller {
+    /// The saturated (front, rear) effort in force at t.
+    fn effort(&self, v: &Values, d: &Design, ts: f64, delay: usize, t: f64) -> (f64, f64) {
         let h = self.hist;
         // A sample due now but not yet committed (Co-Simulation at a communication point):
         // the output is what committing it would give.
@@ -312,30 +343,16 @@ impl Model for Controller {
         } else {
             (v.0[h + 2 * delay], v.0[h + 2 * delay + 1])
         };
-        let (sf, sr) = (saturate(ff, d.i_act_f), saturate(fr, d.i_act_r));
-        for (i, u) in self.u.iter().enumerate() {
-            let s = if i < 2 { sf } else { sr };
-            v.set(*u, s + v.get(self.d[i]));
-        }
-        v.set(self.f_sat[0], sf);
-        v.set(self.f_sat[1], sr);
-        v.set(self.cost, d.cost_percent());
+        (saturate(ff, d.i_act_f), saturate(fr, d.i_act_r))
     }
 
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let (d, ts, delay) = self.params(v);
-        while self.due(v, ts, t + h - 2.0 * TIME_EPS) {
-            self.commit(v, &d, ts, delay);
-        }
-        Ok(())
-    }
-
-    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
-        let (d, ts, delay) = self.params(v);
-        while self.due(v, ts, t) {
-            self.commit(v, &d, ts, delay);
-        }
-        Ok(Some(v.0[self.k_next] * ts))
+    /// Commits every sample due by t.
+    fn commit_due(&self, v: &mut Values, t: f64) {
+        self.with_params(v, |v, d, ts, delay| {
+            while self.due(v, ts, t) {
+                self.commit(v, d, ts, delay);
+            }
+        })
     }
 }
 

@@ -200,8 +200,9 @@ pub struct Plant {
     /// Model Exchange instance: der(x_*) are needed at every output evaluation
     me: bool,
     /// scratch copies of x and u, so that no step allocates
+    /// scratch: next state or derivatives; outputs
     sx: Vec<f64>,
-    su: Vec<f64>,
+    sy: Vec<f64>,
 }
 
 impl Plant {
@@ -259,7 +260,7 @@ impl Plant {
         info.documentation = documentation(spec);
         let id = |i: usize, len: usize| VarId { index: i, slot: info.vars[i].slot, len };
         let (u, y, x, dx) = (id(u0, m), id(y0, p), id(x0, n), id(dx0, n));
-        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], me: true, sx: vec![0.0; n], su: vec![0.0; m] }
+        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], me: true, sx: vec![0.0; n], sy: vec![0.0; p] }
     }
 
     fn split(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
@@ -282,11 +283,6 @@ impl Plant {
         }
         self.zoh.push((key, lti));
         self.zoh.len() - 1
-    }
-
-    fn load_xu(&mut self, v: &Values) {
-        self.sx.copy_from_slice(v.slice(self.x));
-        self.su.copy_from_slice(v.slice(self.u));
     }
 }
 
@@ -401,21 +397,23 @@ impl Model for Plant {
     }
 
     fn outputs(&mut self, v: &mut Values, _t: f64) {
-        self.load_xu(v);
         // y = C x + D u; der(x) = A x + B u (the continuous system's "step" is its derivative),
-        // which Co-Simulation never needs
-        let (y, dx) = (self.y, self.dx);
-        self.cont.output(&self.sx, &self.su, v.slice_mut(y));
+        // which Co-Simulation never needs. Computed into scratch, then written: the values
+        // cannot be read and written through one borrow, and y is shorter than (x, u).
+        let (x, u) = (v.slice(self.x), v.slice(self.u));
+        self.cont.output(x, u, &mut self.sy);
         if self.me {
-            self.cont.step(&self.sx, &self.su, v.slice_mut(dx));
+            self.cont.step(x, u, &mut self.sx);
+            v.slice_mut(self.dx).copy_from_slice(&self.sx);
         }
+        v.slice_mut(self.y).copy_from_slice(&self.sy);
     }
 
     fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
         let k = self.zoh_for(h);
-        self.load_xu(v);
         let x = self.x;
-        self.zoh[k].1.step(&self.sx, &self.su, v.slice_mut(x));
+        self.zoh[k].1.step(v.slice(x), v.slice(self.u), &mut self.sx);
+        v.slice_mut(x).copy_from_slice(&self.sx);
         if let Some(i) = v.slice(x).iter().position(|s| !s.is_finite()) {
             return Err(format!("state {} became {} (the plant diverges for these inputs)", self.info.vars[self.x.index + i].name, v.slice(x)[i]));
         }
