@@ -1,6 +1,7 @@
 //! `codesign bench`: one closed-loop evaluation (30 s at 1 kHz) on the native path and
 //! through the FMUs (FMI 2.0, FMI 3.0), measured side by side in one run (interleaved
-//! rounds, medians), and pool throughput with 1 and 2 threads.
+//! rounds, medians), the FMI calls of an evaluation alone (empty gets), and pool throughput
+//! with 1 and 2 threads (alternated batches).
 
 use crate::cosim::System;
 use crate::system::SystemSpec;
