@@ -2,8 +2,9 @@
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
 use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::common::{self, cstr, inst, st};
 use crate::{Model, Type};
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CString};
 
 pub type Fmi2Logger = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
 
@@ -24,22 +25,6 @@ pub struct EventInfo {
     pub values_of_continuous_states_changed: c_int,
     pub next_event_time_defined: c_int,
     pub next_event_time: f64,
-}
-
-fn st(r: Result<(), Status>) -> Result<Status, Status> {
-    r.map(|_| Status::Ok)
-}
-
-unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        CStr::from_ptr(p).to_str().ok()
-    }
-}
-
-fn inst<M: Model>(c: *mut c_void) -> *mut Instance<M> {
-    c as *mut Instance<M>
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -98,23 +83,11 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 pub unsafe fn free_instance<M: Model>(c: *mut c_void) {
-    if !c.is_null() {
-        no_panic((), || drop(Box::from_raw(inst::<M>(c))));
-    }
+    common::free_instance::<M>(c)
 }
 
 pub unsafe fn set_debug_logging<M: Model>(c: *mut c_void, on: c_int, n: usize, cats: *const *const c_char) -> c_int {
-    guard(inst::<M>(c), "fmi2SetDebugLogging", |i| {
-        let cats = c_slice(cats, n).ok_or_else(|| i.fail("fmi2SetDebugLogging: categories is null"))?;
-        for &p in cats {
-            let name = cstr(p).unwrap_or("");
-            if !crate::instance::LOG_CATEGORIES.iter().any(|(c, _)| *c == name) {
-                return Err(i.fail(format!("fmi2SetDebugLogging: unknown log category '{name}'")));
-            }
-        }
-        i.logging_on = on != 0;
-        Ok(Status::Ok)
-    }) as c_int
+    common::set_debug_logging::<M>(c, "fmi2SetDebugLogging", on != 0, n, cats)
 }
 
 pub unsafe fn setup_experiment<M: Model>(c: *mut c_void, _tol_def: c_int, _tol: f64, start: f64, stop_def: c_int, stop: f64) -> c_int {
@@ -137,15 +110,15 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi2ExitInitializationMode", |i| st(i.exit_initialization())) as c_int
+    common::plain::<M>(c, "fmi2ExitInitializationMode", Instance::exit_initialization)
 }
 
 pub unsafe fn terminate<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi2Terminate", |i| st(i.terminate())) as c_int
+    common::plain::<M>(c, "fmi2Terminate", Instance::terminate)
 }
 
 pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi2Reset", |i| st(i.reset())) as c_int
+    common::plain::<M>(c, "fmi2Reset", Instance::reset)
 }
 
 #[inline(always)]
@@ -304,10 +277,7 @@ pub unsafe fn get_directional_derivative<M: Model>(c: *mut c_void, u: *const u32
 }
 
 pub unsafe fn enter_event_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi2EnterEventMode", |i| {
-        i.only("fmi2EnterEventMode", Interface::ModelExchange)?;
-        st(i.enter_event_mode())
-    }) as c_int
+    common::plain_me::<M>(c, "fmi2EnterEventMode", Instance::enter_event_mode)
 }
 
 pub unsafe fn new_discrete_states<M: Model>(c: *mut c_void, info: *mut EventInfo) -> c_int {
@@ -331,66 +301,33 @@ pub unsafe fn new_discrete_states<M: Model>(c: *mut c_void, info: *mut EventInfo
 }
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi2EnterContinuousTimeMode", |i| {
-        i.only("fmi2EnterContinuousTimeMode", Interface::ModelExchange)?;
-        st(i.enter_continuous_time_mode())
-    }) as c_int
+    common::plain_me::<M>(c, "fmi2EnterContinuousTimeMode", Instance::enter_continuous_time_mode)
 }
 
 pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _no_prior: c_int, enter: *mut c_int, term: *mut c_int) -> c_int {
-    guard(inst::<M>(c), "fmi2CompletedIntegratorStep", |i| {
-        i.only("fmi2CompletedIntegratorStep", Interface::ModelExchange)?;
-        if enter.is_null() || term.is_null() {
-            return Err(i.fail("fmi2CompletedIntegratorStep: a null output argument"));
-        }
-        *enter = i.completed_integrator_step()? as c_int;
-        *term = 0;
-        Ok(Status::Ok)
-    }) as c_int
+    common::completed_integrator_step::<M, _>(c, "fmi2CompletedIntegratorStep", enter, term, 1, 0)
 }
 
 pub unsafe fn set_time<M: Model>(c: *mut c_void, t: f64) -> c_int {
-    guard(inst::<M>(c), "fmi2SetTime", |i| {
-        i.only("fmi2SetTime", Interface::ModelExchange)?;
-        st(i.set_time(t))
-    }) as c_int
+    common::set_time::<M>(c, "fmi2SetTime", t)
 }
 
 pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx: usize) -> c_int {
-    guard(inst::<M>(c), "fmi2SetContinuousStates", |i| {
-        i.only("fmi2SetContinuousStates", Interface::ModelExchange)?;
-        let x = c_slice(x, nx).ok_or_else(|| i.fail("fmi2SetContinuousStates: x is null"))?;
-        st(i.set_states(x))
-    }) as c_int
-}
-
-/// Shared by the three state-vector getters.
-unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        i.only(fname, Interface::ModelExchange)?;
-        let x = c_slice_mut(x, nx).ok_or_else(|| i.fail(format!("{fname}: array is null")))?;
-        st(f(i, fname, x))
-    }) as c_int
+    common::set_continuous_states::<M>(c, "fmi2SetContinuousStates", "x", x, nx)
 }
 
 pub unsafe fn get_derivatives<M: Model>(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi2GetDerivatives", dx, nx, Instance::get_derivatives)
+    common::vector::<M>(c, "fmi2GetDerivatives", dx, nx, Instance::get_derivatives)
 }
 pub unsafe fn get_continuous_states<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi2GetContinuousStates", x, nx, Instance::get_states)
+    common::vector::<M>(c, "fmi2GetContinuousStates", x, nx, Instance::get_states)
 }
 pub unsafe fn get_nominals<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi2GetNominalsOfContinuousStates", x, nx, Instance::get_nominals)
+    common::vector::<M>(c, "fmi2GetNominalsOfContinuousStates", x, nx, Instance::get_nominals)
 }
 
 pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: usize) -> c_int {
-    guard(inst::<M>(c), "fmi2GetEventIndicators", |i| {
-        i.only("fmi2GetEventIndicators", Interface::ModelExchange)?;
-        if ni != 0 {
-            return Err(i.fail(format!("fmi2GetEventIndicators: ni = {ni}, but this model has no event indicators")));
-        }
-        Ok(Status::Ok)
-    }) as c_int
+    common::get_event_indicators::<M>(c, "fmi2GetEventIndicators", "ni", ni)
 }
 
 pub unsafe fn do_step<M: Model>(c: *mut c_void, t: f64, h: f64, _no_prior: c_int) -> c_int {

@@ -3,26 +3,11 @@
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
 use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Instance, Interface, Status};
+use crate::common::{self, cstr, inst, st};
 use crate::{Model, Type};
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CString};
 
 pub type LogMessage = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
-
-fn st(r: Result<(), Status>) -> Result<Status, Status> {
-    r.map(|_| Status::Ok)
-}
-
-unsafe fn cstr<'a>(p: *const c_char) -> Option<&'a str> {
-    if p.is_null() {
-        None
-    } else {
-        CStr::from_ptr(p).to_str().ok()
-    }
-}
-
-fn inst<M: Model>(c: *mut c_void) -> *mut Instance<M> {
-    c as *mut Instance<M>
-}
 
 pub fn get_version() -> *const c_char {
     c"3.0".as_ptr()
@@ -69,23 +54,11 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 pub unsafe fn free_instance<M: Model>(c: *mut c_void) {
-    if !c.is_null() {
-        no_panic((), || drop(Box::from_raw(inst::<M>(c))));
-    }
+    common::free_instance::<M>(c)
 }
 
 pub unsafe fn set_debug_logging<M: Model>(c: *mut c_void, on: u8, n: usize, cats: *const *const c_char) -> c_int {
-    guard(inst::<M>(c), "fmi3SetDebugLogging", |i| {
-        let cats = c_slice(cats, n).ok_or_else(|| i.fail("fmi3SetDebugLogging: categories is null"))?;
-        for &p in cats {
-            let name = cstr(p).unwrap_or("");
-            if !crate::instance::LOG_CATEGORIES.iter().any(|(c, _)| *c == name) {
-                return Err(i.fail(format!("fmi3SetDebugLogging: unknown log category '{name}'")));
-            }
-        }
-        i.logging_on = on != 0;
-        Ok(Status::Ok)
-    }) as c_int
+    common::set_debug_logging::<M>(c, "fmi3SetDebugLogging", on != 0, n, cats)
 }
 
 pub unsafe fn enter_initialization_mode<M: Model>(c: *mut c_void, _td: u8, _tol: f64, start: f64, stop_def: u8, stop: f64) -> c_int {
@@ -93,22 +66,19 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: *mut c_void, _td: u8, _tol:
 }
 
 pub unsafe fn exit_initialization_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi3ExitInitializationMode", |i| st(i.exit_initialization())) as c_int
+    common::plain::<M>(c, "fmi3ExitInitializationMode", Instance::exit_initialization)
 }
 
 pub unsafe fn enter_event_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi3EnterEventMode", |i| {
-        i.only("fmi3EnterEventMode", Interface::ModelExchange)?;
-        st(i.enter_event_mode())
-    }) as c_int
+    common::plain_me::<M>(c, "fmi3EnterEventMode", Instance::enter_event_mode)
 }
 
 pub unsafe fn terminate<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi3Terminate", |i| st(i.terminate())) as c_int
+    common::plain::<M>(c, "fmi3Terminate", Instance::terminate)
 }
 
 pub unsafe fn reset<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi3Reset", |i| st(i.reset())) as c_int
+    common::plain::<M>(c, "fmi3Reset", Instance::reset)
 }
 
 #[inline(always)]
@@ -240,65 +210,33 @@ pub unsafe fn update_discrete_states<M: Model>(c: *mut c_void, need: *mut u8, te
 }
 
 pub unsafe fn enter_continuous_time_mode<M: Model>(c: *mut c_void) -> c_int {
-    guard(inst::<M>(c), "fmi3EnterContinuousTimeMode", |i| {
-        i.only("fmi3EnterContinuousTimeMode", Interface::ModelExchange)?;
-        st(i.enter_continuous_time_mode())
-    }) as c_int
+    common::plain_me::<M>(c, "fmi3EnterContinuousTimeMode", Instance::enter_continuous_time_mode)
 }
 
 pub unsafe fn completed_integrator_step<M: Model>(c: *mut c_void, _np: u8, enter: *mut u8, term: *mut u8) -> c_int {
-    guard(inst::<M>(c), "fmi3CompletedIntegratorStep", |i| {
-        i.only("fmi3CompletedIntegratorStep", Interface::ModelExchange)?;
-        if enter.is_null() || term.is_null() {
-            return Err(i.fail("fmi3CompletedIntegratorStep: a null output argument"));
-        }
-        *enter = i.completed_integrator_step()? as u8;
-        *term = 0;
-        Ok(Status::Ok)
-    }) as c_int
+    common::completed_integrator_step::<M, _>(c, "fmi3CompletedIntegratorStep", enter, term, 1, 0)
 }
 
 pub unsafe fn set_time<M: Model>(c: *mut c_void, t: f64) -> c_int {
-    guard(inst::<M>(c), "fmi3SetTime", |i| {
-        i.only("fmi3SetTime", Interface::ModelExchange)?;
-        st(i.set_time(t))
-    }) as c_int
+    common::set_time::<M>(c, "fmi3SetTime", t)
 }
 
 pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, x: *const f64, nx: usize) -> c_int {
-    guard(inst::<M>(c), "fmi3SetContinuousStates", |i| {
-        i.only("fmi3SetContinuousStates", Interface::ModelExchange)?;
-        let x = c_slice(x, nx).ok_or_else(|| i.fail("fmi3SetContinuousStates: continuousStates is null"))?;
-        st(i.set_states(x))
-    }) as c_int
-}
-
-unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        i.only(fname, Interface::ModelExchange)?;
-        let x = c_slice_mut(x, nx).ok_or_else(|| i.fail(format!("{fname}: array is null")))?;
-        st(f(i, fname, x))
-    }) as c_int
+    common::set_continuous_states::<M>(c, "fmi3SetContinuousStates", "continuousStates", x, nx)
 }
 
 pub unsafe fn get_derivatives<M: Model>(c: *mut c_void, dx: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi3GetContinuousStateDerivatives", dx, nx, Instance::get_derivatives)
+    common::vector::<M>(c, "fmi3GetContinuousStateDerivatives", dx, nx, Instance::get_derivatives)
 }
 pub unsafe fn get_continuous_states<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi3GetContinuousStates", x, nx, Instance::get_states)
+    common::vector::<M>(c, "fmi3GetContinuousStates", x, nx, Instance::get_states)
 }
 pub unsafe fn get_nominals<M: Model>(c: *mut c_void, x: *mut f64, nx: usize) -> c_int {
-    vector::<M>(c, "fmi3GetNominalsOfContinuousStates", x, nx, Instance::get_nominals)
+    common::vector::<M>(c, "fmi3GetNominalsOfContinuousStates", x, nx, Instance::get_nominals)
 }
 
 pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, _z: *mut f64, ni: usize) -> c_int {
-    guard(inst::<M>(c), "fmi3GetEventIndicators", |i| {
-        i.only("fmi3GetEventIndicators", Interface::ModelExchange)?;
-        if ni != 0 {
-            return Err(i.fail(format!("fmi3GetEventIndicators: nEventIndicators = {ni}, but this model has none")));
-        }
-        Ok(Status::Ok)
-    }) as c_int
+    common::get_event_indicators::<M>(c, "fmi3GetEventIndicators", "nEventIndicators", ni)
 }
 
 pub unsafe fn get_number_of<M: Model>(c: *mut c_void, fname: &str, n: *mut usize, states: bool) -> c_int {

@@ -11,6 +11,7 @@
 //! internal slots), so FMU states are plain copies of it; a model's own struct holds only
 //! caches derived from parameters, rebuilt by [`Model::prepare`].
 
+mod common;
 pub mod fmi2;
 pub mod fmi3;
 mod instance;
