@@ -8,7 +8,7 @@
 //! actuators received this sample (what an estimator tracks). The same object runs in the
 //! simulated loop and builds the matrix, so the two cannot describe different controllers.
 
-use crate::native::{observed_states, pick, Law};
+use crate::native::{observed_states, pick, sampled, Law, Sampled};
 use nalgebra::{DMatrix, DVector};
 use suspension_models::{Design, PlantSpec};
 
@@ -32,16 +32,7 @@ pub fn axle_map() -> DMatrix<f64> {
 
 impl LinearPlant {
     pub fn new(spec: &PlantSpec, ts: f64) -> Result<LinearPlant, String> {
-        let outs = spec.outputs();
-        let find = |n: &str| outs.iter().position(|o| o == n).ok_or_else(|| format!("the plant has no output '{n}'"));
-        let rows = [find("z")?, find("zddot")?];
-        if spec.m() != 4 {
-            return Err(format!("the plant has {} inputs; the loop drives 4", spec.m()));
-        }
-        let (n, m) = (spec.n(), spec.m());
-        let flat = |x: &[Vec<f64>]| x.iter().flatten().copied().collect::<Vec<f64>>();
-        let (ad, bd) = suspension_models::linalg::zoh(&flat(&spec.a), &flat(&spec.b), n, m, ts);
-        let (c, d) = (flat(&spec.c), flat(&spec.d));
+        let Sampled { ad, bd, c, d, n, m, rows } = sampled(spec, ts)?;
         let kept = observed_states(&ad, &c, n, &rows);
         let all_n: Vec<usize> = (0..n).collect();
         let all_m: Vec<usize> = (0..m).collect();

@@ -125,6 +125,33 @@ pub fn observed_states(ad: &[f64], c: &[f64], n: usize, rows: &[usize]) -> Vec<u
     (0..n).filter(|&i| keep[i]).collect()
 }
 
+/// The plant as the closed loop drives it: sampled by ZOH at `ts` (row-major `ad`, `bd`),
+/// `c` and `d` as given, and the rows of its outputs z and zddot.
+pub struct Sampled {
+    pub ad: Vec<f64>,
+    pub bd: Vec<f64>,
+    pub c: Vec<f64>,
+    pub d: Vec<f64>,
+    pub n: usize,
+    pub m: usize,
+    /// rows of z and zddot in C and D
+    pub rows: [usize; 2],
+}
+
+/// Refuses a plant without outputs z and zddot or without the loop's 4 inputs.
+pub fn sampled(plant: &PlantSpec, ts: f64) -> Result<Sampled, String> {
+    let outputs = plant.outputs();
+    let find = |name: &str| outputs.iter().position(|o| o == name).ok_or_else(|| format!("the plant has no output '{name}' (outputs: {})", outputs.join(", ")));
+    let rows = [find("z")?, find("zddot")?];
+    if plant.m() != 4 {
+        return Err(format!("the plant has {} inputs; the closed loop drives 4 (u_fr, u_fl, u_rr, u_rl)", plant.m()));
+    }
+    let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+    let (n, m) = (plant.n(), plant.m());
+    let (ad, bd) = suspension_models::linalg::zoh(&flat(&plant.a), &flat(&plant.b), n, m, ts);
+    Ok(Sampled { ad, bd, c: flat(&plant.c), d: flat(&plant.d), n, m, rows })
+}
+
 /// Rows `rs` and columns `cs` of a row-major matrix with `cols` columns.
 pub fn pick(src: &[f64], cols: usize, rs: &[usize], cs: &[usize]) -> Vec<f64> {
     rs.iter().flat_map(|&r| cs.iter().map(move |&k| src[r * cols + k])).collect()
@@ -179,18 +206,9 @@ impl Law for PidLaw<'_> {
 
 impl NativeLoop {
     pub fn new(plant: &PlantSpec, road: &RoadParams, delay: usize) -> Result<NativeLoop, String> {
-        let outputs = plant.outputs();
-        let find = |name: &str| outputs.iter().position(|o| o == name).ok_or_else(|| format!("the plant has no output '{name}' (outputs: {})", outputs.join(", ")));
-        let (iz, ia) = (find("z")?, find("zddot")?);
-        if plant.m() != 4 {
-            return Err(format!("the plant has {} inputs; the closed loop drives 4 (u_fr, u_fl, u_rr, u_rl)", plant.m()));
-        }
-        let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
-        let (a, b) = (flat(&plant.a), flat(&plant.b));
-        let dmat = flat(&plant.d);
-        let feedthrough = dmat.iter().any(|&x| x != 0.0);
-        let (ad, bd) = suspension_models::linalg::zoh(&a, &b, plant.n(), plant.m(), road.ts);
-        let (lti, kept) = observed(&ad, &bd, &flat(&plant.c), &dmat, plant.n(), plant.m(), &[iz, ia]);
+        let s = sampled(plant, road.ts)?;
+        let feedthrough = s.d.iter().any(|&x| x != 0.0);
+        let (lti, kept) = observed(&s.ad, &s.bd, &s.c, &s.d, s.n, s.m, &s.rows);
         let nr = lti.ad.rows;
 
         if delay == 0 && feedthrough {
