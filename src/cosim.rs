@@ -125,10 +125,7 @@ pub struct System {
     design: Option<(usize, Vec<(u32, VarType)>)>,
     pub h: f64,
     pub samples: usize,
-    jacobi: bool,
     replay: Replay,
-    /// no component skipped (the `skip` of [`perform`] when not replaying)
-    none: Vec<bool>,
 }
 
 /// Recorded outputs of the input-free components (see the module documentation).
@@ -233,8 +230,7 @@ impl System {
             }
         };
         let conns = strict;
-        let jacobi = spec.order == "jacobi";
-        let (exchange, step, slot) = schedule(&comps, &order, &conns, jacobi);
+        let (exchange, step, slot) = schedule(&comps, &order, &conns, spec.order == "jacobi");
         let probe = |name: &str| -> Result<Probe, LoadError> {
             if let Some(i) = spec.connections.iter().position(|c| c.from == name || c.to == name) {
                 return Ok(Probe::Conn(slot[i]));
@@ -282,7 +278,6 @@ impl System {
             order,
             exchange,
             step,
-            none: vec![false; replay.sources.len()],
             eval_probes,
             eval_missing,
             outputs,
@@ -290,7 +285,6 @@ impl System {
             design,
             h: spec.step,
             samples: (spec.stop / spec.step).round() as usize,
-            jacobi,
             replay,
         })
     }
@@ -298,14 +292,23 @@ impl System {
     /// The components the next evaluation replays instead of stepping (empty until one
     /// evaluation has run to the end; see the module documentation).
     pub fn replayed(&self) -> Vec<&str> {
-        let ready = self.replay.valid == Some((self.h.to_bits(), self.samples));
+        let ready = self.replay_ready();
         self.comps.iter().zip(&self.replay.sources).filter(|(_, &r)| r && ready).map(|(c, _)| c.name.as_str()).collect()
+    }
+
+    /// A complete recording for this step and length exists.
+    fn replay_ready(&self) -> bool {
+        self.replay.valid == Some(self.replay_key())
+    }
+
+    fn replay_key(&self) -> (u64, usize) {
+        (self.h.to_bits(), self.samples)
     }
 
     /// FMI calls the master makes per communication step of an evaluation (gets, sets and
     /// doSteps; Model Exchange components count their integrator's calls as none).
     pub fn calls_per_step(&self) -> usize {
-        let replaying = self.replay.valid == Some((self.h.to_bits(), self.samples));
+        let replaying = self.replay_ready();
         let skip = |c: usize| replaying && self.replay.sources[c];
         self.exchange
             .iter()
@@ -379,7 +382,7 @@ impl System {
         }
         // Jacobi: the connections carry zeros into the first step, as in fmpy.ssp
         self.buf.fill(0.0);
-        perform(&self.exchange, &mut self.comps, &mut self.buf, &self.none, 0.0, self.h, true)?;
+        perform(&self.exchange, &mut self.comps, &mut self.buf, None, 0.0, self.h, true)?;
         for c in &mut self.comps {
             c.slave.exit_init()?;
             if let Some(me) = c.me.as_mut() {
@@ -393,13 +396,13 @@ impl System {
 
     /// The communication point t: the exchange ops (replayed components skipped).
     fn exchange(&mut self, t: f64, replaying: bool) -> Result<(), EvalError> {
-        let skip = if replaying { &self.replay.sources } else { &self.none };
+        let skip = replaying.then_some(&self.replay.sources[..]);
         perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.h, false)
     }
 
     /// Every component from t to t + h (Jacobi: with the exchange around it).
     fn advance(&mut self, t: f64, replaying: bool) -> Result<(), EvalError> {
-        let skip = if replaying { &self.replay.sources } else { &self.none };
+        let skip = replaying.then_some(&self.replay.sources[..]);
         perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.h, false)
     }
 
@@ -409,9 +412,9 @@ impl System {
             return Err(EvalError::Solver(format!("this system cannot be evaluated: {}", self.eval_missing)));
         };
         self.initialize(Some(design), &[])?;
-        let key = (self.h.to_bits(), self.samples);
-        let replaying = self.replay.valid == Some(key);
-        let recording = !replaying && !self.replay.conns.is_empty() && !self.jacobi;
+        let replaying = self.replay_ready();
+        // replay_plan leaves nothing to record under Jacobi
+        let recording = !replaying && !self.replay.conns.is_empty();
         if recording {
             self.replay.valid = None;
             self.replay.table.clear();
@@ -455,7 +458,7 @@ impl System {
             self.advance(t, replaying)?;
         }
         if recording && tr.unstable_at.is_none() {
-            self.replay.valid = Some(key);
+            self.replay.valid = Some(self.replay_key());
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
         Ok(tr)
@@ -554,11 +557,12 @@ fn schedule(comps: &[Component], order: &[usize], conns: &[(usize, u32, usize, u
 
 /// Carries out `ops` at t (components marked in `skip` neither read nor advanced; no events
 /// during initialisation).
-fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: &[bool], t: f64, h: f64, init: bool) -> Result<(), EvalError> {
+fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: Option<&[bool]>, t: f64, h: f64, init: bool) -> Result<(), EvalError> {
+    let skipped = |c: usize| skip.is_some_and(|s| s[c]);
     for op in ops {
         match op {
             Op::Get { comp, vrs, at } => {
-                if !skip[*comp] {
+                if !skipped(*comp) {
                     comps[*comp].slave.get_real(vrs, &mut buf[*at..*at + vrs.len()])?;
                 }
             }
@@ -590,7 +594,7 @@ fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: &[bool], 
             Op::Advance { comp } => {
                 let c = &mut comps[*comp];
                 match c.me.as_mut() {
-                    None if skip[*comp] => {}
+                    None if skipped(*comp) => {}
                     None => c.slave.do_step(t, h)?,
                     Some(me) => integrate(c.slave.as_mut(), me, t, t + h)?,
                 }
