@@ -1,7 +1,7 @@
 //! The entry points FMI 2.0 and FMI 3.0 share but for their names and C types: each
 //! standard's file passes its function name (for messages) and converts its arguments.
 
-use crate::instance::{c_slice, c_slice_mut, guard, no_panic, Instance, Interface, Status};
+use crate::instance::{c_slice, c_slice_mut, guard, no_panic, Core, Instance, Interface, Status};
 use crate::Model;
 use std::ffi::{c_char, c_int, c_void, CStr};
 
@@ -98,6 +98,84 @@ pub unsafe fn get_event_indicators<M: Model>(c: *mut c_void, fname: &str, arg: &
         i.only(fname, Interface::ModelExchange)?;
         if ni != 0 {
             return Err(i.fail(format!("{fname}: {arg} = {ni}, but this model has no event indicators")));
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+// FMU states, named after the function the host called.
+
+pub unsafe fn get_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        if state.is_null() {
+            return Err(i.fail(format!("{fname}: FMUstate is null")));
+        }
+        let snap = i.snapshot();
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
+        } else {
+            *(*state as *mut Core) = snap;
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        if state.is_null() {
+            return Err(i.fail(format!("{fname}: FMUstate is null")));
+        }
+        let core = (*(state as *const Core)).clone();
+        st(i.restore(&core, fname))
+    }) as c_int
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Core));
+            *state = std::ptr::null_mut();
+        }
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(c: *mut c_void, state: *mut c_void, size: *mut usize, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        if state.is_null() || size.is_null() {
+            return Err(i.fail(format!("{fname}: FMUstate or size is null")));
+        }
+        *size = i.serialize(&*(state as *const Core)).len();
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, buf: *mut c_char, size: usize, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        if state.is_null() {
+            return Err(i.fail(format!("{fname}: FMUstate is null")));
+        }
+        let bytes = i.serialize(&*(state as *const Core));
+        if bytes.len() != size {
+            return Err(i.fail(format!("{fname}: size = {size}, but the state needs {} bytes", bytes.len())));
+        }
+        let out = c_slice_mut(buf as *mut u8, size).ok_or_else(|| i.fail(format!("{fname}: serializedState is null")))?;
+        out.copy_from_slice(&bytes);
+        Ok(Status::Ok)
+    }) as c_int
+}
+
+pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, buf: *const c_char, size: usize, state: *mut *mut c_void, fname: &str) -> c_int {
+    guard(inst::<M>(c), fname, |i| {
+        let bytes = c_slice(buf as *const u8, size).ok_or_else(|| i.fail(format!("{fname}: serializedState is null")))?;
+        if state.is_null() {
+            return Err(i.fail(format!("{fname}: FMUstate is null")));
+        }
+        let core = i.deserialize(bytes, fname)?;
+        if (*state).is_null() {
+            *state = Box::into_raw(Box::new(core)) as *mut c_void;
+        } else {
+            *(*state as *mut Core) = core;
         }
         Ok(Status::Ok)
     }) as c_int

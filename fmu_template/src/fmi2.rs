@@ -1,7 +1,7 @@
 //! FMI 2.0 C functions, generic over the model; [`crate::export_fmu!`] exports them by name.
 #![allow(clippy::missing_safety_doc, non_snake_case)]
 
-use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Core, Instance, Interface, Mode, Status};
+use crate::instance::{c_slice, c_slice_mut, get_values, guard, no_panic, set_values, resource_dir, Instance, Interface, Mode, Status};
 use crate::common::{self, cstr, inst, st};
 use crate::{Model, Type};
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -169,100 +169,23 @@ pub unsafe fn no_strings<M: Model>(c: *mut c_void, fname: &str, n: usize) -> c_i
     }) as c_int
 }
 
-// FMU states: one implementation for both standards, named after the function the host called.
-pub(crate) unsafe fn state_get_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        if state.is_null() {
-            return Err(i.fail(format!("{fname}: FMUstate is null")));
-        }
-        let snap = i.snapshot();
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snap)) as *mut c_void;
-        } else {
-            *(*state as *mut Core) = snap;
-        }
-        Ok(Status::Ok)
-    }) as c_int
-}
-
-pub(crate) unsafe fn state_set_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        if state.is_null() {
-            return Err(i.fail(format!("{fname}: FMUstate is null")));
-        }
-        let core = (*(state as *const Core)).clone();
-        st(i.restore(&core, fname))
-    }) as c_int
-}
-
-pub(crate) unsafe fn state_free_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |_| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Core));
-            *state = std::ptr::null_mut();
-        }
-        Ok(Status::Ok)
-    }) as c_int
-}
-
-pub(crate) unsafe fn state_serialized_fmu_state_size<M: Model>(c: *mut c_void, state: *mut c_void, size: *mut usize, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        if state.is_null() || size.is_null() {
-            return Err(i.fail(format!("{fname}: FMUstate or size is null")));
-        }
-        *size = i.serialize(&*(state as *const Core)).len();
-        Ok(Status::Ok)
-    }) as c_int
-}
-
-pub(crate) unsafe fn state_serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, buf: *mut c_char, size: usize, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        if state.is_null() {
-            return Err(i.fail(format!("{fname}: FMUstate is null")));
-        }
-        let bytes = i.serialize(&*(state as *const Core));
-        if bytes.len() != size {
-            return Err(i.fail(format!("{fname}: size = {size}, but the state needs {} bytes", bytes.len())));
-        }
-        let out = c_slice_mut(buf as *mut u8, size).ok_or_else(|| i.fail(format!("{fname}: serializedState is null")))?;
-        out.copy_from_slice(&bytes);
-        Ok(Status::Ok)
-    }) as c_int
-}
-
-pub(crate) unsafe fn state_deserialize_fmu_state<M: Model>(c: *mut c_void, buf: *const c_char, size: usize, state: *mut *mut c_void, fname: &str) -> c_int {
-    guard(inst::<M>(c), fname, |i| {
-        let bytes = c_slice(buf as *const u8, size).ok_or_else(|| i.fail(format!("{fname}: serializedState is null")))?;
-        if state.is_null() {
-            return Err(i.fail(format!("{fname}: FMUstate is null")));
-        }
-        let core = i.deserialize(bytes, fname)?;
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(core)) as *mut c_void;
-        } else {
-            *(*state as *mut Core) = core;
-        }
-        Ok(Status::Ok)
-    }) as c_int
-}
-
 pub unsafe fn get_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    state_get_fmu_state::<M>(c, state, "fmi2GetFMUstate")
+    common::get_fmu_state::<M>(c, state, "fmi2GetFMUstate")
 }
 pub unsafe fn set_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void) -> c_int {
-    state_set_fmu_state::<M>(c, state, "fmi2SetFMUstate")
+    common::set_fmu_state::<M>(c, state, "fmi2SetFMUstate")
 }
 pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    state_free_fmu_state::<M>(c, state, "fmi2FreeFMUstate")
+    common::free_fmu_state::<M>(c, state, "fmi2FreeFMUstate")
 }
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
-    state_serialized_fmu_state_size::<M>(c, state, size, "fmi2SerializedFMUstateSize")
+    common::serialized_fmu_state_size::<M>(c, state, size, "fmi2SerializedFMUstateSize")
 }
 pub unsafe fn serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, buf: *mut c_char, size: usize) -> c_int {
-    state_serialize_fmu_state::<M>(c, state, buf, size, "fmi2SerializeFMUstate")
+    common::serialize_fmu_state::<M>(c, state, buf, size, "fmi2SerializeFMUstate")
 }
 pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, buf: *const c_char, size: usize, state: *mut *mut c_void) -> c_int {
-    state_deserialize_fmu_state::<M>(c, buf, size, state, "fmi2DeSerializeFMUstate")
+    common::deserialize_fmu_state::<M>(c, buf, size, state, "fmi2DeSerializeFMUstate")
 }
 
 pub unsafe fn get_directional_derivative<M: Model>(c: *mut c_void, u: *const u32, nu: usize, k: *const u32, nk: usize, dk: *const f64, du: *mut f64) -> c_int {

@@ -152,22 +152,22 @@ pub unsafe fn get_variable_dependencies<M: Model>(c: *mut c_void, vr: u32, ed: *
 }
 
 pub unsafe fn get_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    crate::fmi2::state_get_fmu_state::<M>(c, state, "fmi3GetFMUState")
+    common::get_fmu_state::<M>(c, state, "fmi3GetFMUState")
 }
 pub unsafe fn set_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void) -> c_int {
-    crate::fmi2::state_set_fmu_state::<M>(c, state, "fmi3SetFMUState")
+    common::set_fmu_state::<M>(c, state, "fmi3SetFMUState")
 }
 pub unsafe fn free_fmu_state<M: Model>(c: *mut c_void, state: *mut *mut c_void) -> c_int {
-    crate::fmi2::state_free_fmu_state::<M>(c, state, "fmi3FreeFMUState")
+    common::free_fmu_state::<M>(c, state, "fmi3FreeFMUState")
 }
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: *mut c_void, state: *mut c_void, size: *mut usize) -> c_int {
-    crate::fmi2::state_serialized_fmu_state_size::<M>(c, state, size, "fmi3SerializedFMUStateSize")
+    common::serialized_fmu_state_size::<M>(c, state, size, "fmi3SerializedFMUStateSize")
 }
 pub unsafe fn serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, b: *mut u8, size: usize) -> c_int {
-    crate::fmi2::state_serialize_fmu_state::<M>(c, state, b as *mut c_char, size, "fmi3SerializeFMUState")
+    common::serialize_fmu_state::<M>(c, state, b as *mut c_char, size, "fmi3SerializeFMUState")
 }
 pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, b: *const u8, size: usize, state: *mut *mut c_void) -> c_int {
-    crate::fmi2::state_deserialize_fmu_state::<M>(c, b as *const c_char, size, state, "fmi3DeserializeFMUState")
+    common::deserialize_fmu_state::<M>(c, b as *const c_char, size, state, "fmi3DeserializeFMUState")
 }
 
 #[allow(clippy::too_many_arguments)]
