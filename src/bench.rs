@@ -90,11 +90,12 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
     println!("  native path      {n_us:>10.1} us");
     println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
     println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
+    let replayed = c2.replayed();
     println!(
         "  FMI calls alone  {floor_us:>10.1} us   ({calls} calls per step x {} steps, each an empty fmi2GetReal: {:.1} ns; replayed: {})",
         c2.samples,
         floor_us * 1e3 / (calls * c2.samples) as f64,
-        if c2.replayed().is_empty() { "nothing".to_string() } else { c2.replayed().join(", ") }
+        if replayed.is_empty() { "nothing".to_string() } else { replayed.join(", ") }
     );
     if let Some(dir) = against {
         let o_us = median(to);

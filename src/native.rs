@@ -159,8 +159,10 @@ pub fn pick(src: &[f64], cols: usize, rs: &[usize], cs: &[usize]) -> Vec<f64> {
 
 /// The observed part of the discrete system, which halves the work per step for the
 /// surrogate. Outputs come back in `rows` order.
-fn observed(ad: &[f64], bd: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, rows: &[usize]) -> (DiscreteLti, Vec<usize>) {
+fn observed(s: &Sampled) -> (DiscreteLti, Vec<usize>) {
     use suspension_models::linalg::Sparse;
+    let Sampled { ad, bd, c, d, n, m, rows } = s;
+    let (n, m, rows) = (*n, *m, &rows[..]);
     let idx = observed_states(ad, c, n, rows);
     let all_u: Vec<usize> = (0..m).collect();
     let k = idx.len();
@@ -208,7 +210,7 @@ impl NativeLoop {
     pub fn new(plant: &PlantSpec, road: &RoadParams, delay: usize) -> Result<NativeLoop, String> {
         let s = sampled(plant, road.ts)?;
         let feedthrough = s.d.iter().any(|&x| x != 0.0);
-        let (lti, kept) = observed(&s.ad, &s.bd, &s.c, &s.d, s.n, s.m, &s.rows);
+        let (lti, kept) = observed(&s);
         let nr = lti.ad.rows;
 
         if delay == 0 && feedthrough {

@@ -306,8 +306,7 @@ impl Model for Controller {
     }
 
     fn outputs(&mut self, v: &mut Values, t: f64) {
-        let (f, cost) = self.with_params(v, |v, d, ts, delay| (self.effort(v, d, ts, delay, t), d.cost_percent()));
-        let (sf, sr) = f;
+        let ((sf, sr), cost) = self.with_params(v, |v, d, ts, delay| (self.effort(v, d, ts, delay, t), d.cost_percent()));
         for (i, u) in self.u.iter().enumerate() {
             let s = if i < 2 { sf } else { sr };
             v.set(*u, s + v.get(self.d[i]));

@@ -199,8 +199,7 @@ pub struct Plant {
     zoh: Vec<(u64, DiscreteLti)>,
     /// Model Exchange instance: der(x_*) are needed at every output evaluation
     me: bool,
-    /// scratch copies of x and u, so that no step allocates
-    /// scratch: next state or derivatives; outputs
+    /// scratch for the next state (or the derivatives) and the outputs, so that no step allocates
     sx: Vec<f64>,
     sy: Vec<f64>,
 }
