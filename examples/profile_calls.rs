@@ -2,7 +2,7 @@
 //! per-call floor: `profile_calls [MODEL] [get0|get1|get|set|step|stepget] [N]`, e.g.
 //! valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*profile_calls::measured*' \
 //!     target/release/examples/profile_calls SuspensionController set 10000
-use codesign::fmu::{Fmu, Kind};
+use codesign::master::{Fmu, Kind};
 use std::time::Instant;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -13,8 +13,8 @@ fn main() {
     let mut s = f.instantiate("x", Kind::CoSimulation, false).unwrap();
     s.enter_init(0.0, Some(1e9), None).unwrap();
     s.exit_init().unwrap();
-    let outs: Vec<u32> = f.md.variables.iter().filter(|v| v.causality == "output").map(|v| v.vr).collect();
-    let ins: Vec<u32> = f.md.variables.iter().filter(|v| v.causality == "input").map(|v| v.vr).collect();
+    let outs: Vec<u32> = f.md.variables.iter().filter(|v| v.causality == codesign::master::Causality::Output).map(|v| v.vr).collect();
+    let ins: Vec<u32> = f.md.variables.iter().filter(|v| v.causality == codesign::master::Causality::Input).map(|v| v.vr).collect();
     let mut o = vec![0.0; outs.len()];
     let iv = vec![0.0; ins.len()];
     let t = Instant::now();
@@ -22,7 +22,7 @@ fn main() {
     println!("{name} {op}: {:.1} ns", t.elapsed().as_secs_f64() / n as f64 * 1e9);
 }
 #[inline(never)]
-fn measured(s: &mut dyn codesign::fmu::Slave, op: &str, n: usize, outs: &[u32], o: &mut [f64], ins: &[u32], iv: &[f64]) {
+fn measured(s: &mut dyn codesign::master::Slave, op: &str, n: usize, outs: &[u32], o: &mut [f64], ins: &[u32], iv: &[f64]) {
     let mut tt = 0.0;
     for _ in 0..n {
         match op {

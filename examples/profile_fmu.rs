@@ -2,7 +2,7 @@
 //! valgrind --tool=callgrind --collect-atstart=no --toggle-collect="*profile_fmu::measured*" target/release/examples/profile_fmu target/fmu [N]
 fn main() {
     let dir = std::path::PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "target/fmu".into()));
-    let mut lp = codesign::bench::default_system(&dir, 2).unwrap();
+    let mut lp = codesign::evaluate::fmu::FmuLoop::default_system(&dir, 2).unwrap();
     let d = codesign::bench::designs()[1];
     lp.run(&d, false).unwrap(); // warm-up: road synthesis, ZOH
     let n: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(1);
@@ -12,7 +12,7 @@ fn main() {
 }
 
 #[inline(never)]
-fn measured(lp: &mut codesign::cosim::System, d: &suspension_models::Design) {
+fn measured(lp: &mut codesign::evaluate::fmu::FmuLoop, d: &suspension_models::Design) {
     let m = lp.run(d, false).unwrap().metrics;
     println!("{m:?}");
 }

@@ -1,5 +1,5 @@
 //! Where the native loop's time goes (a development aid; `codesign bench` is the benchmark).
-use codesign::native::NativeLoop;
+use codesign::evaluate::native::NativeLoop;
 use std::time::Instant;
 use suspension_models::linalg::DiscreteLti;
 use suspension_models::{Design, PlantSpec};

@@ -3,10 +3,10 @@
 //! rounds, medians), the FMI calls of an evaluation alone (empty gets), and pool throughput
 //! with 1 and 2 threads (alternated batches).
 
-use crate::cosim::System;
-use crate::system::SystemSpec;
-use crate::native::NativeLoop;
-use crate::pool::{Evaluate, Factory, Pool};
+use crate::evaluate::fmu::FmuLoop;
+use crate::evaluate::native::NativeLoop;
+use crate::evaluate::pool::{Factory, Pool, PoolError};
+use crate::evaluate::{EvalError, Evaluate, LoopError};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -26,9 +26,17 @@ pub fn designs() -> Vec<Design> {
     ]
 }
 
-/// The default system over the FMUs in `dir` (FMI `version`).
-pub fn default_system(dir: &Path, version: u8) -> Result<System, String> {
-    System::from_spec(&SystemSpec::default_system(dir, version)).map_err(|e| e.to_string())
+/// Why the benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+    #[error(transparent)]
+    Pool(#[from] PoolError),
+    #[error(transparent)]
+    Fmi(#[from] fmi_master::FmiError),
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -44,7 +52,7 @@ const BURST: usize = 3;
 /// Alternated batches per thread count.
 const POOL_ROUNDS: usize = 5;
 
-fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), String> {
+fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), EvalError> {
     for i in 0..BURST {
         let t = Instant::now();
         e.evaluate(d)?;
@@ -56,11 +64,11 @@ fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), 
 }
 
 /// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
-pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(), String> {
+pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(), BenchError> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
-    let (mut c2, mut c3) = (default_system(fmu_dir, 2)?, default_system(fmu_dir, 3)?);
-    let mut other = against.map(|d| default_system(d, 2)).transpose()?;
+    let (mut c2, mut c3) = (FmuLoop::default_system(fmu_dir, 2)?, FmuLoop::default_system(fmu_dir, 3)?);
+    let mut other = against.map(|d| FmuLoop::default_system(d, 2)).transpose()?;
     // warm-up: caches (ZOH, road) and page faults
     for e in [&mut native as &mut dyn Evaluate, &mut c2, &mut c3] {
         e.evaluate(&designs[0])?;
@@ -69,7 +77,8 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
         o.evaluate(&designs[0])?;
     }
     // the calls alone: as many empty gets as an evaluation makes calls
-    let calls = c2.calls_per_step();
+    let calls = c2.system().calls_per_step();
+    let samples = c2.system().samples();
     let (mut tn, mut t2, mut t3, mut to, mut tf) = (vec![], vec![], vec![], vec![], vec![]);
     for r in 0..rounds {
         let d = &designs[r % designs.len()];
@@ -80,8 +89,8 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
             time_us(o, d, &mut to)?;
         }
         let t = Instant::now();
-        for _ in 0..calls * c2.samples {
-            c2.empty_call(0).map_err(|e| e.to_string())?;
+        for _ in 0..calls * samples {
+            c2.system_mut().empty_call(0)?;
         }
         tf.push(t.elapsed().as_secs_f64() * 1e6);
     }
@@ -90,11 +99,11 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
     println!("  native path      {n_us:>10.1} us");
     println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
     println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
-    let replayed = c2.replayed();
+    let replayed = c2.system().replayed();
     println!(
         "  FMI calls alone  {floor_us:>10.1} us   ({calls} calls per step x {} steps, each an empty fmi2GetReal: {:.1} ns; replayed: {})",
-        c2.samples,
-        floor_us * 1e3 / (calls * c2.samples) as f64,
+        samples,
+        floor_us * 1e3 / (calls * samples) as f64,
         if replayed.is_empty() { "nothing".to_string() } else { replayed.join(", ") }
     );
     if let Some(dir) = against {
@@ -108,10 +117,10 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
     let pools = [1, 2]
         .map(|threads| {
             let dir = fmu_dir.clone();
-            let factory: Factory = Arc::new(move |_| Ok(Box::new(default_system(&dir, 2)?) as Box<dyn Evaluate>));
+            let factory: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, 2)?) as Box<dyn Evaluate>));
             let pool = Pool::new(threads, factory)?;
             pool.map(&batch[..threads]); // warm-up: each worker's road recording
-            Ok::<_, String>(pool)
+            Ok::<_, BenchError>(pool)
         });
     let pools: Vec<Pool> = pools.into_iter().collect::<Result<_, _>>()?;
     let mut per_s = [vec![], vec![]];

@@ -3,9 +3,22 @@
 //! under 1 MB), `<Model>_in.csv` (inputs, one row per communication step) and
 //! `<Model>_ref.opt` (StartTime, StopTime, StepSize, RelTol).
 
-use crate::run::{run, RunOptions};
+use fmi_master::run::{csv, run, write, RunError, RunOptions, WriteError};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
+
+/// Why the cross-check files could not be written; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum CrosscheckError {
+    #[error("cannot copy {from} to {to}: {source}")]
+    Copy { from: PathBuf, to: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Run(#[from] RunError),
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    #[error("{path}: {size} bytes, over the cross-check limit of 1 MB")]
+    TooLarge { path: PathBuf, size: u64 },
+}
 
 const STEP: f64 = 1e-3;
 
@@ -42,15 +55,16 @@ fn cases() -> Vec<Case> {
     ]
 }
 
-pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, CrosscheckError> {
     let mut written = vec![];
     for v in [2, 3] {
         for (model, stop, every, inputs) in cases() {
             let dir = out.join(format!("fmi{v}")).join(model);
-            std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
             let fmu = dir.join(format!("{model}.fmu"));
             let src = fmu_dir.join(format!("fmi{v}")).join(format!("{model}.fmu"));
-            std::fs::copy(&src, &fmu).map_err(|e| format!("cannot copy {}: {e}", src.display()))?;
+            let copy_err = |source| CrosscheckError::Copy { from: src.clone(), to: fmu.clone(), source };
+            std::fs::create_dir_all(&dir).map_err(copy_err)?;
+            std::fs::copy(&src, &fmu).map_err(copy_err)?;
             let n = (stop / STEP).round() as usize;
             let input = if inputs.is_empty() {
                 None
@@ -60,7 +74,7 @@ pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
                 let mut named: Vec<(&str, &[f64])> = vec![("time", &t)];
                 named.extend(inputs.iter().zip(&cols).map(|((n, _), c)| (*n, c.as_slice())));
                 let p = dir.join(format!("{model}_in.csv"));
-                crate::plot::write(&p, &crate::plot::csv(&named))?;
+                write(&p, &csv(&named))?;
                 written.push(p.clone());
                 Some(p)
             };
@@ -70,13 +84,13 @@ pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
             let mut kept: Vec<&str> = vec![lines[0]];
             kept.extend(lines[1..].iter().enumerate().filter(|(i, _)| i % every == 0 || *i == lines.len() - 2).map(|(_, l)| *l));
             let refp = dir.join(format!("{model}_ref.csv"));
-            crate::plot::write(&refp, &(kept.join("\n") + "\n"))?;
+            write(&refp, &(kept.join("\n") + "\n"))?;
             let size = std::fs::metadata(&refp).map(|m| m.len()).unwrap_or(0);
             if size > 1 << 20 {
-                return Err(format!("{}: {size} bytes, over the cross-check limit of 1 MB", refp.display()));
+                return Err(CrosscheckError::TooLarge { path: refp, size });
             }
             let opt = dir.join(format!("{model}_ref.opt"));
-            crate::plot::write(&opt, &format!("StartTime, 0.0\nStopTime, {stop:?}\nStepSize, {STEP:?}\nRelTol, 1e-4\n"))?;
+            write(&opt, &format!("StartTime, 0.0\nStopTime, {stop:?}\nStepSize, {STEP:?}\nRelTol, 1e-4\n"))?;
             written.extend([fmu, refp, opt]);
         }
     }

@@ -1,5 +1,5 @@
-//! `codesign fmu build`: builds the model libraries and writes the FMU archives;
-//! `codesign fmu descriptions`: the checked-in `modelDescription/` files.
+//! The project's FMUs as archives (`codesign fmu build` packages the libraries cargo built)
+//! and the checked-in `modelDescription/` files (`codesign fmu descriptions`).
 
 use fmu_template::{package, xml, ModelInfo};
 use std::path::{Path, PathBuf};
@@ -29,67 +29,39 @@ pub fn models(plant: &PlantSpec) -> Vec<Exported> {
     ]
 }
 
-/// The workspace this binary was built from (for `cargo build` of the FMU libraries).
-pub fn workspace_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+/// Why FMUs could not be written or descriptions checked; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error(transparent)]
+    Plant(#[from] suspension_models::plant::PlantError),
+    #[error(transparent)]
+    Package(#[from] fmu_template::package::PackageError),
+    #[error(transparent)]
+    Write(#[from] fmi_master::run::WriteError),
+    #[error("{}\nregenerate with: cargo run --release -- fmu descriptions", .0.join("\n"))]
+    Differ(Vec<String>),
 }
 
-fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace_dir().join("target"))
+/// The cdylib file name cargo gives crate `name` on this target (`libfmu_plant.so`, ...).
+pub fn library_file(crate_name: &str) -> String {
+    format!("{}{crate_name}{}", std::env::consts::DLL_PREFIX, std::env::consts::DLL_SUFFIX)
 }
 
-pub struct BuildOptions {
-    pub out: PathBuf,
-    pub plant: Option<PathBuf>,
-    /// Use libraries already built in this folder instead of running cargo.
-    pub lib_dir: Option<PathBuf>,
-}
-
-/// Builds the release libraries (unless `lib_dir` is given) and writes
-/// `out/fmi2/<Name>.fmu` and `out/fmi3/<Name>.fmu`; returns the archives written.
-pub fn build(opts: &BuildOptions) -> Result<Vec<PathBuf>, String> {
-    let plant = match &opts.plant {
-        Some(p) => PlantSpec::load(p)?,
-        None => PlantSpec::surrogate(),
-    };
-    let lib_dir = match &opts.lib_dir {
-        Some(d) => d.clone(),
-        None => {
-            cargo_build_release()?;
-            target_dir().join("release")
-        }
-    };
+/// Writes `out/fmi2/<Name>.fmu` and `out/fmi3/<Name>.fmu` for the three models with `plant`,
+/// from the libraries already built in `lib_dir`; returns the archives written.
+pub fn package(out: &Path, plant: &PlantSpec, lib_dir: &Path) -> Result<Vec<PathBuf>, ExportError> {
     let mut written = vec![];
-    for m in models(&plant) {
-        let lib = lib_dir.join(format!("lib{}.so", m.crate_name));
+    for m in models(plant) {
+        let library = lib_dir.join(library_file(m.crate_name));
         for v in [2u8, 3] {
-            let out = opts.out.join(format!("fmi{v}")).join(format!("{}.fmu", m.info.name));
-            package::write_fmu(&out, &m.info, v, &lib, &m.resources)?;
-            written.push(out);
+            let file = out.join(format!("fmi{v}")).join(format!("{}.fmu", m.info.name));
+            let binary = fmi_master::import::platform::binary(v, &m.info.name);
+            let contents = package::Contents { library: &library, binary: &binary, resources: &m.resources };
+            package::write_fmu(&file, &m.info, v, &contents)?;
+            written.push(file);
         }
     }
     Ok(written)
-}
-
-fn cargo_build_release() -> Result<(), String> {
-    let ws = workspace_dir();
-    if !ws.join("Cargo.toml").exists() {
-        return Err(format!(
-            "the source tree this binary was built from ({}) is gone, so the FMU libraries cannot be built: pass --lib-dir with the folder holding libfmu_plant.so, libfmu_controller.so and libfmu_road.so",
-            ws.display()
-        ));
-    }
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = std::process::Command::new(cargo)
-        // the whole workspace, so that features unify with the binary's own build
-        .args(["build", "--release", "--quiet", "--workspace", "--manifest-path"])
-        .arg(ws.join("Cargo.toml"))
-        .status()
-        .map_err(|e| format!("cannot run cargo to build the FMU libraries: {e}"))?;
-    if !status.success() {
-        return Err(format!("cargo build of the FMU libraries failed ({status})"));
-    }
-    Ok(())
 }
 
 /// (relative path, content) of every checked-in model description.
@@ -102,17 +74,15 @@ pub fn descriptions() -> Vec<(PathBuf, String)> {
     out
 }
 
-pub fn write_descriptions(dir: &Path) -> Result<(), String> {
+pub fn write_descriptions(dir: &Path) -> Result<(), ExportError> {
     for (rel, text) in descriptions() {
-        let p = dir.join(rel);
-        std::fs::create_dir_all(p.parent().unwrap()).map_err(|e| format!("{}: {e}", p.display()))?;
-        std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+        fmi_master::run::write(&dir.join(rel), &text)?;
     }
     Ok(())
 }
 
 /// Names every checked-in file that differs from what the code generates.
-pub fn check_descriptions(dir: &Path) -> Result<(), String> {
+pub fn check_descriptions(dir: &Path) -> Result<(), ExportError> {
     let mut bad = vec![];
     for (rel, text) in descriptions() {
         let p = dir.join(&rel);
@@ -128,6 +98,6 @@ pub fn check_descriptions(dir: &Path) -> Result<(), String> {
     if bad.is_empty() {
         Ok(())
     } else {
-        Err(format!("{}\nregenerate with: cargo run --release -- fmu descriptions", bad.join("\n")))
+        Err(ExportError::Differ(bad))
     }
 }

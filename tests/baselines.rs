@@ -1,9 +1,9 @@
 //! The classical baselines: gains re-derived by hand, stability verdicts against the
 //! eigenvalues of the closed-loop linear model, the LTI form of the PID against the PID path.
 
-use codesign::baseline::{self, eigen_verdict, settles, Verdict};
-use codesign::linear::{closed_loop, LinearPlant, LtiLaw};
-use codesign::native::NativeLoop;
+use codesign::analysis::baseline::{self, eigen_verdict, settles, Verdict};
+use codesign::analysis::linear::{closed_loop, LinearPlant, LtiLaw};
+use codesign::evaluate::native::NativeLoop;
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::PI;
 use suspension_models::{Design, PlantSpec};
@@ -119,7 +119,7 @@ fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
     let l = baseline::kalman_gain(&plant, &window).unwrap();
     for bryson in [None, Some(3)] {
         let (q, r) = baseline::lqr_weights(&plant, &window, bryson);
-        let gain = codesign::lqr::lqr(&a, &b2, &q, &r).unwrap();
+        let gain = codesign::analysis::lqr::lqr(&a, &b2, &q, &r).unwrap();
         for law in [LtiLaw::state_feedback(&gain), LtiLaw::estimator(&gain, &l, &plant)] {
             let (v, rho, sim) = verdicts(&native, &plant, &law, None);
             assert_eq!(v.settles(), sim, "LQR {bryson:?}: eigenvalues say {v:?} (rho {rho})");
@@ -161,7 +161,7 @@ fn every_baseline_is_reported_with_agreeing_verdicts() {
 
 #[test]
 fn compare_writes_the_table_and_the_figure_16_layout() {
-    use codesign::pareto::Point;
+    use codesign::optimise::Point;
     let native = NativeLoop::default_system();
     let active = p_design(0.03, 1);
     let front: Vec<Point> = [Design::default(), active]
@@ -171,12 +171,12 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
         .collect();
     let (_, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    codesign::compare::write(dir.path(), &front, &all).unwrap();
+    codesign::report::compare::write(dir.path(), &front, &all).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + front.len() + all.len());
     // a P [1,1] baseline's gap is measured against the active front point (same cost class)
     let p = all.iter().find(|b| b.method == "P" && b.tuning == "PM 60" && b.classes == [1, 1]).unwrap();
-    let (f, g) = codesign::compare::gap(&front, p).unwrap();
+    let (f, g) = codesign::analysis::compare::gap(&front, p).unwrap();
     assert_eq!(f, front[1].fv);
     assert!((g - (p.fv - f) / f * 100.0).abs() < 1e-12);
     let md = std::fs::read_to_string(dir.path().join("compare.md")).unwrap();

@@ -2,7 +2,7 @@
 
 mod common;
 
-use codesign::frf::{self, SimSettings, CHANNELS};
+use codesign::analysis::frf::{self, SimSettings, CHANNELS};
 use suspension_models::PlantSpec;
 
 fn names() -> ([String; 4], Vec<String>) {
@@ -51,15 +51,15 @@ fn one_actuator_is_a_quarter_of_all_four_on_heave() {
 #[test]
 fn bode_writes_the_table_and_the_figure() {
     let dir = tempfile::tempdir().unwrap();
-    let o = codesign::bode::BodeOptions { fmu: common::fmu_dir().join("fmi3/SuspensionPlant.fmu"), map: vec![], f_lo: 1.0, f_hi: 100.0, points: 20, sim: SimSettings::default(), out: dir.path().to_path_buf() };
-    let r = codesign::bode::run(&o).unwrap();
+    let o = codesign::analysis::bode::BodeOptions { fmu: common::fmu_dir().join("fmi3/SuspensionPlant.fmu"), map: vec![], f_lo: 1.0, f_hi: 100.0, points: 20, sim: SimSettings::default() };
+    let (r, _) = codesign::jobs::bode::run(&o, dir.path()).unwrap();
     let (db, deg) = r.difference.expect("our plant FMU carries its matrices");
     assert!(db < 0.1 && deg < 1.0);
     let csv = std::fs::read_to_string(dir.path().join("bode.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + CHANNELS.len() * 2 * r.simulated.f_hz.len());
     assert!(csv.lines().nth(1).unwrap().split(',').all(|x| !x.is_empty()));
     let svg = std::fs::read_to_string(dir.path().join("bode.svg")).unwrap();
-    assert_eq!(svg.matches("<circle").count(), 2 * codesign::bode::PUBLISHED.len());
+    assert_eq!(svg.matches("<circle").count(), 2 * codesign::analysis::bode::PUBLISHED.len());
     assert_eq!(r.tuned.len(), 6);
 }
 
@@ -68,17 +68,17 @@ fn bad_bode_settings_are_named() {
     let (inputs, outputs) = names();
     let fmu = common::fmu_dir().join("fmi2/SuspensionPlant.fmu");
     let s = SimSettings::default();
-    let e = frf::simulate(&fmu, &inputs, &outputs, &[600.0], &s).err().unwrap();
+    let e = frf::simulate(&fmu, &inputs, &outputs, &[600.0], &s).err().unwrap().to_string();
     assert!(e.contains("600") && e.contains("500"), "{e}");
-    let e = frf::simulate(&fmu, &inputs, &outputs, &[1.0], &SimSettings { df: 0.3, ..s.clone() }).err().unwrap();
-    assert!(e.contains("--df 0.3"), "{e}");
+    let e = frf::simulate(&fmu, &inputs, &outputs, &[1.0], &SimSettings { df: 0.3, ..s.clone() }).err().unwrap().to_string();
+    assert!(e.contains("--df = 0.3"), "{e}");
     let bad = ["u_fr", "u_fl", "u_rr", "nope"].map(String::from);
-    let e = frf::simulate(&fmu, &bad, &outputs, &[1.0], &s).err().unwrap();
+    let e = frf::simulate(&fmu, &bad, &outputs, &[1.0], &s).err().unwrap().to_string();
     assert!(e.contains("nope"), "{e}");
-    let e = frf::simulate(&fmu, &inputs, &["acc".to_string()], &[1.0], &s).err().unwrap();
+    let e = frf::simulate(&fmu, &inputs, &["acc".to_string()], &[1.0], &s).err().unwrap().to_string();
     assert!(e.contains("acc") && e.contains("--map acc=NAME"), "{e}");
     // not a plant: its u_* are outputs
     let ctrl = common::fmu_dir().join("fmi2/SuspensionController.fmu");
-    let e = frf::simulate(&ctrl, &inputs, &outputs, &[1.0], &s).err().unwrap();
+    let e = frf::simulate(&ctrl, &inputs, &outputs, &[1.0], &s).err().unwrap().to_string();
     assert!(e.contains("'u_fr' is a continuous output, not an input") && e.contains("--map u_fr=NAME"), "{e}");
 }

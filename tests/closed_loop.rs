@@ -2,17 +2,16 @@
 //! reset / FMU states reproduce runs bit for bit.
 
 mod common;
-use codesign::cosim::ClosedLoop;
-use codesign::fmu::Slave;
-use codesign::native::NativeLoop;
+use codesign::bench::designs;
+use codesign::evaluate::fmu::FmuLoop;
+use codesign::evaluate::native::NativeLoop;
+use codesign::master::Slave;
 use common::*;
 use suspension_models::Design;
 
-use codesign::bench::designs;
-
-fn closed_loop(v: u8) -> ClosedLoop {
-    let sys = ClosedLoop::from_spec(&codesign::system::SystemSpec::default_system(&fmu_dir(), v)).unwrap();
-    assert_eq!(sys.order(), ["road", "controller", "plant"]);
+fn closed_loop(v: u8) -> FmuLoop {
+    let sys = FmuLoop::default_system(&fmu_dir(), v).unwrap();
+    assert_eq!(sys.system().order(), ["road", "controller", "plant"]);
     sys
 }
 
@@ -42,6 +41,7 @@ fn fmus_equal_the_native_loop() {
             let dev = a.zddot.iter().zip(&b.zddot).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
             assert!(dev <= 1e-9 * peak, "FMI {v} design {i}: zddot deviates by {dev} (peak {peak})");
             for c in 0..4 {
+                assert_eq!(a.u[c].len(), b.u[c].len(), "FMI {v} design {i}: u[{c}] length");
                 let du = a.u[c].iter().zip(&b.u[c]).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
                 assert!(du <= 1e-9, "FMI {v} design {i}: u[{c}] deviates by {du}");
             }
@@ -57,6 +57,7 @@ fn rerun_after_reset_is_bit_identical() {
         let a = lp.run(d, true).unwrap();
         let _ = lp.run(&designs()[1], false).unwrap();
         let b = lp.run(d, true).unwrap();
+        assert_eq!((a.zddot.len(), a.u[0].len()), (b.zddot.len(), b.u[0].len()), "FMI {v}: run lengths");
         assert!(a.zddot.iter().zip(&b.zddot).all(|(x, y)| x.to_bits() == y.to_bits()), "FMI {v}");
         assert!(a.u[0].iter().zip(&b.u[0]).all(|(x, y)| x.to_bits() == y.to_bits()), "FMI {v}");
     }

@@ -2,7 +2,7 @@
 //! saturation, switches, cost, bad input.
 
 mod common;
-use codesign::fmu::{Fmu, Slave};
+use codesign::master::{Fmu, Slave};
 use common::*;
 use suspension_models::{cost_percent, ACTUATOR_LIMITS};
 
@@ -160,11 +160,11 @@ fn delay_holds_the_effort_for_two_samples() {
     }
 }
 
-fn fails_with(r: Result<(), codesign::fmu::FmiError>, needle: &str) {
+fn fails_with<T: std::fmt::Debug>(r: Result<T, codesign::master::FmiError>, needle: &str) {
     match r {
-        Ok(()) => panic!("expected an Error mentioning '{needle}'"),
+        Ok(_) => panic!("expected an Error mentioning '{needle}'"),
         Err(e) => {
-            assert_eq!(e.status, 3, "{e}");
+            assert_eq!(e.status(), Some(codesign::master::import::Status::Error), "{e}");
             assert!(e.to_string().contains(needle), "'{e}' does not mention '{needle}'");
         }
     }

@@ -2,11 +2,12 @@
 //! of another size, thread-count independence, and one clear error for each bad input.
 
 mod common;
-use codesign::cosim::System;
-use codesign::fmu::Fmu;
-use codesign::native::NativeLoop;
-use codesign::pool::{Evaluate, Factory, Pool};
-use codesign::system::SystemSpec;
+use codesign::evaluate::fmu::{default_spec, FmuLoop};
+use codesign::evaluate::native::NativeLoop;
+use codesign::evaluate::pool::{Factory, Pool};
+use codesign::evaluate::Evaluate;
+use codesign::master::system::{Interface, Order, Solver, SystemSpec};
+use codesign::master::Fmu;
 use common::*;
 use std::io::Write;
 use std::sync::Arc;
@@ -16,10 +17,10 @@ fn active() -> Design {
     Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.02, kp_zdd_r: 0.02, ki_zdd_f: 0.001, ki_zdd_r: 0.001, ..Default::default() }
 }
 
-fn with_interfaces(v: u8, f: impl Fn(&mut SystemSpec)) -> System {
-    let mut spec = SystemSpec::default_system(&fmu_dir(), v);
+fn with_interfaces(v: u8, f: impl Fn(&mut SystemSpec)) -> FmuLoop {
+    let mut spec = default_spec(&fmu_dir(), v);
     f(&mut spec);
-    System::from_spec(&spec).unwrap_or_else(|e| panic!("{e}"))
+    FmuLoop::new(&spec).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -29,15 +30,15 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn model_exchange_plant_with_co_simulation_controller() {
     let native = NativeLoop::default_system();
-    for (v, solver) in [(2, "rk4"), (3, "dopri5")] {
+    for (v, solver) in [(2, Solver::Rk4), (3, Solver::Dopri5)] {
         let mut sys = with_interfaces(v, |s| {
             let p = s.components.iter_mut().find(|c| c.name == "plant").unwrap();
-            p.interface = "me".into();
-            p.solver = solver.into();
+            p.interface = Interface::Me;
+            p.solver = solver;
         });
         for d in [Design::default(), active()] {
             let (a, b) = (sys.run(&d, false).unwrap().fv(), native.run(&d, false).fv());
-            assert!(rel(a, b) < 1e-6, "FMI {v} ME plant ({solver}): FV {a} vs native {b}");
+            assert!(rel(a, b) < 1e-6, "FMI {v} ME plant ({solver:?}): FV {a} vs native {b}");
         }
     }
 }
@@ -48,7 +49,7 @@ fn model_exchange_controller_and_road_use_time_events_exactly() {
     for v in [2, 3] {
         let mut sys = with_interfaces(v, |s| {
             for c in s.components.iter_mut().filter(|c| c.name != "plant") {
-                c.interface = "me".into();
+                c.interface = Interface::Me;
             }
         });
         for d in [Design::default(), active()] {
@@ -63,14 +64,14 @@ fn a_plant_of_another_size_swaps_in_without_recompiling() {
     let tmp = tempfile::tempdir().unwrap();
     let plant_file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/plant_4state.json");
     let lib_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/release");
-    codesign::export::build(&codesign::export::BuildOptions { out: tmp.path().into(), plant: Some(plant_file.clone()), lib_dir: Some(lib_dir) }).unwrap();
     let spec4 = PlantSpec::load(&plant_file).unwrap();
+    codesign::export::package(tmp.path(), &spec4, &lib_dir).unwrap();
     assert_eq!(spec4.n(), 4);
     let native = NativeLoop::new(&spec4, &RoadParams::default(), 2).unwrap();
     for v in [2, 3] {
-        let mut spec = SystemSpec::default_system(&fmu_dir(), v);
+        let mut spec = default_spec(&fmu_dir(), v);
         spec.swap("plant", tmp.path().join(format!("fmi{v}/SuspensionPlant.fmu")), None, None, &[]).unwrap();
-        let mut sys = System::from_spec(&spec).unwrap();
+        let mut sys = FmuLoop::new(&spec).unwrap();
         for d in [Design::default(), active()] {
             let (a, b) = (sys.run(&d, false).unwrap().fv(), native.run(&d, false).fv());
             assert!(rel(a, b) < 1e-9, "FMI {v} 4-state plant: FV {a} vs native {b}");
@@ -86,7 +87,7 @@ fn same_designs_same_results_whatever_the_thread_count() {
     let mut got = vec![];
     for threads in [1, 2] {
         let d = dir.clone();
-        let factory: Factory = Arc::new(move |_| Ok(Box::new(codesign::bench::default_system(&d, 2)?) as Box<dyn Evaluate>));
+        let factory: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&d, 2)?) as Box<dyn Evaluate>));
         let pool = Pool::new(threads, factory).unwrap();
         got.push(pool.map(&designs).into_iter().map(|r| r.unwrap().fv.to_bits()).collect::<Vec<_>>());
     }
@@ -136,9 +137,9 @@ fn bad_archives_give_one_clear_error() {
 }
 
 fn system_err(edit: impl Fn(&mut SystemSpec)) -> String {
-    let mut spec = SystemSpec::default_system(&fmu_dir(), 2);
+    let mut spec = default_spec(&fmu_dir(), 2);
     edit(&mut spec);
-    match System::from_spec(&spec) {
+    match FmuLoop::new(&spec) {
         Ok(_) => panic!("the system loaded"),
         Err(e) => e.to_string(),
     }
@@ -159,15 +160,17 @@ fn bad_systems_give_one_clear_error() {
     assert!(e.contains("no variable 'nope'"), "{e}");
     let e = system_err(|s| s.components[0].fmu = "missing.fmu".into());
     assert!(e.contains("missing.fmu: cannot open"), "{e}");
-    let e = SystemSpec::parse("step = 0.001\nstop = 30\n[[component]]\nname = \"a\"\nfmu = \"a.fmu\"\n[[component]]\nname = \"a\"\nfmu = \"b.fmu\"\n", "s.toml", std::path::Path::new(".")).unwrap_err();
+    let e = SystemSpec::parse("step = 0.001\nstop = 30\n[[component]]\nname = \"a\"\nfmu = \"a.fmu\"\n[[component]]\nname = \"a\"\nfmu = \"b.fmu\"\n", "s.toml", std::path::Path::new("."))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("component name 'a' is used twice"), "{e}");
 }
 
 #[test]
 fn an_fmu_error_fails_the_evaluation_with_its_message() {
-    let mut spec = SystemSpec::default_system(&fmu_dir(), 3);
+    let mut spec = default_spec(&fmu_dir(), 3);
     spec.components[0].start.insert("k".into(), toml::Value::Float(12.0));
-    let mut sys = System::from_spec(&spec).unwrap();
+    let mut sys = FmuLoop::new(&spec).unwrap();
     let e = sys.run(&Design::default(), false).unwrap_err().to_string();
     assert!(e.contains("fmi3SetFloat64 returned Error") && e.contains("k = 12 is above its maximum 9"), "{e}");
 }
@@ -208,9 +211,9 @@ fn jacobi_order_differs_exactly_by_a_one_sample_late_disturbance() {
     late.d_lag = 1;
     let on_time = NativeLoop::default_system();
     for v in [2, 3] {
-        let mut spec = SystemSpec::default_system(&fmu_dir(), v);
-        spec.order = "jacobi".into();
-        let mut sys = System::from_spec(&spec).unwrap();
+        let mut spec = default_spec(&fmu_dir(), v);
+        spec.order = Order::Jacobi;
+        let mut sys = FmuLoop::new(&spec).unwrap();
         for d in [Design::default(), active()] {
             let j = sys.run(&d, true).unwrap();
             let (l, g) = (late.run(&d, true), on_time.run(&d, true));
@@ -232,9 +235,9 @@ fn replaying_the_road_changes_no_bit() {
     for v in [2, 3] {
         let mut stepped = with_interfaces(v, |s| s.replay = false);
         let mut replayed = with_interfaces(v, |_| {});
-        assert!(replayed.replayed().is_empty(), "nothing to replay before a first evaluation");
+        assert!(replayed.system().replayed().is_empty(), "nothing to replay before a first evaluation");
         replayed.run(&designs[1], false).unwrap();
-        assert_eq!(replayed.replayed(), vec!["road"], "FMI {v}");
+        assert_eq!(replayed.system().replayed(), vec!["road"], "FMI {v}");
         for d in designs.iter().chain(designs.iter().rev()) {
             let (a, b) = (stepped.run(d, true).unwrap(), replayed.run(d, true).unwrap());
             assert_eq!(a.fv().to_bits(), b.fv().to_bits(), "FMI {v}: FV {} stepped vs {} replayed", a.fv(), b.fv());
@@ -242,15 +245,15 @@ fn replaying_the_road_changes_no_bit() {
                 assert!(x.len() == y.len() && x.iter().zip(y.iter()).all(|(p, q)| p.to_bits() == q.to_bits()), "FMI {v}: a series differs");
             }
         }
-        assert!(stepped.replayed().is_empty(), "replay = false");
+        assert!(stepped.system().replayed().is_empty(), "replay = false");
         // another length: recorded again, not replayed from the 30-s table
         let full = replayed.run(&active(), false).unwrap().fv();
-        replayed.samples = 12_000;
-        assert!(replayed.replayed().is_empty());
-        stepped.samples = 12_000;
+        replayed.system_mut().set_samples(12_000);
+        assert!(replayed.system().replayed().is_empty());
+        stepped.system_mut().set_samples(12_000);
         let (a, b) = (stepped.run(&active(), false).unwrap().fv(), replayed.run(&active(), false).unwrap().fv());
         assert_eq!(a.to_bits(), b.to_bits(), "FMI {v}: 12 s");
         assert_ne!(a, full);
-        assert_eq!(replayed.replayed(), vec!["road"]);
+        assert_eq!(replayed.system().replayed(), vec!["road"]);
     }
 }

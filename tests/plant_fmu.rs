@@ -108,7 +108,7 @@ fn model_exchange_integrates_to_the_analytic_response() {
         s.set_real(&uv, u.as_slice()).unwrap();
         let h = 1e-4;
         let mut x = vec![0.0; 8];
-        let deriv = |s: &mut Box<dyn codesign::fmu::Slave>, t: f64, x: &[f64]| {
+        let deriv = |s: &mut Box<dyn codesign::master::Slave>, t: f64, x: &[f64]| {
             s.set_time(t).unwrap();
             s.set_states(x).unwrap();
             let mut d = vec![0.0; 8];
@@ -162,6 +162,6 @@ fn a_bad_matrix_entry_is_refused_by_name() {
         s.set_real(&[d], &vals).unwrap();
         s.enter_init(0.0, None, None).unwrap();
         let e = s.exit_init().unwrap_err().to_string();
-        assert!(e.contains("D[1,1] = 1 but this FMU was exported with D = 0"), "{e}");
+        assert!(e.contains("D[1,1] = 1: this FMU was exported with D = 0"), "{e}");
     }
 }

@@ -1,9 +1,9 @@
 //! `codesign run` on a single FMU and on an SSP, and the SSP round trip of the default system.
 
 mod common;
-use codesign::cosim::System;
-use codesign::run::{run, RunOptions};
-use codesign::system::SystemSpec;
+use codesign::evaluate::fmu::{default_spec, FmuLoop};
+use codesign::master::run::{run, RunOptions};
+use codesign::master::ssp;
 use common::*;
 use suspension_models::linalg::DiscreteLti;
 use suspension_models::{Design, PlantSpec};
@@ -47,15 +47,15 @@ fn the_default_system_survives_an_ssp_round_trip() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("default.ssp");
     for v in [2, 3] {
-        let spec = SystemSpec::default_system(&fmu_dir(), v);
-        codesign::ssp::write(&spec, &path).unwrap();
-        let ssp = codesign::ssp::read(&path, 1e-3).unwrap();
+        let spec = default_spec(&fmu_dir(), v);
+        ssp::write(&spec, &path).unwrap();
+        let ssp = ssp::read(&path, 1e-3).unwrap();
         assert_eq!(ssp.spec.components.len(), 3);
         assert_eq!(ssp.spec.connections.len(), 10);
         assert_eq!(ssp.spec.stop, 30.0);
-        let mut a = System::from_spec(&ssp.spec).unwrap();
-        let mut b = System::from_spec(&spec).unwrap();
-        assert_eq!(a.order(), b.order());
+        let mut a = FmuLoop::new(&ssp.spec).unwrap();
+        let mut b = FmuLoop::new(&spec).unwrap();
+        assert_eq!(a.system().order(), b.system().order());
         let (fa, fb) = (a.run(&Design::default(), false).unwrap().fv(), b.run(&Design::default(), false).unwrap().fv());
         assert_eq!(fa.to_bits(), fb.to_bits(), "FMI {v}");
         // and `codesign run` on it writes every output
@@ -71,16 +71,16 @@ fn bad_ssp_and_run_inputs_are_named() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("x.ssp");
     std::fs::write(&p, b"nope").unwrap();
-    let e = codesign::ssp::read(&p, 1e-3).err().unwrap();
+    let e = ssp::read(&p, 1e-3).err().unwrap().to_string();
     assert!(e.contains("not a valid SSP (zip) archive"), "{e}");
     let input = dir.path().join("in.csv");
     std::fs::write(&input, "\"time\",\"nonexistent\"\n0,1\n").unwrap();
     let file = fmu_dir().join("fmi2/SuspensionPlant.fmu");
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None }).err().unwrap();
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None }).err().unwrap().to_string();
     assert!(e.contains("no variable 'nonexistent'"), "{e}");
     std::fs::write(&input, "\"t\",\"u_fr\"\n0,1\n").unwrap();
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None }).err().unwrap();
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None }).err().unwrap().to_string();
     assert!(e.contains("the first column must be \"time\""), "{e}");
-    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None }).err().unwrap();
+    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None }).err().unwrap().to_string();
     assert!(e.contains("'abc' is not a number"), "{e}");
 }

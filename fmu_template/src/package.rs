@@ -2,37 +2,49 @@
 
 use crate::{xml, ModelInfo};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-/// Platform folder of this host, per standard version.
-pub fn platform(fmi_version: u8) -> &'static str {
-    if fmi_version == 2 {
-        "linux64"
-    } else {
-        "x86_64-linux"
-    }
+/// Why an archive could not be written; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum PackageError {
+    #[error("cannot read the FMU library {path}: {source} (build it first)")]
+    Library { path: PathBuf, source: std::io::Error },
+    #[error("writing {path}: {why}")]
+    Write { path: PathBuf, why: String },
 }
 
-/// Writes `out` (an `.fmu`) with the model description, the binary renamed to
-/// `<modelIdentifier>.so`, the documentation and the given resources.
-pub fn write_fmu(out: &Path, info: &ModelInfo, fmi_version: u8, library: &Path, resources: &[(String, Vec<u8>)]) -> Result<(), String> {
-    let lib = std::fs::read(library).map_err(|e| format!("cannot read the FMU library {}: {e} (build it first)", library.display()))?;
+/// What goes into the archive besides the model description and documentation.
+pub struct Contents<'a> {
+    /// the built library
+    pub library: &'a Path,
+    /// where it goes in the archive, e.g. `binaries/linux64/SuspensionPlant.so` (the
+    /// platform folder and suffix of the target: the importer's `platform::binary`)
+    pub binary: &'a Path,
+    /// (name under `resources/`, content)
+    pub resources: &'a [(String, Vec<u8>)],
+}
+
+/// Writes `out` (an `.fmu`) with the model description of FMI version `fmi_version`, the
+/// binary, the documentation and the resources.
+pub fn write_fmu(out: &Path, info: &ModelInfo, fmi_version: u8, c: &Contents) -> Result<(), PackageError> {
+    let lib = std::fs::read(c.library).map_err(|source| PackageError::Library { path: c.library.into(), source })?;
+    let err = |e: &dyn std::fmt::Display| PackageError::Write { path: out.into(), why: e.to_string() };
     if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
     }
-    let f = std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let f = std::fs::File::create(out).map_err(|e| err(&e))?;
     let mut z = zip::ZipWriter::new(f);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     let md = if fmi_version == 2 { xml::fmi2(info) } else { xml::fmi3(info) };
+    let binary = c.binary.to_string_lossy().replace('\\', "/");
     let mut entries: Vec<(String, Vec<u8>)> = vec![
         ("modelDescription.xml".into(), md.into_bytes()),
-        (format!("binaries/{}/{}.so", platform(fmi_version), info.name), lib),
+        (binary, lib),
         ("documentation/index.html".into(), xml::documentation(info).into_bytes()),
     ];
-    for (name, data) in resources {
+    for (name, data) in c.resources {
         entries.push((format!("resources/{name}"), data.clone()));
     }
-    let err = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
     for (name, data) in entries {
         z.start_file(name, opts).map_err(|e| err(&e))?;
         z.write_all(&data).map_err(|e| err(&e))?;

@@ -10,128 +10,11 @@
 //! `I[k] = I[k-1] + Ts e[k]`, `D[k] = (e[k] - e[k-1]) / Ts`, `f = kp e + ki I + kd D`
 //! (e[-1] = 0, I[-1] = 0), `u_i[k] = sat(f_axle[k - delay], limit) + d_i[k]`, f[k < 0] = 0.
 
-use fmu_template::{Model, ModelInfo, Values, Var, VarId};
-use serde::{Deserialize, Serialize};
+use crate::design::{Design, ACTUATOR_LIMITS, GAINS};
+use fmu_template::{Model, ModelError, ModelInfo, Values, Var, VarId, TIME_EPS};
 use std::path::Path;
 
-/// Maximum output [Nm] of actuator class 0..3.
-pub const ACTUATOR_LIMITS: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
-/// Raw cost of actuator class 0..3 per axle.
-pub const ACTUATOR_COST: [f64; 4] = [0.0, 5.7, 14.3, 42.9];
-pub const COST_SENSOR_Z: f64 = 1.4;
-pub const COST_SENSOR_ZDD: f64 = 4.3;
-pub const COST_LOOP: f64 = 2.1;
-/// Raw cost of the most expensive configuration.
-pub const COST_FULL: f64 = 95.7;
 pub const MAX_DELAY: usize = 100;
-
-/// The 18 design keys, in the paper's order.
-pub const DESIGN_KEYS: [&str; 18] = [
-    "i_act_f", "i_act_r", "b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd", "kp_z_f", "ki_z_f", "kd_z_f", "kp_z_r", "ki_z_r", "kd_z_r",
-    "kp_zdd_f", "ki_zdd_f", "kd_zdd_f", "kp_zdd_r", "ki_zdd_r", "kd_zdd_r",
-];
-
-/// (name, paper symbol, upper bound) of the 12 gains.
-const GAINS: [(&str, &str, f64, &str); 12] = [
-    ("kp_z_f", "Kp_z_f", 2.0, "Nm/mm"),
-    ("ki_z_f", "Ti_z_f", 0.01, "Nm/(mm.s)"),
-    ("kd_z_f", "Td_z_f", 0.01, "Nm.s/mm"),
-    ("kp_z_r", "Kp_z_r", 2.0, "Nm/mm"),
-    ("ki_z_r", "Ti_z_r", 0.01, "Nm/(mm.s)"),
-    ("kd_z_r", "Td_z_r", 0.01, "Nm.s/mm"),
-    ("kp_zdd_f", "Kp_zdd_f", 0.05, "Nm.s2/mm"),
-    ("ki_zdd_f", "Ti_zdd_f", 0.01, "Nm.s/mm"),
-    ("kd_zdd_f", "Td_zdd_f", 0.01, "Nm.s3/mm"),
-    ("kp_zdd_r", "Kp_zdd_r", 0.05, "Nm.s2/mm"),
-    ("ki_zdd_r", "Ti_zdd_r", 0.01, "Nm.s/mm"),
-    ("kd_zdd_r", "Td_zdd_r", 0.01, "Nm.s3/mm"),
-];
-
-/// Bounds of the 18 genes in [`DESIGN_KEYS`] order: (lower, upper, integer).
-pub fn design_bounds() -> [(f64, f64, bool); 18] {
-    let mut b = [(0.0, 1.0, true); 18];
-    b[0] = (0.0, 3.0, true);
-    b[1] = (0.0, 3.0, true);
-    for (i, (_, _, hi, _)) in GAINS.iter().enumerate() {
-        b[6 + i] = (0.0, *hi, false);
-    }
-    b
-}
-
-/// One point of the design space: the controller FMU's 18 parameters.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Design {
-    pub i_act_f: u8,
-    pub i_act_r: u8,
-    pub b_sen_z: bool,
-    pub b_sen_zdd: bool,
-    pub b_cl_z: bool,
-    pub b_cl_zdd: bool,
-    pub kp_z_f: f64,
-    pub ki_z_f: f64,
-    pub kd_z_f: f64,
-    pub kp_z_r: f64,
-    pub ki_z_r: f64,
-    pub kd_z_r: f64,
-    pub kp_zdd_f: f64,
-    pub ki_zdd_f: f64,
-    pub kd_zdd_f: f64,
-    pub kp_zdd_r: f64,
-    pub ki_zdd_r: f64,
-    pub kd_zdd_r: f64,
-}
-
-impl Design {
-    /// Values in [`DESIGN_KEYS`] order (integers and booleans as f64).
-    pub fn to_vec(&self) -> [f64; 18] {
-        let b = |x: bool| x as i32 as f64;
-        [
-            self.i_act_f as f64, self.i_act_r as f64, b(self.b_sen_z), b(self.b_sen_zdd), b(self.b_cl_z), b(self.b_cl_zdd),
-            self.kp_z_f, self.ki_z_f, self.kd_z_f, self.kp_z_r, self.ki_z_r, self.kd_z_r,
-            self.kp_zdd_f, self.ki_zdd_f, self.kd_zdd_f, self.kp_zdd_r, self.ki_zdd_r, self.kd_zdd_r,
-        ]
-    }
-
-    pub fn from_vec(v: &[f64; 18]) -> Design {
-        Design {
-            i_act_f: v[0] as u8, i_act_r: v[1] as u8, b_sen_z: v[2] != 0.0, b_sen_zdd: v[3] != 0.0, b_cl_z: v[4] != 0.0, b_cl_zdd: v[5] != 0.0,
-            kp_z_f: v[6], ki_z_f: v[7], kd_z_f: v[8], kp_z_r: v[9], ki_z_r: v[10], kd_z_r: v[11],
-            kp_zdd_f: v[12], ki_zdd_f: v[13], kd_zdd_f: v[14], kp_zdd_r: v[15], ki_zdd_r: v[16], kd_zdd_r: v[17],
-        }
-    }
-
-    /// Checks the bounds of method.md §5 (the controller FMU's min/max), naming the key.
-    pub fn validate(&self) -> Result<(), String> {
-        for (k, v) in [("i_act_f", self.i_act_f), ("i_act_r", self.i_act_r)] {
-            if v > 3 {
-                return Err(format!("{k} = {v}: actuator classes are 0..3"));
-            }
-        }
-        let vals = self.to_vec();
-        for (name, _, hi, _) in GAINS {
-            let i = DESIGN_KEYS.iter().position(|k| *k == name).unwrap();
-            let x = vals[i];
-            if !(0.0..=hi).contains(&x) {
-                return Err(format!("{name} = {x} is outside its bounds 0..{hi}"));
-            }
-        }
-        Ok(())
-    }
-
-    pub fn cost_percent(&self) -> f64 {
-        cost_percent(self.i_act_f as usize, self.i_act_r as usize, self.b_sen_z, self.b_sen_zdd, self.b_cl_z, self.b_cl_zdd)
-    }
-}
-
-/// Cost in percent of the most expensive configuration (method.md §6).
-pub fn cost_percent(i_f: usize, i_r: usize, sen_z: bool, sen_zdd: bool, cl_z: bool, cl_zdd: bool) -> f64 {
-    let raw = ACTUATOR_COST[i_f] + ACTUATOR_COST[i_r]
-        + COST_SENSOR_Z * sen_z as i32 as f64
-        + COST_SENSOR_ZDD * sen_zdd as i32 as f64
-        + COST_LOOP * (cl_z as i32 + cl_zdd as i32) as f64;
-    100.0 * raw / COST_FULL
-}
 
 /// Discrete PID state shared by front and rear loops (they see the same error signals).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -185,8 +68,6 @@ pub struct Controller {
     pid: usize,
     hist: usize,
 }
-
-const TIME_EPS: f64 = 1e-9;
 
 impl Controller {
     pub fn build() -> Controller {
@@ -287,7 +168,7 @@ impl Controller {
 }
 
 impl Model for Controller {
-    fn new(_resources: Option<&Path>) -> Result<Self, String> {
+    fn new(_resources: Option<&Path>) -> Result<Self, ModelError> {
         Ok(Controller::build())
     }
 
@@ -295,7 +176,7 @@ impl Model for Controller {
         &self.info
     }
 
-    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
+    fn prepare(&mut self, v: &mut Values) -> Result<(), ModelError> {
         // Every constraint is a min/max of the variable table, checked when set.
         self.cached = Some((self.design(v), v.get(self.ts), v.int(self.delay) as usize));
         Ok(())
@@ -316,12 +197,12 @@ impl Model for Controller {
         v.set(self.cost, cost);
     }
 
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), ModelError> {
         self.commit_due(v, t + h - 2.0 * TIME_EPS);
         Ok(())
     }
 
-    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
+    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, ModelError> {
         self.commit_due(v, t);
         Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _| ts)))
     }
@@ -335,7 +216,7 @@ impl Controller {
         // the output is what committing it would give.
         let (ff, fr) = if self.due(v, ts, t) {
             if delay == 0 {
-                pid_sample(&d, ts, &self.pid_state(v), v.get(self.z), v.get(self.zddot)).0
+                pid_sample(d, ts, &self.pid_state(v), v.get(self.z), v.get(self.zddot)).0
             } else {
                 (v.0[h + 2 * (delay - 1)], v.0[h + 2 * (delay - 1) + 1])
             }
@@ -372,17 +253,6 @@ u_i[k] = sat(f_axle[k - delay_samples], limit of the axle's class) + d_i[k]   (f
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn cost_examples_of_method_md() {
-        // method.md §6 (rounded to 0.1 %)
-        let c = |f, r| cost_percent(f, r, false, true, false, true);
-        for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
-            assert!((c(f, r) - want).abs() < 0.05, "[{f},{r}]: {} vs {want}", c(f, r));
-        }
-        assert!((cost_percent(3, 3, true, true, true, true) - 100.0).abs() < 1e-12);
-        assert_eq!(cost_percent(0, 0, false, false, false, false), 0.0);
-    }
 
     #[test]
     fn pid_by_hand() {

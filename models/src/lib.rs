@@ -6,6 +6,7 @@
 //! it is not the paper's identified model, whose matrices are not public.
 
 pub mod controller;
+pub mod design;
 pub mod linalg;
 pub mod plant;
 pub mod road;
@@ -15,16 +16,28 @@ pub const SURROGATE_JSON: &str = include_str!("../data/surrogate_plant.json");
 /// Phases of the default road (seed 0).
 pub const ROAD_SEED0_CSV: &str = include_str!("../data/road_seed0_phases.csv");
 
-pub use controller::{cost_percent, design_bounds, Controller, Design, ACTUATOR_LIMITS, DESIGN_KEYS};
+pub use controller::Controller;
+pub use design::{cost_percent, design_bounds, Axle, Design, DesignError, Loop, ACTUATOR_LIMITS, AXLES, DESIGN_KEYS, LOOPS};
 pub use plant::{Plant, PlantSpec};
 pub use road::{Road, RoadParams};
 
-/// A TOML error as one line: `origin line L: message` (toml's own text spans several lines).
-pub fn toml_error(origin: &str, text: &str, e: &toml::de::Error) -> String {
-    let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    let msg = e.message().trim().replace('\n', " ");
-    match line {
-        Some(l) => format!("{origin} line {l}: {msg}"),
-        None => format!("{origin}: {msg}"),
+/// A TOML file that did not parse, as one line: origin, line number and the line itself.
+#[derive(Debug, thiserror::Error)]
+#[error("{origin}{}: {message}", .line.as_ref().map(|(n, l)| format!(" line {n} ({l})")).unwrap_or_default())]
+pub struct TomlError {
+    pub origin: String,
+    /// (1-based number, text) of the offending line
+    pub line: Option<(usize, String)>,
+    pub message: String,
+}
+
+impl TomlError {
+    pub fn new(origin: &str, text: &str, e: &toml::de::Error) -> TomlError {
+        let line = e.span().map(|s| {
+            let at = s.start.min(text.len());
+            let n = text[..at].matches('\n').count() + 1;
+            (n, text.lines().nth(n - 1).unwrap_or("").trim().to_string())
+        });
+        TomlError { origin: origin.into(), line, message: e.message().trim().replace('\n', " ") }
     }
 }

@@ -6,9 +6,9 @@
 //! size); Model Exchange exposes states, derivatives, nominals and directional derivatives.
 
 use crate::linalg::{matvec, matvec_add, zoh, DiscreteLti, Sparse};
-use fmu_template::{Model, ModelInfo, Values, Var, VarId};
+use fmu_template::{Model, ModelError, ModelInfo, Values, Var, VarId};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A plant file: JSON or TOML with `A`, `B`, `C`, `D` (lists of rows) and names and units.
 /// The project's surrogate file nests these under `plant`; both forms are read.
@@ -41,6 +41,36 @@ pub struct PlantSpec {
     pub description: String,
 }
 
+/// Why a plant file was refused; each names the file and the entry.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    #[error("cannot read plant file {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{origin}: neither JSON ({json}) nor TOML ({toml})")]
+    Syntax { origin: String, json: String, toml: crate::TomlError },
+    #[error("{origin}: {message}")]
+    Fields { origin: String, message: String },
+    #[error("{origin}: {problem}")]
+    Invalid { origin: String, problem: Shape },
+}
+
+/// What is wrong with a plant's matrices or names.
+#[derive(Debug, thiserror::Error)]
+pub enum Shape {
+    #[error("A, B and C must be non-empty (got {n} states, {m} inputs, {p} outputs)")]
+    Empty { n: usize, m: usize, p: usize },
+    #[error("{matrix} has {got} rows, expected {want}")]
+    Rows { matrix: &'static str, got: usize, want: usize },
+    #[error("{matrix} row {row} has {got} entries, expected {want}")]
+    Cols { matrix: &'static str, row: usize, got: usize, want: usize },
+    #[error("{matrix}[{row},{col}] = {value} is not finite")]
+    NotFinite { matrix: &'static str, row: usize, col: usize, value: f64 },
+    #[error("{list} has {got} entries, expected {want}")]
+    Names { list: &'static str, got: usize, want: usize },
+    #[error("variable name '{0}' is used twice")]
+    Duplicate(String),
+}
+
 /// Fields of the surrogate file's `plant` object that describe the fit, not the model.
 const FIT_FIELDS: [&str; 8] = ["drive_block", "fit_error_dB", "fit_error_deg", "poles_re_im", "form", "identifiability_note", "note", "state_nominal"];
 
@@ -56,24 +86,29 @@ impl PlantSpec {
         PlantSpec::from_value(v["plant_paper_order_4state"].clone(), "surrogate_plant.json#plant_paper_order_4state").unwrap()
     }
 
-    pub fn load(path: &Path) -> Result<PlantSpec, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read plant file {}: {e}", path.display()))?;
+    pub fn load(path: &Path) -> Result<PlantSpec, PlantError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PlantError::Read { path: path.into(), source })?;
         PlantSpec::parse(&text, &path.display().to_string())
     }
 
     /// Parses JSON, or TOML when the text is not JSON.
-    pub fn parse(text: &str, origin: &str) -> Result<PlantSpec, String> {
+    pub fn parse(text: &str, origin: &str) -> Result<PlantSpec, PlantError> {
+        let fields = |e: &dyn std::fmt::Display| PlantError::Fields { origin: origin.into(), message: e.to_string() };
         let value: serde_json::Value = match serde_json::from_str(text) {
             Ok(v) => v,
             Err(json_err) => {
-                let t: toml::Value = toml::from_str(text).map_err(|e| format!("neither JSON ({json_err}) nor TOML ({})", crate::toml_error(origin, text, &e)))?;
-                serde_json::to_value(t).map_err(|e| format!("{origin}: {e}"))?
+                let t: toml::Value = toml::from_str(text).map_err(|e| PlantError::Syntax {
+                    origin: origin.into(),
+                    json: json_err.to_string(),
+                    toml: crate::TomlError::new(origin, text, &e),
+                })?;
+                serde_json::to_value(t).map_err(|e| fields(&e))?
             }
         };
         PlantSpec::from_value(value, origin)
     }
 
-    fn from_value(mut value: serde_json::Value, origin: &str) -> Result<PlantSpec, String> {
+    fn from_value(mut value: serde_json::Value, origin: &str) -> Result<PlantSpec, PlantError> {
         let mut description = String::new();
         if let Some(p) = value.get("plant").cloned() {
             description = value.get("description").and_then(|d| d.as_str()).unwrap_or("").to_string();
@@ -87,8 +122,8 @@ impl PlantSpec {
                 obj.insert("description".into(), description.into());
             }
         }
-        let spec: PlantSpec = serde_json::from_value(value).map_err(|e| format!("{origin}: {e}"))?;
-        spec.validate().map_err(|e| format!("{origin}: {e}"))?;
+        let spec: PlantSpec = serde_json::from_value(value).map_err(|e| PlantError::Fields { origin: origin.into(), message: e.to_string() })?;
+        spec.validate().map_err(|problem| PlantError::Invalid { origin: origin.into(), problem })?;
         Ok(spec)
     }
 
@@ -102,21 +137,21 @@ impl PlantSpec {
         self.c.len()
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), Shape> {
         let (n, m, p) = (self.n(), self.m(), self.p());
         if n == 0 || m == 0 || p == 0 {
-            return Err(format!("A, B and C must be non-empty (got {n} states, {m} inputs, {p} outputs)"));
+            return Err(Shape::Empty { n, m, p });
         }
-        let shape = |name: &str, mat: &[Vec<f64>], rows: usize, cols: usize| -> Result<(), String> {
+        let shape = |matrix: &'static str, mat: &[Vec<f64>], rows: usize, cols: usize| -> Result<(), Shape> {
             if mat.len() != rows {
-                return Err(format!("{name} has {} rows, expected {rows}", mat.len()));
+                return Err(Shape::Rows { matrix, got: mat.len(), want: rows });
             }
             for (i, r) in mat.iter().enumerate() {
                 if r.len() != cols {
-                    return Err(format!("{name} row {} has {} entries, expected {cols}", i + 1, r.len()));
+                    return Err(Shape::Cols { matrix, row: i + 1, got: r.len(), want: cols });
                 }
                 if let Some(j) = r.iter().position(|x| !x.is_finite()) {
-                    return Err(format!("{name}[{},{}] = {} is not finite", i + 1, j + 1, r[j]));
+                    return Err(Shape::NotFinite { matrix, row: i + 1, col: j + 1, value: r[j] });
                 }
             }
             Ok(())
@@ -125,9 +160,9 @@ impl PlantSpec {
         shape("B", &self.b, n, m)?;
         shape("C", &self.c, p, n)?;
         shape("D", &self.d, p, m)?;
-        let names = |what: &str, list: &[String], len: usize| -> Result<(), String> {
+        let names = |list_name: &'static str, list: &[String], len: usize| -> Result<(), Shape> {
             if !list.is_empty() && list.len() != len {
-                return Err(format!("{what} has {} entries, expected {len}", list.len()));
+                return Err(Shape::Names { list: list_name, got: list.len(), want: len });
             }
             Ok(())
         };
@@ -140,7 +175,7 @@ impl PlantSpec {
         let mut all: Vec<String> = self.inputs().into_iter().chain(self.outputs()).chain(self.states().into_iter().map(|s| format!("x_{s}"))).collect();
         all.sort();
         if let Some(w) = all.windows(2).find(|w| w[0] == w[1]) {
-            return Err(format!("variable name '{}' is used twice", w[0]));
+            return Err(Shape::Duplicate(w[0].clone()));
         }
         Ok(())
     }
@@ -357,9 +392,9 @@ fn documentation(spec: &PlantSpec) -> String {
 }
 
 impl Model for Plant {
-    fn new(resources: Option<&Path>) -> Result<Self, String> {
+    fn new(resources: Option<&Path>) -> Result<Self, ModelError> {
         let spec = match resources.map(|r| r.join(RESOURCE)).filter(|p| p.exists()) {
-            Some(p) => PlantSpec::load(&p)?,
+            Some(p) => PlantSpec::load(&p).map_err(|e| ModelError::File { file: RESOURCE.into(), reason: e.to_string() })?,
             None => PlantSpec::surrogate(),
         };
         Ok(Plant::from_spec(&spec))
@@ -369,17 +404,18 @@ impl Model for Plant {
         &self.info
     }
 
-    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
+    fn prepare(&mut self, v: &mut Values) -> Result<(), ModelError> {
         let start = self.a.slot;
         let end = self.d.slot + self.d.len;
         let now = &v.0[start..end];
         if now != self.mats.as_slice() {
             if self.no_feedthrough {
                 if let Some(k) = v.slice(self.d).iter().position(|&x| x != 0.0) {
-                    return Err(format!(
-                        "D[{},{}] = {} but this FMU was exported with D = 0 (no direct feedthrough in its model structure); export a plant FMU with your D: codesign fmu build --plant FILE",
-                        k / self.m + 1, k % self.m + 1, v.slice(self.d)[k]
-                    ));
+                    return Err(ModelError::Parameter {
+                        name: format!("D[{},{}]", k / self.m + 1, k % self.m + 1),
+                        value: v.slice(self.d)[k],
+                        reason: "this FMU was exported with D = 0 (no direct feedthrough in its model structure); export a plant FMU with your D: codesign fmu build --plant FILE".into(),
+                    });
                 }
             }
             self.mats = now.to_vec();
@@ -408,13 +444,14 @@ impl Model for Plant {
         v.slice_mut(self.y).copy_from_slice(&self.sy);
     }
 
-    fn do_step(&mut self, v: &mut Values, _t: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), ModelError> {
         let k = self.zoh_for(h);
         let x = self.x;
         self.zoh[k].1.step(v.slice(x), v.slice(self.u), &mut self.sx);
         v.slice_mut(x).copy_from_slice(&self.sx);
         if let Some(i) = v.slice(x).iter().position(|s| !s.is_finite()) {
-            return Err(format!("state {} became {} (the plant diverges for these inputs)", self.info.vars[self.x.index + i].name, v.slice(x)[i]));
+            let name = self.info.vars[self.x.index + i].name.clone();
+            return Err(ModelError::Diverged { name, value: v.slice(x)[i], t: t + h, reason: "the plant diverges for these inputs" });
         }
         Ok(())
     }
@@ -465,9 +502,9 @@ mod tests {
 
     #[test]
     fn bad_shapes_are_named() {
-        let e = PlantSpec::parse(r#"{"A": [[1, 2]], "B": [[1]], "C": [[1]], "D": [[0]]}"#, "x.json").unwrap_err();
+        let e = PlantSpec::parse(r#"{"A": [[1, 2]], "B": [[1]], "C": [[1]], "D": [[0]]}"#, "x.json").unwrap_err().to_string();
         assert!(e.contains("A row 1 has 2 entries, expected 1"), "{e}");
-        let e = PlantSpec::parse("A = [[0.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\ninput_names = ['a', 'b']\n", "p.toml").unwrap_err();
+        let e = PlantSpec::parse("A = [[0.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\ninput_names = ['a', 'b']\n", "p.toml").unwrap_err().to_string();
         assert!(e.contains("input_names has 2 entries, expected 1"), "{e}");
         let ok = PlantSpec::parse("A = [[-1.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\n", "p.toml").unwrap();
         assert_eq!(ok.states(), ["x1"]);

@@ -8,7 +8,7 @@
 //! ZOH at `sample_period`, and `d = G_CAL F_b` [Nm].
 
 use crate::linalg::zoh;
-use fmu_template::{Model, ModelInfo, Values, Var, VarId};
+use fmu_template::{Model, ModelError, ModelInfo, Values, Var, VarId, TIME_EPS};
 use rand::{Rng, SeedableRng};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -57,8 +57,17 @@ impl Default for RoadParams {
     }
 }
 
+/// Why a road could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RoadError {
+    #[error("{origin} line {line}: column {column} is not a number")]
+    Phases { origin: String, line: usize, column: usize },
+    #[error("seed = 0 is the default road with {have} harmonics (L = 400 m, n_max = 10 /m), but L = {length} m and n_max = {n_max} /m need {need}: choose a seed > 0")]
+    Harmonics { have: usize, need: usize, length: f64, n_max: f64 },
+}
+
 /// Phases (left, right) of the default road, from its CSV (columns n_i, A_i, phi_left, phi_right).
-pub fn parse_phases(csv: &str, origin: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+pub fn parse_phases(csv: &str, origin: &str) -> Result<(Vec<f64>, Vec<f64>), RoadError> {
     let mut left = vec![];
     let mut right = vec![];
     for (ln, line) in csv.lines().enumerate().skip(1) {
@@ -66,8 +75,9 @@ pub fn parse_phases(csv: &str, origin: &str) -> Result<(Vec<f64>, Vec<f64>), Str
             continue;
         }
         let f: Vec<&str> = line.split(',').collect();
-        let parse = |i: usize| -> Result<f64, String> {
-            f.get(i).and_then(|s| s.trim().parse::<f64>().ok()).ok_or_else(|| format!("{origin} line {}: column {} is not a number", ln + 1, i + 1))
+        let parse = |i: usize| -> Result<f64, RoadError> {
+            let bad = || RoadError::Phases { origin: origin.into(), line: ln + 1, column: i + 1 };
+            f.get(i).and_then(|s| s.trim().parse::<f64>().ok()).ok_or_else(bad)
         };
         left.push(parse(2)?);
         right.push(parse(3)?);
@@ -87,15 +97,12 @@ impl RoadParams {
 
     /// Phases (left, right): seed 0 is the default road, others are drawn from ChaCha8 seeded
     /// with `seed` (left track first, then right, uniform in [0, 2 pi)).
-    pub fn phases(&self, seed0: &str) -> Result<(Vec<f64>, Vec<f64>), String> {
+    pub fn phases(&self, seed0: &str) -> Result<(Vec<f64>, Vec<f64>), RoadError> {
         let n = self.harmonics();
         if self.seed == 0 {
             let (l, r) = parse_phases(seed0, RESOURCE)?;
             if l.len() != n {
-                return Err(format!(
-                    "seed = 0 is the default road with {} harmonics (L = 400 m, n_max = 10 /m), but L = {} m and n_max = {} /m need {n}: choose a seed > 0",
-                    l.len(), self.length, self.n_max
-                ));
+                return Err(RoadError::Harmonics { have: l.len(), need: n, length: self.length, n_max: self.n_max });
             }
             return Ok((l, r));
         }
@@ -145,7 +152,7 @@ impl RoadParams {
     }
 
     /// Road heights [m] per corner (fr, fl, rr, rl) over `n` samples.
-    pub fn corner_heights(&self, seed0: &str, n: usize) -> Result<[Vec<f64>; 4], String> {
+    pub fn corner_heights(&self, seed0: &str, n: usize) -> Result<[Vec<f64>; 4], RoadError> {
         let (left, right) = self.phases(seed0)?;
         let delay = self.wheelbase / self.v;
         let shift = delay / self.ts;
@@ -170,7 +177,7 @@ impl RoadParams {
     }
 
     /// Disturbance d [Nm] per corner over `n` samples (the native path's road).
-    pub fn disturbance(&self, seed0: &str, n: usize) -> Result<[Vec<f64>; 4], String> {
+    pub fn disturbance(&self, seed0: &str, n: usize) -> Result<[Vec<f64>; 4], RoadError> {
         let zr = self.corner_heights(seed0, n)?;
         let (ad, bd, c) = self.quarter_car();
         Ok(zr.map(|z| {
@@ -198,32 +205,52 @@ pub struct Road {
     cache: Option<(RoadParams, [Vec<f64>; 4], ([f64; 4], [f64; 2], [f64; 2]))>,
 }
 
-const TIME_EPS: f64 = 1e-9;
+/// One road parameter as the FMU declares it, and the [`RoadParams`] field it sets.
+struct Param {
+    name: &'static str,
+    unit: &'static str,
+    min: f64,
+    max: f64,
+    desc: &'static str,
+    get: fn(&RoadParams) -> f64,
+    set: fn(&mut RoadParams, f64),
+}
+
+macro_rules! param {
+    ($name:literal, $field:ident, $min:expr, $max:expr, $unit:literal, $desc:literal) => {
+        Param { name: $name, unit: $unit, min: $min, max: $max, desc: $desc, get: |r| r.$field as f64, set: |r, x| r.$field = x as _ }
+    };
+}
+
+/// Index of `sample_period` in [`PARAMS`] (the one read on every step).
+const SAMPLE_PERIOD: usize = 14;
+
+/// The road's parameters, by name.
+const PARAMS: [Param; 15] = [
+    param!("k", k, 3.0, 9.0, "", "ISO 8608 roughness factor (3..9: classes A-B .. G-H)"),
+    param!("v", v, 0.1, 100.0, "m/s", "vehicle speed"),
+    param!("L", length, 1.0, 10_000.0, "m", "road length (also the period of the harmonic sum)"),
+    param!("t_rest", t_rest, 0.0, 1e4, "s", "rest before the front axle enters the road"),
+    param!("t_rest_after", t_rest_after, 0.0, 1e4, "s", "rest after the front axle leaves the road (sets the evaluation window)"),
+    param!("wheelbase", wheelbase, 0.0, 100.0, "m", "front-rear axle distance"),
+    param!("seed", seed, 0.0, 2_147_483_647.0, "", "0: the default road (shipped phases); otherwise phases drawn from ChaCha8 with this seed"),
+    param!("n0", n0, 1e-3, 10.0, "1/m", "reference spatial frequency"),
+    param!("n_max", n_max, 0.01, 100.0, "1/m", "highest spatial frequency (harmonics: round(n_max L))"),
+    param!("m_u", m_u, 1e-3, 1e4, "kg", "unsprung mass per corner"),
+    param!("k_t", k_t, 1.0, 1e8, "N/m", "tyre stiffness"),
+    param!("K_s", k_s, 0.0, 1e8, "N/m", "suspension stiffness per corner"),
+    param!("B_s", b_s, 0.0, 1e8, "N.s/m", "suspension damping per corner"),
+    param!("G_CAL", g_cal, 0.0, 1.0, "Nm/N", "calibration gain from body force to actuator units"),
+    param!("sample_period", ts, 1e-6, 1.0, "s", "sample period of the road and the quarter car"),
+];
 
 impl Road {
     pub fn build(seed0: String) -> Road {
         let mut info = ModelInfo::new("RoadDisturbance", "ISO 8608 random road under four wheels, as actuator disturbances through a quarter-car model");
         let d0 = RoadParams::default();
-        let spec: [(&str, f64, f64, f64, &str, &str); 15] = [
-            ("k", d0.k, 3.0, 9.0, "", "ISO 8608 roughness factor (3..9: classes A-B .. G-H)"),
-            ("v", d0.v, 0.1, 100.0, "m/s", "vehicle speed"),
-            ("L", d0.length, 1.0, 10_000.0, "m", "road length (also the period of the harmonic sum)"),
-            ("t_rest", d0.t_rest, 0.0, 1e4, "s", "rest before the front axle enters the road"),
-            ("t_rest_after", d0.t_rest_after, 0.0, 1e4, "s", "rest after the front axle leaves the road (sets the evaluation window)"),
-            ("wheelbase", d0.wheelbase, 0.0, 100.0, "m", "front-rear axle distance"),
-            ("seed", 0.0, 0.0, 2_147_483_647.0, "", "0: the default road (shipped phases); otherwise phases drawn from ChaCha8 with this seed"),
-            ("n0", d0.n0, 1e-3, 10.0, "1/m", "reference spatial frequency"),
-            ("n_max", d0.n_max, 0.01, 100.0, "1/m", "highest spatial frequency (harmonics: round(n_max L))"),
-            ("m_u", d0.m_u, 1e-3, 1e4, "kg", "unsprung mass per corner"),
-            ("k_t", d0.k_t, 1.0, 1e8, "N/m", "tyre stiffness"),
-            ("K_s", d0.k_s, 0.0, 1e8, "N/m", "suspension stiffness per corner"),
-            ("B_s", d0.b_s, 0.0, 1e8, "N.s/m", "suspension damping per corner"),
-            ("G_CAL", d0.g_cal, 0.0, 1.0, "Nm/N", "calibration gain from body force to actuator units"),
-            ("sample_period", d0.ts, 1e-6, 1.0, "s", "sample period of the road and the quarter car"),
-        ];
-        let p = spec.map(|(n, s, lo, hi, u, desc)| {
-            let var = if n == "seed" { Var::integer(n) } else { Var::real(n) };
-            info.add(var.fixed(s).range(lo, hi).unit(u).desc(desc))
+        let p = PARAMS.map(|q| {
+            let var = if q.name == "seed" { Var::integer(q.name) } else { Var::real(q.name) };
+            info.add(var.fixed((q.get)(&d0)).range(q.min, q.max).unit(q.unit).desc(q.desc))
         });
         let corners = ["fr", "fl", "rr", "rl"];
         let d = corners.map(|c| info.add(Var::real(&format!("d_{c}")).output().discrete().unit("Nm").init_depends(&p).desc(&format!("disturbance at actuator {c}"))));
@@ -236,11 +263,11 @@ impl Road {
     }
 
     pub fn params(&self, v: &Values) -> RoadParams {
-        let g = |i: usize| v.get(self.p[i]);
-        RoadParams {
-            k: g(0), v: g(1), length: g(2), t_rest: g(3), t_rest_after: g(4), wheelbase: g(5), seed: g(6) as u64,
-            n0: g(7), n_max: g(8), m_u: g(9), k_t: g(10), k_s: g(11), b_s: g(12), g_cal: g(13), ts: g(14),
+        let mut r = RoadParams::default();
+        for (q, id) in PARAMS.iter().zip(self.p) {
+            (q.set)(&mut r, v.get(id));
         }
+        r
     }
 
     fn advance(&self, v: &mut Values) {
@@ -258,9 +285,9 @@ impl Road {
 }
 
 impl Model for Road {
-    fn new(resources: Option<&Path>) -> Result<Self, String> {
+    fn new(resources: Option<&Path>) -> Result<Self, ModelError> {
         let seed0 = match resources.map(|r| r.join(RESOURCE)).filter(|p| p.exists()) {
-            Some(p) => std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?,
+            Some(p) => std::fs::read_to_string(&p).map_err(|source| ModelError::Resource { path: p.clone(), source })?,
             None => crate::ROAD_SEED0_CSV.to_string(),
         };
         Ok(Road::build(seed0))
@@ -270,14 +297,17 @@ impl Model for Road {
         &self.info
     }
 
-    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
+    fn prepare(&mut self, v: &mut Values) -> Result<(), ModelError> {
         let p = self.params(v);
         if self.cache.as_ref().is_some_and(|c| c.0 == p) {
             return Ok(());
         }
         // heights past the window are 0; the rear axle leaves wheelbase/v after the front
         let n = p.window_samples().max(((p.t_rest + (p.length + p.wheelbase) / p.v) / p.ts).ceil() as usize + 1);
-        let zr = p.corner_heights(&self.seed0, n)?;
+        let zr = p.corner_heights(&self.seed0, n).map_err(|e| match e {
+            RoadError::Harmonics { .. } => ModelError::Parameter { name: "seed".into(), value: p.seed as f64, reason: e.to_string() },
+            RoadError::Phases { .. } => ModelError::File { file: RESOURCE.into(), reason: e.to_string() },
+        })?;
         let qc = p.quarter_car();
         self.cache = Some((p, zr, qc));
         Ok(())
@@ -300,16 +330,16 @@ impl Model for Road {
         }
     }
 
-    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let ts = v.get(self.p[14]);
+    fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), ModelError> {
+        let ts = v.get(self.p[SAMPLE_PERIOD]);
         while (v.0[self.k] + 1.0) * ts <= t + h + TIME_EPS {
             self.advance(v);
         }
         Ok(())
     }
 
-    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, String> {
-        let ts = v.get(self.p[14]);
+    fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, ModelError> {
+        let ts = v.get(self.p[SAMPLE_PERIOD]);
         while (v.0[self.k] + 1.0) * ts <= t + TIME_EPS {
             self.advance(v);
         }
@@ -350,6 +380,14 @@ mod tests {
         }
         assert_eq!(h[4999], 0.0);
         assert_eq!(h[25_000], 0.0);
+    }
+
+    #[test]
+    fn the_parameter_table_is_by_name() {
+        assert_eq!(PARAMS[SAMPLE_PERIOD].name, "sample_period");
+        let r = Road::build(crate::ROAD_SEED0_CSV.into());
+        let v = Values(r.info.start_values());
+        assert_eq!(r.params(&v), RoadParams::default());
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! Shared by the integration tests: where the built FMUs are.
 #![allow(dead_code)]
 
-use codesign::fmu::{Fmu, Kind, Slave};
+use codesign::master::{Fmu, Kind, Slave};
 use std::path::PathBuf;
 
 /// `CODESIGN_FMU_DIR`, or `target/fmu` as written by `codesign fmu build`.

@@ -1,0 +1,119 @@
+//! From a system spec to a [`System`]: the FMUs opened and instantiated, every connection
+//! checked by name, causality, type and unit, the step order derived and scheduled.
+
+use super::{me, replay, schedule, BuildError, Component, Start, System};
+use crate::import::{Causality, Fmu, Kind, VarType};
+use crate::system::{split, ComponentSpec, Interface, Order, SystemSpec};
+
+/// A checked connection: source (component, output vr), destination (component, input vr),
+/// and whether the output depends directly on inputs (`None`: the FMU does not say).
+#[derive(Clone, Copy, Debug)]
+pub struct Link {
+    pub from: usize,
+    pub from_vr: u32,
+    pub to: usize,
+    pub to_vr: u32,
+    pub feedthrough: Option<bool>,
+}
+
+pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
+    let comps = spec.components.iter().map(|c| component(spec, c)).collect::<Result<Vec<_>, _>>()?;
+    let links = spec.connections.iter().map(|c| link(&comps, &c.from, &c.to)).collect::<Result<Vec<_>, _>>()?;
+    let mut notes = vec![];
+    let order = order(&comps, &links, &mut notes)?;
+    let (exchange, step, slot) = schedule::schedule(&comps, &order, &links, spec.order == Order::Jacobi);
+    let n = comps.len();
+    let mut sys = System {
+        buf: vec![0.0; links.len()],
+        comps,
+        order,
+        exchange,
+        step,
+        links,
+        slot,
+        conn_names: spec.connections.iter().map(|c| (c.from.clone(), c.to.clone())).collect(),
+        notes,
+        h: spec.step,
+        samples: (spec.stop / spec.step).round() as usize,
+        replay_allowed: spec.replay && spec.order != Order::Jacobi,
+        pinned: vec![false; n],
+        replay: Default::default(),
+    };
+    sys.replay = replay::plan(&sys);
+    Ok(sys)
+}
+
+fn component(spec: &SystemSpec, c: &ComponentSpec) -> Result<Component, BuildError> {
+    let fmu = Fmu::open(spec.fmu_path(c))?;
+    let kind = if c.interface == Interface::Me { Kind::ModelExchange } else { Kind::CoSimulation };
+    let starts = start_values(&fmu, c)?;
+    let slave = fmu.instantiate(&c.name, kind, false)?;
+    let me = (kind == Kind::ModelExchange).then(|| me::Me::new(fmu.md.n_states, c));
+    Ok(Component { name: c.name.clone(), fmu, slave, starts, me })
+}
+
+fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> {
+    let mut out = vec![];
+    for (name, val) in &c.start {
+        let v = fmu.var(name)?;
+        let bad = |want: &'static str| BuildError::Start { component: c.name.clone(), name: name.clone(), value: val.to_string(), want };
+        out.push(match v.ty {
+            VarType::Float64 => {
+                Start::Real(v.vr, val.as_float().or(val.as_integer().map(|i| i as f64)).ok_or_else(|| bad("a number"))?)
+            }
+            VarType::Int32 => {
+                Start::Int(v.vr, val.as_integer().and_then(|i| i32::try_from(i).ok()).ok_or_else(|| bad("a 32-bit integer"))?)
+            }
+            VarType::Boolean => Start::Bool(v.vr, val.as_bool().ok_or_else(|| bad("true or false"))?),
+            ty => return Err(BuildError::StartType { component: c.name.clone(), name: name.clone(), ty }),
+        });
+    }
+    Ok(out)
+}
+
+/// Resolves and checks one connection.
+fn link(comps: &[Component], from: &str, to: &str) -> Result<Link, BuildError> {
+    let bad = |why: String| BuildError::Connection { from: from.into(), to: to.into(), why };
+    let idx = |name: &str| comps.iter().position(|c| c.name == name).expect("validated by the spec");
+    let ((sc, sv), (dc, dv)) = (split(from)?, split(to)?);
+    let (si, di) = (idx(sc), idx(dc));
+    let s = comps[si].fmu.var(sv)?;
+    let d = comps[di].fmu.var(dv)?;
+    if s.causality != Causality::Output {
+        return Err(bad(format!("'{from}' is {}, not an output", s.causality)));
+    }
+    if d.causality != Causality::Input {
+        return Err(bad(format!("'{to}' is {}, not an input", d.causality)));
+    }
+    if s.ty != d.ty {
+        return Err(bad(format!("type mismatch, {:?} -> {:?}", s.ty, d.ty)));
+    }
+    if s.ty != VarType::Float64 {
+        return Err(bad(format!("only Float64 (FMI 2.0 Real) connections are supported, this one is {:?}", s.ty)));
+    }
+    if let (Some(a), Some(b)) = (&s.unit, &d.unit) {
+        if a != b {
+            return Err(bad(format!("unit mismatch, '{from}' is in {a} but '{to}' is in {b}")));
+        }
+    }
+    Ok(Link { from: si, from_vr: s.vr, to: di, to_vr: d.vr, feedthrough: comps[si].fmu.md.feedthrough(s.vr) })
+}
+
+/// Declared feedthrough orders the components; undeclared feedthrough too, unless that makes
+/// a cycle, in which case those edges are dropped and the master says so.
+fn order(comps: &[Component], links: &[Link], notes: &mut Vec<String>) -> Result<Vec<usize>, BuildError> {
+    let strict = schedule::step_order(comps, links, |l| l.feedthrough.unwrap_or(true));
+    let Err(e) = strict else { return strict };
+    let mut weak: Vec<String> = links.iter().filter(|l| l.feedthrough.is_none()).map(|l| comps[l.from].name.clone()).collect();
+    if weak.is_empty() {
+        return Err(e);
+    }
+    let relaxed = schedule::step_order(comps, links, |l| l.feedthrough.unwrap_or(false)).map_err(|_| e)?;
+    weak.sort();
+    weak.dedup();
+    notes.push(format!(
+        "note: {} declare(s) no output dependencies; treated as without direct feedthrough to break the loop (outputs are read at the communication point, before the inputs of that instant)",
+        weak.join(", ")
+    ));
+    Ok(relaxed)
+}

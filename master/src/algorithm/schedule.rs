@@ -1,0 +1,155 @@
+//! What the master does at a communication point, as a list of ops, and the order of the
+//! components it follows.
+
+use super::build::Link;
+use super::{me, BuildError, Component, SimError};
+
+/// One thing the master does at a communication point. The connection values live in
+/// `System::buf`, one slot per connection, the slots a `Get` fills side by side.
+pub enum Op {
+    /// outputs `vrs` of `comp` into `buf[at..at + vrs.len()]`
+    Get { comp: usize, vrs: Vec<u32>, at: usize },
+    /// inputs `vrs` of `comp` from the slots `from`
+    Set { comp: usize, vrs: Vec<u32>, from: Vec<usize> },
+    /// time events of a Model Exchange `comp` due at t (not during initialisation)
+    Events { comp: usize },
+    /// `comp` from t to t + h
+    Advance { comp: usize },
+}
+
+/// The exchange and step ops of a system, and the buffer slot of each connection: the
+/// connections into one component from one source get neighbouring slots, read by one `Get`.
+pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bool) -> (Vec<Op>, Vec<Op>, Vec<usize>) {
+    let mut slot = vec![0; links.len()];
+    let (mut gets, mut sets) = (vec![], vec![]);
+    let mut next = 0;
+    for &dest in order {
+        let into: Vec<usize> = (0..links.len()).filter(|&i| links[i].to == dest).collect();
+        let mut sources = vec![];
+        for &i in &into {
+            if !sources.contains(&links[i].from) {
+                sources.push(links[i].from);
+            }
+        }
+        let mut dest_gets = vec![];
+        for si in sources {
+            let group: Vec<usize> = into.iter().copied().filter(|&i| links[i].from == si).collect();
+            for (j, &i) in group.iter().enumerate() {
+                slot[i] = next + j;
+            }
+            dest_gets.push(Op::Get { comp: si, vrs: group.iter().map(|&i| links[i].from_vr).collect(), at: next });
+            next += group.len();
+        }
+        let set = (!into.is_empty()).then(|| Op::Set {
+            comp: dest,
+            vrs: into.iter().map(|&i| links[i].to_vr).collect(),
+            from: into.iter().map(|&i| slot[i]).collect(),
+        });
+        gets.push(dest_gets);
+        sets.push(set);
+    }
+    let advances = (0..comps.len()).map(|comp| Op::Advance { comp });
+    if jacobi {
+        let step = sets.into_iter().flatten().chain(advances).chain(gets.into_iter().flatten()).collect();
+        return (vec![], step, slot);
+    }
+    let mut exchange = vec![];
+    for ((dest_gets, set), &dest) in gets.into_iter().zip(sets).zip(order) {
+        exchange.extend(dest_gets);
+        exchange.extend(set);
+        if comps[dest].me.is_some() {
+            exchange.push(Op::Events { comp: dest });
+        }
+    }
+    (exchange, advances.collect(), slot)
+}
+
+/// Carries out `ops` at t (components marked in `skip` neither read nor advanced; no events
+/// during initialisation).
+pub fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: Option<&[bool]>, t: f64, h: f64, init: bool) -> Result<(), SimError> {
+    let skipped = |c: usize| skip.is_some_and(|s| s[c]);
+    for op in ops {
+        match op {
+            Op::Get { comp, vrs, at } => {
+                if !skipped(*comp) {
+                    comps[*comp].slave.get_real(vrs, &mut buf[*at..*at + vrs.len()])?;
+                }
+            }
+            Op::Set { comp, vrs, from } => set(comps[*comp].slave.as_mut(), vrs, from, buf)?,
+            Op::Events { comp } => {
+                let c = &mut comps[*comp];
+                if let Some(m) = c.me.as_mut().filter(|_| !init) {
+                    if m.next_event.is_some_and(|te| te <= t + super::TIME_EPS) {
+                        m.next_event = me::handle_event(c.slave.as_mut(), &mut m.x)?;
+                    }
+                }
+            }
+            Op::Advance { comp } => {
+                let c = &mut comps[*comp];
+                match c.me.as_mut() {
+                    None if skipped(*comp) => {}
+                    None => {
+                        c.slave.do_step(t, h)?;
+                    }
+                    Some(m) => me::integrate(c.slave.as_mut(), &c.name, m, t, t + h)?,
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Sets inputs `vrs` from the buffer slots `from`, gathered on the stack when few.
+#[inline]
+fn set(slave: &mut dyn crate::import::Slave, vrs: &[u32], from: &[usize], buf: &[f64]) -> Result<(), SimError> {
+    let gather = |vals: &mut [f64]| {
+        for (v, &i) in vals.iter_mut().zip(from) {
+            *v = buf[i];
+        }
+    };
+    if vrs.len() <= 16 {
+        let mut tmp = [0.0; 16];
+        gather(&mut tmp[..vrs.len()]);
+        slave.set_real(vrs, &tmp[..vrs.len()])?;
+    } else {
+        let mut tmp = vec![0.0; vrs.len()];
+        gather(&mut tmp);
+        slave.set_real(vrs, &tmp)?;
+    }
+    Ok(())
+}
+
+/// Topological order of the direct-feedthrough graph (ties: the system file's order);
+/// `feeds(link)` says whether a link's source output depends directly on its inputs.
+pub fn step_order(comps: &[Component], links: &[Link], feeds: impl Fn(&Link) -> bool) -> Result<Vec<usize>, BuildError> {
+    let n = comps.len();
+    let mut indeg = vec![0; n];
+    let mut edges = vec![vec![]; n];
+    for l in links.iter().filter(|l| feeds(l)) {
+        if l.from == l.to {
+            let why = format!("component '{}' feeds an output that depends on its own inputs back to itself: an algebraic loop", comps[l.from].name);
+            return Err(BuildError::Loop(why));
+        }
+        if !edges[l.from].contains(&l.to) {
+            edges[l.from].push(l.to);
+            indeg[l.to] += 1;
+        }
+    }
+    let mut order = vec![];
+    let mut done = vec![false; n];
+    while order.len() < n {
+        let Some(next) = (0..n).find(|&i| !done[i] && indeg[i] == 0) else {
+            let left: Vec<&str> = (0..n).filter(|&i| !done[i]).map(|i| comps[i].name.as_str()).collect();
+            return Err(BuildError::Loop(format!(
+                "algebraic loop: the outputs of {} depend directly on each other's inputs; break it with a component without direct feedthrough",
+                left.join(", ")
+            )));
+        };
+        done[next] = true;
+        order.push(next);
+        for &d in &edges[next] {
+            indeg[d] -= 1;
+        }
+    }
+    Ok(order)
+}

@@ -1,0 +1,320 @@
+//! Loading any FMU (FMI 2.0 or 3.0, Co-Simulation or Model Exchange).
+//!
+//! The archive is extracted by [`archive`] and its model description read by [`md`]; the C
+//! calls go through the `fmi` crate's raw bindings (generated from the standard's headers).
+//! [`fmi2`] and [`fmi3`] wrap one instance each behind the version-independent [`Slave`]
+//! trait, with the FMU's own log messages kept per instance ([`log`]) for every error.
+
+/// Wrappers of C calls that take the instance and plain arguments and return only a status:
+/// one table per standard (`fmi2.rs`, `fmi3.rs`) instead of a hand-written copy of each.
+macro_rules! calls {
+    ($(fn $name:ident($($arg:ident: $ty:ty),*) => $c:ident($($e:expr),*);)*) => {
+        $(
+            fn $name(&mut self $(, $arg: $ty)*) -> $crate::import::FmiResult<()> {
+                // SAFETY: the instance is live; each pointer argument comes with its slice's
+                // own length, which is what the C function reads or writes.
+                let s = unsafe { self.lib.$c(self.c $(, $e)*) };
+                self.check(stringify!($c), s)
+            }
+        )*
+    };
+}
+use calls;
+
+pub mod archive;
+mod fmi2;
+mod fmi3;
+mod libpython;
+mod log;
+pub mod md;
+pub mod platform;
+
+pub use md::{Causality, ModelDescription, VarType, Variability, Variable};
+
+use std::path::{Path, PathBuf};
+
+/// The status an FMI function returned (the same numbering in FMI 2.0 and 3.0, where FMI 2.0
+/// has Pending and FMI 3.0 does not).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+    Pending,
+    /// a number outside both standards
+    Unknown(i32),
+}
+
+impl Status {
+    pub fn from_code(code: i32) -> Status {
+        match code {
+            0 => Status::Ok,
+            1 => Status::Warning,
+            2 => Status::Discard,
+            3 => Status::Error,
+            4 => Status::Fatal,
+            5 => Status::Pending,
+            n => Status::Unknown(n),
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Status::Unknown(n) => write!(f, "status {n}, which no standard defines"),
+            s => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// An FMI call that did not succeed.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum FmiError {
+    /// The FMU returned something other than OK or Warning; `messages` is what it logged.
+    #[error("{instance}: {call} returned {status}{}", last_message(.messages))]
+    Status { instance: String, call: &'static str, status: Status, messages: Vec<String> },
+    /// The master refused to make the call: its arguments do not fit what the C function
+    /// would read or write.
+    #[error("{instance}: {call} not called: {reason}")]
+    Arguments { instance: String, call: &'static str, reason: String },
+}
+
+fn last_message(m: &[String]) -> String {
+    m.last().map(|m| format!(": {m}")).unwrap_or_default()
+}
+
+impl FmiError {
+    /// The status the FMU returned, if it was called.
+    pub fn status(&self) -> Option<Status> {
+        match self {
+            FmiError::Status { status, .. } => Some(*status),
+            FmiError::Arguments { .. } => None,
+        }
+    }
+}
+
+pub type FmiResult<T> = Result<T, FmiError>;
+
+/// Everything that can go wrong before an instance exists; each names the FMU file.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error(transparent)]
+    Archive(#[from] archive::ArchiveError),
+    #[error("{path}: the archive has no modelDescription.xml at its root")]
+    NoModelDescription { path: PathBuf },
+    #[error("{path}: modelDescription.xml: {source}")]
+    ModelDescription { path: PathBuf, source: md::MdError },
+    #[error("{path}: no binary for this platform: {binary} is missing (the FMU was not built for {platform})")]
+    NoBinary { path: PathBuf, binary: PathBuf, platform: String },
+    #[error("{path}: this FMU does not support {kind}")]
+    NoInterface { path: PathBuf, kind: Kind },
+    #[error("{path}: cannot load the binary of '{identifier}': {reason}")]
+    Library { path: PathBuf, identifier: String, reason: String },
+    #[error("{path}: {call} failed{}", last_message(.messages))]
+    Instantiate { path: PathBuf, call: &'static str, messages: Vec<String> },
+    #[error("{path}: {what} contains a NUL character")]
+    Nul { path: PathBuf, what: &'static str },
+    #[error("{path}: no variable '{name}' (inputs, outputs and parameters: {known})")]
+    NoVariable { path: PathBuf, name: String, known: String },
+    #[error("{path}: this FMU's binary needs libpython, which could not be loaded ({reason}); set CODESIGN_LIBPYTHON=/path/to/libpython3.X.so, or start the program with LD_PRELOAD set to it")]
+    LibPython { path: PathBuf, reason: String },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl std::fmt::Display for Kind {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(match self {
+            Kind::CoSimulation => "Co-Simulation",
+            Kind::ModelExchange => "Model Exchange",
+        })
+    }
+}
+
+/// What an ME event update reported.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EventUpdate {
+    pub needs_update: bool,
+    pub terminate: bool,
+    pub nominals_changed: bool,
+    pub values_changed: bool,
+    pub next_event: Option<f64>,
+}
+
+/// What a Co-Simulation step reported (FMI 3.0; FMI 2.0 steps report nothing of it).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepResult {
+    pub event_needed: bool,
+    pub terminate: bool,
+    pub early_return: bool,
+    pub last_time: f64,
+}
+
+/// One FMU instance, whichever the standard and interface.
+pub trait Slave: Send {
+    fn name(&self) -> &str;
+    fn kind(&self) -> Kind;
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult<()>;
+    fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> FmiResult<()>;
+    fn get_int(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult<()>;
+    fn set_int(&mut self, vrs: &[u32], v: &[i32]) -> FmiResult<()>;
+    fn get_bool(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult<()>;
+    fn set_bool(&mut self, vrs: &[u32], v: &[bool]) -> FmiResult<()>;
+    /// setupExperiment (FMI 2.0) + enterInitializationMode.
+    fn enter_init(&mut self, start: f64, stop: Option<f64>, tolerance: Option<f64>) -> FmiResult<()>;
+    fn exit_init(&mut self) -> FmiResult<()>;
+    fn terminate(&mut self) -> FmiResult<()>;
+    fn reset(&mut self) -> FmiResult<()>;
+    fn do_step(&mut self, t: f64, h: f64) -> FmiResult<StepResult>;
+    fn get_state(&mut self) -> FmiResult<usize>;
+    fn set_state(&mut self, id: usize) -> FmiResult<()>;
+    fn serialize_state(&mut self, id: usize) -> FmiResult<Vec<u8>>;
+    fn deserialize_state(&mut self, bytes: &[u8]) -> FmiResult<usize>;
+    // Model Exchange
+    fn set_time(&mut self, t: f64) -> FmiResult<()>;
+    fn set_states(&mut self, x: &[f64]) -> FmiResult<()>;
+    fn get_states(&mut self, x: &mut [f64]) -> FmiResult<()>;
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> FmiResult<()>;
+    fn get_nominals(&mut self, x: &mut [f64]) -> FmiResult<()>;
+    fn get_event_indicators(&mut self, z: &mut [f64]) -> FmiResult<()>;
+    fn enter_event_mode(&mut self) -> FmiResult<()>;
+    fn update_discrete_states(&mut self) -> FmiResult<EventUpdate>;
+    fn enter_continuous_time_mode(&mut self) -> FmiResult<()>;
+    /// (enter event mode, terminate simulation)
+    fn completed_integrator_step(&mut self) -> FmiResult<(bool, bool)>;
+    /// d(unknowns)/d(knowns) * seed; `seed` has one value per known, `out` one per unknown.
+    fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64]) -> FmiResult<()>;
+    /// The FMU's log messages so far (most recent last).
+    fn messages(&self) -> Vec<String>;
+}
+
+/// An opened FMU archive, extracted once into a private temporary folder (removed on drop).
+pub struct Fmu {
+    pub path: PathBuf,
+    pub md: ModelDescription,
+    dir: tempfile::TempDir,
+}
+
+impl Fmu {
+    pub fn open(path: impl AsRef<Path>) -> Result<Fmu, LoadError> {
+        let path = path.as_ref().to_path_buf();
+        let dir = archive::extract(&path, "FMU")?;
+        let xml = std::fs::read(dir.path().join("modelDescription.xml"))
+            .map_err(|_| LoadError::NoModelDescription { path: path.clone() })?;
+        let md = ModelDescription::parse_bytes(&xml)
+            .map_err(|source| LoadError::ModelDescription { path: path.clone(), source })?;
+        let fmu = Fmu { path, md, dir };
+        for id in [&fmu.md.cs_identifier, &fmu.md.me_identifier].into_iter().flatten() {
+            if !fmu.library(id).exists() {
+                return Err(LoadError::NoBinary {
+                    path: fmu.path.clone(),
+                    binary: fmu.binary_rel(id),
+                    platform: platform::describe(),
+                });
+            }
+        }
+        Ok(fmu)
+    }
+
+    pub fn dir(&self) -> &Path {
+        self.dir.path()
+    }
+
+    fn binary_rel(&self, id: &str) -> PathBuf {
+        platform::binary(self.md.fmi_version, id)
+    }
+
+    pub fn library(&self, id: &str) -> PathBuf {
+        self.dir().join(self.binary_rel(id))
+    }
+
+    pub fn resources(&self) -> PathBuf {
+        self.dir().join("resources")
+    }
+
+    pub fn name(&self) -> &str {
+        &self.md.model_name
+    }
+
+    /// Resolves a variable by name, with a clear error listing what exists.
+    pub fn var(&self, name: &str) -> Result<&Variable, LoadError> {
+        self.md.variable(name).ok_or_else(|| {
+            let mut names: Vec<&str> =
+                self.md.variables.iter().filter(|v| v.causality != Causality::Local).map(|v| v.name.as_str()).collect();
+            names.truncate(30);
+            LoadError::NoVariable { path: self.path.clone(), name: name.into(), known: names.join(", ") }
+        })
+    }
+
+    pub fn instantiate(&self, name: &str, kind: Kind, logging: bool) -> Result<Box<dyn Slave>, LoadError> {
+        let id = match kind {
+            Kind::CoSimulation => self.md.cs_identifier.as_ref(),
+            Kind::ModelExchange => self.md.me_identifier.as_ref(),
+        }
+        .ok_or_else(|| LoadError::NoInterface { path: self.path.clone(), kind })?;
+        if libpython::needs_libpython(&self.library(id)) {
+            libpython::ensure_loaded().map_err(|reason| LoadError::LibPython { path: self.path.clone(), reason })?;
+        }
+        match self.md.fmi_version {
+            2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+            _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+        }
+    }
+}
+
+/// `file:` URI of a folder (FMI 2.0 resource location), percent-encoding what URIs reserve.
+pub(crate) fn file_uri(p: &Path) -> String {
+    let mut s = String::from("file://");
+    for b in p.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            s.push(b as char);
+        } else {
+            s.push_str(&format!("%{b:02X}"));
+        }
+    }
+    if !s.ends_with('/') {
+        s.push('/');
+    }
+    s
+}
+
+/// A process-wide counter so that instance names are unique (messages name the instance).
+pub(crate) fn unique_name(base: &str) -> String {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    format!("{base}#{}", N.fetch_add(1, Ordering::Relaxed))
+}
+
+/// A call's status as a result: Ok for OK and Warning, otherwise the error with the messages
+/// the instance logged. Inlined at every call: the master makes several calls per step.
+#[inline(always)]
+pub(crate) fn checked(ok: bool, instance: &str, sink: &log::Sink, call: &'static str, status: i32) -> FmiResult<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(failed(instance, sink, call, status))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn failed(instance: &str, sink: &log::Sink, call: &'static str, status: i32) -> FmiError {
+    FmiError::Status { instance: instance.to_string(), call, status: Status::from_code(status), messages: sink.all() }
+}
+
+#[cold]
+pub(crate) fn arguments(instance: &str, call: &'static str, reason: String) -> FmiError {
+    FmiError::Arguments { instance: instance.to_string(), call, reason }
+}
+
+/// A C string of `s` for an FMI call, or the error naming what held a NUL.
+pub(crate) fn c_string(s: &str, path: &Path, what: &'static str) -> Result<std::ffi::CString, LoadError> {
+    std::ffi::CString::new(s).map_err(|_| LoadError::Nul { path: path.to_path_buf(), what })
+}

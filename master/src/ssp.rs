@@ -1,0 +1,206 @@
+//! SSP 1.0: `.ssp` archives with `SystemStructure.ssd` (the format FMPy, libcosim and
+//! OMSimulator share). Reading maps components, connections and inline parameter values
+//! onto a [`SystemSpec`]; writing exports a system with its FMUs under `resources/`.
+
+use crate::import::archive::{self, ArchiveError};
+use crate::import::{Causality, LoadError, VarType};
+use crate::system::{split, ComponentSpec, ConnectionSpec, NameError, Order, Problem, SystemSpec};
+use quick_xml::events::Event;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why an SSP archive could not be read or written; each names the archive.
+#[derive(Debug, thiserror::Error)]
+pub enum SspError {
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+    #[error("{path}: no SystemStructure.ssd at the archive root")]
+    NoSsd { path: PathBuf },
+    #[error("{path}: SystemStructure.ssd: {why}")]
+    Ssd { path: PathBuf, why: String },
+    #[error("{path}: SystemStructure.ssd: {problem}")]
+    Invalid { path: PathBuf, problem: Problem },
+    #[error(transparent)]
+    Load(#[from] LoadError),
+    #[error(transparent)]
+    Name(#[from] NameError),
+    #[error("writing {path}: {why}")]
+    Write { path: PathBuf, why: String },
+}
+
+/// An opened `.ssp`: the system, and the folder it was extracted to (kept alive with it).
+pub struct Ssp {
+    pub spec: SystemSpec,
+    pub dir: tempfile::TempDir,
+}
+
+fn local(name: &[u8]) -> String {
+    let s = String::from_utf8_lossy(name);
+    s.rsplit(':').next().unwrap_or("").to_string()
+}
+
+/// Reads an `.ssp`; `step` is the communication step (SSP 1.0 has no standard place for it).
+pub fn read(path: &Path, step: f64) -> Result<Ssp, SspError> {
+    let dir = archive::extract(path, "SSP")?;
+    let ssd = std::fs::read_to_string(dir.path().join("SystemStructure.ssd")).map_err(|_| SspError::NoSsd { path: path.into() })?;
+    let spec = parse_ssd(&ssd, dir.path(), step).map_err(|e| match e {
+        Parsed::Why(why) => SspError::Ssd { path: path.into(), why },
+        Parsed::Invalid(problem) => SspError::Invalid { path: path.into(), problem },
+    })?;
+    Ok(Ssp { spec, dir })
+}
+
+/// What went wrong in a SystemStructure.ssd (the caller adds the archive's name).
+#[derive(Debug)]
+pub enum Parsed {
+    Why(String),
+    Invalid(Problem),
+}
+
+impl From<String> for Parsed {
+    fn from(s: String) -> Parsed {
+        Parsed::Why(s)
+    }
+}
+
+impl From<&str> for Parsed {
+    fn from(s: &str) -> Parsed {
+        Parsed::Why(s.into())
+    }
+}
+
+pub fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
+    let mut r = quick_xml::Reader::from_str(xml);
+    let mut comps: Vec<ComponentSpec> = vec![];
+    let mut conns = vec![];
+    let mut stop = None;
+    let mut depth_system = 0;
+    let mut param: Option<String> = None;
+    loop {
+        let ev = r.read_event().map_err(|e| format!("XML error at byte {}: {e}", r.buffer_position()))?;
+        let e = match &ev {
+            Event::Start(e) | Event::Empty(e) => e.clone(),
+            Event::End(e) => {
+                let n = local(e.name().as_ref());
+                if n == "System" {
+                    depth_system -= 1;
+                }
+                if n == "Parameter" {
+                    param = None;
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let name = local(e.name().as_ref());
+        let mut a = BTreeMap::new();
+        for at in e.attributes() {
+            let at = at.map_err(|e| e.to_string())?;
+            a.insert(local(at.key.as_ref()), at.unescape_value().map_err(|e| e.to_string())?.to_string());
+        }
+        let get = |k: &str| a.get(k).cloned();
+        match name.as_str() {
+            "System" => {
+                depth_system += 1;
+                if depth_system > 1 {
+                    return Err("nested systems are not supported".into());
+                }
+            }
+            "Component" => {
+                let n = get("name").ok_or("<Component> without a name")?;
+                let src = get("source").ok_or_else(|| format!("component '{n}' has no source"))?;
+                let src = src.strip_prefix("file:").unwrap_or(&src).trim_start_matches("./").to_string();
+                comps.push(ComponentSpec::new(&n, base.join(src)));
+            }
+            "Connection" => {
+                let (se, sc, ee, ec) = (get("startElement"), get("startConnector"), get("endElement"), get("endConnector"));
+                let sc = sc.ok_or("<Connection> without startConnector")?;
+                let ec = ec.ok_or("<Connection> without endConnector")?;
+                let (se, ee) = (se.ok_or("connections to the system's own connectors are not supported")?, ee.ok_or("connections to the system's own connectors are not supported")?);
+                conns.push(ConnectionSpec { from: format!("{se}.{sc}"), to: format!("{ee}.{ec}") });
+            }
+            "Parameter" => param = get("name"),
+            "Real" | "Integer" | "Boolean" if param.is_some() => {
+                let c = comps.last_mut().ok_or("a parameter value outside a component")?;
+                let p = param.clone().unwrap();
+                let v = get("value").ok_or_else(|| format!("parameter '{p}' has no value"))?;
+                let val = match name.as_str() {
+                    "Real" => toml::Value::Float(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not a number"))?),
+                    "Integer" => toml::Value::Integer(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not an integer"))?),
+                    _ => toml::Value::Boolean(v == "true" || v == "1"),
+                };
+                c.start.insert(p, val);
+            }
+            "DefaultExperiment" => stop = get("stopTime").and_then(|s| s.parse::<f64>().ok()),
+            _ => {}
+        }
+    }
+    let stop = stop.unwrap_or(30.0);
+    let spec = SystemSpec {
+        step,
+        stop,
+        design: None,
+        components: comps,
+        connections: conns,
+        probes: BTreeMap::new(),
+        order: Order::GaussSeidel,
+        replay: true,
+        base: base.to_path_buf(),
+    };
+    spec.validate().map_err(Parsed::Invalid)?;
+    Ok(spec)
+}
+
+/// Writes `out` (.ssp) for `spec`: SystemStructure.ssd and each FMU under resources/.
+pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
+    let mut ssd = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"suspension\">\n  <ssd:System name=\"closed_loop\">\n    <ssd:Elements>\n");
+    let mut files: Vec<(String, PathBuf)> = vec![];
+    for c in &spec.components {
+        let fname = format!("resources/{}.fmu", c.name);
+        files.push((fname.clone(), spec.fmu_path(c)));
+        ssd.push_str(&format!("      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"{fname}\">\n", c.name));
+        let fmu = crate::import::Fmu::open(spec.fmu_path(c))?;
+        ssd.push_str("        <ssd:Connectors>\n");
+        for v in fmu.md.variables.iter().filter(|v| matches!(v.causality, Causality::Input | Causality::Output) && v.ty == VarType::Float64) {
+            ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{}\"><ssc:Real/></ssd:Connector>\n", v.name, v.causality));
+        }
+        ssd.push_str("        </ssd:Connectors>\n");
+        if !c.start.is_empty() {
+            ssd.push_str("        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"start\"><ssv:Parameters>\n");
+            for (k, v) in &c.start {
+                let (tag, val) = match v {
+                    toml::Value::Integer(i) => ("Integer", i.to_string()),
+                    toml::Value::Boolean(b) => ("Boolean", b.to_string()),
+                    other => ("Real", other.to_string()),
+                };
+                ssd.push_str(&format!("          <ssv:Parameter name=\"{k}\"><ssv:{tag} value=\"{val}\"/></ssv:Parameter>\n"));
+            }
+            ssd.push_str("        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n");
+        }
+        ssd.push_str("      </ssd:Component>\n");
+    }
+    ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
+    for c in &spec.connections {
+        let (a, b) = (split(&c.from)?, split(&c.to)?);
+        ssd.push_str(&format!("      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>\n", a.0, a.1, b.0, b.1));
+    }
+    ssd.push_str(&format!("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>\n", spec.stop));
+    let e = |x: &dyn std::fmt::Display| SspError::Write { path: out.into(), why: x.to_string() };
+    if let Some(d) = out.parent() {
+        std::fs::create_dir_all(d).map_err(|x| e(&x))?;
+    }
+    let f = std::fs::File::create(out).map_err(|x| e(&x))?;
+    let mut z = zip::ZipWriter::new(f);
+    let opts = zip::write::SimpleFileOptions::default();
+    z.start_file("SystemStructure.ssd", opts).map_err(|x| e(&x))?;
+    z.write_all(ssd.as_bytes()).map_err(|x| e(&x))?;
+    for (name, src) in files {
+        let data = std::fs::read(&src).map_err(|x| e(&format!("{}: {x}", src.display())))?;
+        z.start_file(name, opts).map_err(|x| e(&x))?;
+        z.write_all(&data).map_err(|x| e(&x))?;
+    }
+    z.finish().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -1,0 +1,286 @@
+//! The design space of method.md §5-6: actuator class per axle, sensor and loop switches and
+//! the 12 PID gains, their bounds and the hardware cost. The gains form one table, loop x
+//! axle x term, in the paper's order; [`gain_index`] says where each block stands among the
+//! 18 genes.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Maximum output [Nm] of actuator class 0..3.
+pub const ACTUATOR_LIMITS: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
+/// Raw cost of actuator class 0..3 per axle.
+pub const ACTUATOR_COST: [f64; 4] = [0.0, 5.7, 14.3, 42.9];
+pub const COST_SENSOR_Z: f64 = 1.4;
+pub const COST_SENSOR_ZDD: f64 = 4.3;
+pub const COST_LOOP: f64 = 2.1;
+/// Raw cost of the most expensive configuration: the largest class on both axles, both
+/// sensors and both loops (95.7, method.md §6).
+pub const COST_FULL: f64 = 2.0 * ACTUATOR_COST[3] + COST_SENSOR_Z + COST_SENSOR_ZDD + 2.0 * COST_LOOP;
+
+/// The 18 design keys, in the paper's order.
+pub const DESIGN_KEYS: [&str; 18] = [
+    "i_act_f", "i_act_r", "b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd", "kp_z_f", "ki_z_f", "kd_z_f", "kp_z_r", "ki_z_r",
+    "kd_z_r", "kp_zdd_f", "ki_zdd_f", "kd_zdd_f", "kp_zdd_r", "ki_zdd_r", "kd_zdd_r",
+];
+
+/// The two control loops: on the position sensor and on the acceleration sensor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Loop {
+    Z = 0,
+    Zdd = 1,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Axle {
+    Front = 0,
+    Rear = 1,
+}
+
+pub const LOOPS: [Loop; 2] = [Loop::Z, Loop::Zdd];
+pub const AXLES: [Axle; 2] = [Axle::Front, Axle::Rear];
+
+/// Gene index of an axle's actuator class.
+pub fn class_index(a: Axle) -> usize {
+    a as usize
+}
+
+/// Gene indices of a loop's sensor switch and loop switch.
+pub fn switch_indices(l: Loop) -> (usize, usize) {
+    (2 + l as usize, 4 + l as usize)
+}
+
+/// Gene index of the first gain (kp; then ki, kd) of loop `l` on axle `a`.
+pub fn gain_index(l: Loop, a: Axle) -> usize {
+    6 + 3 * (2 * l as usize + a as usize)
+}
+
+/// (name, paper symbol, upper bound, unit) of the 12 gains, in gene order.
+pub const GAINS: [(&str, &str, f64, &str); 12] = [
+    ("kp_z_f", "Kp_z_f", 2.0, "Nm/mm"),
+    ("ki_z_f", "Ti_z_f", 0.01, "Nm/(mm.s)"),
+    ("kd_z_f", "Td_z_f", 0.01, "Nm.s/mm"),
+    ("kp_z_r", "Kp_z_r", 2.0, "Nm/mm"),
+    ("ki_z_r", "Ti_z_r", 0.01, "Nm/(mm.s)"),
+    ("kd_z_r", "Td_z_r", 0.01, "Nm.s/mm"),
+    ("kp_zdd_f", "Kp_zdd_f", 0.05, "Nm.s2/mm"),
+    ("ki_zdd_f", "Ti_zdd_f", 0.01, "Nm.s/mm"),
+    ("kd_zdd_f", "Td_zdd_f", 0.01, "Nm.s3/mm"),
+    ("kp_zdd_r", "Kp_zdd_r", 0.05, "Nm.s2/mm"),
+    ("ki_zdd_r", "Ti_zdd_r", 0.01, "Nm.s/mm"),
+    ("kd_zdd_r", "Td_zdd_r", 0.01, "Nm.s3/mm"),
+];
+
+/// Bounds of the 18 genes in [`DESIGN_KEYS`] order: (lower, upper, integer).
+pub fn design_bounds() -> [(f64, f64, bool); 18] {
+    let mut b = [(0.0, 1.0, true); 18];
+    for a in AXLES {
+        b[class_index(a)] = (0.0, 3.0, true);
+    }
+    for (i, (_, _, hi, _)) in GAINS.iter().enumerate() {
+        b[gain_index(Loop::Z, Axle::Front) + i] = (0.0, *hi, false);
+    }
+    b
+}
+
+/// One point of the design space: the controller FMU's 18 parameters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Design {
+    pub i_act_f: u8,
+    pub i_act_r: u8,
+    pub b_sen_z: bool,
+    pub b_sen_zdd: bool,
+    pub b_cl_z: bool,
+    pub b_cl_zdd: bool,
+    pub kp_z_f: f64,
+    pub ki_z_f: f64,
+    pub kd_z_f: f64,
+    pub kp_z_r: f64,
+    pub ki_z_r: f64,
+    pub kd_z_r: f64,
+    pub kp_zdd_f: f64,
+    pub ki_zdd_f: f64,
+    pub kd_zdd_f: f64,
+    pub kp_zdd_r: f64,
+    pub ki_zdd_r: f64,
+    pub kd_zdd_r: f64,
+}
+
+/// Why a design was refused; each names the key (and the file).
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    #[error("cannot read design file {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Toml(#[from] crate::TomlError),
+    #[error("{key} = {value}: actuator classes are 0..3")]
+    Class { key: &'static str, value: u8 },
+    #[error("{key} = {value} is outside its bounds 0..{hi}")]
+    Bound { key: &'static str, value: f64, hi: f64 },
+    #[error("design file {path}: {source}")]
+    File { path: PathBuf, source: Box<DesignError> },
+}
+
+impl Design {
+    /// Values in [`DESIGN_KEYS`] order (integers and booleans as f64).
+    pub fn to_vec(&self) -> [f64; 18] {
+        let b = |x: bool| x as i32 as f64;
+        [
+            self.i_act_f as f64,
+            self.i_act_r as f64,
+            b(self.b_sen_z),
+            b(self.b_sen_zdd),
+            b(self.b_cl_z),
+            b(self.b_cl_zdd),
+            self.kp_z_f,
+            self.ki_z_f,
+            self.kd_z_f,
+            self.kp_z_r,
+            self.ki_z_r,
+            self.kd_z_r,
+            self.kp_zdd_f,
+            self.ki_zdd_f,
+            self.kd_zdd_f,
+            self.kp_zdd_r,
+            self.ki_zdd_r,
+            self.kd_zdd_r,
+        ]
+    }
+
+    pub fn from_vec(v: &[f64; 18]) -> Design {
+        let mut d = Design { i_act_f: v[0] as u8, i_act_r: v[1] as u8, ..Default::default() };
+        (d.b_sen_z, d.b_sen_zdd, d.b_cl_z, d.b_cl_zdd) = (v[2] != 0.0, v[3] != 0.0, v[4] != 0.0, v[5] != 0.0);
+        for l in LOOPS {
+            for a in AXLES {
+                let i = gain_index(l, a);
+                d.set_gains(l, a, [v[i], v[i + 1], v[i + 2]]);
+            }
+        }
+        d
+    }
+
+    /// The actuator class on axle `a`.
+    pub fn class(&self, a: Axle) -> u8 {
+        match a {
+            Axle::Front => self.i_act_f,
+            Axle::Rear => self.i_act_r,
+        }
+    }
+
+    /// Loop `l` acts: its sensor and its loop are both present.
+    pub fn active(&self, l: Loop) -> bool {
+        match l {
+            Loop::Z => self.b_sen_z && self.b_cl_z,
+            Loop::Zdd => self.b_sen_zdd && self.b_cl_zdd,
+        }
+    }
+
+    /// Loop `l`'s switch (whether or not its sensor is there).
+    pub fn loop_on(&self, l: Loop) -> bool {
+        match l {
+            Loop::Z => self.b_cl_z,
+            Loop::Zdd => self.b_cl_zdd,
+        }
+    }
+
+    /// Sets loop `l`'s sensor and loop switches.
+    pub fn set_loop(&mut self, l: Loop, on: bool) {
+        match l {
+            Loop::Z => (self.b_sen_z, self.b_cl_z) = (on, on),
+            Loop::Zdd => (self.b_sen_zdd, self.b_cl_zdd) = (on, on),
+        }
+    }
+
+    /// (kp, ki, kd) of loop `l` on axle `a`.
+    pub fn gains(&self, l: Loop, a: Axle) -> [f64; 3] {
+        match (l, a) {
+            (Loop::Z, Axle::Front) => [self.kp_z_f, self.ki_z_f, self.kd_z_f],
+            (Loop::Z, Axle::Rear) => [self.kp_z_r, self.ki_z_r, self.kd_z_r],
+            (Loop::Zdd, Axle::Front) => [self.kp_zdd_f, self.ki_zdd_f, self.kd_zdd_f],
+            (Loop::Zdd, Axle::Rear) => [self.kp_zdd_r, self.ki_zdd_r, self.kd_zdd_r],
+        }
+    }
+
+    pub fn set_gains(&mut self, l: Loop, a: Axle, g: [f64; 3]) {
+        let slot = match (l, a) {
+            (Loop::Z, Axle::Front) => (&mut self.kp_z_f, &mut self.ki_z_f, &mut self.kd_z_f),
+            (Loop::Z, Axle::Rear) => (&mut self.kp_z_r, &mut self.ki_z_r, &mut self.kd_z_r),
+            (Loop::Zdd, Axle::Front) => (&mut self.kp_zdd_f, &mut self.ki_zdd_f, &mut self.kd_zdd_f),
+            (Loop::Zdd, Axle::Rear) => (&mut self.kp_zdd_r, &mut self.ki_zdd_r, &mut self.kd_zdd_r),
+        };
+        (*slot.0, *slot.1, *slot.2) = (g[0], g[1], g[2]);
+    }
+
+    /// Checks the bounds of method.md §5 (the controller FMU's min/max), naming the key.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        for a in AXLES {
+            if self.class(a) > 3 {
+                return Err(DesignError::Class { key: DESIGN_KEYS[class_index(a)], value: self.class(a) });
+            }
+        }
+        let vals = self.to_vec();
+        let first = gain_index(Loop::Z, Axle::Front);
+        for (i, (key, _, hi, _)) in GAINS.iter().enumerate() {
+            let x = vals[first + i];
+            if !(0.0..=*hi).contains(&x) {
+                return Err(DesignError::Bound { key, value: x, hi: *hi });
+            }
+        }
+        Ok(())
+    }
+
+    /// A design file: TOML with any of the 18 keys (missing ones 0, the passive rig),
+    /// checked against the bounds.
+    pub fn load(path: &Path) -> Result<Design, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read { path: path.into(), source })?;
+        let d: Design = toml::from_str(&text).map_err(|e| crate::TomlError::new(&format!("design file {}", path.display()), &text, &e))?;
+        d.validate().map_err(|e| DesignError::File { path: path.into(), source: Box::new(e) })?;
+        Ok(d)
+    }
+
+    pub fn cost_percent(&self) -> f64 {
+        cost_percent(self.i_act_f as usize, self.i_act_r as usize, self.b_sen_z, self.b_sen_zdd, self.b_cl_z, self.b_cl_zdd)
+    }
+}
+
+/// Cost in percent of the most expensive configuration (method.md §6).
+pub fn cost_percent(i_f: usize, i_r: usize, sen_z: bool, sen_zdd: bool, cl_z: bool, cl_zdd: bool) -> f64 {
+    let raw = ACTUATOR_COST[i_f]
+        + ACTUATOR_COST[i_r]
+        + COST_SENSOR_Z * sen_z as i32 as f64
+        + COST_SENSOR_ZDD * sen_zdd as i32 as f64
+        + COST_LOOP * (cl_z as i32 + cl_zdd as i32) as f64;
+    100.0 * raw / COST_FULL
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cost_examples_of_method_md() {
+        assert_eq!(COST_FULL, 95.7);
+        // method.md §6 (rounded to 0.1 %)
+        let c = |f, r| cost_percent(f, r, false, true, false, true);
+        for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
+            assert!((c(f, r) - want).abs() < 0.05, "[{f},{r}]: {} vs {want}", c(f, r));
+        }
+        assert!((cost_percent(3, 3, true, true, true, true) - 100.0).abs() < 1e-12);
+        assert_eq!(cost_percent(0, 0, false, false, false, false), 0.0);
+    }
+
+    #[test]
+    fn the_gain_table_is_the_key_order() {
+        for l in LOOPS {
+            for a in AXLES {
+                let i = gain_index(l, a);
+                let (lp, ax) = (["z", "zdd"][l as usize], ["f", "r"][a as usize]);
+                assert_eq!(DESIGN_KEYS[i..i + 3], [format!("kp_{lp}_{ax}"), format!("ki_{lp}_{ax}"), format!("kd_{lp}_{ax}")]);
+                assert_eq!(GAINS[i - 6].0, DESIGN_KEYS[i]);
+            }
+        }
+        let v: [f64; 18] = std::array::from_fn(|i| if i < 2 { 2.0 } else if i < 6 { 1.0 } else { i as f64 * 1e-3 });
+        assert_eq!(Design::from_vec(&v).to_vec(), v);
+        assert_eq!((switch_indices(Loop::Zdd), class_index(Axle::Rear)), ((3, 5), 1));
+    }
+}

@@ -1,0 +1,78 @@
+//! `codesign bode`: the frequency response of a plant FMU from each actuator input and from
+//! all four together, to zddot and z; simulated for any plant, analytic as well when the FMU
+//! is one of ours (it carries its matrices in `resources/plant.json`). CSV + SVG with the
+//! published points of method.md §2, and the phase-margin gains from the response.
+
+use super::frf::{self, Response, SimSettings, CHANNELS};
+use super::{tuning, AnalysisError};
+use fmi_master::Fmu;
+use std::path::{Path, PathBuf};
+use suspension_models::PlantSpec;
+
+/// The published points (method.md §2): f [Hz], |zddot/u| [dB, mm/s^2 per Nm, all four
+/// actuators], phase [deg].
+pub const PUBLISHED: [(f64, f64, f64); 5] = [(4.91, 40.61, -60.0), (8.76, 35.16, -90.0), (15.8, 28.38, -120.0), (19.5, 25.96, -130.0), (38.28, 15.2, -150.0)];
+
+pub struct BodeOptions {
+    pub fmu: PathBuf,
+    /// system name -> FMU name (u_fr, u_fl, u_rr, u_rl, z, zddot)
+    pub map: Vec<(String, String)>,
+    pub f_lo: f64,
+    pub f_hi: f64,
+    pub points: usize,
+    pub sim: SimSettings,
+}
+
+pub struct BodeResult {
+    pub simulated: Response,
+    pub window_mismatch: f64,
+    /// (sampled analytic, continuous analytic) on the simulated grid, for our LTI FMUs
+    pub analytic: Option<(Response, Response)>,
+    /// largest |dB| and |deg| difference simulated vs sampled analytic, over all channels
+    pub difference: Option<(f64, f64)>,
+    pub tuned: Vec<tuning::Tuned>,
+}
+
+/// The plant matrices our plant FMUs carry, if `fmu` is one.
+pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
+    let f = Fmu::open(fmu)?;
+    let p = f.resources().join(suspension_models::plant::RESOURCE);
+    if !p.exists() {
+        return Ok(None);
+    }
+    Ok(Some(PlantSpec::load(&p)?))
+}
+
+pub fn run(o: &BodeOptions) -> Result<BodeResult, AnalysisError> {
+    let name = |n: &str| o.map.iter().find(|(a, _)| a == n).map(|(_, b)| b.clone()).unwrap_or_else(|| n.to_string());
+    let inputs = [name("u_fr"), name("u_fl"), name("u_rr"), name("u_rl")];
+    let outputs = vec![name("zddot"), name("z")];
+    if !(o.f_lo > 0.0 && o.f_hi > o.f_lo) {
+        let why = format!("the range {}..{} Hz needs 0 < --fmin < --fmax", o.f_lo, o.f_hi);
+        return Err(AnalysisError::Setting { setting: "--fmin", value: o.f_lo, why });
+    }
+    let f = frf::grid(o.f_lo, o.f_hi, o.points, o.sim.df);
+    let sim = frf::simulate(&o.fmu, &inputs, &outputs, &f, &o.sim)?;
+    let analytic = match lti_of(&o.fmu)? {
+        Some(spec) => {
+            let outs = spec.outputs();
+            let missing = |n: &String| AnalysisError::Fmu { fmu: o.fmu.clone(), why: format!("resources/plant.json has no output '{n}'") };
+            let idx: Vec<usize> = outputs.iter().map(|n| outs.iter().position(|o| o == n).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
+            Some((frf::analytic(&spec, &idx, &f, Some(o.sim.ts)), frf::analytic(&spec, &idx, &f, None)))
+        }
+        None => None,
+    };
+    let difference = analytic.as_ref().map(|(s, _)| {
+        let mut w = (0.0f64, 0.0f64);
+        let (i0, i1) = (f.partition_point(|x| *x < 1.0), f.partition_point(|x| *x <= 100.0));
+        for ch in 0..CHANNELS.len() {
+            for oi in 0..outputs.len() {
+                let d = frf::difference(&sim.response.g[ch][oi][i0..i1], &s.g[ch][oi][i0..i1]);
+                w = (w.0.max(d.0), w.1.max(d.1));
+            }
+        }
+        w
+    });
+    let tuned = super::baseline::tunings(&f, &sim.response.g[frf::ALL][0]).into_iter().filter_map(Result::ok).collect();
+    Ok(BodeResult { simulated: sim.response, window_mismatch: sim.window_mismatch, analytic, difference, tuned })
+}

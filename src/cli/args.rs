@@ -1,0 +1,386 @@
+//! Every command and flag of `codesign`, declared once with its documentation: clap derives
+//! the parser and `--help` from these declarations.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "codesign",
+    version,
+    about = "Hardware and control co-design of an active car suspension over FMI",
+    long_about = "Hardware and control co-design of an active car suspension over FMI, after Haemers et al., \
+                  Machines 2021. The default plant is a surrogate of the paper's rig, not its identified model.",
+    propagate_version = true
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+    /// No progress output (results and files are still printed)
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// The paper's cost/performance sweep: one GA per cost cap (0..100 %)
+    Pareto(ParetoArgs),
+    /// Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate
+    Run(RunArgs),
+    /// Closed loop of one design; last line: FV = <value> um/s^2
+    Simulate(SimulateArgs),
+    /// Frequency response of a plant FMU, and the phase-margin gains from it
+    Bode(BodeArgs),
+    /// The co-design front against the paper's baselines (P, PI, LQR)
+    Compare(CompareArgs),
+    /// The road profile and its actuator disturbances, CSV + SVG
+    Road(RoadArgs),
+    /// Build the FMUs, or write their model descriptions
+    #[command(subcommand)]
+    Fmu(FmuCommand),
+    /// Export the default system as an SSP 1.0 archive
+    #[command(subcommand)]
+    Ssp(SspCommand),
+    /// FMI Cross-Check files of our FMUs
+    #[command(subcommand)]
+    Crosscheck(CrosscheckCommand),
+    /// Time one evaluation on the native and FMU paths side by side, and the pool
+    Bench(BenchArgs),
+    /// Shell completions for bash, zsh, fish, elvish or powershell, on stdout
+    Completions {
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+}
+
+/// An FMI version of our FMUs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Fmi {
+    #[value(name = "2")]
+    V2,
+    #[value(name = "3")]
+    V3,
+}
+
+impl Fmi {
+    pub fn number(self) -> u8 {
+        match self {
+            Fmi::V2 => 2,
+            Fmi::V3 => 3,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Interface {
+    /// Co-Simulation: the FMU steps itself
+    Cs,
+    /// Model Exchange: the master integrates it
+    Me,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Solver {
+    /// RK4 with the component's substeps (10) per communication step
+    Rk4,
+    /// adaptive Dormand-Prince 5(4)
+    Dopri5,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Order {
+    /// along the signal flow, from the FMUs' declared direct feedthrough
+    GaussSeidel,
+    /// every component gets the previous step's values (fmpy.ssp, libcosim)
+    Jacobi,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Excitation {
+    /// all frequencies at once (Schroeder phases)
+    Multisine,
+    /// one run per frequency
+    Sine,
+}
+
+#[derive(Args, Debug)]
+pub struct ParetoArgs {
+    /// Output folder: pareto.csv, pareto.json, pareto.svg, points/, checkpoint.json
+    #[arg(long, default_value = "out/pareto")]
+    pub out: PathBuf,
+    /// Random seed; the same seed gives the same table [default: 1]
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of cost caps from 0 % to 100 % [default: 15]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=10_000))]
+    pub caps: Option<u64>,
+    #[command(flatten)]
+    pub ga: GaArgs,
+    /// TOML with any of: seed, caps, population, elite_count, crossover_fraction,
+    /// max_stall_generations, function_tolerance, max_generations, max_time (flags override it)
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Evaluation threads [default: all cores]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
+    /// Evaluate through the FMUs (the default FMUs, FMI 2.0) instead of natively
+    #[arg(long)]
+    pub fmu: bool,
+    /// Continue from OUT/checkpoint.json after an interruption (same flags)
+    #[arg(long)]
+    pub resume: bool,
+    /// Also every hardware/architecture combination (46), gains by a GA restricted to them:
+    /// exact.csv/json/svg, and the GA's gap to it per cap
+    #[arg(long)]
+    pub exact: bool,
+    /// Also the whole front from one NSGA-II run (population 100): nsga2.csv/json/svg
+    #[arg(long)]
+    pub nsga2: bool,
+    /// NSGA-II generations
+    #[arg(long, default_value_t = 250, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub nsga2_generations: u64,
+}
+
+/// The GA's settings [default: the paper's Table 4].
+#[derive(Args, Debug)]
+pub struct GaArgs {
+    /// Population [default: 200]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=1_000_000))]
+    pub population: Option<u64>,
+    /// Elite count [default: 20]
+    #[arg(long)]
+    pub elite: Option<u64>,
+    /// Crossover fraction 0..1 [default: 0.4]
+    #[arg(long, value_parser = fraction)]
+    pub crossover_fraction: Option<f64>,
+    /// Stall generations before a GA stops [default: 10]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub stall: Option<u64>,
+    /// Function tolerance of the stall test [default: 1e-10]
+    #[arg(long, value_parser = non_negative)]
+    pub tolerance: Option<f64>,
+    /// Generations per GA at most [default: unlimited]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_generations: Option<u64>,
+    /// Seconds per GA at most [default: 7200]
+    #[arg(long, value_parser = positive)]
+    pub max_time: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The .fmu or .ssp file
+    pub file: PathBuf,
+    /// A start value (repeat; component.variable in an SSP)
+    #[arg(long, value_name = "NAME=VALUE", value_parser = pair)]
+    pub start: Vec<(String, String)>,
+    /// Stop time [s] [default: the FMU's default experiment, else 1 s; SSP: 30 s]
+    #[arg(long, value_parser = positive)]
+    pub stop_time: Option<f64>,
+    /// Communication step [s] [default: the FMU's, else stop/500; SSP: 1 ms]
+    #[arg(long, value_parser = positive)]
+    pub step: Option<f64>,
+    /// Inputs by name (CSV, time first; values hold until the next row)
+    #[arg(long, value_name = "CSV")]
+    pub input: Option<PathBuf>,
+    /// Write the result there [default: print it]
+    #[arg(long, value_name = "CSV")]
+    pub output: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// TOML with the controller's 18 parameters (missing keys: 0, the passive rig)
+    #[arg(long, value_name = "FILE")]
+    pub design: Option<PathBuf>,
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// The plain-Rust reference loop instead of the FMUs
+    #[arg(long)]
+    pub native: bool,
+    /// With --native: a plant file (JSON/TOML) instead of the surrogate
+    #[arg(long, value_name = "FILE", requires = "native")]
+    pub plant_file: Option<PathBuf>,
+    /// Where simulation.csv and simulation.svg go
+    #[arg(long, default_value = "out/simulate")]
+    pub out: PathBuf,
+}
+
+/// The system a command runs on.
+#[derive(Args, Debug)]
+pub struct SystemArgs {
+    /// A system file (TOML; see examples/default_system.toml) [default: the embedded one]
+    #[arg(long, value_name = "FILE")]
+    pub system: Option<PathBuf>,
+    /// Another plant FMU (any tool's) in place of the system's component "plant"
+    #[arg(long, value_name = "FMU")]
+    pub plant: Option<PathBuf>,
+    /// Plant variable B plays the system's A (repeat; e.g. --map zddot=acc)
+    #[arg(long, value_name = "A=B", value_parser = pair)]
+    pub map: Vec<(String, String)>,
+    /// Run the plant as Co-Simulation or Model Exchange [default: the system file's, cs]
+    #[arg(long, value_enum)]
+    pub interface: Option<Interface>,
+    /// Model Exchange integrator [default: rk4]
+    #[arg(long, value_enum)]
+    pub solver: Option<Solver>,
+    /// Step order [default: gauss-seidel]
+    #[arg(long, value_enum)]
+    pub order: Option<Order>,
+    /// FMUs of the embedded default system [default: $CODESIGN_FMU_DIR, else target/fmu, built if missing]
+    #[arg(long, value_name = "DIR")]
+    pub fmu_dir: Option<PathBuf>,
+    /// FMI version of the default system's FMUs
+    #[arg(long, value_enum, default_value = "2")]
+    pub fmi: Fmi,
+}
+
+#[derive(Args, Debug)]
+pub struct BodeArgs {
+    /// The plant FMU [default: the default plant FMU, FMI 2.0]
+    #[arg(long, value_name = "FMU")]
+    pub plant: Option<PathBuf>,
+    /// Plant variable B plays A (u_fr, u_fl, u_rr, u_rl, z, zddot; repeat)
+    #[arg(long, value_name = "A=B", value_parser = pair)]
+    pub map: Vec<(String, String)>,
+    /// Lowest frequency [Hz]
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    pub fmin: f64,
+    /// Highest frequency [Hz]
+    #[arg(long, default_value_t = 100.0, value_parser = positive)]
+    pub fmax: f64,
+    /// Frequencies on the grid (log-spaced, rounded to multiples of --df)
+    #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u64).range(2..=10_000))]
+    pub points: u64,
+    /// Frequency resolution [Hz]; grid points are multiples of it
+    #[arg(long, default_value_t = 0.25, value_parser = positive)]
+    pub df: f64,
+    /// Simulated time before the analysed windows [s]
+    #[arg(long, default_value_t = 3.0, value_parser = non_negative)]
+    pub settle: f64,
+    /// Peak excitation per input [Nm]
+    #[arg(long, default_value_t = 0.5, value_parser = positive)]
+    pub amplitude: f64,
+    /// Communication step [s]
+    #[arg(long, default_value_t = 0.001, value_parser = positive)]
+    pub step: f64,
+    /// All frequencies at once, or one run each
+    #[arg(long, value_enum, default_value = "multisine")]
+    pub excitation: Excitation,
+    #[arg(long, default_value = "out/bode")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// A pareto.json [default: out/pareto/pareto.json; when missing the default sweep runs first]
+    #[arg(long, value_name = "FILE")]
+    pub front: Option<PathBuf>,
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct RoadArgs {
+    /// 0 = the default road
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// ISO 8608 roughness factor, 3..9
+    #[arg(long, default_value_t = 5.0, value_parser = roughness)]
+    pub k: f64,
+    #[arg(long, default_value = "out/road")]
+    pub out: PathBuf,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum FmuCommand {
+    /// Build the FMUs (FMI 2.0 and 3.0, CS and ME) into OUT/fmi2, OUT/fmi3
+    Build {
+        /// Output folder [default: $CODESIGN_FMU_DIR, else target/fmu]
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plant file (JSON or TOML: A, B, C, D, names, units) for the plant FMU
+        /// [default: the embedded surrogate of the Haemers et al. rig]
+        #[arg(long, value_name = "FILE")]
+        plant: Option<PathBuf>,
+        /// Use the libfmu_*.so already built in DIR instead of running cargo
+        #[arg(long, value_name = "DIR")]
+        lib_dir: Option<PathBuf>,
+    },
+    /// Write the modelDescription.xml files of the default FMUs
+    Descriptions {
+        #[arg(long, default_value = "modelDescription")]
+        out: PathBuf,
+        /// Only compare with OUT; fail naming every file that differs
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum SspCommand {
+    /// The default system as an SSP 1.0 archive (FMUs under resources/)
+    Export {
+        /// The .ssp to write
+        file: PathBuf,
+        #[arg(long, value_enum, default_value = "2")]
+        fmi: Fmi,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+pub enum CrosscheckCommand {
+    /// <Model>_ref.csv, _in.csv, _ref.opt per FMU and FMI version
+    Export {
+        /// Output folder
+        dir: PathBuf,
+        /// The FMUs [default: $CODESIGN_FMU_DIR, else target/fmu, built if missing]
+        #[arg(long, value_name = "DIR")]
+        fmu_dir: Option<PathBuf>,
+    },
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Interleaved rounds
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub rounds: u64,
+    /// The FMUs [default: $CODESIGN_FMU_DIR, else target/fmu, built if missing]
+    #[arg(long, value_name = "DIR")]
+    pub fmu_dir: Option<PathBuf>,
+    /// Also time the FMUs of DIR (another build) in the same rounds
+    #[arg(long, value_name = "DIR")]
+    pub against: Option<PathBuf>,
+}
+
+fn number(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|_| format!("'{s}' is not a number"))?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!("'{s}' is not a finite number"))
+    }
+}
+
+fn positive(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| if x > 0.0 { Ok(x) } else { Err(format!("{x} must be positive")) })
+}
+
+fn non_negative(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| if x >= 0.0 { Ok(x) } else { Err(format!("{x} must be zero or more")) })
+}
+
+fn fraction(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| if (0.0..=1.0).contains(&x) { Ok(x) } else { Err(format!("{x} must be in 0..1")) })
+}
+
+fn roughness(s: &str) -> Result<f64, String> {
+    number(s).and_then(|x| if (3.0..=9.0).contains(&x) { Ok(x) } else { Err(format!("{x}: the ISO 8608 roughness factor is 3..9")) })
+}
+
+fn pair(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((a, b)) if !a.is_empty() => Ok((a.to_string(), b.to_string())),
+        _ => Err(format!("'{s}' is not of the form A=B")),
+    }
+}

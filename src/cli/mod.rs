@@ -1,0 +1,167 @@
+//! The binary's commands: each maps its parsed flags onto a library job and prints the result.
+
+pub mod args;
+mod fmus;
+mod sweep;
+
+use anyhow::Context;
+use args::*;
+use codesign::analysis::bode::BodeOptions;
+use codesign::analysis::frf::{SimSettings, CHANNELS};
+use codesign::jobs::{self, simulate::Source, SystemOptions};
+use codesign::master::{self, system};
+use std::path::PathBuf;
+use suspension_models::{Design, RoadParams};
+
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Pareto(a) => sweep::pareto(&a, quiet).map(|_| ()),
+        Command::Run(a) => run_fmu(a),
+        Command::Simulate(a) => simulate(a),
+        Command::Bode(a) => bode(a),
+        Command::Compare(a) => sweep::compare(a, quiet),
+        Command::Road(a) => road(a),
+        Command::Fmu(c) => fmu(c),
+        Command::Ssp(SspCommand::Export { file, fmi }) => {
+            let dir = fmus::ensure_default_fmus()?;
+            let spec = codesign::evaluate::fmu::default_spec(&dir, fmi.number());
+            master::ssp::write(&spec, &file)?;
+            println!("wrote {}", file.display());
+            Ok(())
+        }
+        Command::Crosscheck(CrosscheckCommand::Export { dir, fmu_dir }) => {
+            let fmus = fmus::fmu_dir_or_default(fmu_dir)?;
+            for p in codesign::crosscheck::export(&fmus, &dir)? {
+                println!("wrote {}", p.display());
+            }
+            Ok(())
+        }
+        Command::Bench(a) => {
+            let dir = fmus::fmu_dir_or_default(a.fmu_dir)?;
+            Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref())?)
+        }
+        Command::Completions { shell } => {
+            clap_complete::generate(shell, &mut <Cli as clap::CommandFactory>::command(), "codesign", &mut std::io::stdout());
+            Ok(())
+        }
+    }
+}
+
+fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
+    let o = master::run::RunOptions { file: a.file, start: a.start, stop: a.stop_time, step: a.step, input: a.input, output: a.output.clone() };
+    let csv = master::run::run(&o)?;
+    match a.output {
+        Some(p) => println!("wrote {}", p.display()),
+        None => print!("{csv}"),
+    }
+    Ok(())
+}
+
+fn system_options(a: &SystemArgs) -> anyhow::Result<SystemOptions> {
+    // the embedded system's FMUs are only needed when no system file names its own
+    let fmu_dir = match (&a.fmu_dir, &a.system) {
+        (Some(d), _) => d.clone(),
+        (None, Some(_)) => PathBuf::new(),
+        (None, None) => fmus::ensure_default_fmus()?,
+    };
+    Ok(SystemOptions {
+        system: a.system.clone(),
+        fmu_dir,
+        fmi: a.fmi.number(),
+        plant: a.plant.clone(),
+        map: a.map.clone(),
+        interface: a.interface.map(|i| match i {
+            Interface::Cs => system::Interface::Cs,
+            Interface::Me => system::Interface::Me,
+        }),
+        solver: a.solver.map(|s| match s {
+            Solver::Rk4 => system::Solver::Rk4,
+            Solver::Dopri5 => system::Solver::Dopri5,
+        }),
+        order: a.order.map(|o| match o {
+            Order::GaussSeidel => system::Order::GaussSeidel,
+            Order::Jacobi => system::Order::Jacobi,
+        }),
+    })
+}
+
+fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
+    let design = match &a.design {
+        Some(f) => Design::load(f)?,
+        None => Design::default(),
+    };
+    let source = if a.native { Source::Native { plant_file: a.plant_file.clone() } } else { Source::Fmu(system_options(&a.system)?) };
+    let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, out: a.out.clone() })?;
+    for n in &r.notes {
+        eprintln!("{n}");
+    }
+    for p in &r.files {
+        println!("wrote {}", p.display());
+    }
+    let (m, tr) = (r.trace.metrics, &r.trace);
+    println!("peak |zddot| = {:.3} mm/s^2, rms effort = {:.5} Nm, cost = {:.2} %", m.peak_zddot, m.rms_effort, design.cost_percent());
+    if let Some(k) = tr.unstable_at {
+        println!("unstable: |zddot| exceeded the divergence bound at t = {:.3} s", k as f64 * tr.ts);
+    }
+    println!("FV = {:.3} um/s^2", tr.fv());
+    Ok(())
+}
+
+fn bode(a: BodeArgs) -> anyhow::Result<()> {
+    let fmu = match a.plant {
+        Some(p) => p,
+        None => fmus::ensure_default_fmus()?.join("fmi2").join("SuspensionPlant.fmu"),
+    };
+    let sim = SimSettings { ts: a.step, df: a.df, settle: a.settle, amplitude: a.amplitude, sine: matches!(a.excitation, Excitation::Sine) };
+    let o = BodeOptions { fmu: fmu.clone(), map: a.map, f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
+    let (r, files) = jobs::bode::run(&o, &a.out).with_context(|| format!("frequency response of {}", fmu.display()))?;
+    for f in &files {
+        println!("wrote {}", f.display());
+    }
+    let n = r.simulated.f_hz.len();
+    println!("{n} frequencies, {} channels; the two analysed windows differ by {:.1e} (relative)", CHANNELS.len(), r.window_mismatch);
+    if r.window_mismatch > 1e-3 {
+        eprintln!("warning: the response has not settled or the plant is not linear; raise --settle or lower --amplitude");
+    }
+    println!("phase-margin gains of the acceleration loop, from the simulated response (all four actuators):");
+    for t in &r.tuned {
+        println!(
+            "  {:<2} PM {:>2.0} deg: phase {:>6.1} deg at {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}",
+            t.kind, t.pm_deg, t.phase_deg, t.f_hz, t.gain_db, t.kp, t.ki
+        );
+    }
+    match r.difference {
+        Some((db, deg)) => println!("bode: simulated vs analytic (sampled), 1-100 Hz: max {db:.2e} dB, {deg:.2e} deg"),
+        None => println!("bode: the plant FMU carries no matrices (not one of ours); simulated response only"),
+    }
+    Ok(())
+}
+
+fn road(a: RoadArgs) -> anyhow::Result<()> {
+    let p = RoadParams { seed: a.seed, k: a.k, ..RoadParams::default() };
+    for f in codesign::report::trace::write_road(&a.out, &p)? {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
+
+fn fmu(c: FmuCommand) -> anyhow::Result<()> {
+    match c {
+        FmuCommand::Build { out, plant, lib_dir } => {
+            let out = out.unwrap_or_else(fmus::default_fmu_dir);
+            for p in fmus::build(&out, plant.as_deref(), lib_dir.as_deref())? {
+                println!("wrote {}", p.display());
+            }
+        }
+        FmuCommand::Descriptions { out, check: true } => {
+            codesign::export::check_descriptions(&out)?;
+            println!("{}: all model descriptions match the code", out.display());
+        }
+        FmuCommand::Descriptions { out, check: false } => {
+            codesign::export::write_descriptions(&out)?;
+            println!("wrote the model descriptions to {}", out.display());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! `codesign pareto` and `codesign compare` (which runs the default sweep when it has no front).
+
+use super::args::{CompareArgs, GaArgs, ParetoArgs};
+use super::fmus;
+use anyhow::Context;
+use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
+use codesign::optimise::ga::GaSettings;
+use codesign::optimise::sweep::{describe, SweepSettings};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+/// Flags over the config file over the paper's settings.
+fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
+    let cfg = match &a.config {
+        Some(f) => SweepConfig::load(f)?,
+        None => SweepConfig::default(),
+    };
+    let g: &GaArgs = &a.ga;
+    let mut ga = GaSettings::default();
+    let us = |x: Option<u64>| x.map(|v| v as usize);
+    if let Some(v) = us(g.population).or(cfg.population) {
+        ga.population = v;
+    }
+    if let Some(v) = us(g.elite).or(cfg.elite_count) {
+        ga.elite_count = v;
+    }
+    if let Some(v) = g.crossover_fraction.or(cfg.crossover_fraction) {
+        ga.crossover_fraction = v;
+    }
+    if let Some(v) = us(g.stall).or(cfg.max_stall_generations) {
+        ga.max_stall_generations = v;
+    }
+    if let Some(v) = g.tolerance.or(cfg.function_tolerance) {
+        ga.function_tolerance = v;
+    }
+    if let Some(v) = us(g.max_generations).or(cfg.max_generations) {
+        ga.max_generations = v;
+    }
+    if let Some(v) = g.max_time.or(cfg.max_time) {
+        ga.max_time = v;
+    }
+    ga.validate()?;
+    Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga })
+}
+
+/// Progress on stderr: a line redrawn in place on a terminal, one line per cap in a log.
+fn progress(quiet: bool) -> impl FnMut(Event) {
+    let tty = std::io::stderr().is_terminal();
+    let mut last = String::new();
+    move |e: Event| {
+        if quiet {
+            return;
+        }
+        match e {
+            Event::Generation(p) => {
+                last = describe(p);
+                if tty {
+                    eprint!("\r{last}   ");
+                    let _ = std::io::stderr().flush();
+                }
+            }
+            Event::CapDone if tty => eprintln!(),
+            Event::CapDone => eprintln!("{last}"),
+            Event::Combination { index, count, combination: c, fv } => {
+                let line = format!("exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}", index + 1, c.classes[0], c.classes[1], c.loops[0] as u8, c.loops[1] as u8);
+                if tty {
+                    eprint!("\r{line}   ");
+                    if index + 1 == count {
+                        eprintln!();
+                    }
+                } else if (index + 1) % 10 == 0 || index + 1 == count {
+                    eprintln!("{line}");
+                }
+            }
+        }
+    }
+}
+
+pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
+    let settings = settings(a)?;
+    let threads = a.threads.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
+    let path = if a.fmu { EvalPath::Fmu { dir: fmus::ensure_default_fmus()?, version: 2 } } else { EvalPath::Native };
+    let job = ParetoJob { out: a.out.clone(), settings, threads, path, resume: a.resume, exact: a.exact, nsga2: a.nsga2.then_some(a.nsga2_generations as usize) };
+    let r = pareto::run(&job, &mut progress(quiet)).with_context(|| format!("the sweep into {}", a.out.display()))?;
+    print_report(&job, &r);
+    Ok(r)
+}
+
+fn print_report(job: &ParetoJob, r: &ParetoReport) {
+    for p in r.files.iter().filter(|p| p.parent() == Some(job.out.as_path())) {
+        println!("wrote {}", p.display());
+    }
+    println!("{:>5} {:>7} {:>7} {:>12}  front", "point", "cap %", "cost %", "FV um/s^2");
+    for p in &r.points {
+        println!("{:>5} {:>7.1} {:>7.1} {:>12.1}  {}", p.point, p.cap_percent, p.cost_percent, p.fv, if p.nondominated { "*" } else { "" });
+    }
+    if let Some(e) = &r.exact {
+        println!("exact front: {} combinations in {:.1} s; GA sweep vs exact at each cap:", e.points.len(), e.seconds);
+        for (cap, ga, best, gap) in &e.gaps {
+            println!("  cap {cap:>5.1} %: GA {ga:>10.1}, exact {best:>10.1}, gap {gap:>6.2} %");
+        }
+        let worst = e.gaps.iter().map(|g| g.3).fold(0.0, f64::max);
+        println!("largest gap of the GA to the exact front: {worst:.2} %");
+    }
+    println!("hypervolume against (cost {:.0} %, FV {:.1} um/s^2) [% x um/s^2]:", r.reference[0], r.reference[1]);
+    for (name, hv, n) in &r.hypervolumes {
+        println!("  {name:<9} {hv:>14.1}  ({n} points)");
+    }
+    let rate = r.evaluations as f64 / r.seconds.max(1e-9);
+    let caps = job.settings.caps;
+    println!(
+        "pareto: {caps} caps in {:.1} s, {} designs evaluated ({rate:.0} /s, {} thread(s), {} path){}",
+        r.seconds,
+        r.evaluations,
+        r.threads,
+        r.path,
+        against_paper(&job.settings, r.seconds)
+    );
+}
+
+/// The speed-up against the paper's 8 h 18 min, claimed only for the paper's own settings.
+fn against_paper(s: &SweepSettings, seconds: f64) -> String {
+    let paper = 8.0 * 3600.0 + 18.0 * 60.0;
+    if s.caps == 15 && s.ga == GaSettings::default() {
+        format!(", {:.0}x faster than the paper's 8 h 18 min", paper / seconds.max(1e-9))
+    } else {
+        String::new()
+    }
+}
+
+/// The default sweep's front, run first when `out/pareto/pareto.json` is missing.
+fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
+    let out = PathBuf::from("out/pareto");
+    let f = out.join("pareto.json");
+    if !f.exists() {
+        eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
+        let settings = SweepSettings { caps: 15, seed: 1, ga: GaSettings::default() };
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+        let job = ParetoJob { out, settings, threads, path: EvalPath::Native, resume: false, exact: false, nsga2: None };
+        let r = pareto::run(&job, &mut progress(quiet)).context("the default sweep")?;
+        print_report(&job, &r);
+    }
+    Ok(f)
+}
+
+pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
+    let front = match a.front {
+        Some(f) => f,
+        None => default_front(quiet)?,
+    };
+    let r = codesign::jobs::compare::run(&front, &a.out).with_context(|| format!("comparing the baselines with {}", front.display()))?;
+    println!("phase-margin gains from the sampled response u(all four) -> zddot:");
+    for t in &r.tuned {
+        println!("  {:<2} PM {:>2.0} deg: {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}", t.kind, t.pm_deg, t.f_hz, t.gain_db, t.kp, t.ki);
+    }
+    for f in &r.files {
+        println!("wrote {}", f.display());
+    }
+    println!("{:<32} {:>7} {:>10} {:>9}  verdict (linear / simulated)", "baseline", "cost %", "FV", "rho");
+    for b in &r.baselines {
+        let settles = if b.simulated_settles { "settles" } else { "does not settle" };
+        println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {settles}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear);
+    }
+    println!("compare: {}", r.summary);
+    Ok(())
+}

@@ -1,0 +1,222 @@
+//! The closed loop written directly in Rust, no FMI: the reference equations of
+//! `docs/surrogate_plant.md`. It is the test oracle of the FMU path and its speed baseline.
+
+use super::{diverged, Accum, EvalError, Evaluate, LoopError, Metrics, Trace};
+use suspension_models::controller::{pid_sample, saturate, PidState};
+use suspension_models::linalg::DiscreteLti;
+use suspension_models::{Design, PlantSpec, RoadParams};
+
+/// The discretised plant, the road disturbance and the loop settings, prepared once and
+/// reused for any number of designs.
+pub struct NativeLoop {
+    n: usize,
+    p: usize,
+    lti: DiscreteLti,
+    /// indices (in the plant's state vector) of the states the loop keeps, see [`observed_states`]
+    pub kept: Vec<usize>,
+    feedthrough: bool,
+    iz: usize,
+    ia: usize,
+    pub ts: f64,
+    pub delay: usize,
+    pub samples: usize,
+    /// road disturbance per sample, the four corners side by side
+    d: Vec<[f64; 4]>,
+    /// samples by which the plant sees the disturbance late (0: the reference equations;
+    /// 1: what a Jacobi step order does to the default system)
+    pub d_lag: usize,
+    /// false: efforts pass unsaturated (the linear loop, for stability checks)
+    pub saturation: bool,
+}
+
+/// The states that output rows `rows` observe: those their C rows touch, closed under Ad.
+/// For the surrogate that is the heave block (the pitch block never reaches z or zddot).
+pub fn observed_states(ad: &[f64], c: &[f64], n: usize, rows: &[usize]) -> Vec<usize> {
+    let mut keep = vec![false; n];
+    for &r in rows {
+        for j in 0..n {
+            keep[j] |= c[r * n + j] != 0.0;
+        }
+    }
+    let mut grew = true;
+    while grew {
+        grew = false;
+        for i in 0..n {
+            for j in 0..n {
+                if keep[i] && ad[i * n + j] != 0.0 && !keep[j] {
+                    keep[j] = true;
+                    grew = true;
+                }
+            }
+        }
+    }
+    (0..n).filter(|&i| keep[i]).collect()
+}
+
+/// The plant as the closed loop drives it: sampled by ZOH at `ts` (row-major `ad`, `bd`),
+/// `c` and `d` as given, and the rows of its outputs z and zddot.
+pub struct Sampled {
+    pub ad: Vec<f64>,
+    pub bd: Vec<f64>,
+    pub c: Vec<f64>,
+    pub d: Vec<f64>,
+    pub n: usize,
+    pub m: usize,
+    /// rows of z and zddot in C and D
+    pub rows: [usize; 2],
+}
+
+/// Refuses a plant without outputs z and zddot or without the loop's 4 inputs.
+pub fn sampled(plant: &PlantSpec, ts: f64) -> Result<Sampled, LoopError> {
+    let outputs = plant.outputs();
+    let find = |name: &'static str| outputs.iter().position(|o| o == name).ok_or_else(|| LoopError::NoOutput { name, outputs: outputs.join(", ") });
+    let rows = [find("z")?, find("zddot")?];
+    if plant.m() != 4 {
+        return Err(LoopError::Inputs(plant.m()));
+    }
+    let flat = |m: &[Vec<f64>]| m.iter().flatten().copied().collect::<Vec<f64>>();
+    let (n, m) = (plant.n(), plant.m());
+    let (ad, bd) = suspension_models::linalg::zoh(&flat(&plant.a), &flat(&plant.b), n, m, ts);
+    Ok(Sampled { ad, bd, c: flat(&plant.c), d: flat(&plant.d), n, m, rows })
+}
+
+/// Rows `rs` and columns `cs` of a row-major matrix with `cols` columns.
+pub fn pick(src: &[f64], cols: usize, rs: &[usize], cs: &[usize]) -> Vec<f64> {
+    rs.iter().flat_map(|&r| cs.iter().map(move |&k| src[r * cols + k])).collect()
+}
+
+/// The observed part of the discrete system, which halves the work per step for the
+/// surrogate. Outputs come back in `rows` order.
+fn observed(s: &Sampled) -> (DiscreteLti, Vec<usize>) {
+    use suspension_models::linalg::Sparse;
+    let Sampled { ad, bd, c, d, n, m, rows } = s;
+    let (n, m, rows) = (*n, *m, &rows[..]);
+    let idx = observed_states(ad, c, n, rows);
+    let all_u: Vec<usize> = (0..m).collect();
+    let k = idx.len();
+    let lti = DiscreteLti {
+        ad: Sparse::from_dense(&pick(ad, n, &idx, &idx), k, k),
+        bd: Sparse::from_dense(&pick(bd, m, &idx, &all_u), k, m),
+        c: Sparse::from_dense(&pick(c, n, rows, &idx), rows.len(), k),
+        d: Sparse::from_dense(&pick(d, m, rows, &all_u), rows.len(), m),
+    };
+    (lti, idx)
+}
+
+/// `i % len` for `i < 2 len`, without a division.
+#[inline]
+fn wrap(i: usize, len: usize) -> usize {
+    if i >= len { i - len } else { i }
+}
+
+/// A control law on the sample grid: from the measured z [mm] and zddot [mm/s^2] (and, for
+/// idealised state feedback, the plant's observed state `x`) to the front and rear efforts
+/// before saturation. `applied` then reports the saturated efforts the plant received at
+/// this sample, for laws that track them (an estimator).
+pub trait Law {
+    fn effort(&mut self, z: f64, zddot: f64, x: &[f64]) -> (f64, f64);
+    fn applied(&mut self, _f: (f64, f64)) {}
+}
+
+/// The architecture's PID loops (the controller FMU's law).
+pub struct PidLaw<'a> {
+    design: &'a Design,
+    ts: f64,
+    state: PidState,
+}
+
+impl Law for PidLaw<'_> {
+    #[inline]
+    fn effort(&mut self, z: f64, zddot: f64, _x: &[f64]) -> (f64, f64) {
+        let (f, next) = pid_sample(self.design, self.ts, &self.state, z, zddot);
+        self.state = next;
+        f
+    }
+}
+
+impl NativeLoop {
+    pub fn new(plant: &PlantSpec, road: &RoadParams, delay: usize) -> Result<NativeLoop, LoopError> {
+        let s = sampled(plant, road.ts)?;
+        let feedthrough = s.d.iter().any(|&x| x != 0.0);
+        let (lti, kept) = observed(&s);
+        let nr = lti.ad.rows;
+
+        if delay == 0 && feedthrough {
+            return Err(LoopError::AlgebraicLoop);
+        }
+        let samples = road.window_samples();
+        let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
+        let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
+        Ok(NativeLoop { n: nr, p: 2, lti, kept, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d, d_lag: 0, saturation: true })
+    }
+
+    /// The default system: surrogate plant, default road, 2 samples of delay.
+    pub fn default_system() -> NativeLoop {
+        NativeLoop::new(&PlantSpec::surrogate(), &RoadParams::default(), 2).expect("default system")
+    }
+
+    /// Runs one design; `record` keeps every series (otherwise only zddot).
+    pub fn run(&self, design: &Design, record: bool) -> Trace {
+        let mut law = PidLaw { design, ts: self.ts, state: PidState::default() };
+        self.run_law(&mut law, (design.i_act_f, design.i_act_r), record)
+    }
+
+    /// The road disturbance [Nm] at sample k, corners fr, fl, rr, rl.
+    pub fn disturbance(&self, k: usize) -> [f64; 4] {
+        self.d[k]
+    }
+
+    /// Runs any control law with actuator classes `classes` (front, rear).
+    pub fn run_law<L: Law>(&self, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
+        let (n, p) = (self.n, self.p);
+        let mut x = vec![0.0; n];
+        let mut xn = vec![0.0; n];
+        let mut y = vec![0.0; p];
+        let mut u = [0.0; 4];
+        // ring buffer of the efforts: f[k - j] at (head + j) % len
+        let len = self.delay + 1;
+        let mut hist = vec![(0.0, 0.0); len];
+        let mut head = 0;
+        let mut tr = Trace { ts: self.ts, ..Default::default() };
+        let mut acc = Accum::default();
+        for k in 0..self.samples {
+            // D u is added below once u is known (zero for the default plant)
+            self.lti.c.apply(&x, &mut y, false);
+            let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
+            // with delay >= 1 the effort applied now is known before this sample's PID
+            let apply = |f: (f64, f64), u: &mut [f64; 4]| {
+                let (sf, sr) = if self.saturation { (saturate(f.0, classes.0), saturate(f.1, classes.1)) } else { f };
+                *u = [sf + dk[0], sf + dk[1], sr + dk[2], sr + dk[3]];
+                (sf, sr)
+            };
+            if self.feedthrough {
+                apply(hist[wrap(head + self.delay - 1, len)], &mut u);
+                self.lti.d.apply(&u, &mut y, true);
+            }
+            let f = law.effort(y[self.iz], y[self.ia], &x);
+            head = if head == 0 { len - 1 } else { head - 1 };
+            hist[head] = f;
+            let (sf, sr) = apply(hist[wrap(head + self.delay, len)], &mut u);
+            law.applied((sf, sr));
+            let a = y[self.ia];
+            acc.add(a, &u, &dk);
+            if record {
+                tr.push(y[self.iz], a, &u, &dk, (sf, sr));
+            }
+            if diverged(a) {
+                tr.unstable_at = Some(k);
+                break;
+            }
+            self.lti.step(&x, &u, &mut xn);
+            std::mem::swap(&mut x, &mut xn);
+        }
+        tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
+        tr
+    }
+}
+
+impl Evaluate for NativeLoop {
+    fn evaluate(&mut self, design: &Design) -> Result<Metrics, EvalError> {
+        Ok(self.run(design, false).metrics)
+    }
+}

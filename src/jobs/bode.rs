@@ -1,0 +1,14 @@
+//! `codesign bode`: the frequency response of a plant FMU, its files and tuned gains.
+
+use super::JobError;
+use crate::analysis::bode::{self, BodeOptions, BodeResult};
+use std::path::{Path, PathBuf};
+
+/// The response and the files written to `out`.
+pub fn run(o: &BodeOptions, out: &Path) -> Result<(BodeResult, Vec<PathBuf>), JobError> {
+    let r = bode::run(o)?;
+    let name = o.fmu.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let title = format!("frequency response of {name} (step {} s)", o.sim.ts);
+    let files = crate::report::bode::write(out, &title, &r.simulated, r.analytic.as_ref())?;
+    Ok((r, files))
+}

@@ -1,0 +1,28 @@
+//! `codesign compare`: the co-design front against the paper's baselines on the default
+//! system (the one the sweep optimises).
+
+use super::JobError;
+use crate::analysis::baseline::{self, Baseline};
+use crate::analysis::compare::{read_front, summary};
+use crate::analysis::tuning::Tuned;
+use crate::optimise::Point;
+use std::path::{Path, PathBuf};
+use suspension_models::PlantSpec;
+
+pub struct Compared {
+    pub front: Vec<Point>,
+    pub tuned: Vec<Tuned>,
+    pub baselines: Vec<Baseline>,
+    pub files: Vec<PathBuf>,
+    pub summary: String,
+}
+
+/// Baselines of the surrogate plant with the rig's 2-sample delay against the front in
+/// `front_file` (a pareto.json); files into `out`.
+pub fn run(front_file: &Path, out: &Path) -> Result<Compared, JobError> {
+    let front = read_front(front_file)?;
+    let (tuned, baselines) = baseline::all(&PlantSpec::surrogate(), 2)?;
+    let files = crate::report::compare::write(out, &front, &baselines)?;
+    let summary = summary(&front, &baselines);
+    Ok(Compared { front, tuned, baselines, files, summary })
+}

@@ -1,0 +1,77 @@
+//! What each command does, composed from `evaluate`, `optimise`, `analysis` and `report`:
+//! the binary parses its flags into one of these jobs, runs it and prints what it returns.
+
+pub mod bode;
+pub mod compare;
+pub mod pareto;
+pub mod simulate;
+
+use crate::evaluate::fmu::default_spec;
+use fmi_master::system::{Interface, Order, Problem, Solver, SpecError, SystemSpec};
+use std::path::PathBuf;
+
+/// Anything a job can fail with; each wraps the error of the layer that failed.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Loop(#[from] crate::evaluate::LoopError),
+    #[error(transparent)]
+    Eval(#[from] crate::evaluate::EvalError),
+    #[error(transparent)]
+    Pool(#[from] crate::evaluate::pool::PoolError),
+    #[error(transparent)]
+    Sweep(#[from] crate::optimise::sweep::SweepError),
+    #[error(transparent)]
+    Front(#[from] crate::optimise::fronts::FrontError),
+    #[error(transparent)]
+    Analysis(#[from] crate::analysis::AnalysisError),
+    #[error(transparent)]
+    Report(#[from] crate::report::ReportError),
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    #[error("{0}")]
+    Problem(#[from] Problem),
+    #[error(transparent)]
+    Plant(#[from] suspension_models::plant::PlantError),
+    #[error(transparent)]
+    Toml(#[from] suspension_models::TomlError),
+    #[error("cannot read {path}: {source}")]
+    Read { path: PathBuf, source: std::io::Error },
+}
+
+/// The system a command runs on: a system file or the embedded default system over the FMUs
+/// in `fmu_dir` (FMI `fmi`), with the plant optionally swapped for another FMU.
+#[derive(Clone, Debug, Default)]
+pub struct SystemOptions {
+    pub system: Option<PathBuf>,
+    pub fmu_dir: PathBuf,
+    pub fmi: u8,
+    /// another plant FMU in place of the system's component "plant"
+    pub plant: Option<PathBuf>,
+    /// plant variable names (system name -> FMU name)
+    pub map: Vec<(String, String)>,
+    pub interface: Option<Interface>,
+    pub solver: Option<Solver>,
+    pub order: Option<Order>,
+}
+
+/// The component a plant swap replaces.
+pub const PLANT_COMPONENT: &str = "plant";
+
+impl SystemOptions {
+    pub fn spec(&self) -> Result<SystemSpec, JobError> {
+        let mut spec = match &self.system {
+            Some(f) => SystemSpec::load(f)?,
+            None => default_spec(&self.fmu_dir, self.fmi),
+        };
+        if let Some(o) = self.order {
+            spec.order = o;
+        }
+        if self.plant.is_some() || self.interface.is_some() || self.solver.is_some() || !self.map.is_empty() {
+            let comp = spec.components.iter().find(|c| c.name == PLANT_COMPONENT).ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
+            let fmu = self.plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
+            spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
+        }
+        Ok(spec)
+    }
+}

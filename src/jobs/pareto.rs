@@ -1,0 +1,185 @@
+//! `codesign pareto`: the sweep, its table and figures, a time-domain run per front point,
+//! and optionally the exact and NSGA-II fronts with their hypervolumes.
+
+use super::JobError;
+use crate::evaluate::fmu::FmuLoop;
+use crate::evaluate::native::NativeLoop;
+use crate::evaluate::pool::{Factory, Pool};
+use crate::evaluate::Evaluate;
+use crate::optimise::fronts::{self, Combination};
+use crate::optimise::ga::GaSettings;
+use crate::optimise::nsga2::Nsga2Settings;
+use crate::optimise::sweep::{self, Progress, SweepSettings};
+use crate::optimise::{best_within, hypervolume, reference, Evaluator, Point};
+use crate::report::{front, trace::write_trace};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use suspension_models::Design;
+
+/// A sweep config file: any of the sweep's settings (flags override it).
+#[derive(Deserialize, Default, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    pub seed: Option<u64>,
+    pub caps: Option<usize>,
+    pub population: Option<usize>,
+    pub elite_count: Option<usize>,
+    pub crossover_fraction: Option<f64>,
+    pub max_stall_generations: Option<usize>,
+    pub function_tolerance: Option<f64>,
+    pub max_generations: Option<usize>,
+    pub max_time: Option<f64>,
+}
+
+impl SweepConfig {
+    pub fn load(path: &Path) -> Result<SweepConfig, JobError> {
+        let text = std::fs::read_to_string(path).map_err(|source| JobError::Read { path: path.into(), source })?;
+        let origin = format!("config file {}", path.display());
+        Ok(toml::from_str(&text).map_err(|e| suspension_models::TomlError::new(&origin, &text, &e))?)
+    }
+}
+
+/// Where designs are evaluated.
+#[derive(Clone, Debug)]
+pub enum EvalPath {
+    Native,
+    /// the default system over the FMUs in `dir`, FMI `version`
+    Fmu { dir: PathBuf, version: u8 },
+}
+
+impl EvalPath {
+    /// The name checkpoints record and summaries print.
+    pub fn name(&self) -> String {
+        match self {
+            EvalPath::Native => "native".into(),
+            EvalPath::Fmu { version, .. } => format!("fmu-fmi{version}"),
+        }
+    }
+
+    fn factory(&self) -> Factory {
+        match self.clone() {
+            EvalPath::Native => Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>)),
+            EvalPath::Fmu { dir, version } => Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, version)?) as Box<dyn Evaluate>)),
+        }
+    }
+}
+
+pub struct ParetoJob {
+    pub out: PathBuf,
+    pub settings: SweepSettings,
+    pub threads: usize,
+    pub path: EvalPath,
+    pub resume: bool,
+    /// also every architecture with its gains optimised
+    pub exact: bool,
+    /// also one NSGA-II run of this many generations
+    pub nsga2: Option<usize>,
+}
+
+/// What happened, for the progress display.
+pub enum Event<'a> {
+    Generation(&'a Progress<'a>),
+    CapDone,
+    Combination { index: usize, count: usize, combination: Combination, fv: f64 },
+}
+
+/// The exact front and the GA sweep's distance to it at each cap.
+pub struct Exact {
+    pub points: Vec<Point>,
+    pub seconds: f64,
+    /// (cap, GA FV, exact FV, gap [%])
+    pub gaps: Vec<(f64, f64, f64, f64)>,
+}
+
+pub struct ParetoReport {
+    pub points: Vec<Point>,
+    pub seconds: f64,
+    pub evaluations: usize,
+    pub files: Vec<PathBuf>,
+    pub exact: Option<Exact>,
+    pub nsga2: Option<Vec<Point>>,
+    /// the hypervolume reference (100 % cost, passive FV)
+    pub reference: [f64; 2],
+    /// (front, hypervolume, points)
+    pub hypervolumes: Vec<(&'static str, f64, usize)>,
+    pub path: String,
+    pub threads: usize,
+}
+
+pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, JobError> {
+    job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
+    let pool = Pool::new(job.threads, job.path.factory())?;
+    let mut ev = Evaluator::new(pool, &job.path.name());
+    let mut cap = None;
+    let sum = sweep::sweep(&job.settings, &job.out, job.resume, &mut ev, &mut |p| {
+        if cap.is_some_and(|c| c != p.cap_index) {
+            on(Event::CapDone);
+        }
+        cap = Some(p.cap_index);
+        on(Event::Generation(p));
+    })?;
+    on(Event::CapDone);
+    let mut files = front::write_outputs(&job.out, &sum.points)?;
+    files.extend(point_traces(&job.out, &sum.points)?);
+    let passive = NativeLoop::default_system().run(&Design::default(), false).fv();
+    let refp = reference(passive);
+    let front: Vec<Point> = sum.points.iter().filter(|p| p.nondominated).cloned().collect();
+    let mut fronts: Vec<(&'static str, Vec<Point>)> = vec![("GA sweep", front)];
+    let exact = if job.exact { Some(exact(job, &sum.points, &mut ev, &mut files, on)?) } else { None };
+    if let Some(e) = &exact {
+        fronts.push(("exact", e.points.iter().filter(|p| p.nondominated).cloned().collect()));
+    }
+    let nsga2 = match job.nsga2 {
+        Some(generations) => {
+            let ns = Nsga2Settings { generations, ..Default::default() };
+            let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev)?;
+            files.extend(front::write_named(&job.out, "nsga2", &pts)?);
+            fronts.push(("NSGA-II", pts.clone()));
+            Some(pts)
+        }
+        None => None,
+    };
+    let hypervolumes = fronts.iter().map(|(n, f)| (*n, hypervolume(f, refp), f.len())).collect();
+    Ok(ParetoReport {
+        points: sum.points,
+        seconds: sum.seconds,
+        evaluations: sum.evaluations,
+        files,
+        exact,
+        nsga2,
+        reference: refp,
+        hypervolumes,
+        path: job.path.name(),
+        threads: job.threads,
+    })
+}
+
+/// A time-domain run (native path) per front point under `out/points/point_NN/`.
+fn point_traces(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, JobError> {
+    let native = NativeLoop::default_system();
+    let mut files = vec![];
+    for p in points.iter().filter(|p| p.nondominated) {
+        let tr = native.run(&p.design, true);
+        let dir = out.join("points").join(format!("point_{:02}", p.point));
+        let title = format!("point {}: cost {:.1} %, FV {:.0} um/s^2", p.point, p.cost_percent, p.fv);
+        files.extend(write_trace(&dir, &tr, &title)?);
+    }
+    Ok(files)
+}
+
+/// `--exact` with a GA restricted to each combination (population at most 60), and the gap
+/// of the sweep to it at each cap.
+fn exact(job: &ParetoJob, sweep: &[Point], ev: &mut Evaluator, files: &mut Vec<PathBuf>, on: &mut dyn FnMut(Event)) -> Result<Exact, JobError> {
+    let t = std::time::Instant::now();
+    let pop = job.settings.ga.population.min(60);
+    let ga = GaSettings { population: pop, elite_count: (pop / 10).max(1), ..job.settings.ga.clone() };
+    let points = fronts::exact(&ga, job.settings.seed, ev, &mut |index, count, combination, fv| on(Event::Combination { index, count, combination, fv }))?;
+    files.extend(front::write_named(&job.out, "exact", &points)?);
+    let front: Vec<Point> = points.iter().filter(|p| p.nondominated).cloned().collect();
+    let gaps = sweep
+        .iter()
+        .filter_map(|p| best_within(&front, p.cap_percent).map(|best| (p.cap_percent, p.fv, best, (p.fv - best) / best * 100.0)))
+        .collect();
+    Ok(Exact { points, seconds: t.elapsed().as_secs_f64(), gaps })
+}

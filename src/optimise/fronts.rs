@@ -1,0 +1,161 @@
+//! The two fronts that check the sweep: every hardware/architecture combination with its
+//! gains optimised by the GA restricted to them (`--exact`), and the whole front from one
+//! bi-objective NSGA-II run (`--nsga2`).
+
+use super::ga::{self, GaSettings, Gene, SettingsError};
+use super::nsga2::{self, Nsga2Settings};
+use super::{design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
+use crate::evaluate::EvalError;
+use suspension_models::design::{class_index, gain_index, switch_indices};
+use suspension_models::{Design, AXLES, LOOPS};
+
+#[derive(Debug, thiserror::Error)]
+pub enum FrontError {
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    #[error(transparent)]
+    Eval(#[from] EvalError),
+}
+
+/// One hardware/architecture combination: the classes per axle, which loops act.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Combination {
+    pub classes: [u8; 2],
+    pub loops: [bool; 2],
+}
+
+/// The combinations worth optimising: per loop the sensor and the loop come together (one
+/// without the other is the cheaper "neither"), no loop without an actuator and no actuator
+/// without a loop (both are the passive rig at a higher cost).
+pub fn combinations() -> Vec<Combination> {
+    let mut out = vec![Combination { classes: [0, 0], loops: [false, false] }];
+    for f in 0..4u8 {
+        for r in 0..4u8 {
+            if f == 0 && r == 0 {
+                continue;
+            }
+            for loops in [[true, false], [false, true], [true, true]] {
+                out.push(Combination { classes: [f, r], loops });
+            }
+        }
+    }
+    out
+}
+
+/// The GA's genes with everything but the combination's active gains pinned (lo = hi).
+pub fn restricted_genes(c: Combination) -> Vec<Gene> {
+    let mut g = genes();
+    let pin = |g: &mut Gene, v: f64| {
+        g.lo = v;
+        g.hi = v;
+    };
+    for a in AXLES {
+        pin(&mut g[class_index(a)], c.classes[a as usize] as f64);
+    }
+    for l in LOOPS {
+        let (sensor, switch) = switch_indices(l);
+        let on = c.loops[l as usize] as i32 as f64;
+        pin(&mut g[sensor], on);
+        pin(&mut g[switch], on);
+        for a in AXLES {
+            if !c.loops[l as usize] || c.classes[a as usize] == 0 {
+                let first = gain_index(l, a);
+                for gene in &mut g[first..first + 3] {
+                    pin(gene, 0.0);
+                }
+            }
+        }
+    }
+    g
+}
+
+/// `--exact`: every combination, its gains optimised by the GA restricted to them.
+/// `progress` sees each combination done: (index, count, combination, best FV).
+pub fn exact(ga_s: &GaSettings, seed: u64, ev: &mut Evaluator, progress: &mut dyn FnMut(usize, usize, Combination, f64)) -> Result<Vec<Point>, FrontError> {
+    ga_s.validate()?;
+    let mut points = vec![];
+    let combos = combinations();
+    for (k, c) in combos.iter().enumerate() {
+        let genes = restricted_genes(*c);
+        let s = seed.wrapping_mul(7_919).wrapping_add(k as u64);
+        let st = ga::fresh(ga::initial(ga_s, &genes, &[], s));
+        let mut failure = None;
+        let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
+            match ev.fv(xs) {
+                Ok(f) => f.into_iter().map(|f| (f, 0.0)).collect(),
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    xs.iter().map(|_| (UNSTABLE_FV, 0.0)).collect()
+                }
+            }
+        };
+        let (st, _) = ga::run(ga_s, &genes, s, st, &mut evaluate, &mut |_| true);
+        if let Some(e) = failure {
+            return Err(e.into());
+        }
+        let i = ga::best_index(&st.scores);
+        let design = design_of(&st.population[i]);
+        progress(k, combos.len(), *c, st.scores[i].0);
+        let cost = design.cost_percent();
+        points.push(Point { point: k + 1, cap_percent: cost, cost_percent: cost, fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });
+    }
+    mark_front(&mut points);
+    Ok(points)
+}
+
+/// `--nsga2`: the whole front from one bi-objective run (cost, FV).
+pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<Vec<Point>, FrontError> {
+    let genes = genes();
+    let mut failure = None;
+    let mut evaluate = |xs: &[Vec<f64>]| -> Vec<nsga2::Eval> {
+        let f = ev.fv(xs).unwrap_or_else(|e| {
+            failure.get_or_insert(e);
+            vec![UNSTABLE_FV; xs.len()]
+        });
+        xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [design_of(x).cost_percent(), f], violation: 0.0 }).collect()
+    };
+    let passive = vec![Design::default().to_vec().to_vec()];
+    let (pop, evs) = nsga2::run(s, &genes, seed, &passive, &mut evaluate);
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    let point = |(k, (x, e)): (usize, (&Vec<f64>, &nsga2::Eval))| Point {
+        point: k + 1,
+        cap_percent: e.f[0],
+        cost_percent: e.f[0],
+        fv: e.f[1],
+        nondominated: false,
+        design: design_of(x),
+        generations: s.generations,
+    };
+    let mut points: Vec<Point> = pop.iter().zip(&evs).enumerate().map(point).collect();
+    mark_front(&mut points);
+    points.retain(|p| p.nondominated);
+    points.sort_by(|a, b| a.cost_percent.total_cmp(&b.cost_percent));
+    for (k, p) in points.iter_mut().enumerate() {
+        p.point = k + 1;
+    }
+    Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use suspension_models::{Axle, Loop};
+
+    #[test]
+    fn combinations_are_the_46_distinct_architectures() {
+        let c = combinations();
+        assert_eq!(c.len(), 1 + 15 * 3);
+        let mut all: Vec<String> = c.iter().map(|k| format!("{k:?}")).collect();
+        all.sort();
+        all.dedup();
+        assert_eq!(all.len(), 46);
+        // a combination with the acceleration loop on the front axle only frees those gains
+        let g = restricted_genes(Combination { classes: [2, 0], loops: [false, true] });
+        let free: Vec<usize> = (0..18).filter(|&i| g[i].hi > g[i].lo).collect();
+        assert_eq!(free, vec![12, 13, 14]);
+        assert_eq!(free[0], gain_index(Loop::Zdd, Axle::Front));
+        assert_eq!((g[0].lo, g[3].lo, g[5].lo), (2.0, 1.0, 1.0));
+    }
+}

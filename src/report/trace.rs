@@ -1,0 +1,77 @@
+//! Files the commands write: a closed-loop run (CSV + the paper's Figure 12 layout as SVG) and
+//! a road profile (CSV + SVG).
+
+use super::plot::{panels, Panel, Series};
+use super::{csv, write, ReportError};
+use crate::evaluate::Trace;
+use std::path::{Path, PathBuf};
+use suspension_models::RoadParams;
+
+/// Writes `dir/simulation.csv` and `dir/simulation.svg`; returns the paths.
+pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, ReportError> {
+    let n = tr.zddot.len();
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * tr.ts).collect();
+    let cols: Vec<(&str, &[f64])> = vec![
+        ("time", &t),
+        ("z", &tr.z),
+        ("zddot", &tr.zddot),
+        ("u_fr", &tr.u[0]),
+        ("u_fl", &tr.u[1]),
+        ("u_rr", &tr.u[2]),
+        ("u_rl", &tr.u[3]),
+        ("f_front_sat", &tr.f_sat[0]),
+        ("f_rear_sat", &tr.f_sat[1]),
+        ("d_fr", &tr.d[0]),
+        ("d_fl", &tr.d[1]),
+        ("d_rr", &tr.d[2]),
+        ("d_rl", &tr.d[3]),
+    ];
+    let csv_path = dir.join("simulation.csv");
+    write(&csv_path, &csv(&cols))?;
+    let svg = panels(
+        title,
+        "time [s]",
+        &t,
+        &[
+            Panel { ylabel: "front actuator effort [Nm]", series: vec![Series { label: "f_front_sat", y: &tr.f_sat[0] }] },
+            Panel { ylabel: "rear actuator effort [Nm]", series: vec![Series { label: "f_rear_sat", y: &tr.f_sat[1] }] },
+            Panel { ylabel: "platform acceleration [mm/s^2]", series: vec![Series { label: "zddot", y: &tr.zddot }] },
+        ],
+    );
+    let svg_path = dir.join("simulation.svg");
+    write(&svg_path, &svg)?;
+    Ok(vec![csv_path, svg_path])
+}
+
+/// Writes `dir/road.csv` and `dir/road.svg` for the road of `p`.
+pub fn write_road(dir: &Path, p: &RoadParams) -> Result<Vec<PathBuf>, ReportError> {
+    let n = p.window_samples();
+    let zr = p.corner_heights(suspension_models::ROAD_SEED0_CSV, n)?;
+    let d = p.disturbance(suspension_models::ROAD_SEED0_CSV, n)?;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * p.ts).collect();
+    let mm: Vec<Vec<f64>> = zr.iter().map(|v| v.iter().map(|x| x * 1e3).collect()).collect();
+    let mut cols: Vec<(&str, &[f64])> = vec![("time", &t)];
+    let names_z = ["zr_fr", "zr_fl", "zr_rr", "zr_rl"];
+    let names_d = ["d_fr", "d_fl", "d_rr", "d_rl"];
+    for i in 0..4 {
+        cols.push((names_z[i], &zr[i]));
+    }
+    for i in 0..4 {
+        cols.push((names_d[i], &d[i]));
+    }
+    let csv_path = dir.join("road.csv");
+    write(&csv_path, &csv(&cols))?;
+    let title = format!("ISO 8608 road: k = {}, v = {} m/s, L = {} m, seed = {}", p.k, p.v, p.length, p.seed);
+    let svg = panels(
+        &title,
+        "time [s]",
+        &t,
+        &[
+            Panel { ylabel: "road height [mm]", series: vec![Series { label: "right track (fr)", y: &mm[0] }, Series { label: "left track (fl)", y: &mm[1] }] },
+            Panel { ylabel: "disturbance [Nm]", series: vec![Series { label: "d_fr", y: &d[0] }, Series { label: "d_fl", y: &d[1] }, Series { label: "d_rr", y: &d[2] }] },
+        ],
+    );
+    let svg_path = dir.join("road.svg");
+    write(&svg_path, &svg)?;
+    Ok(vec![csv_path, svg_path])
+}
