@@ -30,8 +30,15 @@ fn measured(s: &mut dyn codesign::master::Slave, op: &str, n: usize, outs: &[u32
             "get" => s.get_real(outs, o).unwrap(),
             "get0" => s.get_real(&[], &mut []).unwrap(),
             "set" => s.set_real(ins, iv).unwrap(),
-            "step" => { s.do_step(tt, 1e-3).unwrap(); tt += 1e-3 }
-            _ => { s.do_step(tt, 1e-3).unwrap(); tt += 1e-3; s.get_real(outs, o).unwrap() }
+            "step" => {
+                s.do_step(tt, 1e-3).unwrap();
+                tt += 1e-3
+            }
+            _ => {
+                s.do_step(tt, 1e-3).unwrap();
+                tt += 1e-3;
+                s.get_real(outs, o).unwrap()
+            }
         }
     }
 }

@@ -7,7 +7,7 @@ use crate::evaluate::fmu::FmuLoop;
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::pool::{Factory, Pool, PoolError};
 use crate::evaluate::{EvalError, Evaluate, LoopError};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
 use suspension_models::Design;
@@ -16,11 +16,44 @@ use suspension_models::Design;
 pub fn designs() -> Vec<Design> {
     vec![
         Design::default(),
-        Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.02, kp_zdd_r: 0.02, ki_zdd_f: 0.001, ki_zdd_r: 0.001, ..Default::default() },
-        Design { i_act_f: 2, i_act_r: 2, b_sen_z: true, b_cl_z: true, kp_z_f: 0.5, kp_z_r: 0.4, kd_z_f: 0.005, kd_z_r: 0.004, ..Default::default() },
         Design {
-            i_act_f: 3, i_act_r: 2, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true,
-            kp_z_f: 1.0, ki_z_f: 0.01, kd_z_f: 0.002, kp_z_r: 0.8, kp_zdd_f: 0.03, ki_zdd_f: 0.005, kd_zdd_f: 1e-5, kp_zdd_r: 0.01, ki_zdd_r: 0.002,
+            i_act_f: 1,
+            i_act_r: 1,
+            b_sen_zdd: true,
+            b_cl_zdd: true,
+            kp_zdd_f: 0.02,
+            kp_zdd_r: 0.02,
+            ki_zdd_f: 0.001,
+            ki_zdd_r: 0.001,
+            ..Default::default()
+        },
+        Design {
+            i_act_f: 2,
+            i_act_r: 2,
+            b_sen_z: true,
+            b_cl_z: true,
+            kp_z_f: 0.5,
+            kp_z_r: 0.4,
+            kd_z_f: 0.005,
+            kd_z_r: 0.004,
+            ..Default::default()
+        },
+        Design {
+            i_act_f: 3,
+            i_act_r: 2,
+            b_sen_z: true,
+            b_sen_zdd: true,
+            b_cl_z: true,
+            b_cl_zdd: true,
+            kp_z_f: 1.0,
+            ki_z_f: 0.01,
+            kd_z_f: 0.002,
+            kp_z_r: 0.8,
+            kp_zdd_f: 0.03,
+            ki_zdd_f: 0.005,
+            kd_zdd_f: 1e-5,
+            kp_zdd_r: 0.01,
+            ki_zdd_r: 0.002,
             ..Default::default()
         },
     ]
@@ -63,8 +96,21 @@ fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), 
     Ok(())
 }
 
-/// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
-pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(), BenchError> {
+/// Medians of one evaluation [us] on each path, and what the FMI calls alone cost.
+struct Single {
+    native: f64,
+    fmi2: f64,
+    fmi3: f64,
+    /// the `against` build's FMU path, FMI 2.0
+    other: Option<f64>,
+    calls_alone: f64,
+    calls_per_step: usize,
+    samples: usize,
+    replayed: Vec<String>,
+}
+
+/// Every path's evaluation in interleaved rounds.
+fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<Single, BenchError> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
     let (mut c2, mut c3) = (FmuLoop::default_system(fmu_dir, 2)?, FmuLoop::default_system(fmu_dir, 3)?);
@@ -94,35 +140,34 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
         }
         tf.push(t.elapsed().as_secs_f64() * 1e6);
     }
-    let (n_us, f2_us, f3_us, floor_us) = (median(tn), median(t2), median(t3), median(tf));
-    println!("one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds ({} timed of {BURST} in a row each):", BURST - 1);
-    println!("  native path      {n_us:>10.1} us");
-    println!("  FMU path FMI 2.0 {f2_us:>10.1} us   ({:.2} x native)", f2_us / n_us);
-    println!("  FMU path FMI 3.0 {f3_us:>10.1} us   ({:.2} x native)", f3_us / n_us);
-    let replayed = c2.system().replayed();
-    println!(
-        "  FMI calls alone  {floor_us:>10.1} us   ({calls} calls per step x {} steps, each an empty fmi2GetReal: {:.1} ns; replayed: {})",
+    let replayed = c2.system().replayed().into_iter().map(String::from).collect();
+    let other = other.map(|_| median(to));
+    Ok(Single {
+        native: median(tn),
+        fmi2: median(t2),
+        fmi3: median(t3),
+        other,
+        calls_alone: median(tf),
+        calls_per_step: calls,
         samples,
-        floor_us * 1e3 / (calls * samples) as f64,
-        if replayed.is_empty() { "nothing".to_string() } else { replayed.join(", ") }
-    );
-    if let Some(dir) = against {
-        let o_us = median(to);
-        println!("  FMU path FMI 2.0 of {} {o_us:>10.1} us   ({:.2} x {})", dir.display(), o_us / f2_us, fmu_dir.display());
-    }
+        replayed,
+    })
+}
 
-    // both pools alive, their batches alternated: a slow spell of this shared machine hits
-    // both thread counts rather than one
+/// Evaluations per second of a pool with 1 and with 2 threads, FMI 2.0. Both pools stay
+/// alive and their batches alternate: a slow spell of this shared machine hits both thread
+/// counts rather than one.
+fn pools(fmu_dir: &Path, rounds: usize) -> Result<([f64; 2], usize), BenchError> {
+    let designs = designs();
     let batch: Vec<Design> = (0..2 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
-    let pools = [1, 2]
-        .map(|threads| {
-            let dir = fmu_dir.clone();
-            let factory: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, 2)?) as Box<dyn Evaluate>));
-            let pool = Pool::new(threads, factory)?;
-            pool.map(&batch[..threads]); // warm-up: each worker's road recording
-            Ok::<_, BenchError>(pool)
-        });
-    let pools: Vec<Pool> = pools.into_iter().collect::<Result<_, _>>()?;
+    let mut pools = vec![];
+    for threads in [1, 2] {
+        let dir = fmu_dir.to_path_buf();
+        let factory: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, 2)?) as Box<dyn Evaluate>));
+        let pool = Pool::new(threads, factory)?;
+        pool.map(&batch[..threads]); // warm-up: each worker's road recording
+        pools.push(pool);
+    }
     let mut per_s = [vec![], vec![]];
     for _ in 0..POOL_ROUNDS {
         for (pool, out) in pools.iter().zip(per_s.iter_mut()) {
@@ -133,14 +178,43 @@ pub fn run(fmu_dir: &PathBuf, rounds: usize, against: Option<&Path>) -> Result<(
             out.push(batch.len() as f64 / t.elapsed().as_secs_f64());
         }
     }
-    let rate: Vec<f64> = per_s.into_iter().map(median).collect();
-    for (threads, r) in [1, 2].iter().zip(&rate) {
-        println!("  pool, {threads} thread(s), FMI 2.0: {r:>8.1} evaluations/s (median of {POOL_ROUNDS} alternated batches of {})", batch.len());
-    }
-    let speedup = rate[1] / rate[0];
+    let [a, b] = per_s;
+    Ok(([median(a), median(b)], batch.len()))
+}
+
+/// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
+pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<(), BenchError> {
+    let s = single(fmu_dir, rounds, against)?;
     println!(
-        "bench: native_us={n_us:.1} fmi2_us={f2_us:.1} fmi3_us={f3_us:.1} fmi2_over_native={:.2} speedup_2_threads={speedup:.2}",
-        f2_us / n_us
+        "one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds ({} timed of {BURST} in a row each):",
+        BURST - 1
+    );
+    println!("  native path      {:>10.1} us", s.native);
+    println!("  FMU path FMI 2.0 {:>10.1} us   ({:.2} x native)", s.fmi2, s.fmi2 / s.native);
+    println!("  FMU path FMI 3.0 {:>10.1} us   ({:.2} x native)", s.fmi3, s.fmi3 / s.native);
+    let calls = s.calls_per_step * s.samples;
+    let replayed = if s.replayed.is_empty() { "nothing".to_string() } else { s.replayed.join(", ") };
+    println!(
+        "  FMI calls alone  {:>10.1} us   ({} calls per step x {} steps, each an empty fmi2GetReal: {:.1} ns; replayed: {replayed})",
+        s.calls_alone,
+        s.calls_per_step,
+        s.samples,
+        s.calls_alone * 1e3 / calls as f64
+    );
+    if let (Some(dir), Some(o)) = (against, s.other) {
+        println!("  FMU path FMI 2.0 of {} {o:>10.1} us   ({:.2} x {})", dir.display(), o / s.fmi2, fmu_dir.display());
+    }
+    let (rate, batch) = pools(fmu_dir, rounds)?;
+    for (threads, r) in [1, 2].iter().zip(&rate) {
+        println!("  pool, {threads} thread(s), FMI 2.0: {r:>8.1} evaluations/s (median of {POOL_ROUNDS} alternated batches of {batch})");
+    }
+    println!(
+        "bench: native_us={:.1} fmi2_us={:.1} fmi3_us={:.1} fmi2_over_native={:.2} speedup_2_threads={:.2}",
+        s.native,
+        s.fmi2,
+        s.fmi3,
+        s.fmi2 / s.native,
+        rate[1] / rate[0]
     );
     Ok(())
 }

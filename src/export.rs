@@ -89,7 +89,12 @@ pub fn check_descriptions(dir: &Path) -> Result<(), ExportError> {
         match std::fs::read_to_string(&p) {
             Ok(t) if t == text => {}
             Ok(t) => {
-                let line = t.lines().zip(text.lines()).position(|(a, b)| a != b).map(|i| i + 1).unwrap_or(t.lines().count().min(text.lines().count()) + 1);
+                let line = t
+                    .lines()
+                    .zip(text.lines())
+                    .position(|(a, b)| a != b)
+                    .map(|i| i + 1)
+                    .unwrap_or(t.lines().count().min(text.lines().count()) + 1);
                 bad.push(format!("{} differs from the generated description (first at line {line})", p.display()));
             }
             Err(e) => bad.push(format!("{}: {e}", p.display())),

@@ -9,7 +9,14 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     let args = match cli::args::Cli::try_parse() {
         Ok(a) => a,
-        Err(e) if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => e.exit(),
+        Err(e)
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) =>
+        {
+            e.exit()
+        }
         Err(e) => {
             eprintln!("{}", one_line(&e.render().to_string()));
             return ExitCode::from(2);
@@ -27,6 +34,11 @@ fn main() -> ExitCode {
 /// clap's usage error as one line (its tips kept, the usage block left to `--help`): every
 /// error of this program is one line.
 fn one_line(rendered: &str) -> String {
-    let parts: Vec<&str> = rendered.lines().map(str::trim).take_while(|l| !l.starts_with("Usage:")).filter(|l| !l.is_empty() && !l.starts_with("For more information")).collect();
+    let parts: Vec<&str> = rendered
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:"))
+        .filter(|l| !l.is_empty() && !l.starts_with("For more information"))
+        .collect();
     format!("{} (see --help)", parts.join("; "))
 }

@@ -40,7 +40,7 @@ fn bisect(target: f64, mut lo: f64, mut hi: f64) -> f64 {
 
 #[test]
 fn phase_margin_gains_rederived_by_hand() {
-    let (tuned, _, _) = baseline::tuned_gains(&PlantSpec::surrogate(), TS).unwrap();
+    let tuned = baseline::tuned_gains(&PlantSpec::surrogate(), TS).unwrap();
     let find = |kind: &str, pm: f64| tuned.iter().find(|t| t.kind == kind && t.pm_deg == pm).unwrap().clone();
 
     // P, PM 60: angle G = -120 deg, Kp = 1 / |G|
@@ -94,24 +94,50 @@ fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
     assert!(rho_p(lo) < 1.0 && rho_p(hi) > 1.0);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if rho_p(mid) < 1.0 { lo = mid } else { hi = mid }
+        if rho_p(mid) < 1.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
     }
     let crit = lo;
     // shared/plant/README.md: with the 2-sample delay P = 0.17 on zddot is unstable, 0.04 stable
     assert!(crit > 0.04 && crit < 0.17, "critical P gain {crit}");
 
-    let mut cases: Vec<(String, Design)> = [0.01, 0.04, 0.1, 0.17, 0.3, 0.97 * crit, 1.03 * crit].iter().map(|kp| (format!("P {kp:.4}"), p_design(*kp, 3))).collect();
-    let (tuned, _, _) = baseline::tuned_gains(&spec, TS).unwrap();
+    let mut cases: Vec<(String, Design)> =
+        [0.01, 0.04, 0.1, 0.17, 0.3, 0.97 * crit, 1.03 * crit].iter().map(|kp| (format!("P {kp:.4}"), p_design(*kp, 3))).collect();
+    let tuned = baseline::tuned_gains(&spec, TS).unwrap();
     for t in &tuned {
         cases.push((format!("{} PM {}", t.kind, t.pm_deg), baseline::pid_design(t, 3)));
     }
-    let z_pid = Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_cl_z: true, kp_z_f: 2.0, kp_z_r: 1.5, ki_z_f: 0.01, ki_z_r: 0.005, kd_z_f: 0.01, kd_z_r: 0.008, ..Design::default() };
+    let z_pid = Design {
+        i_act_f: 3,
+        i_act_r: 3,
+        b_sen_z: true,
+        b_cl_z: true,
+        kp_z_f: 2.0,
+        kp_z_r: 1.5,
+        ki_z_f: 0.01,
+        ki_z_r: 0.005,
+        kd_z_f: 0.01,
+        kd_z_r: 0.008,
+        ..Design::default()
+    };
     cases.push(("z PID".into(), z_pid));
     let (mut stable, mut unstable) = (0, 0);
     for (name, d) in &cases {
         let (v, rho, sim) = verdicts(&native, &plant, &LtiLaw::pid(d, TS, k), Some(d));
-        assert_eq!(v.settles(), sim, "{name}: eigenvalues say {v:?} (rho {rho}), the simulation {}", if sim { "settles" } else { "does not settle" });
-        if sim { stable += 1 } else { unstable += 1 }
+        assert_eq!(
+            v.settles(),
+            sim,
+            "{name}: eigenvalues say {v:?} (rho {rho}), the simulation {}",
+            if sim { "settles" } else { "does not settle" }
+        );
+        if sim {
+            stable += 1
+        } else {
+            unstable += 1
+        }
     }
     // LQR, full state and with the estimator, both weightings
     let (a, b2, _, _) = plant.reduced();
@@ -123,7 +149,11 @@ fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
         for law in [LtiLaw::state_feedback(&gain), LtiLaw::estimator(&gain, &l, &plant)] {
             let (v, rho, sim) = verdicts(&native, &plant, &law, None);
             assert_eq!(v.settles(), sim, "LQR {bryson:?}: eigenvalues say {v:?} (rho {rho})");
-            if sim { stable += 1 } else { unstable += 1 }
+            if sim {
+                stable += 1
+            } else {
+                unstable += 1
+            }
         }
     }
     assert!(stable >= 5 && unstable >= 3, "{stable} stable, {unstable} unstable cases");
@@ -135,7 +165,23 @@ fn pid_as_an_lti_law_runs_like_the_pid_path() {
     let k = native.kept.len();
     let designs = [
         p_design(0.03, 2),
-        Design { i_act_f: 3, i_act_r: 1, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true, kp_z_f: 1.2, ki_z_f: 0.004, kd_z_f: 0.007, kp_z_r: 0.4, kd_z_r: 0.002, kp_zdd_f: 0.02, ki_zdd_f: 0.006, kd_zdd_r: 0.0003, ..Design::default() },
+        Design {
+            i_act_f: 3,
+            i_act_r: 1,
+            b_sen_z: true,
+            b_sen_zdd: true,
+            b_cl_z: true,
+            b_cl_zdd: true,
+            kp_z_f: 1.2,
+            ki_z_f: 0.004,
+            kd_z_f: 0.007,
+            kp_z_r: 0.4,
+            kd_z_r: 0.002,
+            kp_zdd_f: 0.02,
+            ki_zdd_f: 0.006,
+            kd_zdd_r: 0.0003,
+            ..Design::default()
+        },
     ];
     for d in &designs {
         let a = native.run(d, false).fv();
@@ -167,7 +213,15 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
     let front: Vec<Point> = [Design::default(), active]
         .iter()
         .enumerate()
-        .map(|(i, d)| Point { point: i + 1, cap_percent: d.cost_percent(), cost_percent: d.cost_percent(), fv: native.run(d, false).fv(), nondominated: true, design: *d, generations: 0 })
+        .map(|(i, d)| Point {
+            point: i + 1,
+            cap_percent: d.cost_percent(),
+            cost_percent: d.cost_percent(),
+            fv: native.run(d, false).fv(),
+            nondominated: true,
+            design: *d,
+            generations: 0,
+        })
         .collect();
     let (_, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
     let dir = tempfile::tempdir().unwrap();

@@ -22,12 +22,12 @@ fn simulated_response_matches_the_analytic_one_from_1_to_100_hz() {
         let fmu = common::fmu_dir().join(format!("fmi{version}/SuspensionPlant.fmu"));
         let sim = frf::simulate(&fmu, &inputs, &outputs, &f, &s).unwrap();
         let an = frf::analytic(&spec, &idx, &f, Some(s.ts));
-        for ch in 0..CHANNELS.len() {
-            for o in 0..2 {
+        for (ch, channel) in CHANNELS.iter().enumerate() {
+            for (o, output) in outputs.iter().enumerate() {
                 let (db, deg) = frf::difference(&sim.response.g[ch][o], &an.g[ch][o]);
-                assert!(db < 0.1 && deg < 1.0, "FMI {version} {} -> {}: {db} dB, {deg} deg", CHANNELS[ch], outputs[o]);
+                assert!(db < 0.1 && deg < 1.0, "FMI {version} {channel} -> {output}: {db} dB, {deg} deg");
                 // far inside the acceptance: the response is exact once settled
-                assert!(db < 1e-4 && deg < 1e-3, "FMI {version} {} -> {}: {db} dB, {deg} deg", CHANNELS[ch], outputs[o]);
+                assert!(db < 1e-4 && deg < 1e-3, "FMI {version} {channel} -> {output}: {db} dB, {deg} deg");
             }
         }
         assert!(sim.window_mismatch < 1e-4, "{}", sim.window_mismatch);
@@ -51,7 +51,14 @@ fn one_actuator_is_a_quarter_of_all_four_on_heave() {
 #[test]
 fn bode_writes_the_table_and_the_figure() {
     let dir = tempfile::tempdir().unwrap();
-    let o = codesign::analysis::bode::BodeOptions { fmu: common::fmu_dir().join("fmi3/SuspensionPlant.fmu"), map: vec![], f_lo: 1.0, f_hi: 100.0, points: 20, sim: SimSettings::default() };
+    let o = codesign::analysis::bode::BodeOptions {
+        fmu: common::fmu_dir().join("fmi3/SuspensionPlant.fmu"),
+        map: vec![],
+        f_lo: 1.0,
+        f_hi: 100.0,
+        points: 20,
+        sim: SimSettings::default(),
+    };
     let (r, _) = codesign::jobs::bode::run(&o, dir.path()).unwrap();
     let (db, deg) = r.difference.expect("our plant FMU carries its matrices");
     assert!(db < 0.1 && deg < 1.0);

@@ -14,7 +14,17 @@ use std::sync::Arc;
 use suspension_models::{Design, PlantSpec, RoadParams};
 
 fn active() -> Design {
-    Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.02, kp_zdd_r: 0.02, ki_zdd_f: 0.001, ki_zdd_r: 0.001, ..Default::default() }
+    Design {
+        i_act_f: 1,
+        i_act_r: 1,
+        b_sen_zdd: true,
+        b_cl_zdd: true,
+        kp_zdd_f: 0.02,
+        kp_zdd_r: 0.02,
+        ki_zdd_f: 0.001,
+        ki_zdd_r: 0.001,
+        ..Default::default()
+    }
 }
 
 fn with_interfaces(v: u8, f: impl Fn(&mut SystemSpec)) -> FmuLoop {
@@ -128,7 +138,10 @@ fn bad_archives_give_one_clear_error() {
     let nobin = zip_with(&[("modelDescription.xml", &md)]);
     let e = open_err(nobin.path());
     assert!(e.contains("no binary for this platform: binaries/linux64/SuspensionPlant.so is missing"), "{e}");
-    let broken = zip_with(&[("modelDescription.xml", b"<fmiModelDescription fmiVersion=\"2.0\" modelName=\"x\" guid=\"{1}\"><CoSimulation modelIdentifier=\"x\"></fmiModelDescription")]);
+    let broken = zip_with(&[(
+        "modelDescription.xml",
+        b"<fmiModelDescription fmiVersion=\"2.0\" modelName=\"x\" guid=\"{1}\"><CoSimulation modelIdentifier=\"x\"></fmiModelDescription",
+    )]);
     let e = open_err(broken.path());
     assert!(e.contains("modelDescription.xml: XML error"), "{e}");
     let nomd = zip_with(&[("other.xml", b"<x/>")]);
@@ -160,9 +173,13 @@ fn bad_systems_give_one_clear_error() {
     assert!(e.contains("no variable 'nope'"), "{e}");
     let e = system_err(|s| s.components[0].fmu = "missing.fmu".into());
     assert!(e.contains("missing.fmu: cannot open"), "{e}");
-    let e = SystemSpec::parse("step = 0.001\nstop = 30\n[[component]]\nname = \"a\"\nfmu = \"a.fmu\"\n[[component]]\nname = \"a\"\nfmu = \"b.fmu\"\n", "s.toml", std::path::Path::new("."))
-        .unwrap_err()
-        .to_string();
+    let e = SystemSpec::parse(
+        "step = 0.001\nstop = 30\n[[component]]\nname = \"a\"\nfmu = \"a.fmu\"\n[[component]]\nname = \"a\"\nfmu = \"b.fmu\"\n",
+        "s.toml",
+        std::path::Path::new("."),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("component name 'a' is used twice"), "{e}");
 }
 
@@ -231,7 +248,11 @@ fn jacobi_order_differs_exactly_by_a_one_sample_late_disturbance() {
 fn replaying_the_road_changes_no_bit() {
     // the road has no inputs: after one complete evaluation its outputs are replayed; every
     // sample of every signal must equal stepping it, whatever ran before
-    let designs = [Design::default(), active(), Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_cl_z: true, kp_z_f: 2.0, kp_z_r: 2.0, kd_z_f: 0.01, ..Default::default() }];
+    let designs = [
+        Design::default(),
+        active(),
+        Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_cl_z: true, kp_z_f: 2.0, kp_z_r: 2.0, kd_z_f: 0.01, ..Default::default() },
+    ];
     for v in [2, 3] {
         let mut stepped = with_interfaces(v, |s| s.replay = false);
         let mut replayed = with_interfaces(v, |_| {});

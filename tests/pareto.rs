@@ -41,7 +41,12 @@ fn same_seed_same_table_and_fv_never_increases() {
 fn a_killed_sweep_resumes_to_the_same_table() {
     let (full, cut) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     assert!(sweep(full.path(), &["--seed", "3"]).status.success());
-    let mut child = Command::new(BIN).arg("pareto").args(SMALL).args(["--quiet", "--seed", "3", "--out", cut.path().to_str().unwrap()]).spawn().unwrap();
+    let mut child = Command::new(BIN)
+        .arg("pareto")
+        .args(SMALL)
+        .args(["--quiet", "--seed", "3", "--out", cut.path().to_str().unwrap()])
+        .spawn()
+        .unwrap();
     let cp = cut.path().join("checkpoint.json");
     let t0 = Instant::now();
     // kill once a few caps are done, in the middle of a later cap
@@ -73,7 +78,24 @@ fn exact_and_nsga2_fronts_and_the_comparison_table() {
     let out = tempfile::tempdir().unwrap();
     let o = Command::new(BIN)
         .arg("pareto")
-        .args(["--population", "10", "--elite", "1", "--stall", "2", "--max-generations", "3", "--threads", "2", "--quiet", "--exact", "--nsga2", "--nsga2-generations", "4", "--out"])
+        .args([
+            "--population",
+            "10",
+            "--elite",
+            "1",
+            "--stall",
+            "2",
+            "--max-generations",
+            "3",
+            "--threads",
+            "2",
+            "--quiet",
+            "--exact",
+            "--nsga2",
+            "--nsga2-generations",
+            "4",
+            "--out",
+        ])
         .arg(out.path())
         .output()
         .unwrap();
@@ -84,7 +106,10 @@ fn exact_and_nsga2_fronts_and_the_comparison_table() {
     assert!(out.path().join("nsga2.csv").exists());
     assert!(text.contains("largest gap of the GA to the exact front"), "{text}");
     for m in ["GA sweep", "exact", "NSGA-II"] {
-        let line = text.lines().find(|l| l.trim_start().starts_with(m) && l.contains("points)")).unwrap_or_else(|| panic!("no hypervolume line for {m}: {text}"));
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(m) && l.contains("points)"))
+            .unwrap_or_else(|| panic!("no hypervolume line for {m}: {text}"));
         let hv: f64 = line.split_whitespace().nth(if m == "GA sweep" { 2 } else { 1 }).unwrap().parse().unwrap();
         assert!(hv > 0.0, "{line}");
     }

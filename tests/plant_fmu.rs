@@ -158,7 +158,7 @@ fn a_bad_matrix_entry_is_refused_by_name() {
         assert!(e.contains("A[2,1] = NaN is not a finite number"), "{e}");
         // a non-zero D where the exported model has none: refused at initialisation
         let d = vr(&f, if v == 2 { "D[1,1]" } else { "D" });
-        let vals = if v == 2 { vec![1.0] } else { [1.0].into_iter().chain(std::iter::repeat(0.0).take(15)).collect() };
+        let vals = if v == 2 { vec![1.0] } else { [1.0].into_iter().chain(std::iter::repeat_n(0.0, 15)).collect() };
         s.set_real(&[d], &vals).unwrap();
         s.enter_init(0.0, None, None).unwrap();
         let e = s.exit_init().unwrap_err().to_string();

@@ -24,7 +24,15 @@ fn run_a_plant_fmu_with_start_values_and_an_input_table() {
     std::fs::write(&input, "\"time\",\"u_rl\"\n0,0\n0.005,2\n").unwrap();
     for v in [2, 3] {
         let file = fmu_dir().join(format!("fmi{v}/SuspensionPlant.fmu"));
-        let csv = run(&RunOptions { file, start: vec![("u_fr".into(), "1".into())], stop: Some(0.02), step: Some(1e-3), input: Some(input.clone()), output: None }).unwrap();
+        let csv = run(&RunOptions {
+            file,
+            start: vec![("u_fr".into(), "1".into())],
+            stop: Some(0.02),
+            step: Some(1e-3),
+            input: Some(input.clone()),
+            output: None,
+        })
+        .unwrap();
         let (h, rows) = parse(&csv);
         assert_eq!(h, ["time", "z", "zdot", "zddot", "theta"]);
         assert_eq!(rows.len(), 21);
@@ -33,7 +41,13 @@ fn run_a_plant_fmu_with_start_values_and_an_input_table() {
         for (k, r) in rows.iter().enumerate() {
             lti.output(&x, &[0.0; 4], &mut y);
             for j in 0..4 {
-                assert!((r[j + 1] - y[j]).abs() <= 1e-12 * y[j].abs().max(1e-9), "FMI {v} k {k} col {}: {} vs {}", h[j + 1], r[j + 1], y[j]);
+                assert!(
+                    (r[j + 1] - y[j]).abs() <= 1e-12 * y[j].abs().max(1e-9),
+                    "FMI {v} k {k} col {}: {} vs {}",
+                    h[j + 1],
+                    r[j + 1],
+                    y[j]
+                );
             }
             let u = [1.0, 0.0, 0.0, if k >= 5 { 2.0 } else { 0.0 }];
             lti.step(&x, &u, &mut xn);
@@ -59,7 +73,15 @@ fn the_default_system_survives_an_ssp_round_trip() {
         let (fa, fb) = (a.run(&Design::default(), false).unwrap().fv(), b.run(&Design::default(), false).unwrap().fv());
         assert_eq!(fa.to_bits(), fb.to_bits(), "FMI {v}");
         // and `codesign run` on it writes every output
-        let csv = run(&RunOptions { file: path.clone(), start: vec![("road.k".into(), "6".into())], stop: Some(0.01), step: None, input: None, output: None }).unwrap();
+        let csv = run(&RunOptions {
+            file: path.clone(),
+            start: vec![("road.k".into(), "6".into())],
+            stop: Some(0.01),
+            step: None,
+            input: None,
+            output: None,
+        })
+        .unwrap();
         let (h, rows) = parse(&csv);
         assert!(h.contains(&"plant.zddot".to_string()) && h.contains(&"controller.cost_percent".to_string()), "{h:?}");
         assert_eq!(rows.len(), 11);
@@ -76,11 +98,20 @@ fn bad_ssp_and_run_inputs_are_named() {
     let input = dir.path().join("in.csv");
     std::fs::write(&input, "\"time\",\"nonexistent\"\n0,1\n").unwrap();
     let file = fmu_dir().join("fmi2/SuspensionPlant.fmu");
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None }).err().unwrap().to_string();
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None })
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("no variable 'nonexistent'"), "{e}");
     std::fs::write(&input, "\"t\",\"u_fr\"\n0,1\n").unwrap();
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None }).err().unwrap().to_string();
+    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None })
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("the first column must be \"time\""), "{e}");
-    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None }).err().unwrap().to_string();
+    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None })
+        .err()
+        .unwrap()
+        .to_string();
     assert!(e.contains("'abc' is not a number"), "{e}");
 }

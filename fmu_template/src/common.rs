@@ -95,7 +95,14 @@ pub unsafe fn set_debug_logging<M: Model>(c: *mut c_void, fname: &str, on: bool,
 ///
 /// # Safety
 /// `c` as in [`plain`]; `enter` and `term` are null or valid places to write.
-pub unsafe fn completed_integrator_step<M: Model, B: Copy>(c: *mut c_void, fname: &str, enter: *mut B, term: *mut B, yes: B, no: B) -> CStatus {
+pub unsafe fn completed_integrator_step<M: Model, B: Copy>(
+    c: *mut c_void,
+    fname: &str,
+    enter: *mut B,
+    term: *mut B,
+    yes: B,
+    no: B,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         i.only(fname, Interface::ModelExchange)?;
         if enter.is_null() || term.is_null() {
@@ -139,11 +146,14 @@ pub unsafe fn set_continuous_states<M: Model>(c: *mut c_void, fname: &str, arg: 
     unsafe { with::<M>(c, fname, body) }
 }
 
+/// A state-vector getter of the instance (states, derivatives, nominals).
+pub type VectorGetter<M> = fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>;
+
 /// The state-vector getters (states, derivatives, nominals).
 ///
 /// # Safety
 /// `c` as in [`plain`]; `x` is null or has room for `nx` values.
-pub unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: fn(&mut Instance<M>, &str, &mut [f64]) -> Result<(), Status>) -> CStatus {
+pub unsafe fn vector<M: Model>(c: *mut c_void, fname: &str, x: *mut f64, nx: usize, f: VectorGetter<M>) -> CStatus {
     let body = |i: &mut Instance<M>| {
         i.only(fname, Interface::ModelExchange)?;
         // SAFETY: the caller's contract
@@ -273,7 +283,13 @@ pub unsafe fn serialize_fmu_state<M: Model>(c: *mut c_void, state: *mut c_void, 
 
 /// # Safety
 /// `c` as in [`plain`]; `buf` is null or has `size` bytes; `state` as in [`get_fmu_state`].
-pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, buf: *const u8, size: usize, state: *mut *mut c_void, fname: &str) -> CStatus {
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: *mut c_void,
+    buf: *const u8,
+    size: usize,
+    state: *mut *mut c_void,
+    fname: &str,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract
         let bytes = unsafe { c_slice(buf, size) }.ok_or_else(|| i.fail(format!("{fname}: serializedState is null")))?;
@@ -309,7 +325,9 @@ pub unsafe fn no_such_type<M: Model>(c: *mut c_void, fname: &str, vr: *const u32
         let vrs = unsafe { c_slice(vr, nvr) }.ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
         match vrs.first() {
             None => Ok(Status::Ok),
-            Some(vr) => Err(i.fail(format!("{fname}: value reference {vr} is not a variable of this type (this FMU has only Float64, Int32 and Boolean variables)"))),
+            Some(vr) => Err(i.fail(format!(
+                "{fname}: value reference {vr} is not a variable of this type (this FMU has only Float64, Int32 and Boolean variables)"
+            ))),
         }
     };
     // SAFETY: the caller's contract

@@ -74,10 +74,17 @@ pub unsafe fn instantiate<M: Model>(
     })
 }
 
-pub unsafe fn setup_experiment<M: Model>(c: b::fmi2Component, _tol_def: b::fmi2Boolean, _tol: f64, start: f64, stop_def: b::fmi2Boolean, stop: f64) -> CStatus {
+pub unsafe fn setup_experiment<M: Model>(
+    c: b::fmi2Component,
+    _tol_def: b::fmi2Boolean,
+    _tol: f64,
+    start: f64,
+    stop_def: b::fmi2Boolean,
+    stop: f64,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         i.check_mode("fmi2SetupExperiment", &[Mode::Instantiated])?;
-        if !start.is_finite() || (stop_def != 0 && !(stop >= start)) {
+        if !start.is_finite() || (stop_def != 0 && (stop.is_nan() || stop < start)) {
             return Err(i.fail(format!("fmi2SetupExperiment: startTime = {start}, stopTime = {stop}")));
         }
         i.core.time = start;
@@ -100,7 +107,15 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: b::fmi2Component) -> CStatu
 /// # Safety
 /// The caller's contract; `vr` and `out` hold `n` elements.
 #[inline(always)]
-pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: b::fmi2Component, fname: &str, ty: Type, vr: *const u32, n: usize, out: *mut T, conv: impl Fn(f64) -> T) -> CStatus {
+pub unsafe fn get_as<M: Model, T: Copy + 'static>(
+    c: b::fmi2Component,
+    fname: &str,
+    ty: Type,
+    vr: *const u32,
+    n: usize,
+    out: *mut T,
+    conv: impl Fn(f64) -> T,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract
         let vrs = unsafe { c_slice(vr, n) }.ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
@@ -115,7 +130,15 @@ pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: b::fmi2Component, fname: &s
 /// # Safety
 /// The caller's contract; `vr` and `vals` hold `n` elements.
 #[inline(always)]
-pub unsafe fn set_as<M: Model, T: Copy + 'static>(c: b::fmi2Component, fname: &str, ty: Type, vr: *const u32, n: usize, vals: *const T, conv: impl Fn(T) -> f64) -> CStatus {
+pub unsafe fn set_as<M: Model, T: Copy + 'static>(
+    c: b::fmi2Component,
+    fname: &str,
+    ty: Type,
+    vr: *const u32,
+    n: usize,
+    vals: *const T,
+    conv: impl Fn(T) -> f64,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract
         let vrs = unsafe { c_slice(vr, n) }.ok_or_else(|| i.fail(format!("{fname}: vr is null")))?;
@@ -186,7 +209,9 @@ pub unsafe fn get_real_status<M: Model>(c: b::fmi2Component, kind: b::fmi2Status
     let body = |i: &mut Instance<M>| {
         i.only("fmi2GetRealStatus", Interface::CoSimulation)?;
         if kind != b::fmi2StatusKind_fmi2LastSuccessfulTime || v.is_null() {
-            return Err(i.fail(format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is available, with a non-null value (kind = {kind})")));
+            return Err(
+                i.fail(format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is available, with a non-null value (kind = {kind})"))
+            );
         }
         // SAFETY: checked non-null, a valid place (the caller's contract)
         unsafe { *v = i.core.time };
@@ -200,7 +225,9 @@ pub unsafe fn get_boolean_status<M: Model>(c: b::fmi2Component, kind: b::fmi2Sta
     let body = |i: &mut Instance<M>| {
         i.only("fmi2GetBooleanStatus", Interface::CoSimulation)?;
         if kind != b::fmi2StatusKind_fmi2Terminated || v.is_null() {
-            return Err(i.fail(format!("fmi2GetBooleanStatus: only fmi2Terminated (3) is available, with a non-null value (kind = {kind})")));
+            return Err(
+                i.fail(format!("fmi2GetBooleanStatus: only fmi2Terminated (3) is available, with a non-null value (kind = {kind})"))
+            );
         }
         // SAFETY: checked non-null, a valid place (the caller's contract)
         unsafe { *v = 0 };

@@ -52,7 +52,7 @@ pub unsafe fn instantiate<M: Model>(
         let Some(name_s) = name_s.filter(|s| !s.is_empty()) else { return fail("instanceName must be a non-empty string") };
         let Some(token) = token else { return fail("instantiationToken is null") };
         let res = res.and_then(resource_dir);
-        match Instance::<M>::new(name_s, interface, 3, Some(token), res.as_deref(), logging_on, Box::new(log.clone())) {
+        match Instance::<M>::new(name_s, interface, 3, Some(token), res.as_deref(), logging_on, Box::new(log)) {
             Ok(i) => Box::into_raw(Box::new(i)) as b::fmi3Instance,
             Err(e) => fail(&e.to_string()),
         }
@@ -60,7 +60,11 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 /// The host's log callback for a function that can make no instance (Scheduled Execution).
-pub unsafe fn refuse_instance(env: b::fmi3InstanceEnvironment, log_message: b::fmi3LogMessageCallback, msg: &std::ffi::CStr) -> b::fmi3Instance {
+pub unsafe fn refuse_instance(
+    env: b::fmi3InstanceEnvironment,
+    log_message: b::fmi3LogMessageCallback,
+    msg: &std::ffi::CStr,
+) -> b::fmi3Instance {
     if let Some(lm) = log_message {
         // SAFETY: the host's callback with its own environment and static C strings
         unsafe { lm(env, b::fmi3Status_fmi3Error, c"logStatusError".as_ptr(), msg.as_ptr()) };
@@ -76,8 +80,19 @@ pub unsafe fn enter_initialization_mode<M: Model>(c: b::fmi3Instance, start: f64
 
 /// # Safety
 /// The caller's contract; `vr` holds `nvr` references and `out` has room for `nv` values.
+// the C function's five arguments, plus its name, type and conversion
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: b::fmi3Instance, fname: &str, ty: Type, vr: *const u32, nvr: usize, out: *mut T, nv: usize, conv: impl Fn(f64) -> T) -> CStatus {
+pub unsafe fn get_as<M: Model, T: Copy + 'static>(
+    c: b::fmi3Instance,
+    fname: &str,
+    ty: Type,
+    vr: *const u32,
+    nvr: usize,
+    out: *mut T,
+    nv: usize,
+    conv: impl Fn(f64) -> T,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract
         let vrs = unsafe { c_slice(vr, nvr) }.ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
@@ -91,8 +106,19 @@ pub unsafe fn get_as<M: Model, T: Copy + 'static>(c: b::fmi3Instance, fname: &st
 
 /// # Safety
 /// The caller's contract; `vr` holds `nvr` references and `vals` holds `nv` values.
+// the C function's five arguments, plus its name, type and conversion
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub unsafe fn set_as<M: Model, T: Copy + 'static>(c: b::fmi3Instance, fname: &str, ty: Type, vr: *const u32, nvr: usize, vals: *const T, nv: usize, conv: impl Fn(T) -> f64) -> CStatus {
+pub unsafe fn set_as<M: Model, T: Copy + 'static>(
+    c: b::fmi3Instance,
+    fname: &str,
+    ty: Type,
+    vr: *const u32,
+    nvr: usize,
+    vals: *const T,
+    nv: usize,
+    conv: impl Fn(T) -> f64,
+) -> CStatus {
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract
         let vrs = unsafe { c_slice(vr, nvr) }.ok_or_else(|| i.fail(format!("{fname}: valueReferences is null")))?;
@@ -175,7 +201,12 @@ pub unsafe fn get_directional_derivative<M: Model>(c: b::fmi3Instance, fname: &s
     let body = |i: &mut Instance<M>| {
         // SAFETY: the caller's contract: each array holds its count
         let arrays = unsafe {
-            (c_slice(a.unknowns, a.n_unknowns), c_slice(a.knowns, a.n_knowns), c_slice(a.seed, a.n_seed), c_slice_mut(a.sensitivity, a.n_sensitivity))
+            (
+                c_slice(a.unknowns, a.n_unknowns),
+                c_slice(a.knowns, a.n_knowns),
+                c_slice(a.seed, a.n_seed),
+                c_slice_mut(a.sensitivity, a.n_sensitivity),
+            )
         };
         let (Some(u), Some(k), Some(seed), Some(sens)) = arrays else { return Err(i.fail(format!("{fname}: a null array"))) };
         if !adjoint {
@@ -184,7 +215,9 @@ pub unsafe fn get_directional_derivative<M: Model>(c: b::fmi3Instance, fname: &s
         let mut col = vec![0.0; seed.len()];
         for (kk, &kvr) in k.iter().enumerate() {
             i.directional(fname, u, &[kvr], &[1.0], &mut col)?;
-            let s = sens.get_mut(kk).ok_or_else(|| i.fail(format!("{fname}: nSensitivity = {} is below nKnowns = {}", a.n_sensitivity, k.len())))?;
+            let s = sens
+                .get_mut(kk)
+                .ok_or_else(|| i.fail(format!("{fname}: nSensitivity = {} is below nKnowns = {}", a.n_sensitivity, k.len())))?;
             *s = col.iter().zip(seed).map(|(a, b)| a * b).sum();
         }
         Ok(Status::Ok)
@@ -248,7 +281,9 @@ pub unsafe fn do_step<M: Model>(c: b::fmi3Instance, t: f64, h: f64, flags: [*mut
 
 pub unsafe fn enter_configuration_mode<M: Model>(c: b::fmi3Instance) -> CStatus {
     // SAFETY: the caller's contract
-    unsafe { with::<M>(c, "fmi3EnterConfigurationMode", |i| Err(i.fail("fmi3EnterConfigurationMode: this FMU has no structural parameters"))) }
+    unsafe {
+        with::<M>(c, "fmi3EnterConfigurationMode", |i| Err(i.fail("fmi3EnterConfigurationMode: this FMU has no structural parameters")))
+    }
 }
 
 /// `fmi3Boolean` read as a byte (see the module text) and written back.

@@ -103,6 +103,10 @@ impl Var {
     pub fn len(&self) -> usize {
         self.dims.iter().product::<usize>().max(1)
     }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
     pub fn id(&self, index: usize) -> VarId {
         VarId { index, slot: self.slot, len: self.len() }
     }

@@ -22,7 +22,7 @@ pub mod package;
 pub mod xml;
 
 pub use info::*;
-pub use instance::{InstantiateError, Instance, Interface, Mode, Status};
+pub use instance::{Instance, InstantiateError, Interface, Mode, Status};
 
 /// The C header types of both standards (bindgen output of the `fmi-sys` crate), which every
 /// exported function is declared with and checked against.

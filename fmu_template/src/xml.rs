@@ -203,7 +203,13 @@ pub fn fmi2(info: &ModelInfo) -> String {
             if let Some(s) = v.derivative_of {
                 write!(t, " derivative=\"{}\"", sidx[s]).unwrap();
             }
-            writeln!(x, "    <!-- index=\"{}\" -->\n    <ScalarVariable {}>\n      <{tag}{t}/>\n    </ScalarVariable>", sidx[i] + e, common_attrs(v, &v.element_name(e), vr)).unwrap();
+            writeln!(
+                x,
+                "    <!-- index=\"{}\" -->\n    <ScalarVariable {}>\n      <{tag}{t}/>\n    </ScalarVariable>",
+                sidx[i] + e,
+                common_attrs(v, &v.element_name(e), vr)
+            )
+            .unwrap();
         }
     }
     x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
@@ -298,7 +304,13 @@ pub fn fmi3(info: &ModelInfo) -> String {
     }
     for &s in &info.states {
         if let Some(d) = info.derivative_of_state(s) {
-            writeln!(x, "    <ContinuousStateDerivative valueReference=\"{}\" dependencies=\"{}\"/>", d + 1, deps3(&info.vars[d].depends_on)).unwrap();
+            writeln!(
+                x,
+                "    <ContinuousStateDerivative valueReference=\"{}\" dependencies=\"{}\"/>",
+                d + 1,
+                deps3(&info.vars[d].depends_on)
+            )
+            .unwrap();
         }
     }
     for i in initial_unknowns(info) {
@@ -320,7 +332,13 @@ pub fn documentation(info: &ModelInfo) -> String {
     h.push_str(&info.documentation);
     h.push_str("\n<h2>Variables</h2>\n<table><tr><th>name</th><th>causality</th><th>variability</th><th>type</th><th>size</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th></tr>\n");
     for v in &info.vars {
-        let start = if has_start(v) && v.len() <= 4 { start_str(v, &v.start) } else if has_start(v) { "(array)".into() } else { String::new() };
+        let start = if has_start(v) && v.len() <= 4 {
+            start_str(v, &v.start)
+        } else if has_start(v) {
+            "(array)".into()
+        } else {
+            String::new()
+        };
         let o = |x: Option<f64>| x.map(num).unwrap_or_default();
         writeln!(
             h,

@@ -92,7 +92,22 @@ unsafe fn new3() -> fmi3Instance {
     let t = token();
     let (name, null) = (c"lag".as_ptr(), std::ptr::null());
     // SAFETY: valid C strings and callback; the instance is freed by each test
-    let i = unsafe { fmi3InstantiateCoSimulation(name, t.as_ptr(), null, false, true, false, false, std::ptr::null(), 0, std::ptr::null_mut(), Some(logger3), None) };
+    let i = unsafe {
+        fmi3InstantiateCoSimulation(
+            name,
+            t.as_ptr(),
+            null,
+            false,
+            true,
+            false,
+            false,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(logger3),
+            None,
+        )
+    };
     assert!(!i.is_null());
     i
 }
@@ -203,7 +218,13 @@ fn a_panic_becomes_fatal_and_the_host_survives() {
 #[test]
 fn fmi2_state_machine_guid_and_nulls() {
     // a variadic logger cannot be written in stable Rust; the FMI 3.0 tests cover messages
-    let cb = fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: std::ptr::null_mut() };
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
     let tok = token();
     let (me, cs, null) = (fmi2Type_fmi2ModelExchange, fmi2Type_fmi2CoSimulation, std::ptr::null());
     // SAFETY: each call gets a live (or null) component and arrays of the lengths it is told

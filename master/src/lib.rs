@@ -17,7 +17,7 @@ pub mod run;
 pub mod ssp;
 pub mod system;
 
-pub use algorithm::{BuildError, Input, Outcome, Param, Point, SimError, Signal, System};
+pub use algorithm::{BuildError, Input, Outcome, Param, Point, Signal, SimError, System};
 pub use import::{Causality, FmiError, Fmu, Kind, LoadError, Slave, VarType, Variability};
 pub use observer::{Flow, Manipulator, Observer, Recorder};
 pub use system::SystemSpec;

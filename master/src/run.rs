@@ -85,7 +85,8 @@ impl InputTable {
         let mut rows: Vec<Vec<f64>> = vec![];
         for (i, l) in lines {
             let row = |why: String| InputError::Row { path: p(), line: i + 1, why };
-            let r: Vec<f64> = l.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| row("not a row of numbers".into()))?;
+            let r: Vec<f64> =
+                l.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| row("not a row of numbers".into()))?;
             if r.len() != names.len() {
                 return Err(row(format!("{} values for {} columns", r.len(), names.len())));
             }

@@ -53,7 +53,7 @@ pub fn read(path: &Path, step: f64) -> Result<Ssp, SspError> {
 
 /// What went wrong in a SystemStructure.ssd (the caller adds the archive's name).
 #[derive(Debug)]
-pub enum Parsed {
+enum Parsed {
     Why(String),
     Invalid(Problem),
 }
@@ -70,80 +70,125 @@ impl From<&str> for Parsed {
     }
 }
 
-pub fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
-    let mut r = quick_xml::Reader::from_str(xml);
-    let mut comps: Vec<ComponentSpec> = vec![];
-    let mut conns = vec![];
-    let mut stop = None;
-    let mut depth_system = 0;
-    let mut param: Option<String> = None;
-    loop {
-        let ev = r.read_event().map_err(|e| format!("XML error at byte {}: {e}", r.buffer_position()))?;
-        let e = match &ev {
-            Event::Start(e) | Event::Empty(e) => e.clone(),
-            Event::End(e) => {
-                let n = local(e.name().as_ref());
-                if n == "System" {
-                    depth_system -= 1;
-                }
-                if n == "Parameter" {
-                    param = None;
-                }
-                continue;
+/// A component's `source` as a path inside the archive: relative, normalised, and never
+/// leaving the archive's folder (no absolute paths, no URLs, no `..` past the root).
+fn source_path(base: &Path, component: &str, source: &str) -> Result<PathBuf, Parsed> {
+    let bad = |why: &str| Parsed::Why(format!("component '{component}': source '{source}' {why}"));
+    let rel = source.strip_prefix("file:").unwrap_or(source);
+    if rel.contains("://") || rel.contains(':') {
+        return Err(bad("is not a path inside the archive (URLs and drive letters are refused)"));
+    }
+    let mut parts: Vec<&str> = vec![];
+    for part in rel.split(['/', '\\']) {
+        match part {
+            "" if parts.is_empty() && rel.starts_with(['/', '\\']) => {
+                return Err(bad("is an absolute path; sources are relative to the archive"))
             }
-            Event::Eof => break,
-            _ => continue,
-        };
-        let name = local(e.name().as_ref());
-        let mut a = BTreeMap::new();
-        for at in e.attributes() {
-            let at = at.map_err(|e| e.to_string())?;
-            a.insert(local(at.key.as_ref()), at.unescape_value().map_err(|e| e.to_string())?.to_string());
+            "" | "." => {}
+            ".." => {
+                parts.pop().ok_or_else(|| bad("leads outside the archive"))?;
+            }
+            p => parts.push(p),
         }
+    }
+    if parts.is_empty() {
+        return Err(bad("names no file"));
+    }
+    Ok(parts.iter().fold(base.to_path_buf(), |p, x| p.join(x)))
+}
+
+/// The system being read from the elements of a SystemStructure.ssd.
+struct Ssd<'a> {
+    base: &'a Path,
+    comps: Vec<ComponentSpec>,
+    conns: Vec<ConnectionSpec>,
+    stop: Option<f64>,
+    depth_system: usize,
+    param: Option<String>,
+}
+
+impl Ssd<'_> {
+    fn start(&mut self, name: &str, a: &BTreeMap<String, String>) -> Result<(), Parsed> {
         let get = |k: &str| a.get(k).cloned();
-        match name.as_str() {
+        match name {
             "System" => {
-                depth_system += 1;
-                if depth_system > 1 {
+                self.depth_system += 1;
+                if self.depth_system > 1 {
                     return Err("nested systems are not supported".into());
                 }
             }
             "Component" => {
                 let n = get("name").ok_or("<Component> without a name")?;
                 let src = get("source").ok_or_else(|| format!("component '{n}' has no source"))?;
-                let src = src.strip_prefix("file:").unwrap_or(&src).trim_start_matches("./").to_string();
-                comps.push(ComponentSpec::new(&n, base.join(src)));
+                let path = source_path(self.base, &n, &src)?;
+                self.comps.push(ComponentSpec::new(&n, path));
             }
             "Connection" => {
-                let (se, sc, ee, ec) = (get("startElement"), get("startConnector"), get("endElement"), get("endConnector"));
-                let sc = sc.ok_or("<Connection> without startConnector")?;
-                let ec = ec.ok_or("<Connection> without endConnector")?;
-                let (se, ee) = (se.ok_or("connections to the system's own connectors are not supported")?, ee.ok_or("connections to the system's own connectors are not supported")?);
-                conns.push(ConnectionSpec { from: format!("{se}.{sc}"), to: format!("{ee}.{ec}") });
+                let own = "connections to the system's own connectors are not supported";
+                let sc = get("startConnector").ok_or("<Connection> without startConnector")?;
+                let ec = get("endConnector").ok_or("<Connection> without endConnector")?;
+                let (se, ee) = (get("startElement").ok_or(own)?, get("endElement").ok_or(own)?);
+                self.conns.push(ConnectionSpec { from: format!("{se}.{sc}"), to: format!("{ee}.{ec}") });
             }
-            "Parameter" => param = get("name"),
-            "Real" | "Integer" | "Boolean" if param.is_some() => {
-                let c = comps.last_mut().ok_or("a parameter value outside a component")?;
-                let p = param.clone().unwrap();
-                let v = get("value").ok_or_else(|| format!("parameter '{p}' has no value"))?;
-                let val = match name.as_str() {
-                    "Real" => toml::Value::Float(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not a number"))?),
-                    "Integer" => toml::Value::Integer(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not an integer"))?),
-                    _ => toml::Value::Boolean(v == "true" || v == "1"),
-                };
-                c.start.insert(p, val);
-            }
-            "DefaultExperiment" => stop = get("stopTime").and_then(|s| s.parse::<f64>().ok()),
+            "Parameter" => self.param = get("name"),
+            "Real" | "Integer" | "Boolean" if self.param.is_some() => self.parameter_value(name, get("value"))?,
+            "DefaultExperiment" => self.stop = get("stopTime").and_then(|s| s.parse::<f64>().ok()),
             _ => {}
         }
+        Ok(())
     }
-    let stop = stop.unwrap_or(30.0);
+
+    /// The value of the `<Parameter>` being read, as a start value of the last component.
+    fn parameter_value(&mut self, ty: &str, value: Option<String>) -> Result<(), Parsed> {
+        let p = self.param.clone().unwrap_or_default();
+        let c = self.comps.last_mut().ok_or("a parameter value outside a component")?;
+        let v = value.ok_or_else(|| format!("parameter '{p}' has no value"))?;
+        let val = match ty {
+            "Real" => toml::Value::Float(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not a number"))?),
+            "Integer" => toml::Value::Integer(v.parse().map_err(|_| format!("parameter '{p}': '{v}' is not an integer"))?),
+            _ => toml::Value::Boolean(v == "true" || v == "1"),
+        };
+        c.start.insert(p, val);
+        Ok(())
+    }
+
+    fn end(&mut self, name: &str) {
+        if name == "System" {
+            self.depth_system = self.depth_system.saturating_sub(1);
+        }
+        if name == "Parameter" {
+            self.param = None;
+        }
+    }
+}
+
+fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
+    let mut r = quick_xml::Reader::from_str(xml);
+    let mut ssd = Ssd { base, comps: vec![], conns: vec![], stop: None, depth_system: 0, param: None };
+    loop {
+        let ev = r.read_event().map_err(|e| format!("XML error at byte {}: {e}", r.buffer_position()))?;
+        let e = match &ev {
+            Event::Start(e) | Event::Empty(e) => e,
+            Event::End(e) => {
+                ssd.end(&local(e.name().as_ref()));
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let mut a = BTreeMap::new();
+        for at in e.attributes() {
+            let at = at.map_err(|e| e.to_string())?;
+            a.insert(local(at.key.as_ref()), at.unescape_value().map_err(|e| e.to_string())?.to_string());
+        }
+        ssd.start(&local(e.name().as_ref()), &a)?;
+    }
     let spec = SystemSpec {
         step,
-        stop,
+        stop: ssd.stop.unwrap_or(30.0),
         design: None,
-        components: comps,
-        connections: conns,
+        components: ssd.comps,
+        connections: ssd.conns,
         probes: BTreeMap::new(),
         order: Order::GaussSeidel,
         replay: true,
@@ -163,7 +208,8 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
         ssd.push_str(&format!("      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"{fname}\">\n", c.name));
         let fmu = crate::import::Fmu::open(spec.fmu_path(c))?;
         ssd.push_str("        <ssd:Connectors>\n");
-        for v in fmu.md.variables.iter().filter(|v| matches!(v.causality, Causality::Input | Causality::Output) && v.ty == VarType::Float64) {
+        for v in fmu.md.variables.iter().filter(|v| matches!(v.causality, Causality::Input | Causality::Output) && v.ty == VarType::Float64)
+        {
             ssd.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{}\"><ssc:Real/></ssd:Connector>\n", v.name, v.causality));
         }
         ssd.push_str("        </ssd:Connectors>\n");
@@ -177,14 +223,19 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
                 };
                 ssd.push_str(&format!("          <ssv:Parameter name=\"{k}\"><ssv:{tag} value=\"{val}\"/></ssv:Parameter>\n"));
             }
-            ssd.push_str("        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n");
+            ssd.push_str(
+                "        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n",
+            );
         }
         ssd.push_str("      </ssd:Component>\n");
     }
     ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
     for c in &spec.connections {
         let (a, b) = (split(&c.from)?, split(&c.to)?);
-        ssd.push_str(&format!("      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>\n", a.0, a.1, b.0, b.1));
+        ssd.push_str(&format!(
+            "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>\n",
+            a.0, a.1, b.0, b.1
+        ));
     }
     ssd.push_str(&format!("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>\n", spec.stop));
     let e = |x: &dyn std::fmt::Display| SspError::Write { path: out.into(), why: x.to_string() };
@@ -203,4 +254,19 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
     }
     z.finish().map_err(|x| e(&x))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sources_stay_inside_the_archive() {
+        let base = Path::new("/x");
+        assert_eq!(source_path(base, "c", "resources/a.fmu").unwrap(), PathBuf::from("/x/resources/a.fmu"));
+        assert_eq!(source_path(base, "c", "file:./resources/../b.fmu").unwrap(), PathBuf::from("/x/b.fmu"));
+        for bad in ["../../etc/a.fmu", "/abs/a.fmu", "http://host/a.fmu", "file:///abs/a.fmu", "C:\\a.fmu", "./", "resources/../.."] {
+            assert!(source_path(base, "c", bad).is_err(), "{bad} accepted");
+        }
+    }
 }

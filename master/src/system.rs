@@ -248,7 +248,14 @@ impl SystemSpec {
     /// Puts another FMU in place of component `name` (its start values dropped); `map`
     /// renames that component's variables in the connections and probes (system name ->
     /// FMU name).
-    pub fn swap(&mut self, name: &str, fmu: PathBuf, interface: Option<Interface>, solver: Option<Solver>, map: &[(String, String)]) -> Result<(), Problem> {
+    pub fn swap(
+        &mut self,
+        name: &str,
+        fmu: PathBuf,
+        interface: Option<Interface>,
+        solver: Option<Solver>,
+        map: &[(String, String)],
+    ) -> Result<(), Problem> {
         let c = self.components.iter_mut().find(|c| c.name == name).ok_or_else(|| Problem::NoSuchComponent(name.into()))?;
         c.fmu = std::path::absolute(&fmu).unwrap_or(fmu);
         c.start.clear();

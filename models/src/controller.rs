@@ -78,12 +78,24 @@ impl Controller {
         let z = info.add(Var::real("z").input(0.0).unit("mm").desc("measured heave of the platform (position sensor)"));
         let zddot = info.add(Var::real("zddot").input(0.0).unit("mm/s^2").desc("measured heave acceleration (acceleration sensor)"));
         let corners = ["fr", "fl", "rr", "rl"];
-        let d = corners.map(|c| info.add(Var::real(&format!("d_{c}")).input(0.0).unit("Nm").desc(&format!("road disturbance at actuator {c}, added after saturation"))));
+        let d = corners.map(|c| {
+            info.add(
+                Var::real(&format!("d_{c}"))
+                    .input(0.0)
+                    .unit("Nm")
+                    .desc(&format!("road disturbance at actuator {c}, added after saturation")),
+            )
+        });
         let mut design = Vec::new();
         for (name, what) in [("i_act_f", "front"), ("i_act_r", "rear")] {
-            design.push(info.add(Var::integer(name).tunable(0.0).range(0.0, 3.0).desc(&format!(
-                "actuator class on the {what} axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm"
-            ))));
+            design.push(
+                info.add(
+                    Var::integer(name)
+                        .tunable(0.0)
+                        .range(0.0, 3.0)
+                        .desc(&format!("actuator class on the {what} axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm")),
+                ),
+            );
         }
         for (name, what) in [
             ("b_sen_z", "position sensor present"),
@@ -103,20 +115,32 @@ impl Controller {
             design.push(info.add(Var::real(name).tunable(0.0).range(0.0, hi).unit(unit).desc(&desc)));
         }
         let ts = info.add(Var::real("sample_period").fixed(1e-3).min(1e-6).unit("s").desc("controller sample period"));
-        let delay = info.add(Var::integer("delay_samples").fixed(2.0).range(0.0, MAX_DELAY as f64).desc(
-            "delay of the control effort in samples (the rig's measurement and computation latency)",
-        ));
+        let delay = info.add(
+            Var::integer("delay_samples")
+                .fixed(2.0)
+                .range(0.0, MAX_DELAY as f64)
+                .desc("delay of the control effort in samples (the rig's measurement and computation latency)"),
+        );
         let deps: Vec<VarId> = [z, zddot].into_iter().chain(d).collect();
         let u = corners.map(|c| {
             let i = corners.iter().position(|x| *x == c).unwrap();
-            info.add(Var::real(&format!("u_{c}")).output().unit("Nm").depends(&deps).desc(&format!(
-                "actuator command {c}: saturated {} effort (delayed) plus d_{c}",
-                if i < 2 { "front" } else { "rear" }
-            )))
+            info.add(
+                Var::real(&format!("u_{c}"))
+                    .output()
+                    .unit("Nm")
+                    .depends(&deps)
+                    .desc(&format!("actuator command {c}: saturated {} effort (delayed) plus d_{c}", if i < 2 { "front" } else { "rear" })),
+            )
         });
         let f_sat = [("f_front_sat", "front"), ("f_rear_sat", "rear")]
             .map(|(n, w)| info.add(Var::real(n).output().discrete().unit("Nm").desc(&format!("saturated, delayed {w} control effort"))));
-        let cost = info.add(Var::real("cost_percent").output().discrete().unit("%").desc("hardware cost in percent of the most expensive configuration (method.md §6)"));
+        let cost = info.add(
+            Var::real("cost_percent")
+                .output()
+                .discrete()
+                .unit("%")
+                .desc("hardware cost in percent of the most expensive configuration (method.md §6)"),
+        );
         let k_next = info.add_internal(1);
         let pid = info.add_internal(4);
         let hist = info.add_internal(2 * (MAX_DELAY + 1));
@@ -256,7 +280,15 @@ mod tests {
 
     #[test]
     fn pid_by_hand() {
-        let d = Design { b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.01, ki_zdd_f: 0.002, kd_zdd_f: 0.003, kp_zdd_r: 0.02, ..Default::default() };
+        let d = Design {
+            b_sen_zdd: true,
+            b_cl_zdd: true,
+            kp_zdd_f: 0.01,
+            ki_zdd_f: 0.002,
+            kd_zdd_f: 0.003,
+            kp_zdd_r: 0.02,
+            ..Default::default()
+        };
         let ((f, r), s) = pid_sample(&d, 1e-3, &PidState::default(), 1.0, 100.0);
         // e = -100, I = -0.1, D = -100 / 1e-3 = -1e5
         assert!((f - (0.01 * -100.0 + 0.002 * -0.1 + 0.003 * -1e5)).abs() < 1e-12);

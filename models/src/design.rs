@@ -19,8 +19,24 @@ pub const COST_FULL: f64 = 2.0 * ACTUATOR_COST[3] + COST_SENSOR_Z + COST_SENSOR_
 
 /// The 18 design keys, in the paper's order.
 pub const DESIGN_KEYS: [&str; 18] = [
-    "i_act_f", "i_act_r", "b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd", "kp_z_f", "ki_z_f", "kd_z_f", "kp_z_r", "ki_z_r",
-    "kd_z_r", "kp_zdd_f", "ki_zdd_f", "kd_zdd_f", "kp_zdd_r", "ki_zdd_r", "kd_zdd_r",
+    "i_act_f",
+    "i_act_r",
+    "b_sen_z",
+    "b_sen_zdd",
+    "b_cl_z",
+    "b_cl_zdd",
+    "kp_z_f",
+    "ki_z_f",
+    "kd_z_f",
+    "kp_z_r",
+    "ki_z_r",
+    "kd_z_r",
+    "kp_zdd_f",
+    "ki_zdd_f",
+    "kd_zdd_f",
+    "kp_zdd_r",
+    "ki_zdd_r",
+    "kd_zdd_r",
 ];
 
 /// The two control loops: on the position sensor and on the acceleration sensor.
@@ -279,7 +295,15 @@ mod tests {
                 assert_eq!(GAINS[i - 6].0, DESIGN_KEYS[i]);
             }
         }
-        let v: [f64; 18] = std::array::from_fn(|i| if i < 2 { 2.0 } else if i < 6 { 1.0 } else { i as f64 * 1e-3 });
+        let v: [f64; 18] = std::array::from_fn(|i| {
+            if i < 2 {
+                2.0
+            } else if i < 6 {
+                1.0
+            } else {
+                i as f64 * 1e-3
+            }
+        });
         assert_eq!(Design::from_vec(&v).to_vec(), v);
         assert_eq!((switch_indices(Loop::Zdd), class_index(Axle::Rear)), ((3, 5), 1));
     }

@@ -154,7 +154,12 @@ impl DiscreteLti {
     pub fn zoh(a: &[f64], b: &[f64], c: &[f64], d: &[f64], n: usize, m: usize, h: f64) -> DiscreteLti {
         let p = c.len() / n;
         let (ad, bd) = zoh(a, b, n, m, h);
-        DiscreteLti { ad: Sparse::from_dense(&ad, n, n), bd: Sparse::from_dense(&bd, n, m), c: Sparse::from_dense(c, p, n), d: Sparse::from_dense(d, p, m) }
+        DiscreteLti {
+            ad: Sparse::from_dense(&ad, n, n),
+            bd: Sparse::from_dense(&bd, n, m),
+            c: Sparse::from_dense(c, p, n),
+            d: Sparse::from_dense(d, p, m),
+        }
     }
 
     /// `y = C x + D u`.

@@ -72,7 +72,8 @@ pub enum Shape {
 }
 
 /// Fields of the surrogate file's `plant` object that describe the fit, not the model.
-const FIT_FIELDS: [&str; 8] = ["drive_block", "fit_error_dB", "fit_error_deg", "poles_re_im", "form", "identifiability_note", "note", "state_nominal"];
+const FIT_FIELDS: [&str; 8] =
+    ["drive_block", "fit_error_dB", "fit_error_deg", "poles_re_im", "form", "identifiability_note", "note", "state_nominal"];
 
 impl PlantSpec {
     /// The project's default plant: the documented surrogate of the Haemers et al. rig.
@@ -122,7 +123,8 @@ impl PlantSpec {
                 obj.insert("description".into(), description.into());
             }
         }
-        let spec: PlantSpec = serde_json::from_value(value).map_err(|e| PlantError::Fields { origin: origin.into(), message: e.to_string() })?;
+        let spec: PlantSpec =
+            serde_json::from_value(value).map_err(|e| PlantError::Fields { origin: origin.into(), message: e.to_string() })?;
         spec.validate().map_err(|problem| PlantError::Invalid { origin: origin.into(), problem })?;
         Ok(spec)
     }
@@ -172,7 +174,8 @@ impl PlantSpec {
         names("input_units", &self.input_units, m)?;
         names("output_names", &self.output_names, p)?;
         names("output_units", &self.output_units, p)?;
-        let mut all: Vec<String> = self.inputs().into_iter().chain(self.outputs()).chain(self.states().into_iter().map(|s| format!("x_{s}"))).collect();
+        let mut all: Vec<String> =
+            self.inputs().into_iter().chain(self.outputs()).chain(self.states().into_iter().map(|s| format!("x_{s}"))).collect();
         all.sort();
         if let Some(w) = all.windows(2).find(|w| w[0] == w[1]) {
             return Err(Shape::Duplicate(w[0].clone()));
@@ -267,7 +270,12 @@ impl Plant {
         let dx0 = info.vars.len();
         for (i, name) in states.iter().enumerate() {
             let id = info.vars[x0 + i].id(x0 + i);
-            info.add(Var::real(&format!("der(x_{name})")).derivative(id).unit(&per_second(unit(&spec.state_units, i))).desc(&format!("time derivative of x_{name}")));
+            info.add(
+                Var::real(&format!("der(x_{name})"))
+                    .derivative(id)
+                    .unit(&per_second(unit(&spec.state_units, i)))
+                    .desc(&format!("time derivative of x_{name}")),
+            );
         }
         let a = info.add(Var::real("A").fixed(0.0).array(&[n, n], flat(&spec.a)).desc("state matrix (row-major)"));
         let b = info.add(Var::real("B").fixed(0.0).array(&[n, m], flat(&spec.b)).desc("input matrix (row-major)"));
@@ -282,7 +290,8 @@ impl Plant {
                 deps.extend(&us);
             }
             let v = std::mem::replace(&mut info.vars[y0 + k], Var::real(""));
-            info.vars[y0 + k] = v.depends(&deps).init_depends(&[c, d]).unit(unit(&spec.output_units, k)).desc(&format!("plant output {}", k + 1));
+            info.vars[y0 + k] =
+                v.depends(&deps).init_depends(&[c, d]).unit(unit(&spec.output_units, k)).desc(&format!("plant output {}", k + 1));
         }
         for k in 0..n {
             let deps: Vec<VarId> = xs.iter().chain(&us).copied().collect();
@@ -294,7 +303,25 @@ impl Plant {
         info.documentation = documentation(spec);
         let id = |i: usize, len: usize| VarId { index: i, slot: info.vars[i].slot, len };
         let (u, y, x, dx) = (id(u0, m), id(y0, p), id(x0, n), id(dx0, n));
-        Plant { info, n, m, p, u, y, x, dx, a, d, no_feedthrough, mats: vec![], cont: DiscreteLti::default(), zoh: vec![], me: true, sx: vec![0.0; n], sy: vec![0.0; p] }
+        Plant {
+            info,
+            n,
+            m,
+            p,
+            u,
+            y,
+            x,
+            dx,
+            a,
+            d,
+            no_feedthrough,
+            mats: vec![],
+            cont: DiscreteLti::default(),
+            zoh: vec![],
+            me: true,
+            sx: vec![0.0; n],
+            sy: vec![0.0; p],
+        }
     }
 
     fn split(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
@@ -422,7 +449,12 @@ impl Model for Plant {
             self.zoh.clear();
             let (a, b, c, d) = self.split();
             let (n, m, p) = (self.n, self.m, self.p);
-            self.cont = DiscreteLti { ad: Sparse::from_dense(a, n, n), bd: Sparse::from_dense(b, n, m), c: Sparse::from_dense(c, p, n), d: Sparse::from_dense(d, p, m) };
+            self.cont = DiscreteLti {
+                ad: Sparse::from_dense(a, n, n),
+                bd: Sparse::from_dense(b, n, m),
+                c: Sparse::from_dense(c, p, n),
+                d: Sparse::from_dense(d, p, m),
+            };
         }
         Ok(())
     }
@@ -504,7 +536,9 @@ mod tests {
     fn bad_shapes_are_named() {
         let e = PlantSpec::parse(r#"{"A": [[1, 2]], "B": [[1]], "C": [[1]], "D": [[0]]}"#, "x.json").unwrap_err().to_string();
         assert!(e.contains("A row 1 has 2 entries, expected 1"), "{e}");
-        let e = PlantSpec::parse("A = [[0.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\ninput_names = ['a', 'b']\n", "p.toml").unwrap_err().to_string();
+        let e = PlantSpec::parse("A = [[0.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\ninput_names = ['a', 'b']\n", "p.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("input_names has 2 entries, expected 1"), "{e}");
         let ok = PlantSpec::parse("A = [[-1.0]]\nB = [[1.0]]\nC = [[1.0]]\nD = [[0.0]]\n", "p.toml").unwrap();
         assert_eq!(ok.states(), ["x1"]);

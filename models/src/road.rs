@@ -193,6 +193,14 @@ impl RoadParams {
     }
 }
 
+/// What `prepare` derives from the parameters: the road heights per corner and the
+/// discretised quarter car (Ad, Bd, C).
+struct Prepared {
+    params: RoadParams,
+    heights: [Vec<f64>; 4],
+    quarter_car: ([f64; 4], [f64; 2], [f64; 2]),
+}
+
 pub struct Road {
     info: ModelInfo,
     seed0: String,
@@ -202,7 +210,7 @@ pub struct Road {
     /// internal: k, quarter-car states (4 corners x 2)
     k: usize,
     xq: usize,
-    cache: Option<(RoadParams, [Vec<f64>; 4], ([f64; 4], [f64; 2], [f64; 2]))>,
+    cache: Option<Prepared>,
 }
 
 /// One road parameter as the FMU declares it, and the [`RoadParams`] field it sets.
@@ -233,7 +241,14 @@ const PARAMS: [Param; 15] = [
     param!("t_rest", t_rest, 0.0, 1e4, "s", "rest before the front axle enters the road"),
     param!("t_rest_after", t_rest_after, 0.0, 1e4, "s", "rest after the front axle leaves the road (sets the evaluation window)"),
     param!("wheelbase", wheelbase, 0.0, 100.0, "m", "front-rear axle distance"),
-    param!("seed", seed, 0.0, 2_147_483_647.0, "", "0: the default road (shipped phases); otherwise phases drawn from ChaCha8 with this seed"),
+    param!(
+        "seed",
+        seed,
+        0.0,
+        2_147_483_647.0,
+        "",
+        "0: the default road (shipped phases); otherwise phases drawn from ChaCha8 with this seed"
+    ),
     param!("n0", n0, 1e-3, 10.0, "1/m", "reference spatial frequency"),
     param!("n_max", n_max, 0.01, 100.0, "1/m", "highest spatial frequency (harmonics: round(n_max L))"),
     param!("m_u", m_u, 1e-3, 1e4, "kg", "unsprung mass per corner"),
@@ -246,15 +261,26 @@ const PARAMS: [Param; 15] = [
 
 impl Road {
     pub fn build(seed0: String) -> Road {
-        let mut info = ModelInfo::new("RoadDisturbance", "ISO 8608 random road under four wheels, as actuator disturbances through a quarter-car model");
+        let mut info = ModelInfo::new(
+            "RoadDisturbance",
+            "ISO 8608 random road under four wheels, as actuator disturbances through a quarter-car model",
+        );
         let d0 = RoadParams::default();
         let p = PARAMS.map(|q| {
             let var = if q.name == "seed" { Var::integer(q.name) } else { Var::real(q.name) };
             info.add(var.fixed((q.get)(&d0)).range(q.min, q.max).unit(q.unit).desc(q.desc))
         });
         let corners = ["fr", "fl", "rr", "rl"];
-        let d = corners.map(|c| info.add(Var::real(&format!("d_{c}")).output().discrete().unit("Nm").init_depends(&p).desc(&format!("disturbance at actuator {c}"))));
-        let zr = corners.map(|c| info.add(Var::real(&format!("zr_{c}")).output().discrete().unit("m").init_depends(&p).desc(&format!("road height under wheel {c}"))));
+        let d = corners.map(|c| {
+            info.add(
+                Var::real(&format!("d_{c}")).output().discrete().unit("Nm").init_depends(&p).desc(&format!("disturbance at actuator {c}")),
+            )
+        });
+        let zr = corners.map(|c| {
+            info.add(
+                Var::real(&format!("zr_{c}")).output().discrete().unit("m").init_depends(&p).desc(&format!("road height under wheel {c}")),
+            )
+        });
         let k = info.add_internal(1);
         let xq = info.add_internal(8);
         info.time_events = true;
@@ -271,10 +297,10 @@ impl Road {
     }
 
     fn advance(&self, v: &mut Values) {
-        let (_, zr, (ad, bd, _)) = self.cache.as_ref().unwrap();
+        let Some(Prepared { heights, quarter_car: (ad, bd, _), .. }) = self.cache.as_ref() else { return };
         let k = v.0[self.k] as usize;
-        for c in 0..4 {
-            let z = zr[c].get(k).copied().unwrap_or(0.0);
+        for (c, h) in heights.iter().enumerate() {
+            let z = h.get(k).copied().unwrap_or(0.0);
             let s = self.xq + 2 * c;
             let (x0, x1) = (v.0[s], v.0[s + 1]);
             v.0[s] = ad[0] * x0 + ad[1] * x1 + bd[0] * z;
@@ -299,7 +325,7 @@ impl Model for Road {
 
     fn prepare(&mut self, v: &mut Values) -> Result<(), ModelError> {
         let p = self.params(v);
-        if self.cache.as_ref().is_some_and(|c| c.0 == p) {
+        if self.cache.as_ref().is_some_and(|c| c.params == p) {
             return Ok(());
         }
         // heights past the window are 0; the rear axle leaves wheelbase/v after the front
@@ -309,12 +335,12 @@ impl Model for Road {
             RoadError::Phases { .. } => ModelError::File { file: RESOURCE.into(), reason: e.to_string() },
         })?;
         let qc = p.quarter_car();
-        self.cache = Some((p, zr, qc));
+        self.cache = Some(Prepared { params: p, heights: zr, quarter_car: qc });
         Ok(())
     }
 
     fn outputs(&mut self, v: &mut Values, _t: f64) {
-        let Some((p, zr, (_, _, c))) = self.cache.as_ref() else {
+        let Some(Prepared { params: p, heights, quarter_car: (_, _, c) }) = self.cache.as_ref() else {
             // before initialisation: the road has not started
             for i in 0..4 {
                 v.set(self.d[i], 0.0);
@@ -323,10 +349,10 @@ impl Model for Road {
             return;
         };
         let k = v.0[self.k] as usize;
-        for i in 0..4 {
+        for (i, h) in heights.iter().enumerate() {
             let s = self.xq + 2 * i;
             v.set(self.d[i], p.g_cal * (c[0] * v.0[s] + c[1] * v.0[s + 1]));
-            v.set(self.zr[i], zr[i].get(k).copied().unwrap_or(0.0));
+            v.set(self.zr[i], h.get(k).copied().unwrap_or(0.0));
         }
     }
 
@@ -367,10 +393,13 @@ mod tests {
         let h = p.heights(&l, p.t_rest, 30_000);
         let dn = 1.0 / p.length;
         let direct = |x: f64| -> f64 {
-            l.iter().enumerate().map(|(j, ph)| {
-                let ni = (j + 1) as f64 * dn;
-                dn.sqrt() * 32e-3 * (0.1 / ni) * (2.0 * PI * ni * x + ph).cos()
-            }).sum()
+            l.iter()
+                .enumerate()
+                .map(|(j, ph)| {
+                    let ni = (j + 1) as f64 * dn;
+                    dn.sqrt() * 32e-3 * (0.1 / ni) * (2.0 * PI * ni * x + ph).cos()
+                })
+                .sum()
         };
         let h0 = direct(0.0);
         for k in [5000usize, 5001, 7777, 12_345, 24_999] {

@@ -134,20 +134,28 @@ pub fn tunings(f_hz: &[f64], g: &[C64]) -> Vec<Result<Tuned, AnalysisError>> {
 }
 
 /// The phase-margin gains from the sampled response u(all four) -> zddot of `plant`.
-pub fn tuned_gains(plant: &PlantSpec, ts: f64) -> Result<(Vec<Tuned>, Vec<f64>, Vec<C64>), AnalysisError> {
+pub fn tuned_gains(plant: &PlantSpec, ts: f64) -> Result<Vec<Tuned>, AnalysisError> {
     let outputs = plant.outputs();
     let no = || LoopError::NoOutput { name: "zddot", outputs: outputs.join(", ") };
     let ia = outputs.iter().position(|o| o == "zddot").ok_or_else(no)?;
     let f = frf::dense(0.5, 0.45 / ts);
     let r = frf::analytic(plant, &[ia], &f, Some(ts));
-    let g = r.g[frf::ALL][0].clone();
-    let out = tunings(&f, &g).into_iter().collect::<Result<Vec<Tuned>, AnalysisError>>()?;
-    Ok((out, f, g))
+    tunings(&f, &r.g[frf::ALL][0]).into_iter().collect()
 }
 
 /// The acceleration-loop design of a tuning with classes [c, c].
 pub fn pid_design(t: &Tuned, class: u8) -> Design {
-    Design { i_act_f: class, i_act_r: class, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: t.kp, kp_zdd_r: t.kp, ki_zdd_f: t.ki, ki_zdd_r: t.ki, ..Design::default() }
+    Design {
+        i_act_f: class,
+        i_act_r: class,
+        b_sen_zdd: true,
+        b_cl_zdd: true,
+        kp_zdd_f: t.kp,
+        kp_zdd_r: t.kp,
+        ki_zdd_f: t.ki,
+        ki_zdd_r: t.ki,
+        ..Design::default()
+    }
 }
 
 /// LQR weights: identity, or Bryson's rule (1 / max^2 of each state in the passive run on the
@@ -182,18 +190,39 @@ pub fn kalman_gain(plant: &LinearPlant, native: &NativeLoop) -> Result<DMatrix<f
     let bd = plant.observed_bd();
     let w = &bd * cov * bd.transpose();
     let passive = native.run(&Design::default(), true);
-    let v = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![(0.01 * rms(&passive.z)).powi(2), (0.01 * rms(&passive.zddot)).powi(2)]));
+    let v =
+        DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![(0.01 * rms(&passive.z)).powi(2), (0.01 * rms(&passive.zddot)).powi(2)]));
     lqr::kalman(&ad, &c, &w, &v)
 }
 
 /// `tr` on the evaluation window, `long` on the verdict loop's.
 #[allow(clippy::too_many_arguments)]
-fn evaluate(method: &str, tuning: String, class: u8, gains: String, design: Option<&Design>, cost: f64, tr: &Trace, long: &Trace, phi: &DMatrix<f64>) -> Baseline {
+fn evaluate(
+    method: &str,
+    tuning: String,
+    class: u8,
+    gains: String,
+    design: Option<&Design>,
+    cost: f64,
+    tr: &Trace,
+    long: &Trace,
+    phi: &DMatrix<f64>,
+) -> Baseline {
     let (rho, linear) = eigen_verdict(phi);
     let m = tr.metrics;
     Baseline {
-        method: method.into(), tuning, classes: [class, class], cost_percent: cost, gains, fv: m.fv, peak_zddot: m.peak_zddot, rms_effort: m.rms_effort,
-        spectral_radius: rho, linear, simulated_settles: settles(long), in_design_space: design.is_some_and(|d| d.validate().is_ok()),
+        method: method.into(),
+        tuning,
+        classes: [class, class],
+        cost_percent: cost,
+        gains,
+        fv: m.fv,
+        peak_zddot: m.peak_zddot,
+        rms_effort: m.rms_effort,
+        spectral_radius: rho,
+        linear,
+        simulated_settles: settles(long),
+        in_design_space: design.is_some_and(|d| d.validate().is_ok()),
     }
 }
 
@@ -202,7 +231,7 @@ pub fn all(spec: &PlantSpec, delay: usize) -> Result<(Vec<Tuned>, Vec<Baseline>)
     let native = NativeLoop::new(spec, &suspension_models::RoadParams::default(), delay)?;
     let long = verdict_loop(spec, delay)?;
     let plant = LinearPlant::new(spec, native.ts)?;
-    let (tuned, _, _) = tuned_gains(spec, native.ts)?;
+    let tuned = tuned_gains(spec, native.ts)?;
     let k = plant.kept.len();
     let mut out = vec![];
     for t in &tuned {
@@ -221,7 +250,9 @@ pub fn all(spec: &PlantSpec, delay: usize) -> Result<(Vec<Tuned>, Vec<Baseline>)
             let (q, r) = lqr_weights(&plant, &native, bryson);
             let gain = lqr::lqr(&a, &b2, &q, &r)?;
             let cost = cost_percent(c as usize, c as usize, true, true, true, true);
-            for (method, law) in [("LQR full state", LtiLaw::state_feedback(&gain)), ("LQR estimator", LtiLaw::estimator(&gain, &l, &plant))] {
+            for (method, law) in
+                [("LQR full state", LtiLaw::state_feedback(&gain)), ("LQR estimator", LtiLaw::estimator(&gain, &l, &plant))]
+            {
                 let phi = closed_loop(&plant, &law, delay)?;
                 let tr = native.run_law(&mut law.clone(), (c, c), false);
                 let tl = long.run_law(&mut law.clone(), (c, c), true);

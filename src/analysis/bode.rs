@@ -11,7 +11,8 @@ use suspension_models::PlantSpec;
 
 /// The published points (method.md §2): f [Hz], |zddot/u| [dB, mm/s^2 per Nm, all four
 /// actuators], phase [deg].
-pub const PUBLISHED: [(f64, f64, f64); 5] = [(4.91, 40.61, -60.0), (8.76, 35.16, -90.0), (15.8, 28.38, -120.0), (19.5, 25.96, -130.0), (38.28, 15.2, -150.0)];
+pub const PUBLISHED: [(f64, f64, f64); 5] =
+    [(4.91, 40.61, -60.0), (8.76, 35.16, -90.0), (15.8, 28.38, -120.0), (19.5, 25.96, -130.0), (38.28, 15.2, -150.0)];
 
 pub struct BodeOptions {
     pub fmu: PathBuf,
@@ -57,7 +58,8 @@ pub fn run(o: &BodeOptions) -> Result<BodeResult, AnalysisError> {
         Some(spec) => {
             let outs = spec.outputs();
             let missing = |n: &String| AnalysisError::Fmu { fmu: o.fmu.clone(), why: format!("resources/plant.json has no output '{n}'") };
-            let idx: Vec<usize> = outputs.iter().map(|n| outs.iter().position(|o| o == n).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
+            let idx: Vec<usize> =
+                outputs.iter().map(|n| outs.iter().position(|o| o == n).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
             Some((frf::analytic(&spec, &idx, &f, Some(o.sim.ts)), frf::analytic(&spec, &idx, &f, None)))
         }
         None => None,

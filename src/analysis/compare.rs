@@ -33,7 +33,6 @@ pub fn summary(front: &[Point], baselines: &[Baseline]) -> String {
     )
 }
 
-
 /// Reads the nondominated points of a pareto.json, sorted by cost.
 pub fn read_front(path: &std::path::Path) -> Result<Vec<Point>, super::AnalysisError> {
     let bad = |why: String| super::AnalysisError::Front { path: path.into(), why };

@@ -186,7 +186,10 @@ fn check_causality(sys: &System, fmu: &Path, names: &[String], want: Causality) 
         let bad = |why: String| AnalysisError::Fmu { fmu: fmu.into(), why };
         let (_, v) = sys.variable(n).map_err(|e| bad(format!("{e}; name the plant's variable with --map {n}=NAME")))?;
         if v.causality != want {
-            return Err(bad(format!("'{n}' is a {} {}, not an {want}; name the plant's {want} with --map {n}=NAME", v.variability, v.causality)));
+            return Err(bad(format!(
+                "'{n}' is a {} {}, not an {want}; name the plant's {want} with --map {n}=NAME",
+                v.variability, v.causality
+            )));
         }
     }
     Ok(())
@@ -222,7 +225,10 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
             for (oi, o) in outputs.iter().enumerate() {
                 let y: Vec<f64> = rec.rows.iter().map(|r| r[oi + 1]).collect();
                 if let Some(k) = y.iter().position(|v| !v.is_finite()) {
-                    return Err(AnalysisError::Fmu { fmu: fmu.into(), why: format!("output '{o}' is not finite at t = {} s", k as f64 * s.ts) });
+                    return Err(AnalysisError::Fmu {
+                        fmu: fmu.into(),
+                        why: format!("output '{o}' is not finite at t = {} s", k as f64 * s.ts),
+                    });
                 }
                 let (w1, w2) = (&y[settle..settle + period], &y[settle + period..settle + 2 * period]);
                 for (j, &f) in freqs.iter().enumerate() {
@@ -255,7 +261,9 @@ mod tests {
     #[test]
     fn first_order_lag_matches_its_formula() {
         // dx/dt = -a x + a u, y = x: G(jw) = a / (jw + a)
-        let plant = PlantSpec::parse(r#"{"A": [[-10.0]], "B": [[10.0, 0.0, 0.0, 0.0]], "C": [[1.0]], "D": [[0.0, 0.0, 0.0, 0.0]]}"#, "test").unwrap();
+        let plant =
+            PlantSpec::parse(r#"{"A": [[-10.0]], "B": [[10.0, 0.0, 0.0, 0.0]], "C": [[1.0]], "D": [[0.0, 0.0, 0.0, 0.0]]}"#, "test")
+                .unwrap();
         let r = analytic(&plant, &[0], &[1.0, 10.0 / (2.0 * PI)], None);
         let g = &r.g[0][0];
         assert!((g[1].norm() - 1.0 / 2f64.sqrt()).abs() < 1e-12);

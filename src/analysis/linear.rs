@@ -79,7 +79,13 @@ impl LtiLaw {
     pub fn new(ac: DMatrix<f64>, bc: DMatrix<f64>, cc: DMatrix<f64>, dc: DMatrix<f64>, k: usize) -> Result<LtiLaw, AnalysisError> {
         let (nc, nv) = (ac.nrows(), 2 + k + 2);
         if ac.ncols() != nc || bc.shape() != (nc, nv) || cc.shape() != (2, nc) || dc.shape() != (2, nv) {
-            return Err(AnalysisError::Shapes(format!("Ac {:?}, Bc {:?}, Cc {:?}, Dc {:?}; v has {nv} entries", ac.shape(), bc.shape(), cc.shape(), dc.shape())));
+            return Err(AnalysisError::Shapes(format!(
+                "Ac {:?}, Bc {:?}, Cc {:?}, Dc {:?}; v has {nv} entries",
+                ac.shape(),
+                bc.shape(),
+                cc.shape(),
+                dc.shape()
+            )));
         }
         if dc.columns(nv - 2, 2).iter().any(|x| *x != 0.0) {
             return Err(AnalysisError::AlgebraicLoop("the efforts may not depend directly on the applied efforts (an algebraic loop)"));

@@ -13,7 +13,9 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let (mut ak, mut gk, mut hk) = (a.clone(), b * rinv * b.transpose(), q.clone());
     let eye = DMatrix::<f64>::identity(n, n);
     for _ in 0..200 {
-        let w = (&eye + &gk * &hk).try_inverse().ok_or(AnalysisError::Singular("I + G H in the Riccati iteration (is (A, B) stabilisable?)"))?;
+        let w = (&eye + &gk * &hk)
+            .try_inverse()
+            .ok_or(AnalysisError::Singular("I + G H in the Riccati iteration (is (A, B) stabilisable?)"))?;
         let a_next = &ak * &w * &ak;
         let g_next = &gk + &ak * &w * &gk * ak.transpose();
         let h_next = &hk + ak.transpose() * &hk * &w * &ak;

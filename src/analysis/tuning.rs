@@ -34,7 +34,11 @@ pub struct Tuned {
 
 fn wrap(d: f64) -> f64 {
     let r = (d + 180.0).rem_euclid(360.0) - 180.0;
-    if r == -180.0 { 180.0 } else { r }
+    if r == -180.0 {
+        180.0
+    } else {
+        r
+    }
 }
 
 /// First frequency (and |G| in dB) where the phase of `g` equals `target` [deg].

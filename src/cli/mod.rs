@@ -49,7 +49,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
-    let o = master::run::RunOptions { file: a.file, start: a.start, stop: a.stop_time, step: a.step, input: a.input, output: a.output.clone() };
+    let o =
+        master::run::RunOptions { file: a.file, start: a.start, stop: a.stop_time, step: a.step, input: a.input, output: a.output.clone() };
     let csv = master::run::run(&o)?;
     match a.output {
         Some(p) => println!("wrote {}", p.display()),
@@ -113,7 +114,8 @@ fn bode(a: BodeArgs) -> anyhow::Result<()> {
         Some(p) => p,
         None => fmus::ensure_default_fmus()?.join("fmi2").join("SuspensionPlant.fmu"),
     };
-    let sim = SimSettings { ts: a.step, df: a.df, settle: a.settle, amplitude: a.amplitude, sine: matches!(a.excitation, Excitation::Sine) };
+    let sim =
+        SimSettings { ts: a.step, df: a.df, settle: a.settle, amplitude: a.amplitude, sine: matches!(a.excitation, Excitation::Sine) };
     let o = BodeOptions { fmu: fmu.clone(), map: a.map, f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
     let (r, files) = jobs::bode::run(&o, &a.out).with_context(|| format!("frequency response of {}", fmu.display()))?;
     for f in &files {

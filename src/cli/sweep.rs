@@ -62,7 +62,14 @@ fn progress(quiet: bool) -> impl FnMut(Event) {
             Event::CapDone if tty => eprintln!(),
             Event::CapDone => eprintln!("{last}"),
             Event::Combination { index, count, combination: c, fv } => {
-                let line = format!("exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}", index + 1, c.classes[0], c.classes[1], c.loops[0] as u8, c.loops[1] as u8);
+                let line = format!(
+                    "exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}",
+                    index + 1,
+                    c.classes[0],
+                    c.classes[1],
+                    c.loops[0] as u8,
+                    c.loops[1] as u8
+                );
                 if tty {
                     eprint!("\r{line}   ");
                     if index + 1 == count {
@@ -80,7 +87,15 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
     let settings = settings(a)?;
     let threads = a.threads.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let path = if a.fmu { EvalPath::Fmu { dir: fmus::ensure_default_fmus()?, version: 2 } } else { EvalPath::Native };
-    let job = ParetoJob { out: a.out.clone(), settings, threads, path, resume: a.resume, exact: a.exact, nsga2: a.nsga2.then_some(a.nsga2_generations as usize) };
+    let job = ParetoJob {
+        out: a.out.clone(),
+        settings,
+        threads,
+        path,
+        resume: a.resume,
+        exact: a.exact,
+        nsga2: a.nsga2.then_some(a.nsga2_generations as usize),
+    };
     let r = pareto::run(&job, &mut progress(quiet)).with_context(|| format!("the sweep into {}", a.out.display()))?;
     print_report(&job, &r);
     Ok(r)
@@ -151,7 +166,10 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     let r = codesign::jobs::compare::run(&front, &a.out).with_context(|| format!("comparing the baselines with {}", front.display()))?;
     println!("phase-margin gains from the sampled response u(all four) -> zddot:");
     for t in &r.tuned {
-        println!("  {:<2} PM {:>2.0} deg: {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}", t.kind, t.pm_deg, t.f_hz, t.gain_db, t.kp, t.ki);
+        println!(
+            "  {:<2} PM {:>2.0} deg: {:>6.2} Hz, |G| = {:>6.2} dB -> kp = {:.5}, ki = {:.5}",
+            t.kind, t.pm_deg, t.f_hz, t.gain_db, t.kp, t.ki
+        );
     }
     for f in &r.files {
         println!("wrote {}", f.display());

@@ -69,7 +69,9 @@ pub struct Sampled {
 /// Refuses a plant without outputs z and zddot or without the loop's 4 inputs.
 pub fn sampled(plant: &PlantSpec, ts: f64) -> Result<Sampled, LoopError> {
     let outputs = plant.outputs();
-    let find = |name: &'static str| outputs.iter().position(|o| o == name).ok_or_else(|| LoopError::NoOutput { name, outputs: outputs.join(", ") });
+    let find = |name: &'static str| {
+        outputs.iter().position(|o| o == name).ok_or_else(|| LoopError::NoOutput { name, outputs: outputs.join(", ") })
+    };
     let rows = [find("z")?, find("zddot")?];
     if plant.m() != 4 {
         return Err(LoopError::Inputs(plant.m()));
@@ -106,7 +108,11 @@ fn observed(s: &Sampled) -> (DiscreteLti, Vec<usize>) {
 /// `i % len` for `i < 2 len`, without a division.
 #[inline]
 fn wrap(i: usize, len: usize) -> usize {
-    if i >= len { i - len } else { i }
+    if i >= len {
+        i - len
+    } else {
+        i
+    }
 }
 
 /// A control law on the sample grid: from the measured z [mm] and zddot [mm/s^2] (and, for

@@ -68,7 +68,11 @@ impl SystemOptions {
             spec.order = o;
         }
         if self.plant.is_some() || self.interface.is_some() || self.solver.is_some() || !self.map.is_empty() {
-            let comp = spec.components.iter().find(|c| c.name == PLANT_COMPONENT).ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
+            let comp = spec
+                .components
+                .iter()
+                .find(|c| c.name == PLANT_COMPONENT)
+                .ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
             let fmu = self.plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
             spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
         }

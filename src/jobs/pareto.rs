@@ -45,7 +45,10 @@ impl SweepConfig {
 pub enum EvalPath {
     Native,
     /// the default system over the FMUs in `dir`, FMI `version`
-    Fmu { dir: PathBuf, version: u8 },
+    Fmu {
+        dir: PathBuf,
+        version: u8,
+    },
 }
 
 impl EvalPath {
@@ -170,11 +173,19 @@ fn point_traces(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, JobError> 
 
 /// `--exact` with a GA restricted to each combination (population at most 60), and the gap
 /// of the sweep to it at each cap.
-fn exact(job: &ParetoJob, sweep: &[Point], ev: &mut Evaluator, files: &mut Vec<PathBuf>, on: &mut dyn FnMut(Event)) -> Result<Exact, JobError> {
+fn exact(
+    job: &ParetoJob,
+    sweep: &[Point],
+    ev: &mut Evaluator,
+    files: &mut Vec<PathBuf>,
+    on: &mut dyn FnMut(Event),
+) -> Result<Exact, JobError> {
     let t = std::time::Instant::now();
     let pop = job.settings.ga.population.min(60);
     let ga = GaSettings { population: pop, elite_count: (pop / 10).max(1), ..job.settings.ga.clone() };
-    let points = fronts::exact(&ga, job.settings.seed, ev, &mut |index, count, combination, fv| on(Event::Combination { index, count, combination, fv }))?;
+    let points = fronts::exact(&ga, job.settings.seed, ev, &mut |index, count, combination, fv| {
+        on(Event::Combination { index, count, combination, fv })
+    })?;
     files.extend(front::write_named(&job.out, "exact", &points)?);
     let front: Vec<Point> = points.iter().filter(|p| p.nondominated).cloned().collect();
     let gaps = sweep

@@ -71,7 +71,12 @@ pub fn restricted_genes(c: Combination) -> Vec<Gene> {
 
 /// `--exact`: every combination, its gains optimised by the GA restricted to them.
 /// `progress` sees each combination done: (index, count, combination, best FV).
-pub fn exact(ga_s: &GaSettings, seed: u64, ev: &mut Evaluator, progress: &mut dyn FnMut(usize, usize, Combination, f64)) -> Result<Vec<Point>, FrontError> {
+pub fn exact(
+    ga_s: &GaSettings,
+    seed: u64,
+    ev: &mut Evaluator,
+    progress: &mut dyn FnMut(usize, usize, Combination, f64),
+) -> Result<Vec<Point>, FrontError> {
     ga_s.validate()?;
     let mut points = vec![];
     let combos = combinations();
@@ -97,7 +102,15 @@ pub fn exact(ga_s: &GaSettings, seed: u64, ev: &mut Evaluator, progress: &mut dy
         let design = design_of(&st.population[i]);
         progress(k, combos.len(), *c, st.scores[i].0);
         let cost = design.cost_percent();
-        points.push(Point { point: k + 1, cap_percent: cost, cost_percent: cost, fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 });
+        points.push(Point {
+            point: k + 1,
+            cap_percent: cost,
+            cost_percent: cost,
+            fv: st.scores[i].0,
+            nondominated: false,
+            design,
+            generations: st.generation + 1,
+        });
     }
     mark_front(&mut points);
     Ok(points)

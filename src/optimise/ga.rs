@@ -27,7 +27,15 @@ pub struct GaSettings {
 impl Default for GaSettings {
     /// The paper's Table 4 (method.md §7); "unlimited" generations.
     fn default() -> Self {
-        GaSettings { population: 200, elite_count: 20, crossover_fraction: 0.4, max_stall_generations: 10, function_tolerance: 1e-10, max_generations: usize::MAX, max_time: 7200.0 }
+        GaSettings {
+            population: 200,
+            elite_count: 20,
+            crossover_fraction: 0.4,
+            max_stall_generations: 10,
+            function_tolerance: 1e-10,
+            max_generations: usize::MAX,
+            max_time: 7200.0,
+        }
     }
 }
 
@@ -64,10 +72,10 @@ impl GaSettings {
                 return Err(SettingsError::Zero { name });
             }
         }
-        if !(self.function_tolerance >= 0.0) {
+        if self.function_tolerance.is_nan() || self.function_tolerance < 0.0 {
             return Err(SettingsError::Tolerance(self.function_tolerance));
         }
-        if !(self.max_time > 0.0) {
+        if self.max_time.is_nan() || self.max_time <= 0.0 {
             return Err(SettingsError::Time(self.max_time));
         }
         Ok(())

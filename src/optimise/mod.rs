@@ -121,10 +121,8 @@ pub fn caps(n: usize) -> Vec<f64> {
 pub fn mark_front(points: &mut [Point]) {
     let snapshot: Vec<(f64, f64)> = points.iter().map(|p| (p.cost_percent, p.fv)).collect();
     for (i, p) in points.iter_mut().enumerate() {
-        let beaten = snapshot
-            .iter()
-            .enumerate()
-            .any(|(j, &(c, f))| j != i && c <= p.cost_percent && f <= p.fv && (c < p.cost_percent || f < p.fv));
+        let beaten =
+            snapshot.iter().enumerate().any(|(j, &(c, f))| j != i && c <= p.cost_percent && f <= p.fv && (c < p.cost_percent || f < p.fv));
         let repeated = snapshot[..i].iter().any(|&(c, f)| c == p.cost_percent && f == p.fv);
         p.nondominated = !beaten && !repeated;
     }

@@ -112,7 +112,11 @@ fn sbx(p1: &[f64], p2: &[f64], genes: &[Gene], s: &Nsga2Settings, rng: &mut ChaC
             continue;
         }
         let u: f64 = rng.gen();
-        let beta = if u <= 0.5 { (2.0 * u).powf(1.0 / (s.eta_crossover + 1.0)) } else { (1.0 / (2.0 * (1.0 - u))).powf(1.0 / (s.eta_crossover + 1.0)) };
+        let beta = if u <= 0.5 {
+            (2.0 * u).powf(1.0 / (s.eta_crossover + 1.0))
+        } else {
+            (1.0 / (2.0 * (1.0 - u))).powf(1.0 / (s.eta_crossover + 1.0))
+        };
         c1[i] = 0.5 * ((1.0 + beta) * p1[i] + (1.0 - beta) * p2[i]);
         c2[i] = 0.5 * ((1.0 - beta) * p1[i] + (1.0 + beta) * p2[i]);
     }
@@ -124,7 +128,11 @@ fn polynomial_mutation(x: &mut [f64], genes: &[Gene], s: &Nsga2Settings, rng: &m
     for (v, g) in x.iter_mut().zip(genes) {
         if rng.gen::<f64>() < pm && g.hi > g.lo {
             let u: f64 = rng.gen();
-            let delta = if u < 0.5 { (2.0 * u).powf(1.0 / (s.eta_mutation + 1.0)) - 1.0 } else { 1.0 - (2.0 * (1.0 - u)).powf(1.0 / (s.eta_mutation + 1.0)) };
+            let delta = if u < 0.5 {
+                (2.0 * u).powf(1.0 / (s.eta_mutation + 1.0)) - 1.0
+            } else {
+                1.0 - (2.0 * (1.0 - u)).powf(1.0 / (s.eta_mutation + 1.0))
+            };
             *v += delta * (g.hi - g.lo);
         }
     }
@@ -140,7 +148,13 @@ fn repair(x: &mut [f64], genes: &[Gene]) {
 }
 
 /// Runs NSGA-II; returns the final population and its evaluations.
-pub fn run(s: &Nsga2Settings, genes: &[Gene], seed: u64, seeds: &[Vec<f64>], evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<Eval>) -> (Vec<Vec<f64>>, Vec<Eval>) {
+pub fn run(
+    s: &Nsga2Settings,
+    genes: &[Gene],
+    seed: u64,
+    seeds: &[Vec<f64>],
+    evaluate: &mut dyn FnMut(&[Vec<f64>]) -> Vec<Eval>,
+) -> (Vec<Vec<f64>>, Vec<Eval>) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut pop: Vec<Vec<f64>> = seeds.iter().take(s.population).cloned().collect();
     while pop.len() < s.population {
@@ -155,7 +169,11 @@ pub fn run(s: &Nsga2Settings, genes: &[Gene], seed: u64, seeds: &[Vec<f64>], eva
         let better = |a: usize, b: usize| if rank[a] != rank[b] { rank[a] < rank[b] } else { crowd[a] > crowd[b] };
         let pick = |rng: &mut ChaCha8Rng| {
             let (a, b) = (rng.gen_range(0..pop.len()), rng.gen_range(0..pop.len()));
-            if better(b, a) { b } else { a }
+            if better(b, a) {
+                b
+            } else {
+                a
+            }
         };
         let mut kids = Vec::with_capacity(s.population);
         while kids.len() < s.population {

@@ -108,7 +108,13 @@ pub struct Progress<'a> {
 
 /// The sweep; writes `out/checkpoint.json` as it goes and returns the table. `progress` sees
 /// every generation.
-pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, progress: &mut dyn FnMut(&Progress)) -> Result<Summary, SweepError> {
+pub fn sweep(
+    s: &SweepSettings,
+    out: &Path,
+    resume: bool,
+    ev: &mut Evaluator,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Summary, SweepError> {
     s.ga.validate()?;
     if s.caps < 2 {
         return Err(SweepError::Caps(s.caps));
@@ -122,8 +128,8 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
     };
     let t0 = Instant::now();
     let capv = caps(s.caps);
-    for ci in cp.done.len()..s.caps {
-        let p = one_cap(s, ci, capv[ci], &mut cp, &cp_path, ev, progress)?;
+    for (ci, &cap) in capv.iter().enumerate().skip(cp.done.len()) {
+        let p = one_cap(s, ci, cap, &mut cp, &cp_path, ev, progress)?;
         cp.done.push(p);
         cp.current = None;
         save(&cp_path, &cp)?;
@@ -134,7 +140,15 @@ pub fn sweep(s: &SweepSettings, out: &Path, resume: bool, ev: &mut Evaluator, pr
 }
 
 /// The GA of cap `ci` (from the checkpoint's state when resuming), its best point.
-fn one_cap(s: &SweepSettings, ci: usize, cap: f64, cp: &mut Checkpoint, cp_path: &Path, ev: &mut Evaluator, progress: &mut dyn FnMut(&Progress)) -> Result<Point, SweepError> {
+fn one_cap(
+    s: &SweepSettings,
+    ci: usize,
+    cap: f64,
+    cp: &mut Checkpoint,
+    cp_path: &Path,
+    ev: &mut Evaluator,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Point, SweepError> {
     let genes = genes();
     let seed = s.seed.wrapping_mul(1_000_003).wrapping_add(ci as u64);
     let start = match cp.current.take() {
@@ -176,7 +190,15 @@ fn one_cap(s: &SweepSettings, ci: usize, cap: f64, cp: &mut Checkpoint, cp_path:
     }
     let i = ga::best_index(&st.scores);
     let design = canonical(&design_of(&st.population[i]));
-    Ok(Point { point: ci + 1, cap_percent: cap, cost_percent: design.cost_percent(), fv: st.scores[i].0, nondominated: false, design, generations: st.generation + 1 })
+    Ok(Point {
+        point: ci + 1,
+        cap_percent: cap,
+        cost_percent: design.cost_percent(),
+        fv: st.scores[i].0,
+        nondominated: false,
+        design,
+        generations: st.generation + 1,
+    })
 }
 
 /// A progress line of the sweep (for logs; the CLI draws a bar on terminals).

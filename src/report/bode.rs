@@ -2,55 +2,89 @@
 
 use super::{plot, write as write_file, ReportError};
 use crate::analysis::bode::PUBLISHED;
-use crate::analysis::frf::{self, Response, CHANNELS};
+use crate::analysis::frf::{self, Response, ALL, CHANNELS};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// bode.csv (long format: channel, output, f, simulated / sampled / continuous dB and deg) and
-/// bode.svg (log-f Bode plot with the published points); `title` names the plant.
+/// bode.csv and bode.svg; `title` names the plant. `analytic`: (sampled, continuous).
 pub fn write(out: &Path, title: &str, sim: &Response, analytic: Option<&(Response, Response)>) -> Result<Vec<PathBuf>, ReportError> {
-    let mut csv = String::from("\"channel\",\"output\",\"f_hz\",\"simulated_db\",\"simulated_deg\",\"sampled_db\",\"sampled_deg\",\"continuous_db\",\"continuous_deg\"\n");
-    let phases = |r: &Response, ch: usize, oi: usize| frf::unwrapped_deg(&r.g[ch][oi]);
+    let csv_path = out.join("bode.csv");
+    write_file(&csv_path, &table(sim, analytic))?;
+    let svg_path = out.join("bode.svg");
+    write_file(&svg_path, &figure(title, sim, analytic))?;
+    Ok(vec![csv_path, svg_path])
+}
+
+fn phases(r: &Response, ch: usize, oi: usize) -> Vec<f64> {
+    frf::unwrapped_deg(&r.g[ch][oi])
+}
+
+fn gains(r: &Response, ch: usize, oi: usize) -> Vec<f64> {
+    r.g[ch][oi].iter().map(|g| frf::db(*g)).collect()
+}
+
+/// Long format: channel, output, f, then dB and degrees simulated, sampled and continuous.
+fn table(sim: &Response, analytic: Option<&(Response, Response)>) -> String {
+    let mut csv = String::from(
+        "\"channel\",\"output\",\"f_hz\",\"simulated_db\",\"simulated_deg\",\"sampled_db\",\"sampled_deg\",\"continuous_db\",\"continuous_deg\"\n",
+    );
     for (ch, cname) in CHANNELS.iter().enumerate() {
         for (oi, oname) in sim.outputs.iter().enumerate() {
-            let ps = phases(sim, ch, oi);
-            let pa = analytic.map(|(s, c)| (phases(s, ch, oi), phases(c, ch, oi)));
+            let (gs, ps) = (gains(sim, ch, oi), phases(sim, ch, oi));
+            let an = analytic.map(|(s, c)| (gains(s, ch, oi), phases(s, ch, oi), gains(c, ch, oi), phases(c, ch, oi)));
             for (i, f) in sim.f_hz.iter().enumerate() {
-                write!(csv, "{cname},{oname},{f:?},{:?},{:?}", frf::db(sim.g[ch][oi][i]), ps[i]).unwrap();
-                match (&pa, analytic) {
-                    (Some((s, c)), Some((rs, rc))) => writeln!(csv, ",{:?},{:?},{:?},{:?}", frf::db(rs.g[ch][oi][i]), s[i], frf::db(rc.g[ch][oi][i]), c[i]).unwrap(),
-                    _ => csv.push_str(",,,,\n"),
+                write!(csv, "{cname},{oname},{f:?},{:?},{:?}", gs[i], ps[i]).unwrap();
+                match &an {
+                    Some((sg, sp, cg, cp)) => writeln!(csv, ",{:?},{:?},{:?},{:?}", sg[i], sp[i], cg[i], cp[i]).unwrap(),
+                    None => csv.push_str(",,,,\n"),
                 }
             }
         }
     }
-    let csv_path = out.join("bode.csv");
-    write_file(&csv_path, &csv)?;
+    csv
+}
 
-    let f = &sim.f_hz;
-    let mut curves: Vec<(String, usize, Vec<f64>, Vec<f64>, bool)> = vec![];
+/// One curve of the figure, on the panels of output `output`.
+struct BodeCurve {
+    label: String,
+    output: usize,
+    db: Vec<f64>,
+    deg: Vec<f64>,
+    dashed: bool,
+}
+
+/// Gain and phase panels per output: fr alone and all four simulated, the analytic ones
+/// dashed, the published points on the zddot panels.
+fn figure(title: &str, sim: &Response, analytic: Option<&(Response, Response)>) -> String {
+    let mut curves = vec![];
     for oi in 0..sim.outputs.len() {
-        for (ch, cname) in CHANNELS.iter().enumerate() {
-            if ch == 0 || ch == frf::ALL {
-                curves.push((format!("{cname} simulated"), oi, sim.g[ch][oi].iter().map(|g| frf::db(*g)).collect(), phases(sim, ch, oi), false));
-            }
+        for (ch, cname) in CHANNELS.iter().enumerate().filter(|(ch, _)| *ch == 0 || *ch == ALL) {
+            curves.push(BodeCurve {
+                label: format!("{cname} simulated"),
+                output: oi,
+                db: gains(sim, ch, oi),
+                deg: phases(sim, ch, oi),
+                dashed: false,
+            });
         }
         if let Some((s, c)) = analytic {
-            curves.push(("all, sampled analytic".into(), oi, s.g[frf::ALL][oi].iter().map(|g| frf::db(*g)).collect(), phases(s, frf::ALL, oi), true));
-            curves.push(("all, continuous".into(), oi, c.g[frf::ALL][oi].iter().map(|g| frf::db(*g)).collect(), phases(c, frf::ALL, oi), true));
+            for (label, r) in [("all, sampled analytic", s), ("all, continuous", c)] {
+                curves.push(BodeCurve { label: label.into(), output: oi, db: gains(r, ALL, oi), deg: phases(r, ALL, oi), dashed: true });
+            }
         }
     }
     let published_db: Vec<(f64, f64)> = PUBLISHED.iter().map(|p| (p.0, p.1)).collect();
     let published_deg: Vec<(f64, f64)> = PUBLISHED.iter().map(|p| (p.0, p.2)).collect();
-    let mut panels = vec![];
     let labels: Vec<(String, String)> = sim.outputs.iter().map(|o| (format!("|{o}/u| [dB]"), format!("phase {o}/u [deg]"))).collect();
+    let f = &sim.f_hz;
+    let mut panels = vec![];
     for (oi, (lg, lp)) in labels.iter().enumerate() {
-        let mine: Vec<&(String, usize, Vec<f64>, Vec<f64>, bool)> = curves.iter().filter(|c| c.1 == oi).collect();
+        let mine: Vec<&BodeCurve> = curves.iter().filter(|c| c.output == oi).collect();
         let mk = |pts: &Vec<(f64, f64)>| if oi == 0 { vec![("published (method.md §2)", pts.clone())] } else { vec![] };
-        panels.push(plot::XyPanel { ylabel: lg, curves: mine.iter().map(|c| plot::Curve { label: &c.0, x: f, y: &c.2, dash: c.4 }).collect(), markers: mk(&published_db) });
-        panels.push(plot::XyPanel { ylabel: lp, curves: mine.iter().map(|c| plot::Curve { label: &c.0, x: f, y: &c.3, dash: c.4 }).collect(), markers: mk(&published_deg) });
+        let of =
+            |y: fn(&BodeCurve) -> &Vec<f64>| mine.iter().map(|c| plot::Curve { label: &c.label, x: f, y: y(c), dash: c.dashed }).collect();
+        panels.push(plot::XyPanel { ylabel: lg, curves: of(|c| &c.db), markers: mk(&published_db) });
+        panels.push(plot::XyPanel { ylabel: lp, curves: of(|c| &c.deg), markers: mk(&published_deg) });
     }
-    let svg_path = out.join("bode.svg");
-    write_file(&svg_path, &plot::logx(title, "f [Hz]", &panels))?;
-    Ok(vec![csv_path, svg_path])
+    plot::logx(title, "f [Hz]", &panels)
 }

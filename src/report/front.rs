@@ -41,21 +41,41 @@ fn front_svg(points: &[Point]) -> String {
     let (lo, hi) = if hi > lo { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo - 1.0, hi + 1.0) };
     let sx = |c: f64| l + c / 100.0 * pw;
     let sy = |f: f64| t + ph - (f - lo) / (hi - lo) * ph;
-    let mut s = format!(r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#);
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#
+    );
     s.push_str(&format!(r##"<text x="{}" y="22" font-size="15" text-anchor="middle">cost / performance front (surrogate rig, default road)</text><rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##, w / 2.0));
     for k in 0..=5 {
         let c = 20.0 * k as f64;
         let f = lo + (hi - lo) * k as f64 / 5.0;
-        s.push_str(&format!(r#"<text x="{}" y="{}" text-anchor="middle">{c}</text><text x="{}" y="{}" text-anchor="end">{:.0}</text>"#, sx(c), t + ph + 16.0, l - 5.0, sy(f) + 4.0, f));
+        s.push_str(&format!(
+            r#"<text x="{}" y="{}" text-anchor="middle">{c}</text><text x="{}" y="{}" text-anchor="end">{:.0}</text>"#,
+            sx(c),
+            t + ph + 16.0,
+            l - 5.0,
+            sy(f) + 4.0,
+            f
+        ));
     }
     s.push_str(&format!(r#"<text x="{}" y="{}" text-anchor="middle">cost [%]</text><text transform="translate(20,{}) rotate(-90)" text-anchor="middle">FV [um/s^2]</text>"#, l + pw / 2.0, t + ph + 34.0, t + ph / 2.0));
-    let front: Vec<String> = points.iter().filter(|p| p.nondominated && p.fv < UNSTABLE_FV).map(|p| format!("{:.1},{:.1}", sx(p.cost_percent), sy(p.fv))).collect();
+    let front: Vec<String> = points
+        .iter()
+        .filter(|p| p.nondominated && p.fv < UNSTABLE_FV)
+        .map(|p| format!("{:.1},{:.1}", sx(p.cost_percent), sy(p.fv)))
+        .collect();
     s.push_str(&format!(r##"<polyline fill="none" stroke="#1f77b4" points="{}"/>"##, front.join(" ")));
     for p in points.iter().filter(|p| p.fv < UNSTABLE_FV) {
         let c = if p.nondominated { "#1f77b4" } else { "#aaa" };
-        s.push_str(&format!(r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{c}"><title>point {}: cap {:.1} %, cost {:.1} %, FV {:.0}</title></circle>"#, sx(p.cost_percent), sy(p.fv), p.point, p.cap_percent, p.cost_percent, p.fv));
+        s.push_str(&format!(
+            r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{c}"><title>point {}: cap {:.1} %, cost {:.1} %, FV {:.0}</title></circle>"#,
+            sx(p.cost_percent),
+            sy(p.fv),
+            p.point,
+            p.cap_percent,
+            p.cost_percent,
+            p.fv
+        ));
     }
     s.push_str("</svg>\n");
     s
 }
-

@@ -54,7 +54,13 @@ fn nice(x: f64) -> String {
 
 fn header(s: &mut String, w: f64, h: f64, title: &str) {
     writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
-    writeln!(s, r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#, w / 2.0, xml(title)).unwrap();
+    writeln!(
+        s,
+        r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#,
+        w / 2.0,
+        xml(title)
+    )
+    .unwrap();
 }
 
 /// The y range of a panel's finite values; a unit margin around a constant or empty series.
@@ -75,7 +81,15 @@ fn y_axis(s: &mut String, left: f64, y0: f64, pw: f64, inner: f64, (lo, hi): (f6
     writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
     for k in 0..=4 {
         let v = lo + (hi - lo) * k as f64 / 4.0;
-        writeln!(s, r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##, left - 5.0, sy(v) + 4.0, nice(v), left + pw).unwrap();
+        writeln!(
+            s,
+            r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##,
+            left - 5.0,
+            sy(v) + 4.0,
+            nice(v),
+            left + pw
+        )
+        .unwrap();
     }
     writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(ylabel)).unwrap();
 }
@@ -96,7 +110,11 @@ pub fn panels(title: &str, xlabel: &str, t: &[f64], panels: &[Panel]) -> String 
         let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
         y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
         for (si, se) in p.series.iter().enumerate() {
-            let pts: String = decimate(t, se.y, 2400).iter().filter(|(_, y)| y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
+            let pts: String = decimate(t, se.y, 2400)
+                .iter()
+                .filter(|(_, y)| y.is_finite())
+                .map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y)))
+                .collect();
             let c = COLORS[si % COLORS.len()];
             writeln!(s, r#"<polyline fill="none" stroke="{c}" stroke-width="1" points="{pts}"/>"#).unwrap();
             writeln!(s, r#"<text x="{}" y="{}" fill="{c}">{}</text>"#, left + 10.0 + 150.0 * si as f64, y0 + 14.0, xml(se.label)).unwrap();
@@ -133,7 +151,10 @@ pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
     let (w, ph, left, top) = (900.0, 260.0, 90.0, 40.0);
     let h = top + ph * panels.len() as f64 + 50.0;
     let pw = w - left - 30.0;
-    let xs = panels.iter().flat_map(|p| p.curves.iter().flat_map(|c| c.x.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.0)))).filter(|x| *x > 0.0);
+    let xs = panels
+        .iter()
+        .flat_map(|p| p.curves.iter().flat_map(|c| c.x.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.0))))
+        .filter(|x| *x > 0.0);
     let (x0, x1) = xs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
     let (l0, l1) = (x0.log10().floor(), x1.log10().ceil().max(x0.log10().floor() + 1.0));
     let mut s = String::new();
@@ -142,7 +163,8 @@ pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
     for (pi, p) in panels.iter().enumerate() {
         let y0 = top + ph * pi as f64;
         let inner = ph - 40.0;
-        let (lo, hi) = y_range(p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))));
+        let (lo, hi) =
+            y_range(p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))));
         let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
         y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
         let mut d = l0;
@@ -156,7 +178,12 @@ pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
         }
         let mut legend = 0.0;
         for (ci, c) in p.curves.iter().enumerate() {
-            let pts: String = c.x.iter().zip(c.y).filter(|(x, y)| **x > 0.0 && y.is_finite()).map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y))).collect();
+            let pts: String =
+                c.x.iter()
+                    .zip(c.y)
+                    .filter(|(x, y)| **x > 0.0 && y.is_finite())
+                    .map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y)))
+                    .collect();
             let col = COLORS[ci % COLORS.len()];
             let dash = if c.dash { r#" stroke-dasharray="6,3""# } else { "" };
             writeln!(s, r#"<polyline fill="none" stroke="{col}" stroke-width="1.2"{dash} points="{pts}"/>"#).unwrap();

@@ -67,8 +67,14 @@ pub fn write_road(dir: &Path, p: &RoadParams) -> Result<Vec<PathBuf>, ReportErro
         "time [s]",
         &t,
         &[
-            Panel { ylabel: "road height [mm]", series: vec![Series { label: "right track (fr)", y: &mm[0] }, Series { label: "left track (fl)", y: &mm[1] }] },
-            Panel { ylabel: "disturbance [Nm]", series: vec![Series { label: "d_fr", y: &d[0] }, Series { label: "d_fl", y: &d[1] }, Series { label: "d_rr", y: &d[2] }] },
+            Panel {
+                ylabel: "road height [mm]",
+                series: vec![Series { label: "right track (fr)", y: &mm[0] }, Series { label: "left track (fl)", y: &mm[1] }],
+            },
+            Panel {
+                ylabel: "disturbance [Nm]",
+                series: vec![Series { label: "d_fr", y: &d[0] }, Series { label: "d_fl", y: &d[1] }, Series { label: "d_rr", y: &d[2] }],
+            },
         ],
     );
     let svg_path = dir.join("road.svg");

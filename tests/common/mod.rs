@@ -6,7 +6,9 @@ use std::path::PathBuf;
 
 /// `CODESIGN_FMU_DIR`, or `target/fmu` as written by `codesign fmu build`.
 pub fn fmu_dir() -> PathBuf {
-    let d = std::env::var_os("CODESIGN_FMU_DIR").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu"));
+    let d = std::env::var_os("CODESIGN_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu"));
     assert!(
         d.join("fmi3/RoadDisturbance.fmu").exists(),
         "no FMUs in {}: run `cargo run --release -- fmu build` first (the README's test command does)",

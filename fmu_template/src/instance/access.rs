@@ -193,23 +193,31 @@ impl<M: Model> Instance<M> {
         }
         self.fail(format!("{fname}: nValues = {} but the variables hold {k} values", vals.len()))
     }
-
 }
 
 /// `x` as a slice of f64 when `T` is f64 (the common case needs no conversion buffer).
 fn as_f64<T: 'static>(x: &[T]) -> Option<&[f64]> {
     // SAFETY: T is f64, checked through its TypeId
-    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>()).then(|| unsafe { std::slice::from_raw_parts(x.as_ptr() as *const f64, x.len()) })
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>())
+        .then(|| unsafe { std::slice::from_raw_parts(x.as_ptr() as *const f64, x.len()) })
 }
 
 fn as_f64_mut<T: 'static>(x: &mut [T]) -> Option<&mut [f64]> {
     // SAFETY: as in as_f64
-    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>()).then(|| unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr() as *mut f64, x.len()) })
+    (std::any::TypeId::of::<T>() == std::any::TypeId::of::<f64>())
+        .then(|| unsafe { std::slice::from_raw_parts_mut(x.as_mut_ptr() as *mut f64, x.len()) })
 }
 
 /// The getters of both standards for any C value type.
 #[inline(always)]
-pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], out: &mut [T], conv: impl Fn(f64) -> T) -> Result<Status, Status> {
+pub fn get_values<M: Model, T: Copy + 'static>(
+    i: &mut Instance<M>,
+    fname: &str,
+    ty: Type,
+    vrs: &[u32],
+    out: &mut [T],
+    conv: impl Fn(f64) -> T,
+) -> Result<Status, Status> {
     if let Some(o) = as_f64_mut(out) {
         return i.get(fname, ty, vrs, o).map(|_| Status::Ok);
     }
@@ -224,7 +232,14 @@ pub fn get_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str,
 
 /// The setters of both standards for any C value type.
 #[inline(always)]
-pub fn set_values<M: Model, T: Copy + 'static>(i: &mut Instance<M>, fname: &str, ty: Type, vrs: &[u32], vals: &[T], conv: impl Fn(T) -> f64) -> Result<Status, Status> {
+pub fn set_values<M: Model, T: Copy + 'static>(
+    i: &mut Instance<M>,
+    fname: &str,
+    ty: Type,
+    vrs: &[u32],
+    vals: &[T],
+    conv: impl Fn(T) -> f64,
+) -> Result<Status, Status> {
     if let Some(v) = as_f64(vals) {
         return i.set(fname, ty, vrs, v).map(|_| Status::Ok);
     }
@@ -246,4 +261,3 @@ pub fn with_scratch<R>(n: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
         f(&mut vec![0.0; n])
     }
 }
-

@@ -93,8 +93,15 @@ impl<'a> Reader<'a> {
 }
 
 const MODES: [Mode; 9] = [
-    Mode::Instantiated, Mode::Configuration, Mode::Initialization, Mode::Event, Mode::ContinuousTime,
-    Mode::Step, Mode::Terminated, Mode::Error, Mode::Fatal,
+    Mode::Instantiated,
+    Mode::Configuration,
+    Mode::Initialization,
+    Mode::Event,
+    Mode::ContinuousTime,
+    Mode::Step,
+    Mode::Terminated,
+    Mode::Error,
+    Mode::Fatal,
 ];
 
 fn mode_code(m: Mode) -> u8 {
@@ -104,4 +111,3 @@ fn mode_code(m: Mode) -> u8 {
 fn mode_from(c: u8) -> Option<Mode> {
     MODES.get(c as usize).copied()
 }
-

@@ -99,7 +99,6 @@ pub const LOG_CATEGORIES: [(&str, &str); 3] = [
     ("logStatusFatal", "Calls that return Fatal (a panic inside the model)"),
 ];
 
-
 impl<M: Model> Instance<M> {
     pub fn new(
         name: &str,
@@ -119,7 +118,17 @@ impl<M: Model> Instance<M> {
                 return Err(InstantiateError::Token { given: t.into(), expected });
             }
         }
-        let time = Ref { var: NO_VAR, elem: 0, slot: 0, len: 0, ty: Type::Real, causality: Causality::Local, settable: 0, min: f64::NEG_INFINITY, max: f64::INFINITY };
+        let time = Ref {
+            var: NO_VAR,
+            elem: 0,
+            slot: 0,
+            len: 0,
+            ty: Type::Real,
+            causality: Causality::Local,
+            settable: 0,
+            min: f64::NEG_INFINITY,
+            max: f64::INFINITY,
+        };
         let mut refs = vec![time];
         for (i, v) in info.vars.iter().enumerate() {
             let exact_local = v.causality == Causality::Local && v.initial == Some(Initial::Exact) && v.derivative_of.is_none();
@@ -257,5 +266,4 @@ impl<M: Model> Instance<M> {
     fn initialized(&self) -> bool {
         matches!(self.core.mode, Mode::Event | Mode::ContinuousTime | Mode::Step | Mode::Terminated)
     }
-
 }

@@ -61,7 +61,7 @@ impl<M: Model> Instance<M> {
 
     pub fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), Status> {
         self.check_mode("EnterInitializationMode", &[Mode::Instantiated])?;
-        if !start.is_finite() || stop.is_some_and(|s| !(s >= start)) {
+        if !start.is_finite() || stop.is_some_and(|s| s.is_nan() || s < start) {
             return Err(self.fail(format!("invalid experiment: startTime = {start}, stopTime = {stop:?}")));
         }
         self.core.time = start;
@@ -90,14 +90,11 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
         self.check_mode("DoStep", &[Mode::Step])?;
-        if !(h > 0.0) || !h.is_finite() {
+        if !h.is_finite() || h <= 0.0 {
             return Err(self.fail(format!("communicationStepSize = {h} must be positive and finite")));
         }
         if (t - self.core.time).abs() > TIME_EPS * (1.0 + t.abs()) {
-            return Err(self.fail(format!(
-                "currentCommunicationPoint = {t} does not match the instance's time {}",
-                self.core.time
-            )));
+            return Err(self.fail(format!("currentCommunicationPoint = {t} does not match the instance's time {}", self.core.time)));
         }
         // a step reads states and inputs, never outputs: no need to compute them first
         self.prepare_if_needed()?;
@@ -217,8 +214,19 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn reset(&mut self) -> Result<(), Status> {
-        self.check_mode("Reset", &[Mode::Instantiated, Mode::Configuration, Mode::Initialization,
-            Mode::Event, Mode::ContinuousTime, Mode::Step, Mode::Terminated, Mode::Error])?;
+        self.check_mode(
+            "Reset",
+            &[
+                Mode::Instantiated,
+                Mode::Configuration,
+                Mode::Initialization,
+                Mode::Event,
+                Mode::ContinuousTime,
+                Mode::Step,
+                Mode::Terminated,
+                Mode::Error,
+            ],
+        )?;
         let mut values = Values(self.model.info().start_values());
         self.model.invalidate();
         self.model.init_internal(&mut values);
@@ -251,7 +259,10 @@ impl<M: Model> Instance<M> {
         if seed.len() != k.len() || out.len() != u.len() {
             return Err(self.fail(format!(
                 "{fname}: {} seed and {} sensitivity values given for {} knowns and {} unknowns",
-                seed.len(), out.len(), k.len(), u.len()
+                seed.len(),
+                out.len(),
+                k.len(),
+                u.len()
             )));
         }
         for (o, &us) in out.iter_mut().zip(&u) {
@@ -266,5 +277,4 @@ impl<M: Model> Instance<M> {
         }
         Ok(())
     }
-
 }

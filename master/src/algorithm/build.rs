@@ -58,9 +58,7 @@ fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> 
         let v = fmu.var(name)?;
         let bad = |want: &'static str| BuildError::Start { component: c.name.clone(), name: name.clone(), value: val.to_string(), want };
         out.push(match v.ty {
-            VarType::Float64 => {
-                Start::Real(v.vr, val.as_float().or(val.as_integer().map(|i| i as f64)).ok_or_else(|| bad("a number"))?)
-            }
+            VarType::Float64 => Start::Real(v.vr, val.as_float().or(val.as_integer().map(|i| i as f64)).ok_or_else(|| bad("a number"))?),
             VarType::Int32 => {
                 Start::Int(v.vr, val.as_integer().and_then(|i| i32::try_from(i).ok()).ok_or_else(|| bad("a 32-bit integer"))?)
             }

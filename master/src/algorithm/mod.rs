@@ -195,9 +195,7 @@ impl System {
     /// Looks up "component.variable" (or "variable" for a one-component system): its
     /// component and its model-description entry.
     pub fn variable(&self, name: &str) -> Result<(usize, &Variable), BuildError> {
-        let named = crate::system::split(name)
-            .ok()
-            .and_then(|(c, v)| self.comps.iter().position(|x| x.name == c).map(|i| (i, v)));
+        let named = crate::system::split(name).ok().and_then(|(c, v)| self.comps.iter().position(|x| x.name == c).map(|i| (i, v)));
         let (ci, var) = match named {
             Some(found) => found,
             None if self.comps.len() == 1 => (0, name),
@@ -347,7 +345,13 @@ impl System {
     /// One run from t = 0: reset, start values, `params`, initialisation, then at every
     /// communication point the manipulator, the exchange, the observer and the step. With
     /// `end_point` the observer also sees the stop time (no step after it).
-    pub fn simulate<O: Observer>(&mut self, params: &[(Param, f64)], mut inputs: Option<&mut dyn Manipulator>, obs: &mut O, end_point: bool) -> Result<Outcome, SimError> {
+    pub fn simulate<O: Observer>(
+        &mut self,
+        params: &[(Param, f64)],
+        mut inputs: Option<&mut dyn Manipulator>,
+        obs: &mut O,
+        end_point: bool,
+    ) -> Result<Outcome, SimError> {
         self.initialize(params)?;
         let last = if end_point { self.samples } else { self.samples - 1 };
         let w = self.replay.conns.len();

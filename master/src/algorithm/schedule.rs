@@ -66,7 +66,15 @@ pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bo
 
 /// Carries out `ops` at t (components marked in `skip` neither read nor advanced; no events
 /// during initialisation).
-pub fn perform(ops: &[Op], comps: &mut [Component], buf: &mut [f64], skip: Option<&[bool]>, t: f64, h: f64, init: bool) -> Result<(), SimError> {
+pub fn perform(
+    ops: &[Op],
+    comps: &mut [Component],
+    buf: &mut [f64],
+    skip: Option<&[bool]>,
+    t: f64,
+    h: f64,
+    init: bool,
+) -> Result<(), SimError> {
     let skipped = |c: usize| skip.is_some_and(|s| s[c]);
     for op in ops {
         match op {
@@ -127,7 +135,10 @@ pub fn step_order(comps: &[Component], links: &[Link], feeds: impl Fn(&Link) -> 
     let mut edges = vec![vec![]; n];
     for l in links.iter().filter(|l| feeds(l)) {
         if l.from == l.to {
-            let why = format!("component '{}' feeds an output that depends on its own inputs back to itself: an algebraic loop", comps[l.from].name);
+            let why = format!(
+                "component '{}' feeds an output that depends on its own inputs back to itself: an algebraic loop",
+                comps[l.from].name
+            );
             return Err(BuildError::Loop(why));
         }
         if !edges[l.from].contains(&l.to) {

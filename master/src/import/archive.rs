@@ -25,10 +25,7 @@ pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, Arc
     let p = || path.to_path_buf();
     let file = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
-    let dir = tempfile::Builder::new()
-        .prefix("codesign-")
-        .tempdir()
-        .map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+    let dir = tempfile::Builder::new().prefix("codesign-").tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?;
     for index in 0..zip.len() {
         let mut entry = zip.by_index(index).map_err(|source| ArchiveError::Entry { path: p(), index, source })?;
         let Some(rel) = entry.enclosed_name() else {

@@ -24,8 +24,11 @@ impl Inst {
         let path = &fmu.path;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
         // the folder it was extracted to.
-        let lib = unsafe { b::Fmi2Binding::new(fmu.library(id)) }
-            .map_err(|e| LoadError::Library { path: path.clone(), identifier: id.into(), reason: e.to_string() })?;
+        let lib = unsafe { b::Fmi2Binding::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
+            path: path.clone(),
+            identifier: id.into(),
+            reason: e.to_string(),
+        })?;
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let callbacks = Box::new(b::fmi2CallbackFunctions {
@@ -43,9 +46,7 @@ impl Inst {
             Kind::ModelExchange => b::fmi2Type_fmi2ModelExchange,
         };
         // SAFETY: every pointer is valid for the call; callbacks and sink outlive the instance.
-        let c = unsafe {
-            lib.fmi2Instantiate(cname.as_ptr(), ty, guid.as_ptr(), res.as_ptr(), &*callbacks, 0, logging as b::fmi2Boolean)
-        };
+        let c = unsafe { lib.fmi2Instantiate(cname.as_ptr(), ty, guid.as_ptr(), res.as_ptr(), &*callbacks, 0, logging as b::fmi2Boolean) };
         if c.is_null() {
             return Err(LoadError::Instantiate { path: path.clone(), call: "fmi2Instantiate", messages: sink.all() });
         }
@@ -237,7 +238,8 @@ impl Slave for Inst {
         }
         let (u, k) = (unknowns.as_ptr(), knowns.as_ptr());
         // SAFETY: seed has knowns.len() and out unknowns.len() elements, checked above
-        let s = unsafe { self.lib.fmi2GetDirectionalDerivative(self.c, u, unknowns.len(), k, knowns.len(), seed.as_ptr(), out.as_mut_ptr()) };
+        let s =
+            unsafe { self.lib.fmi2GetDirectionalDerivative(self.c, u, unknowns.len(), k, knowns.len(), seed.as_ptr(), out.as_mut_ptr()) };
         self.check(call, s)
     }
     fn messages(&self) -> Vec<String> {

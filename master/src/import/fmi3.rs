@@ -23,8 +23,11 @@ impl Inst {
         let path = &fmu.path;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
         // the folder it was extracted to.
-        let lib = unsafe { b::Fmi3Binding::new(fmu.library(id)) }
-            .map_err(|e| LoadError::Library { path: path.clone(), identifier: id.into(), reason: e.to_string() })?;
+        let lib = unsafe { b::Fmi3Binding::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
+            path: path.clone(),
+            identifier: id.into(),
+            reason: e.to_string(),
+        })?;
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let env = sink.env();

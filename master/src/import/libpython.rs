@@ -16,13 +16,16 @@ fn find() -> Result<PathBuf, String> {
     if let Some(p) = std::env::var_os("CODESIGN_LIBPYTHON") {
         return Ok(PathBuf::from(p));
     }
-    let code = "import os, sysconfig; print(os.path.join(sysconfig.get_config_var('LIBDIR') or '', sysconfig.get_config_var('LDLIBRARY') or ''))";
-    let out = std::process::Command::new("python3").args(["-c", code]).output().map_err(|e| format!("cannot run python3 to locate libpython: {e}"))?;
+    let code =
+        "import os, sysconfig; print(os.path.join(sysconfig.get_config_var('LIBDIR') or '', sysconfig.get_config_var('LDLIBRARY') or ''))";
+    let out = std::process::Command::new("python3")
+        .args(["-c", code])
+        .output()
+        .map_err(|e| format!("cannot run python3 to locate libpython: {e}"))?;
     let p = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    if p.extension().is_some_and(|e| e == "so") || p.to_string_lossy().contains(".so.") {
-        if p.exists() {
-            return Ok(p);
-        }
+    let shared = p.extension().is_some_and(|e| e == "so") || p.to_string_lossy().contains(".so.");
+    if shared && p.exists() {
+        return Ok(p);
     }
     Err(format!("python3 reports '{}', which is not a shared libpython (Python built without --enable-shared?)", p.display()))
 }

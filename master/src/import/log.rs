@@ -68,14 +68,27 @@ unsafe fn deliver(env: *mut c_void, category: *const c_char, message: *const c_c
 /// Called by the C shim with the formatted message. Every status is accepted, Pending and
 /// numbers outside the standard included: a log callback has nothing to refuse.
 #[no_mangle]
-unsafe extern "C" fn fmi_master_fmi2_log(env: *mut c_void, _instance: *const c_char, _status: c_int, category: *const c_char, message: *const c_char) {
+unsafe extern "C" fn fmi_master_fmi2_log(
+    env: *mut c_void,
+    _instance: *const c_char,
+    _status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
     // SAFETY: env is the sink pointer the master passed as componentEnvironment
     unsafe { deliver(env, category, message) }
 }
 
 extern "C" {
     /// `logger.c`; typed as the header's `fmi2CallbackLogger` (checked below).
-    fn fmi_master_fmi2_logger(env: b2::fmi2ComponentEnvironment, instance: b2::fmi2String, status: b2::fmi2Status, category: b2::fmi2String, message: b2::fmi2String, ...);
+    fn fmi_master_fmi2_logger(
+        env: b2::fmi2ComponentEnvironment,
+        instance: b2::fmi2String,
+        status: b2::fmi2Status,
+        category: b2::fmi2String,
+        message: b2::fmi2String,
+        ...
+    );
 }
 
 /// The FMI 2.0 logger for `fmi2CallbackFunctions`.
@@ -84,7 +97,12 @@ pub const FMI2_LOGGER: b2::fmi2CallbackLogger = Some(fmi_master_fmi2_logger);
 /// The FMI 3.0 log callback, typed as the header's `fmi3LogMessageCallback`.
 pub const FMI3_LOGGER: b3::fmi3LogMessageCallback = Some(fmi3_log);
 
-unsafe extern "C" fn fmi3_log(env: b3::fmi3InstanceEnvironment, _status: b3::fmi3Status, category: b3::fmi3String, message: b3::fmi3String) {
+unsafe extern "C" fn fmi3_log(
+    env: b3::fmi3InstanceEnvironment,
+    _status: b3::fmi3Status,
+    category: b3::fmi3String,
+    message: b3::fmi3String,
+) {
     // SAFETY: env is the sink pointer the master passed as instanceEnvironment
     unsafe { deliver(env, category, message) }
 }

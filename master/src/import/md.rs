@@ -207,9 +207,7 @@ impl Attrs {
         for a in e.attributes() {
             let a = a.map_err(|x| MdError::Xml { position: 0, message: format!("<{element}>: bad attribute: {x}") })?;
             let k = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-            let v = a
-                .unescape_value()
-                .map_err(|x| MdError::Xml { position: 0, message: format!("<{element}> {k}: {x}") })?;
+            let v = a.unescape_value().map_err(|x| MdError::Xml { position: 0, message: format!("<{element}> {k}: {x}") })?;
             map.insert(k, v.into_owned());
         }
         Ok(Attrs { element, map })
@@ -251,9 +249,7 @@ impl ModelDescription {
         let mut r = Reader::from_str(xml);
         let mut p = Parse::default();
         loop {
-            let ev = r
-                .read_event()
-                .map_err(|e| MdError::Xml { position: r.buffer_position(), message: e.to_string() })?;
+            let ev = r.read_event().map_err(|e| MdError::Xml { position: r.buffer_position(), message: e.to_string() })?;
             match &ev {
                 Event::Start(e) => p.start(e, false)?,
                 Event::Empty(e) => p.start(e, true)?,
@@ -313,10 +309,8 @@ impl Parse {
             }
             "Dimension" => {
                 if let Some(v) = self.current.as_mut() {
-                    let d: usize = a
-                        .get("start")
-                        .and_then(|s| s.parse().ok())
-                        .ok_or_else(|| MdError::Dimension { variable: v.name.clone() })?;
+                    let d: usize =
+                        a.get("start").and_then(|s| s.parse().ok()).ok_or_else(|| MdError::Dimension { variable: v.name.clone() })?;
                     v.size *= d;
                 }
             }

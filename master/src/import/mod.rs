@@ -206,18 +206,13 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, LoadError> {
         let path = path.as_ref().to_path_buf();
         let dir = archive::extract(&path, "FMU")?;
-        let xml = std::fs::read(dir.path().join("modelDescription.xml"))
-            .map_err(|_| LoadError::NoModelDescription { path: path.clone() })?;
-        let md = ModelDescription::parse_bytes(&xml)
-            .map_err(|source| LoadError::ModelDescription { path: path.clone(), source })?;
+        let xml =
+            std::fs::read(dir.path().join("modelDescription.xml")).map_err(|_| LoadError::NoModelDescription { path: path.clone() })?;
+        let md = ModelDescription::parse_bytes(&xml).map_err(|source| LoadError::ModelDescription { path: path.clone(), source })?;
         let fmu = Fmu { path, md, dir };
         for id in [&fmu.md.cs_identifier, &fmu.md.me_identifier].into_iter().flatten() {
             if !fmu.library(id).exists() {
-                return Err(LoadError::NoBinary {
-                    path: fmu.path.clone(),
-                    binary: fmu.binary_rel(id),
-                    platform: platform::describe(),
-                });
+                return Err(LoadError::NoBinary { path: fmu.path.clone(), binary: fmu.binary_rel(id), platform: platform::describe() });
             }
         }
         Ok(fmu)

@@ -20,11 +20,7 @@ pub fn fmi3_folder() -> String {
         "macos" => "darwin",
         other => other,
     };
-    let arch = match std::env::consts::ARCH {
-        "x86" => "x86",
-        "aarch64" => "aarch64",
-        other => other,
-    };
+    let arch = std::env::consts::ARCH;
     format!("{arch}-{os}")
 }
 
