@@ -3,7 +3,8 @@ closing brace, as rustfmt lays it out). Strings, characters and comments are ski
 braces are matched.
 
 Usage: python3 scripts/check_fn_length.py [MAX]
-The last line is 'fn-length: N passed, N failed'.
+The last line says how many functions were measured (the test command counts the script as
+one check, by its exit code).
 """
 
 import re
@@ -83,7 +84,7 @@ def main():
     for f, name, line, n in long:
         print(f"{f}:{line}: fn {name} has {n} lines (at most {MAX})")
     total = sum(1 for f in files for _ in functions(f))
-    print(f"fn-length: {total - len(long)} passed, {len(long)} failed")
+    print(f"{total} functions measured, {len(long)} over {MAX} lines")
     sys.exit(1 if long else 0)
 
 

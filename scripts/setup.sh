@@ -13,6 +13,10 @@ if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev
   fi
 fi
 
+for tool in rustfmt cargo-clippy; do
+  command -v "$tool" >/dev/null || { echo "$tool is missing: run 'rustup component add rustfmt clippy' and try again" >&2; exit 1; }
+done
+
 VENV=${CODESIGN_VENV:-.venv}
 need_venv() {
   if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy" >/dev/null 2>&1; then

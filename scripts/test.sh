@@ -1,58 +1,104 @@
 #!/usr/bin/env bash
 # The project's one test command (README, .ci/run). Works on a fresh Debian machine with a
 # Rust toolchain and Python 3: installs what is missing (libclang-dev for the fmi crate's
-# bindgen, a Python venv with FMPy), builds the FMUs, runs the Rust tests and the FMPy checks.
-set -euo pipefail
+# bindgen, a Python venv with FMPy), then runs every check below and counts them. Every step
+# runs even when an earlier one failed; the closing line is "tests: N passed, N failed" and
+# the exit code is non-zero when anything failed.
+set -uo pipefail
 cd "$(dirname "$0")/.."
 
 . scripts/setup.sh
 need_venv
 
-step "building the workspace and the FMUs (release)"
-# one workspace build: features unify, so the tests below reuse every compiled crate
-cargo build --release --workspace
-./target/release/codesign fmu build --out target/fmu --lib-dir target/release
+PASSED=0
+FAILED=0
+FAILURES=()
+LOG=$(mktemp)
 
-step "Rust tests"
-cargo test --release --workspace
-
-step "FMPy cross-checks"
-"$VENV/bin/python" python/fmpy_checks.py target/fmu
-
-step "the closed loop in FMPy, in the master's step order, against codesign simulate"
-"$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
-
-step "FMI Cross-Check files, validated by FMPy"
-rm -rf target/crosscheck
-./target/release/codesign crosscheck export target/crosscheck --fmu-dir target/fmu >/dev/null
-"$VENV/bin/python" python/crosscheck_validate.py target/crosscheck
-
-step "plant swap: a pythonfmu plant and the 4-state plant through codesign simulate"
-# FV within 1 um/s^2 of the reference, read from the command's last line
-check_fv() {
-  local want=$1 tol=$2; shift 2
-  local line; line=$("$@" | tail -n 1)
-  echo "$* -> $line"
-  python3 -c "import sys; fv = float('$line'.split()[2]); sys.exit(0 if abs(fv - $want) <= $tol else 1)" \
-    || { echo "FAIL: expected FV = $want +- $tol" >&2; exit 1; }
+# run NAME COMMAND...: shows the step's output and adds its checks to the tally
+run() {
+  local name=$1
+  shift
+  step "$name"
+  "$@" 2>&1 | tee "$LOG"
+  local rc=${PIPESTATUS[0]}
+  local counts
+  counts=$(python3 scripts/tally.py "$LOG" "$rc")
+  PASSED=$((PASSED + ${counts% *}))
+  FAILED=$((FAILED + ${counts#* }))
+  if [ "$rc" -ne 0 ]; then
+    FAILURES+=("$name")
+    echo "FAILED: $name (exit $rc)" >&2
+  fi
 }
-mkdir -p target/pyfmu
-"$VENV/bin/pythonfmu" build -f python/nonlinear_plant.py models/data/surrogate_plant.json -d target/pyfmu >/dev/null
-check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/NonlinearPlant.fmu --out target/out/pyfmu
-./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null
-native4=$(./target/release/codesign simulate --native --plant-file examples/plant_4state.json --out target/out/native4 | tail -n 1 | cut -d' ' -f3)
-check_fv "$native4" 1e-3 ./target/release/codesign simulate --plant target/fmu4/fmi3/SuspensionPlant.fmu --out target/out/fmu4
 
-step "frequency response (codesign bode) of our plant FMU and of the pythonfmu plant"
-./target/release/codesign bode --out target/out/bode | tee target/out/bode.txt | tail -n 1
-python3 -c "import re,sys; l=open('target/out/bode.txt').read().splitlines()[-1]; db,deg=map(float,re.findall(r'max (\S+) dB, (\S+) deg',l)[0]); sys.exit(0 if db<0.1 and deg<1 else 1)" \
-  || { echo "FAIL: simulated and analytic responses differ by more than 0.1 dB / 1 deg" >&2; exit 1; }
-./target/release/codesign bode --plant target/pyfmu/NonlinearPlant.fmu --out target/out/bode_py > target/out/bode_py.txt
-kp() { grep "P  PM 60" "$1" | sed 's/.*kp = \([0-9.]*\).*/\1/'; }
-python3 -c "import sys; a,b=$(kp target/out/bode.txt),$(kp target/out/bode_py.txt); print('P PM 60 gain: LTI FMU', a, 'pythonfmu plant', b); sys.exit(0 if abs(a-b)<=0.01*a else 1)" \
-  || { echo "FAIL: the pythonfmu plant's tuned gain differs from the LTI plant's by more than 1 %" >&2; exit 1; }
+run "format (cargo fmt --check)" cargo fmt --all --check
+# one workspace build: features unify, so the tests below reuse every compiled crate
+run "build the workspace (release)" cargo build --release --workspace
+run "build the FMUs" ./target/release/codesign fmu build --out target/fmu --lib-dir target/release
+run "lints (clippy -D warnings)" cargo clippy --release --workspace --all-targets -- -D warnings
+run "no function over 80 lines" python3 scripts/check_fn_length.py 80
+run "Rust tests" cargo test --release --workspace
+run "FMPy cross-checks" "$VENV/bin/python" python/fmpy_checks.py target/fmu
+run "the closed loop in FMPy, in the master's step order, against codesign simulate" \
+  "$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
+crosscheck() {
+  rm -rf target/crosscheck
+  ./target/release/codesign crosscheck export target/crosscheck --fmu-dir target/fmu >/dev/null &&
+    "$VENV/bin/python" python/crosscheck_validate.py target/crosscheck
+}
+run "FMI Cross-Check files, validated by FMPy" crosscheck
 
-step "baselines against the co-design front (codesign compare; runs the default sweep when out/pareto has no front)"
-./target/release/codesign compare | tail -n 1
-for f in compare.csv compare.md compare.svg; do test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; exit 1; }; done
-echo "swaps: 2 passed, 0 failed"
+# FV within `tol` of `want`, read from the command's last line
+check_fv() {
+  local want=$1 tol=$2
+  shift 2
+  local line
+  line=$("$@" | tail -n 1)
+  echo "$* -> $line"
+  python3 -c "import sys; fv = float('$line'.split()[2]); sys.exit(0 if abs(fv - $want) <= $tol else 1)" ||
+    { echo "FAIL: expected FV = $want +- $tol" >&2; return 1; }
+}
+pyfmu() {
+  mkdir -p target/pyfmu &&
+    "$VENV/bin/pythonfmu" build -f python/nonlinear_plant.py models/data/surrogate_plant.json -d target/pyfmu >/dev/null &&
+    check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/NonlinearPlant.fmu --out target/out/pyfmu
+}
+run "plant swap: a pythonfmu plant through codesign simulate" pyfmu
+fourstate() {
+  ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null || return 1
+  local native4
+  native4=$(./target/release/codesign simulate --native --plant-file examples/plant_4state.json --out target/out/native4 | tail -n 1 | cut -d' ' -f3)
+  check_fv "$native4" 1e-3 ./target/release/codesign simulate --plant target/fmu4/fmi3/SuspensionPlant.fmu --out target/out/fmu4
+}
+run "plant swap: the 4-state plant FMU against the native loop on its plant file" fourstate
+
+bode_lti() {
+  ./target/release/codesign bode --out target/out/bode | tee target/out/bode.txt | tail -n 1
+  python3 -c "import re,sys; l=open('target/out/bode.txt').read().splitlines()[-1]; db,deg=map(float,re.findall(r'max (\S+) dB, (\S+) deg',l)[0]); sys.exit(0 if db<0.1 and deg<1 else 1)" ||
+    { echo "FAIL: simulated and analytic responses differ by more than 0.1 dB / 1 deg" >&2; return 1; }
+}
+run "frequency response (codesign bode) of our plant FMU against the analytic one" bode_lti
+bode_py() {
+  ./target/release/codesign bode --plant target/pyfmu/NonlinearPlant.fmu --out target/out/bode_py >target/out/bode_py.txt || return 1
+  kp() { grep "P  PM 60" "$1" | sed 's/.*kp = \([0-9.]*\).*/\1/'; }
+  python3 -c "import sys; a,b=$(kp target/out/bode.txt),$(kp target/out/bode_py.txt); print('P PM 60 gain: LTI FMU', a, 'pythonfmu plant', b); sys.exit(0 if abs(a-b)<=0.01*a else 1)" ||
+    { echo "FAIL: the pythonfmu plant's tuned gain differs from the LTI plant's by more than 1 %" >&2; return 1; }
+}
+run "frequency response of the pythonfmu plant: the same tuned gain" bode_py
+
+compare() {
+  ./target/release/codesign compare | tail -n 1 || return 1
+  for f in compare.csv compare.md compare.svg; do
+    test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; return 1; }
+  done
+}
+run "baselines against the co-design front (codesign compare; runs the default sweep when out/pareto has no front)" compare
+
+rm -f "$LOG"
+if [ ${#FAILURES[@]} -gt 0 ]; then
+  printf '\nfailed steps:\n' >&2
+  printf '  %s\n' "${FAILURES[@]}" >&2
+fi
+echo "tests: $PASSED passed, $FAILED failed"
+[ "$FAILED" -eq 0 ] && [ ${#FAILURES[@]} -eq 0 ]

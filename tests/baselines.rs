@@ -101,7 +101,7 @@ fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
         }
     }
     let crit = lo;
-    // shared/plant/README.md: with the 2-sample delay P = 0.17 on zddot is unstable, 0.04 stable
+    // docs/surrogate_plant.md: with the 2-sample delay P = 0.17 on zddot is unstable, 0.04 stable
     assert!(crit > 0.04 && crit < 0.17, "critical P gain {crit}");
 
     let mut cases: Vec<(String, Design)> =
@@ -200,7 +200,7 @@ fn every_baseline_is_reported_with_agreeing_verdicts() {
         assert_eq!(b.linear.settles(), b.simulated_settles, "{}: {:?}, rho {}", b.label(), b.linear, b.spectral_radius);
         assert!(!b.fv.is_nan());
     }
-    // P tuning costs what method.md §6 says an acceleration loop with [1,1] costs: 18.6 %
+    // P tuning costs what docs/method.md §6 says an acceleration loop with [1,1] costs: 18.6 %
     let p11 = all.iter().find(|b| b.method == "P" && b.classes == [1, 1]).unwrap();
     assert!((p11.cost_percent - 18.6).abs() < 0.05);
 }

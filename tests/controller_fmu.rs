@@ -125,7 +125,7 @@ fn a_loop_acts_only_with_its_sensor_and_switch() {
 
 #[test]
 fn cost_percent_matches_method_md() {
-    // method.md §6, with acceleration sensor and loop; rounded to 0.1 %
+    // docs/method.md §6, with acceleration sensor and loop; rounded to 0.1 %
     for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
         each(|c| {
             c.int("i_act_f", f);

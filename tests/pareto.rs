@@ -11,6 +11,16 @@ fn sweep(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
     Command::new(BIN).arg("pareto").args(SMALL).args(["--quiet", "--out", out.to_str().unwrap()]).args(extra).output().unwrap()
 }
 
+/// A child process killed when the guard goes, so that a failing test leaves no sweep running.
+struct Killed(std::process::Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 fn table(out: &std::path::Path) -> String {
     std::fs::read_to_string(out.join("pareto.csv")).unwrap()
 }
@@ -41,15 +51,18 @@ fn same_seed_same_table_and_fv_never_increases() {
 fn a_killed_sweep_resumes_to_the_same_table() {
     let (full, cut) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
     assert!(sweep(full.path(), &["--seed", "3"]).status.success());
-    let mut child = Command::new(BIN)
-        .arg("pareto")
-        .args(SMALL)
-        .args(["--quiet", "--seed", "3", "--out", cut.path().to_str().unwrap()])
-        .spawn()
-        .unwrap();
+    let mut child = Killed(
+        Command::new(BIN)
+            .arg("pareto")
+            .args(SMALL)
+            .args(["--quiet", "--seed", "3", "--out", cut.path().to_str().unwrap()])
+            .spawn()
+            .unwrap(),
+    );
     let cp = cut.path().join("checkpoint.json");
     let t0 = Instant::now();
-    // kill once a few caps are done, in the middle of a later cap
+    // kill once a few caps are done, in the middle of a later cap; the uninterrupted run
+    // above took the same work, so a minute is ample
     loop {
         if let Ok(text) = std::fs::read_to_string(&cp) {
             if let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) {
@@ -58,11 +71,11 @@ fn a_killed_sweep_resumes_to_the_same_table() {
                 }
             }
         }
-        assert!(t0.elapsed() < Duration::from_secs(120), "the sweep never reached cap 5");
+        assert!(child.0.try_wait().unwrap().is_none(), "the sweep ended before it reached cap 5");
+        assert!(t0.elapsed() < Duration::from_secs(60), "the sweep never reached cap 5 within a minute");
         std::thread::sleep(Duration::from_millis(5));
     }
-    child.kill().unwrap();
-    child.wait().unwrap();
+    drop(child);
     assert!(!cut.path().join("pareto.csv").exists(), "the sweep finished before it could be killed");
     let o = sweep(cut.path(), &["--seed", "3", "--resume"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -174,7 +174,7 @@
       <Real unit="Nm"/>
     </ScalarVariable>
     <!-- index="34" -->
-    <ScalarVariable name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (method.md §6)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (see the FMU documentation, Cost)" causality="output" variability="discrete" initial="calculated">
       <Real unit="%"/>
     </ScalarVariable>
   </ModelVariables>

@@ -74,7 +74,7 @@
     <Float64 name="u_rl" valueReference="30" description="actuator command rl: saturated rear effort (delayed) plus d_rl" causality="output" variability="continuous" initial="calculated" unit="Nm"/>
     <Float64 name="f_front_sat" valueReference="31" description="saturated, delayed front control effort" causality="output" variability="discrete" initial="calculated" unit="Nm"/>
     <Float64 name="f_rear_sat" valueReference="32" description="saturated, delayed rear control effort" causality="output" variability="discrete" initial="calculated" unit="Nm"/>
-    <Float64 name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (method.md §6)" causality="output" variability="discrete" initial="calculated" unit="%"/>
+    <Float64 name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (see the FMU documentation, Cost)" causality="output" variability="discrete" initial="calculated" unit="%"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="27" dependencies="1 2 3 4 5 6"/>

@@ -1,4 +1,4 @@
-//! SuspensionController: the paper's PID control architecture (method.md §5-6).
+//! SuspensionController: the paper's PID control architecture (docs/method.md §5-6).
 //!
 //! Two optional platform sensors (z, zddot), each with an optional PID loop applied
 //! separately to the front and the rear axle; the axle's effort saturates at its actuator
@@ -139,7 +139,7 @@ impl Controller {
                 .output()
                 .discrete()
                 .unit("%")
-                .desc("hardware cost in percent of the most expensive configuration (method.md §6)"),
+                .desc("hardware cost in percent of the most expensive configuration (see the FMU documentation, Cost)"),
         );
         let k_next = info.add_internal(1);
         let pid = info.add_internal(4);

@@ -1,4 +1,4 @@
-//! The design space of method.md §5-6: actuator class per axle, sensor and loop switches and
+//! The design space of docs/method.md §5-6: actuator class per axle, sensor and loop switches and
 //! the 12 PID gains, their bounds and the hardware cost. The gains form one table, loop x
 //! axle x term, in the paper's order; [`gain_index`] says where each block stands among the
 //! 18 genes.
@@ -14,7 +14,7 @@ pub const COST_SENSOR_Z: f64 = 1.4;
 pub const COST_SENSOR_ZDD: f64 = 4.3;
 pub const COST_LOOP: f64 = 2.1;
 /// Raw cost of the most expensive configuration: the largest class on both axles, both
-/// sensors and both loops (95.7, method.md §6).
+/// sensors and both loops (95.7, docs/method.md §6).
 pub const COST_FULL: f64 = 2.0 * ACTUATOR_COST[3] + COST_SENSOR_Z + COST_SENSOR_ZDD + 2.0 * COST_LOOP;
 
 /// The 18 design keys, in the paper's order.
@@ -227,7 +227,7 @@ impl Design {
         (*slot.0, *slot.1, *slot.2) = (g[0], g[1], g[2]);
     }
 
-    /// Checks the bounds of method.md §5 (the controller FMU's min/max), naming the key.
+    /// Checks the bounds of docs/method.md §5 (the controller FMU's min/max), naming the key.
     pub fn validate(&self) -> Result<(), DesignError> {
         for a in AXLES {
             if self.class(a) > 3 {
@@ -259,7 +259,7 @@ impl Design {
     }
 }
 
-/// Cost in percent of the most expensive configuration (method.md §6).
+/// Cost in percent of the most expensive configuration (docs/method.md §6).
 pub fn cost_percent(i_f: usize, i_r: usize, sen_z: bool, sen_zdd: bool, cl_z: bool, cl_zdd: bool) -> f64 {
     let raw = ACTUATOR_COST[i_f]
         + ACTUATOR_COST[i_r]
@@ -276,7 +276,7 @@ mod tests {
     #[test]
     fn cost_examples_of_method_md() {
         assert_eq!(COST_FULL, 95.7);
-        // method.md §6 (rounded to 0.1 %)
+        // docs/method.md §6 (rounded to 0.1 %)
         let c = |f, r| cost_percent(f, r, false, true, false, true);
         for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
             assert!((c(f, r) - want).abs() < 0.05, "[{f},{r}]: {} vs {want}", c(f, r));

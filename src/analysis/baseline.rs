@@ -1,4 +1,4 @@
-//! The paper's classical baselines (method.md §8), evaluated like any design: phase-margin
+//! The paper's classical baselines (docs/method.md §8), evaluated like any design: phase-margin
 //! P and PI tuning of the acceleration loop, and LQR, each with actuator classes [1,1],
 //! [2,2] and [3,3] on the native loop (equal to the FMU path to 1e-9, see tests/master.rs).
 //!
@@ -112,7 +112,7 @@ pub struct Baseline {
     pub spectral_radius: f64,
     pub linear: Verdict,
     pub simulated_settles: bool,
-    /// a point of the co-design search space (P/PI gains within method.md §5's bounds);
+    /// a point of the co-design search space (P/PI gains within docs/method.md §5's bounds);
     /// false for LQR, a control law outside the architecture
     pub in_design_space: bool,
 }

@@ -1,7 +1,7 @@
 //! `codesign bode`: the frequency response of a plant FMU from each actuator input and from
 //! all four together, to zddot and z; simulated for any plant, analytic as well when the FMU
 //! is one of ours (it carries its matrices in `resources/plant.json`). CSV + SVG with the
-//! published points of method.md §2, and the phase-margin gains from the response.
+//! published points of docs/method.md §2, and the phase-margin gains from the response.
 
 use super::frf::{self, Response, SimSettings, CHANNELS};
 use super::{tuning, AnalysisError};
@@ -9,7 +9,7 @@ use fmi_master::Fmu;
 use std::path::{Path, PathBuf};
 use suspension_models::PlantSpec;
 
-/// The published points (method.md §2): f [Hz], |zddot/u| [dB, mm/s^2 per Nm, all four
+/// The published points (docs/method.md §2): f [Hz], |zddot/u| [dB, mm/s^2 per Nm, all four
 /// actuators], phase [deg].
 pub const PUBLISHED: [(f64, f64, f64); 5] =
     [(4.91, 40.61, -60.0), (8.76, 35.16, -90.0), (15.8, 28.38, -120.0), (19.5, 25.96, -130.0), (38.28, 15.2, -150.0)];

@@ -1,4 +1,4 @@
-//! Phase-margin tuning of the acceleration loop (method.md §8), from a frequency response
+//! Phase-margin tuning of the acceleration loop (docs/method.md §8), from a frequency response
 //! u -> zddot (all four actuators driven together, which is what equal front and rear gains
 //! do) given on a frequency grid.
 //!

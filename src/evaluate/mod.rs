@@ -9,7 +9,7 @@ pub mod pool;
 
 use suspension_models::Design;
 
-/// What an evaluation reports (method.md §4).
+/// What an evaluation reports (docs/method.md §4).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Metrics {
     /// FV [um/s^2] = 1000 rms(zddot) over the window; infinite when unstable
@@ -68,7 +68,7 @@ pub struct Trace {
 }
 
 impl Trace {
-    /// FV [um/s^2] = 1000 rms(zddot [mm/s^2]) over the window (method.md §4).
+    /// FV [um/s^2] = 1000 rms(zddot [mm/s^2]) over the window (docs/method.md §4).
     pub fn fv(&self) -> f64 {
         self.metrics.fv
     }

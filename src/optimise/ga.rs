@@ -25,7 +25,7 @@ pub struct GaSettings {
 }
 
 impl Default for GaSettings {
-    /// The paper's Table 4 (method.md §7); "unlimited" generations.
+    /// The paper's Table 4 (docs/method.md §7); "unlimited" generations.
     fn default() -> Self {
         GaSettings {
             population: 200,

@@ -80,7 +80,7 @@ fn figure(title: &str, sim: &Response, analytic: Option<&(Response, Response)>) 
     let mut panels = vec![];
     for (oi, (lg, lp)) in labels.iter().enumerate() {
         let mine: Vec<&BodeCurve> = curves.iter().filter(|c| c.output == oi).collect();
-        let mk = |pts: &Vec<(f64, f64)>| if oi == 0 { vec![("published (method.md §2)", pts.clone())] } else { vec![] };
+        let mk = |pts: &Vec<(f64, f64)>| if oi == 0 { vec![("published (docs/method.md §2)", pts.clone())] } else { vec![] };
         let of =
             |y: fn(&BodeCurve) -> &Vec<f64>| mine.iter().map(|c| plot::Curve { label: &c.label, x: f, y: y(c), dash: c.dashed }).collect();
         panels.push(plot::XyPanel { ylabel: lg, curves: of(|c| &c.db), markers: mk(&published_db) });

@@ -15,7 +15,7 @@ hold) response u(all four) -> zddot; every baseline runs on the native loop with
 saturation. Verdict: eigenvalues of the closed-loop linear model (saturation inactive) and
 the simulated decay after the road; both must agree that it settles for \"stable\". An
 unstable loop saturates into a bounded limit cycle, so its FV is finite but not a result.
-\"In the search space\": P/PI gains within method.md §5's bounds (kp_zdd <= 0.05,
+\"In the search space\": P/PI gains within docs/method.md §5's bounds (kp_zdd <= 0.05,
 ki_zdd <= 0.01), i.e. designs the co-design GA could have found.
 
 ";
