@@ -42,6 +42,8 @@ run "Rust tests" cargo test --release --workspace
 run "FMPy cross-checks" "$VENV/bin/python" python/fmpy_checks.py target/fmu
 run "the closed loop in FMPy, in the master's step order, against codesign simulate" \
   "$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
+run "every Reference FMU through codesign run (CS and ME, FMI 2.0 and 3.0) against FMPy" \
+  "$VENV/bin/python" python/reference_fmus.py target/release/codesign
 crosscheck() {
   rm -rf target/crosscheck
   ./target/release/codesign crosscheck export target/crosscheck --fmu-dir target/fmu >/dev/null &&

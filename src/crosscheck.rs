@@ -78,7 +78,9 @@ pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, CrosscheckErro
                 written.push(p.clone());
                 Some(p)
             };
-            let csv = run(&RunOptions { file: fmu.clone(), start: vec![], stop: Some(stop), step: Some(STEP), input, output: None })?;
+            let mut out = vec![];
+            run(&RunOptions { stop: Some(stop), step: Some(STEP), input, ..RunOptions::new(&fmu) }, &mut out)?;
+            let csv = String::from_utf8_lossy(&out);
             // keep every n-th row (and the last): the cross-check rules cap a result at 1 MB
             let lines: Vec<&str> = csv.lines().collect();
             let mut kept: Vec<&str> = vec![lines[0]];

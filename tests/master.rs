@@ -40,7 +40,7 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn model_exchange_plant_with_co_simulation_controller() {
     let native = NativeLoop::default_system();
-    for (v, solver) in [(2, Solver::Rk4), (3, Solver::Dopri5)] {
+    for (v, solver) in [(2, Solver::Rk4), (3, Solver::Dopri5), (2, Solver::Rosenbrock)] {
         let mut sys = with_interfaces(v, |s| {
             let p = s.components.iter_mut().find(|c| c.name == "plant").unwrap();
             p.interface = Interface::Me;

@@ -2,11 +2,18 @@
 
 mod common;
 use codesign::evaluate::fmu::{default_spec, FmuLoop};
-use codesign::master::run::{run, RunOptions};
+use codesign::master::run::{RunError, RunOptions};
 use codesign::master::ssp;
 use common::*;
 use suspension_models::linalg::DiscreteLti;
 use suspension_models::{Design, PlantSpec};
+
+/// `run` into a string.
+fn run(o: &RunOptions) -> Result<String, RunError> {
+    let mut out = vec![];
+    codesign::master::run::run(o, &mut out)?;
+    Ok(String::from_utf8(out).unwrap())
+}
 
 fn parse(csv: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut l = csv.lines();
@@ -25,12 +32,11 @@ fn run_a_plant_fmu_with_start_values_and_an_input_table() {
     for v in [2, 3] {
         let file = fmu_dir().join(format!("fmi{v}/SuspensionPlant.fmu"));
         let csv = run(&RunOptions {
-            file,
             start: vec![("u_fr".into(), "1".into())],
             stop: Some(0.02),
             step: Some(1e-3),
             input: Some(input.clone()),
-            output: None,
+            ..RunOptions::new(file)
         })
         .unwrap();
         let (h, rows) = parse(&csv);
@@ -73,15 +79,7 @@ fn the_default_system_survives_an_ssp_round_trip() {
         let (fa, fb) = (a.run(&Design::default(), false).unwrap().fv(), b.run(&Design::default(), false).unwrap().fv());
         assert_eq!(fa.to_bits(), fb.to_bits(), "FMI {v}");
         // and `codesign run` on it writes every output
-        let csv = run(&RunOptions {
-            file: path.clone(),
-            start: vec![("road.k".into(), "6".into())],
-            stop: Some(0.01),
-            step: None,
-            input: None,
-            output: None,
-        })
-        .unwrap();
+        let csv = run(&RunOptions { start: vec![("road.k".into(), "6".into())], stop: Some(0.01), ..RunOptions::new(&path) }).unwrap();
         let (h, rows) = parse(&csv);
         assert!(h.contains(&"plant.zddot".to_string()) && h.contains(&"controller.cost_percent".to_string()), "{h:?}");
         assert_eq!(rows.len(), 11);
@@ -98,18 +96,12 @@ fn bad_ssp_and_run_inputs_are_named() {
     let input = dir.path().join("in.csv");
     std::fs::write(&input, "\"time\",\"nonexistent\"\n0,1\n").unwrap();
     let file = fmu_dir().join("fmi2/SuspensionPlant.fmu");
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input.clone()), output: None })
-        .err()
-        .unwrap()
-        .to_string();
+    let e = run(&RunOptions { stop: Some(0.01), input: Some(input.clone()), ..RunOptions::new(&file) }).err().unwrap().to_string();
     assert!(e.contains("no variable 'nonexistent'"), "{e}");
     std::fs::write(&input, "\"t\",\"u_fr\"\n0,1\n").unwrap();
-    let e = run(&RunOptions { file: file.clone(), start: vec![], stop: Some(0.01), step: None, input: Some(input), output: None })
-        .err()
-        .unwrap()
-        .to_string();
+    let e = run(&RunOptions { stop: Some(0.01), input: Some(input), ..RunOptions::new(&file) }).err().unwrap().to_string();
     assert!(e.contains("the first column must be \"time\""), "{e}");
-    let e = run(&RunOptions { file, start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), step: None, input: None, output: None })
+    let e = run(&RunOptions { start: vec![("u_fr".into(), "abc".into())], stop: Some(0.01), ..RunOptions::new(file) })
         .err()
         .unwrap()
         .to_string();

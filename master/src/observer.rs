@@ -1,11 +1,13 @@
 //! What a simulation records, apart from how it steps (as libcosim separates its observers
 //! from its algorithm). An [`Observer`] is called at every communication point once the
 //! exchange is done, reads the signals it registered with the system, and may stop the run;
-//! a [`Manipulator`] sets inputs before the exchange. [`Recorder`] keeps every scalar Float64
-//! output of every component, the table `codesign run` writes.
+//! a [`Manipulator`] sets inputs before the exchange. [`Recorder`] keeps scalar Float64
+//! signals in memory for analysis; [`Table`] writes columns of any type as CSV rows while the
+//! run goes, the table `codesign run` writes.
 
-use crate::algorithm::{Input, Point, Signal};
+use crate::algorithm::{Column, Input, Point, Signal};
 use crate::import::FmiError;
+use std::io::Write;
 
 /// Whether the run goes on after an observation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -69,5 +71,66 @@ impl Observer for Recorder {
         }
         self.rows.push(row);
         Ok(Flow::Continue)
+    }
+}
+
+/// Columns of any type written as CSV (quoted header, time first) to a sink as the run goes,
+/// so that a run that fails keeps every row before the failure.
+pub struct Table<'a> {
+    columns: Vec<Column>,
+    sink: &'a mut dyn Write,
+    line: String,
+    /// rows written
+    pub rows: usize,
+    /// the time of the last row [s]
+    pub last: Option<f64>,
+    /// the first write that failed; the run was stopped there
+    pub error: Option<std::io::Error>,
+}
+
+impl<'a> Table<'a> {
+    /// Writes the header at once.
+    pub fn new(columns: Vec<Column>, sink: &'a mut dyn Write) -> Table<'a> {
+        let names = std::iter::once("time").chain(columns.iter().flat_map(|c| c.names.iter().map(String::as_str)));
+        let header = names.map(|n| format!("\"{}\"", n.replace('"', "\"\""))).collect::<Vec<_>>().join(",");
+        let mut t = Table { columns, sink, line: String::new(), rows: 0, last: None, error: None };
+        t.error = writeln!(t.sink, "{header}").err();
+        t
+    }
+
+    /// Flushes the sink; the first error of the run, if any.
+    pub fn finish(mut self) -> Result<usize, std::io::Error> {
+        match self.error.take() {
+            Some(e) => Err(e),
+            None => self.sink.flush().map(|_| self.rows),
+        }
+    }
+}
+
+impl Observer for Table<'_> {
+    fn observe(&mut self, _k: usize, t: f64, at: &mut Point<'_>) -> Result<Flow, FmiError> {
+        if self.error.is_some() {
+            return Ok(Flow::Stop);
+        }
+        self.line.clear();
+        self.line.push_str(&format!("{t:?}"));
+        for c in &self.columns {
+            for v in at.read_column(c)? {
+                self.line.push(',');
+                self.line.push_str(&v.csv());
+            }
+        }
+        self.line.push('\n');
+        match self.sink.write_all(self.line.as_bytes()) {
+            Ok(()) => {
+                self.rows += 1;
+                self.last = Some(t);
+                Ok(Flow::Continue)
+            }
+            Err(e) => {
+                self.error = Some(e);
+                Ok(Flow::Stop)
+            }
+        }
     }
 }

@@ -1,22 +1,58 @@
-//! `run`: simulate any single FMU or SSP system, like `fmpy simulate`, with inputs from a CSV
-//! table and every scalar Float64 output recorded.
+//! `run`: simulate any single FMU or SSP system, like `fmpy simulate`: time settings from the
+//! default experiment unless given, inputs from a CSV table, the outputs of every number and
+//! Boolean type (or the variables named) written as CSV while the run goes.
 
-use crate::algorithm::{BuildError, SimError, System};
-use crate::import::{Fmu, LoadError};
-use crate::observer::{Held, Recorder};
+use crate::algorithm::{BuildError, Outcome, SimError, System};
+use crate::import::{Experiment, Fmu, LoadError};
+use crate::observer::{Held, Table};
 use crate::ssp::SspError;
-use crate::system::{ComponentSpec, Interface, Order, Problem, SystemSpec};
+use crate::system::{ComponentSpec, Interface, Order, Problem, Solver, SystemSpec, DEFAULT_MAX_STEPS};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// What `run` simulates and how; `None` takes the model description's default experiment
+/// (SSP: the system's), else the documented default.
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
     pub file: PathBuf,
+    /// start values by name (`component.variable` in an SSP)
     pub start: Vec<(String, String)>,
+    /// start time [s] [default experiment, else 0]
+    pub start_time: Option<f64>,
+    /// stop time [s] [default experiment, else start + 1 s]
     pub stop: Option<f64>,
+    /// communication step (the output interval) [s] [default experiment, else span / 500;
+    /// shortened to the span]
     pub step: Option<f64>,
+    /// relative tolerance for the FMU and the master's adaptive integrators [default
+    /// experiment; else none for the FMU and 1e-6 for the integrator]
+    pub tolerance: Option<f64>,
+    /// Co-Simulation or Model Exchange [Co-Simulation when the FMU has it]
+    pub interface: Option<Interface>,
+    /// the integrator for Model Exchange [dopri5]
+    pub solver: Option<Solver>,
+    /// the variables to record [every output of a number or Boolean type]
+    pub output_variables: Option<Vec<String>>,
+    /// communication steps a run may take at most [`DEFAULT_MAX_STEPS`]
+    pub max_steps: Option<u64>,
+    /// a CSV of inputs
     pub input: Option<PathBuf>,
-    pub output: Option<PathBuf>,
 }
+
+impl RunOptions {
+    /// Every setting at its default.
+    pub fn new(file: impl Into<PathBuf>) -> RunOptions {
+        RunOptions { file: file.into(), ..Default::default() }
+    }
+}
+
+/// The relative tolerance of the master's integrator when neither the user nor the model
+/// description gives one.
+pub const DEFAULT_RUN_TOLERANCE: f64 = 1e-6;
+
+/// Output intervals in a run when neither the user nor the model description gives a step
+/// (FMPy's default).
+pub const DEFAULT_INTERVALS: f64 = 500.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -28,28 +64,32 @@ pub enum RunError {
     Ssp(#[from] SspError),
     #[error(transparent)]
     Build(#[from] BuildError),
-    #[error(transparent)]
-    Sim(#[from] SimError),
+    #[error("{}: {source} ({rows} rows written before it)", .file.display())]
+    Sim { file: PathBuf, rows: usize, source: SimError },
     #[error("{}: {problem}", .file.display())]
     Invalid { file: PathBuf, problem: Problem },
+    #[error("{}: the FMU has no {interface:?} interface{}", .file.display(), if *.interface == Interface::Me { " (Model Exchange)" } else { " (Co-Simulation)" })]
+    NoInterface { file: PathBuf, interface: Interface },
     #[error("--start {name}: {why}")]
     Start { name: String, why: String },
     #[error(transparent)]
     Input(#[from] InputError),
-    #[error(transparent)]
-    Write(#[from] WriteError),
+    #[error("cannot write the result: {0}")]
+    Output(std::io::Error),
 }
 
-/// A start value from the command line: true/false, an integer, or a number.
-fn value(name: &str, s: &str) -> Result<toml::Value, RunError> {
+/// A start value from the command line, as TOML would give it: true/false, an integer, a
+/// number, or else the text itself (String variables; the type is checked when the system
+/// is built).
+fn value(s: &str) -> toml::Value {
     match s {
-        "true" => Ok(toml::Value::Boolean(true)),
-        "false" => Ok(toml::Value::Boolean(false)),
+        "true" => toml::Value::Boolean(true),
+        "false" => toml::Value::Boolean(false),
         _ => s
             .parse::<i64>()
             .map(toml::Value::Integer)
             .or_else(|_| s.parse::<f64>().map(toml::Value::Float))
-            .map_err(|_| RunError::Start { name: name.into(), why: format!("'{s}' is not a number or true/false") }),
+            .unwrap_or_else(|_| toml::Value::String(s.into())),
     }
 }
 
@@ -67,9 +107,19 @@ pub enum InputError {
 }
 
 /// Input table: a CSV with a quoted header, time first; values hold until the next row.
+/// Cells are numbers or true/false.
 pub struct InputTable {
     pub names: Vec<String>,
     rows: Vec<Vec<f64>>,
+}
+
+/// A table cell: a number, or a Boolean as 1/0.
+fn cell(x: &str) -> Option<f64> {
+    match x.trim().trim_matches('"') {
+        "true" => Some(1.0),
+        "false" => Some(0.0),
+        t => t.parse::<f64>().ok(),
+    }
 }
 
 impl InputTable {
@@ -86,9 +136,12 @@ impl InputTable {
         for (i, l) in lines {
             let row = |why: String| InputError::Row { path: p(), line: i + 1, why };
             let r: Vec<f64> =
-                l.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| row("not a row of numbers".into()))?;
+                l.split(',').map(cell).collect::<Option<_>>().ok_or_else(|| row("not a row of numbers or true/false".into()))?;
             if r.len() != names.len() {
                 return Err(row(format!("{} values for {} columns", r.len(), names.len())));
+            }
+            if !r[0].is_finite() {
+                return Err(row(format!("time {} is not a finite number", r[0])));
             }
             if rows.last().is_some_and(|prev| prev[0] > r[0]) {
                 return Err(row("time goes backwards".into()));
@@ -105,20 +158,53 @@ impl InputTable {
     }
 }
 
-/// A system of one FMU (Co-Simulation when it has it, else Model Exchange with RK4), its
-/// component named after the model; stop time and step from the default experiment unless given.
-pub fn single_fmu_spec(file: &Path, stop: Option<f64>, step: Option<f64>) -> Result<SystemSpec, LoadError> {
+/// The time settings of a run: the user's, else the default experiment's, else the
+/// documented defaults; a step longer than the span is shortened to it (with a note).
+fn timing(o: &RunOptions, e: &Experiment, spec: &mut SystemSpec, notes: &mut Vec<String>) {
+    spec.start = o.start_time.or(e.start).unwrap_or(0.0);
+    spec.stop = o.stop.or(e.stop).unwrap_or(spec.start + 1.0);
+    let span = spec.stop - spec.start;
+    let step = o.step.or(e.step).unwrap_or(span / DEFAULT_INTERVALS);
+    spec.step = if step > span && span > 0.0 {
+        notes.push(format!("note: the step {step} s is longer than the run ({span} s): one step of {span} s"));
+        span
+    } else {
+        step
+    };
+    spec.tolerance = o.tolerance.or(e.tolerance);
+    if let Some(m) = o.max_steps {
+        spec.max_steps = m;
+    }
+}
+
+/// A system of one FMU, its component named after the model: Co-Simulation when the FMU has
+/// it (or as asked), else Model Exchange integrated by `o.solver` (Dopri5 by default); time
+/// settings as [`RunOptions`] documents. Not validated.
+pub fn single_fmu_spec(o: &RunOptions) -> Result<(SystemSpec, Vec<String>), RunError> {
+    let file = &o.file;
     let fmu = Fmu::open(file)?;
     let md = &fmu.md;
-    let stop = stop.or(md.default_stop).unwrap_or(1.0);
-    let step = step.or(md.default_step).unwrap_or(stop / 500.0);
     let mut c = ComponentSpec::new(&md.model_name.replace('.', "_"), std::path::absolute(file).unwrap_or(file.into()));
-    if md.cs_identifier.is_none() {
-        c.interface = Interface::Me;
+    c.interface = match o.interface {
+        Some(i) => i,
+        None if md.cs_identifier.is_some() => Interface::Cs,
+        None => Interface::Me,
+    };
+    let has = match c.interface {
+        Interface::Cs => md.cs_identifier.is_some(),
+        Interface::Me => md.me_identifier.is_some(),
+    };
+    if !has {
+        return Err(RunError::NoInterface { file: file.clone(), interface: c.interface });
     }
-    Ok(SystemSpec {
-        step,
-        stop,
+    c.solver = o.solver.unwrap_or(Solver::Dopri5);
+    c.tolerance = o.tolerance.or(md.experiment.tolerance).unwrap_or(DEFAULT_RUN_TOLERANCE);
+    let mut spec = SystemSpec {
+        step: 0.0,
+        stop: 0.0,
+        start: 0.0,
+        tolerance: None,
+        max_steps: DEFAULT_MAX_STEPS,
         design: None,
         components: vec![c],
         connections: vec![],
@@ -126,26 +212,47 @@ pub fn single_fmu_spec(file: &Path, stop: Option<f64>, step: Option<f64>) -> Res
         order: Order::GaussSeidel,
         replay: true,
         base: PathBuf::new(),
-    })
+    };
+    let mut notes = vec![];
+    timing(o, &md.experiment, &mut spec, &mut notes);
+    Ok((spec, notes))
 }
 
-/// The simulated table as CSV (written to `o.output` too, when given).
-pub fn run(o: &RunOptions) -> Result<String, RunError> {
+/// How a run went.
+#[derive(Debug)]
+pub struct RunSummary {
+    /// rows written (one per communication point)
+    pub rows: usize,
+    pub outcome: Outcome,
+    /// what the master decided on the user's behalf
+    pub notes: Vec<String>,
+}
+
+/// Simulates `o.file` and writes the table to `sink` as the run goes (a run that fails keeps
+/// the rows before the failure).
+pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, RunError> {
     let ext = o.file.extension().and_then(|e| e.to_str()).unwrap_or("");
-    let (mut spec, _keep) = match ext {
+    let (mut spec, mut notes, _keep) = match ext {
         "ssp" => {
             let s = crate::ssp::read(&o.file, o.step.unwrap_or(1e-3))?;
-            (s.spec.clone(), Some(s))
+            let mut spec = s.spec.clone();
+            let mut notes = vec![];
+            let e = Experiment { start: Some(spec.start), stop: Some(spec.stop), tolerance: spec.tolerance, step: Some(spec.step) };
+            timing(o, &e, &mut spec, &mut notes);
+            if o.interface.is_some() || o.solver.is_some() {
+                for c in &mut spec.components {
+                    c.interface = o.interface.unwrap_or(c.interface);
+                    c.solver = o.solver.unwrap_or(c.solver);
+                }
+            }
+            (spec, notes, Some(s))
         }
-        "fmu" => (single_fmu_spec(&o.file, o.stop, o.step)?, None),
+        "fmu" => {
+            let (spec, notes) = single_fmu_spec(o)?;
+            (spec, notes, None)
+        }
         _ => return Err(RunError::Extension(o.file.clone())),
     };
-    if let Some(s) = o.stop {
-        spec.stop = s;
-    }
-    if let Some(h) = o.step {
-        spec.step = h;
-    }
     apply_starts(&mut spec, &o.start)?;
     spec.validate().map_err(|problem| RunError::Invalid { file: o.file.clone(), problem })?;
     let mut sys = System::from_spec(&spec)?;
@@ -154,26 +261,19 @@ pub fn run(o: &RunOptions) -> Result<String, RunError> {
         Some(t) => t.names.iter().map(|n| sys.input(n)).collect::<Result<Vec<_>, _>>()?,
         None => vec![],
     };
+    let columns = sys.columns(o.output_variables.as_deref())?;
+    notes.append(&mut sys.notes);
     let values = |t: f64| table.as_ref().map(|tb| tb.at(t)).unwrap_or_default();
     let mut held = Held { inputs: &inputs, values: &values };
-    let mut rec = Recorder::new(sys.outputs());
-    sys.simulate(&[], Some(&mut held), &mut rec, true)?;
-    let mut names = rec.header();
-    if spec.components.len() == 1 {
-        let prefix = format!("{}.", spec.components[0].name);
-        for n in names.iter_mut() {
-            if let Some(s) = n.strip_prefix(&prefix) {
-                *n = s.to_string();
-            }
-        }
+    let mut out = Table::new(columns, sink);
+    let result = sys.simulate(&[], Some(&mut held), &mut out, true);
+    let (rows, last) = (out.rows, out.last);
+    let written = out.finish().map_err(RunError::Output)?;
+    let outcome = result.map_err(|source| RunError::Sim { file: o.file.clone(), rows, source })?;
+    if outcome.terminated {
+        notes.push(format!("note: the FMU ended the simulation at t = {} s", last.unwrap_or(spec.start)));
     }
-    let cols: Vec<Vec<f64>> = (0..names.len()).map(|j| rec.rows.iter().map(|r| r[j]).collect()).collect();
-    let refs: Vec<(&str, &[f64])> = names.iter().zip(&cols).map(|(n, c)| (n.as_str(), c.as_slice())).collect();
-    let text = csv(&refs);
-    if let Some(out) = &o.output {
-        write(out, &text)?;
-    }
-    Ok(text)
+    Ok(RunSummary { rows: written, outcome, notes })
 }
 
 /// `--start NAME=VALUE`: "component.variable", or "variable" in a one-component system.
@@ -185,7 +285,7 @@ fn apply_starts(spec: &mut SystemSpec, start: &[(String, String)]) -> Result<(),
             _ if single => (spec.components[0].name.clone(), name.clone()),
             _ => return Err(RunError::Start { name: name.clone(), why: "expected component.variable".into() }),
         };
-        let value = value(name, v)?;
+        let value = value(v);
         let c = spec.components.iter_mut().find(|c| c.name == comp).expect("found above");
         c.start.insert(var, value);
     }

@@ -103,6 +103,7 @@ struct Ssd<'a> {
     comps: Vec<ComponentSpec>,
     conns: Vec<ConnectionSpec>,
     stop: Option<f64>,
+    start: Option<f64>,
     depth_system: usize,
     param: Option<String>,
 }
@@ -132,7 +133,10 @@ impl Ssd<'_> {
             }
             "Parameter" => self.param = get("name"),
             "Real" | "Integer" | "Boolean" if self.param.is_some() => self.parameter_value(name, get("value"))?,
-            "DefaultExperiment" => self.stop = get("stopTime").and_then(|s| s.parse::<f64>().ok()),
+            "DefaultExperiment" => {
+                self.start = get("startTime").and_then(|s| s.parse::<f64>().ok());
+                self.stop = get("stopTime").and_then(|s| s.parse::<f64>().ok());
+            }
             _ => {}
         }
         Ok(())
@@ -164,7 +168,7 @@ impl Ssd<'_> {
 
 fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
     let mut r = quick_xml::Reader::from_str(xml);
-    let mut ssd = Ssd { base, comps: vec![], conns: vec![], stop: None, depth_system: 0, param: None };
+    let mut ssd = Ssd { base, comps: vec![], conns: vec![], stop: None, start: None, depth_system: 0, param: None };
     loop {
         let ev = r.read_event().map_err(|e| format!("XML error at byte {}: {e}", r.buffer_position()))?;
         let e = match &ev {
@@ -186,6 +190,9 @@ fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
     let spec = SystemSpec {
         step,
         stop: ssd.stop.unwrap_or(30.0),
+        start: ssd.start.unwrap_or(0.0),
+        tolerance: None,
+        max_steps: crate::system::DEFAULT_MAX_STEPS,
         design: None,
         components: ssd.comps,
         connections: ssd.conns,
@@ -237,7 +244,7 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
             a.0, a.1, b.0, b.1
         ));
     }
-    ssd.push_str(&format!("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>\n", spec.stop));
+    ssd.push_str(&format!("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>\n", spec.start, spec.stop));
     let e = |x: &dyn std::fmt::Display| SspError::Write { path: out.into(), why: x.to_string() };
     if let Some(d) = out.parent() {
         std::fs::create_dir_all(d).map_err(|x| e(&x))?;

@@ -42,8 +42,11 @@ pub enum Interface {
 pub enum Solver {
     /// classical Runge-Kutta with `substeps` fixed steps per communication step
     Rk4,
-    /// adaptive Dormand-Prince 5(4) (`ode_solvers`), relative tolerance `tolerance`
+    /// adaptive Dormand-Prince 5(4), relative tolerance `tolerance`
     Dopri5,
+    /// adaptive, L-stable Rosenbrock 2(3) (ode23s) for stiff models, relative tolerance
+    /// `tolerance`
+    Rosenbrock,
 }
 
 /// The order of the exchange at a communication point (see `algorithm`).
@@ -61,6 +64,16 @@ pub enum Order {
 pub struct SystemSpec {
     pub step: f64,
     pub stop: f64,
+    /// start time [s]
+    #[serde(default)]
+    pub start: f64,
+    /// relative tolerance passed to every FMU (setupExperiment / enterInitializationMode);
+    /// none when absent
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// communication steps a run may take at most
+    #[serde(default = "default_max_steps")]
+    pub max_steps: u64,
     /// The component an application sets its per-run parameters on (a design point).
     #[serde(default)]
     pub design: Option<String>,
@@ -81,6 +94,14 @@ pub struct SystemSpec {
     /// Folder that relative FMU paths start from (the system file's folder).
     #[serde(skip)]
     pub base: PathBuf,
+}
+
+/// A run of more steps than this is refused unless the system allows it: a step of 1e-300
+/// from a model description would otherwise never finish.
+pub const DEFAULT_MAX_STEPS: u64 = 1_000_000_000;
+
+fn default_max_steps() -> u64 {
+    DEFAULT_MAX_STEPS
 }
 
 fn default_order() -> Order {
@@ -183,8 +204,14 @@ pub enum SpecError {
 pub enum Problem {
     #[error("step = {0} must be a positive number of seconds")]
     Step(f64),
-    #[error("stop = {stop} must be at least one step ({step})")]
-    Stop { stop: f64, step: f64 },
+    #[error("stop = {stop} must be after start = {start}")]
+    Stop { stop: f64, start: f64 },
+    #[error("start = {0} must be a finite number of seconds")]
+    Start(f64),
+    #[error("tolerance = {0} must be a positive number")]
+    Tolerance(f64),
+    #[error("{steps:.3e} communication steps of {step:e} s from {start} to {stop} s, more than max_steps = {max}: raise max_steps (run: --max-steps) or the step")]
+    TooManySteps { steps: f64, step: f64, start: f64, stop: f64, max: u64 },
     #[error("the system has no [[component]]")]
     NoComponents,
     #[error("component name '{0}' is used twice")]
@@ -194,7 +221,7 @@ pub enum Problem {
     #[error("component '{0}': substeps must be at least 1")]
     Substeps(String),
     #[error("component '{0}': tolerance = {1} must be a positive number")]
-    Tolerance(String, f64),
+    ComponentTolerance(String, f64),
     #[error("connection {from} -> {to}: {why}")]
     Connection { from: String, to: String, why: String },
     #[error("input '{0}' is connected twice")]
@@ -296,8 +323,18 @@ impl SystemSpec {
         if !(self.step > 0.0 && self.step.is_finite()) {
             return Err(Problem::Step(self.step));
         }
-        if !(self.stop >= self.step && self.stop.is_finite()) {
-            return Err(Problem::Stop { stop: self.stop, step: self.step });
+        if !self.start.is_finite() {
+            return Err(Problem::Start(self.start));
+        }
+        if !(self.stop > self.start && self.stop.is_finite()) {
+            return Err(Problem::Stop { stop: self.stop, start: self.start });
+        }
+        if let Some(tol) = self.tolerance.filter(|t| !(*t > 0.0 && t.is_finite())) {
+            return Err(Problem::Tolerance(tol));
+        }
+        let steps = ((self.stop - self.start) / self.step).ceil();
+        if steps > self.max_steps as f64 {
+            return Err(Problem::TooManySteps { steps, step: self.step, start: self.start, stop: self.stop, max: self.max_steps });
         }
         let mut names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
         if names.is_empty() {
@@ -315,7 +352,7 @@ impl SystemSpec {
                 return Err(Problem::Substeps(c.name.clone()));
             }
             if !(c.tolerance > 0.0 && c.tolerance.is_finite()) {
-                return Err(Problem::Tolerance(c.name.clone(), c.tolerance));
+                return Err(Problem::ComponentTolerance(c.name.clone(), c.tolerance));
             }
         }
         for conn in &self.connections {

@@ -201,7 +201,8 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
     let period = period_of(f_hz, s)?;
     let settle = (s.settle / s.ts).ceil() as usize;
     let samples = settle + 2 * period;
-    let spec = fmi_master::run::single_fmu_spec(fmu, Some(samples as f64 * s.ts), Some(s.ts))?;
+    let o = fmi_master::run::RunOptions { stop: Some(samples as f64 * s.ts), step: Some(s.ts), ..fmi_master::run::RunOptions::new(fmu) };
+    let (spec, _) = fmi_master::run::single_fmu_spec(&o)?;
     let mut sys = System::from_spec(&spec)?;
     check_causality(&sys, fmu, inputs, Causality::Input)?;
     check_causality(&sys, fmu, outputs, Causality::Output)?;

@@ -22,6 +22,8 @@ pub enum AnalysisError {
     #[error(transparent)]
     Load(#[from] fmi_master::LoadError),
     #[error(transparent)]
+    Run(#[from] fmi_master::run::RunError),
+    #[error(transparent)]
     Build(#[from] fmi_master::BuildError),
     #[error(transparent)]
     Sim(#[from] fmi_master::SimError),

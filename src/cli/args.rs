@@ -2,6 +2,7 @@
 //! the parser and `--help` from these declarations.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use codesign::master::system;
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -85,6 +86,36 @@ pub enum Solver {
     Rk4,
     /// adaptive Dormand-Prince 5(4)
     Dopri5,
+    /// adaptive, L-stable Rosenbrock 2(3) (ode23s), for stiff models
+    Rosenbrock,
+}
+
+impl From<Interface> for system::Interface {
+    fn from(i: Interface) -> Self {
+        match i {
+            Interface::Cs => system::Interface::Cs,
+            Interface::Me => system::Interface::Me,
+        }
+    }
+}
+
+impl From<Solver> for system::Solver {
+    fn from(s: Solver) -> Self {
+        match s {
+            Solver::Rk4 => system::Solver::Rk4,
+            Solver::Dopri5 => system::Solver::Dopri5,
+            Solver::Rosenbrock => system::Solver::Rosenbrock,
+        }
+    }
+}
+
+impl From<Order> for system::Order {
+    fn from(o: Order) -> Self {
+        match o {
+            Order::GaussSeidel => system::Order::GaussSeidel,
+            Order::Jacobi => system::Order::Jacobi,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -171,16 +202,37 @@ pub struct GaArgs {
 pub struct RunArgs {
     /// The .fmu or .ssp file
     pub file: PathBuf,
-    /// A start value (repeat; component.variable in an SSP)
+    /// A start value (repeat; component.variable in an SSP; arrays as "1 2 3")
     #[arg(long, value_name = "NAME=VALUE", value_parser = pair)]
     pub start: Vec<(String, String)>,
-    /// Stop time [s] [default: the FMU's default experiment, else 1 s; SSP: 30 s]
-    #[arg(long, value_parser = positive)]
+    /// Start time [s] [default: the default experiment's, else 0]
+    #[arg(long, value_parser = number)]
+    pub start_time: Option<f64>,
+    /// Stop time [s] [default: the default experiment's, else start + 1 s]
+    #[arg(long, value_parser = number)]
     pub stop_time: Option<f64>,
-    /// Communication step [s] [default: the FMU's, else stop/500; SSP: 1 ms]
+    /// Communication step = output interval [s] [default: the default experiment's, else
+    /// (stop - start)/500; shortened to the run; the last step ends at the stop time]
     #[arg(long, value_parser = positive)]
     pub step: Option<f64>,
-    /// Inputs by name (CSV, time first; values hold until the next row)
+    /// Relative tolerance, passed to the FMU and used by the adaptive ME integrators
+    /// [default: the default experiment's; integrator 1e-6]
+    #[arg(long, value_parser = positive)]
+    pub tolerance: Option<f64>,
+    /// Co-Simulation or Model Exchange [default: cs when the FMU has it]
+    #[arg(long, value_enum)]
+    pub interface: Option<Interface>,
+    /// Model Exchange integrator [default: dopri5]
+    #[arg(long, value_enum)]
+    pub solver: Option<Solver>,
+    /// Variables to record, any causality, comma-separated (arrays: every element)
+    /// [default: every output of a number or Boolean type]
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    pub output_variables: Option<Vec<String>>,
+    /// Communication steps a run may take at most
+    #[arg(long, default_value_t = system::DEFAULT_MAX_STEPS)]
+    pub max_steps: u64,
+    /// Inputs by name (CSV, time first; numbers or true/false; values hold until the next row)
     #[arg(long, value_name = "CSV")]
     pub input: Option<PathBuf>,
     /// Write the result there [default: print it]

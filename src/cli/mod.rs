@@ -9,7 +9,7 @@ use args::*;
 use codesign::analysis::bode::BodeOptions;
 use codesign::analysis::frf::{SimSettings, CHANNELS};
 use codesign::jobs::{self, simulate::Source, SystemOptions};
-use codesign::master::{self, system};
+use codesign::master;
 use std::path::PathBuf;
 use suspension_models::{Design, RoadParams};
 
@@ -49,12 +49,34 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 }
 
 fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
-    let o =
-        master::run::RunOptions { file: a.file, start: a.start, stop: a.stop_time, step: a.step, input: a.input, output: a.output.clone() };
-    let csv = master::run::run(&o)?;
-    match a.output {
-        Some(p) => println!("wrote {}", p.display()),
-        None => print!("{csv}"),
+    let o = master::run::RunOptions {
+        file: a.file,
+        start: a.start,
+        start_time: a.start_time,
+        stop: a.stop_time,
+        step: a.step,
+        tolerance: a.tolerance,
+        interface: a.interface.map(Into::into),
+        solver: a.solver.map(Into::into),
+        output_variables: a.output_variables,
+        max_steps: Some(a.max_steps),
+        input: a.input,
+    };
+    let summary = match &a.output {
+        Some(p) => {
+            let f = std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?;
+            let mut w = std::io::BufWriter::new(f);
+            let r = master::run::run(&o, &mut w);
+            drop(w);
+            r.with_context(|| format!("the rows before the error are in {}", p.display()))?
+        }
+        None => master::run::run(&o, &mut std::io::BufWriter::new(std::io::stdout().lock()))?,
+    };
+    for n in &summary.notes {
+        eprintln!("{n}");
+    }
+    if let Some(p) = &a.output {
+        eprintln!("wrote {} ({} rows)", p.display(), summary.rows);
     }
     Ok(())
 }
@@ -72,18 +94,9 @@ fn system_options(a: &SystemArgs) -> anyhow::Result<SystemOptions> {
         fmi: a.fmi.number(),
         plant: a.plant.clone(),
         map: a.map.clone(),
-        interface: a.interface.map(|i| match i {
-            Interface::Cs => system::Interface::Cs,
-            Interface::Me => system::Interface::Me,
-        }),
-        solver: a.solver.map(|s| match s {
-            Solver::Rk4 => system::Solver::Rk4,
-            Solver::Dopri5 => system::Solver::Dopri5,
-        }),
-        order: a.order.map(|o| match o {
-            Order::GaussSeidel => system::Order::GaussSeidel,
-            Order::Jacobi => system::Order::Jacobi,
-        }),
+        interface: a.interface.map(Into::into),
+        solver: a.solver.map(Into::into),
+        order: a.order.map(Into::into),
     })
 }
 

@@ -1,9 +1,9 @@
 //! From a system spec to a [`System`]: the FMUs opened and instantiated, every connection
 //! checked by name, causality, type and unit, the step order derived and scheduled.
 
-use super::{me, replay, schedule, BuildError, Component, Start, System};
-use crate::import::{Causality, Fmu, Kind, VarType};
-use crate::system::{split, ComponentSpec, Interface, Order, SystemSpec};
+use super::{grid::Grid, me, replay, schedule, BuildError, Component, Start, System};
+use crate::import::{Causality, Fmu, Kind, Value, VarType};
+use crate::system::{split, ComponentSpec, Interface, Order, SpecError, SystemSpec};
 
 /// A checked connection: source (component, output vr), destination (component, input vr),
 /// and whether the output depends directly on inputs (`None`: the FMU does not say).
@@ -17,6 +17,8 @@ pub struct Link {
 }
 
 pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
+    // a spec built in code has not been through a file's checks
+    spec.validate().map_err(|problem| SpecError::Invalid { origin: "the system".into(), problem })?;
     let comps = spec.components.iter().map(|c| component(spec, c)).collect::<Result<Vec<_>, _>>()?;
     let links = spec.connections.iter().map(|c| link(&comps, &c.from, &c.to)).collect::<Result<Vec<_>, _>>()?;
     let mut notes = vec![];
@@ -33,8 +35,8 @@ pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
         slot,
         conn_names: spec.connections.iter().map(|c| (c.from.clone(), c.to.clone())).collect(),
         notes,
-        h: spec.step,
-        samples: (spec.stop / spec.step).round() as usize,
+        grid: Grid::new(spec.start, spec.stop, spec.step),
+        tolerance: spec.tolerance,
         replay_allowed: spec.replay && spec.order != Order::Jacobi,
         pinned: vec![false; n],
         replay: Default::default(),
@@ -48,8 +50,8 @@ fn component(spec: &SystemSpec, c: &ComponentSpec) -> Result<Component, BuildErr
     let kind = if c.interface == Interface::Me { Kind::ModelExchange } else { Kind::CoSimulation };
     let starts = start_values(&fmu, c)?;
     let slave = fmu.instantiate(&c.name, kind, false)?;
-    let me = (kind == Kind::ModelExchange).then(|| me::Me::new(fmu.md.n_states, c));
-    Ok(Component { name: c.name.clone(), fmu, slave, starts, me })
+    let me = (kind == Kind::ModelExchange).then(|| me::Me::new(fmu.md.n_states, c, fmu.md.needs_completed_integrator_step));
+    Ok(Component { name: c.name.clone(), fmu, slave, starts, me, terminated: false, short: false })
 }
 
 fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> {
@@ -57,16 +59,45 @@ fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> 
     for (name, val) in &c.start {
         let v = fmu.var(name)?;
         let bad = |want: &'static str| BuildError::Start { component: c.name.clone(), name: name.clone(), value: val.to_string(), want };
-        out.push(match v.ty {
-            VarType::Float64 => Start::Real(v.vr, val.as_float().or(val.as_integer().map(|i| i as f64)).ok_or_else(|| bad("a number"))?),
-            VarType::Int32 => {
-                Start::Int(v.vr, val.as_integer().and_then(|i| i32::try_from(i).ok()).ok_or_else(|| bad("a 32-bit integer"))?)
+        if matches!(v.ty, VarType::Clock) {
+            return Err(BuildError::StartType { component: c.name.clone(), name: name.clone(), ty: v.ty });
+        }
+        let values = match val {
+            toml::Value::Array(items) => {
+                items.iter().map(|x| element(v.ty, x)).collect::<Option<Vec<_>>>().ok_or_else(|| bad("a list of the variable's type"))?
             }
-            VarType::Boolean => Start::Bool(v.vr, val.as_bool().ok_or_else(|| bad("true or false"))?),
-            ty => return Err(BuildError::StartType { component: c.name.clone(), name: name.clone(), ty }),
-        });
+            toml::Value::String(s) => Value::parse_list(v.ty, s)?,
+            x => vec![element(v.ty, x).ok_or_else(|| bad(type_name(v.ty)))?],
+        };
+        for x in &values {
+            x.fits(v.ty).map_err(|e| BuildError::Start { component: c.name.clone(), name: name.clone(), value: e.text, want: e.want })?;
+        }
+        out.push(Start { vr: v.vr, ty: v.ty, values, structural: v.causality == Causality::StructuralParameter });
     }
     Ok(out)
+}
+
+/// One start value element from TOML, converted to the variable's type.
+fn element(ty: VarType, x: &toml::Value) -> Option<Value> {
+    match (ty, x) {
+        (VarType::Float64 | VarType::Float32, toml::Value::Float(f)) => Some(Value::Float(*f)),
+        (VarType::Float64 | VarType::Float32, toml::Value::Integer(i)) => Some(Value::Float(*i as f64)),
+        (VarType::Boolean, toml::Value::Boolean(b)) => Some(Value::Bool(*b)),
+        (VarType::Boolean, toml::Value::Integer(i @ (0 | 1))) => Some(Value::Bool(*i == 1)),
+        (VarType::String | VarType::Binary, toml::Value::String(s)) => Value::parse(ty, s).ok(),
+        (_, toml::Value::Integer(i)) => Value::from_f64(ty, *i as f64).ok().filter(|_| ty.is_numeric()),
+        _ => None,
+    }
+}
+
+fn type_name(ty: VarType) -> &'static str {
+    match ty {
+        VarType::Float64 | VarType::Float32 => "a number",
+        VarType::Boolean => "true or false",
+        VarType::String => "text",
+        VarType::Binary => "hex bytes",
+        _ => "a whole number",
+    }
 }
 
 /// Resolves and checks one connection.

@@ -1,136 +1,379 @@
 //! Model Exchange components, integrated by the master with their inputs held over a
-//! communication step: RK4 with fixed substeps or adaptive Dopri5 (`ode_solvers`), stopping
-//! at time events and at step events (`completedIntegratorStep`).
+//! communication step, with the events of FMI 2.0 §3.1 / FMI 3.0 §3.1:
+//!
+//! - **time events**: the integration stops at the `nextEventTime` the FMU announced;
+//! - **state events**: after every accepted integrator step the event indicators are read;
+//!   a sign change (`z > 0` against `z <= 0`) is located by bisection on the step, each trial
+//!   a fresh solver step from the step's start, to [`EVENT_TIME_TOL`];
+//! - **step events**: `completedIntegratorStep` after every accepted step (when the FMU
+//!   asks for it) may request event mode, or the end of the simulation.
+//!
+//! At an event the FMU is put in event mode and its discrete states are updated until it
+//! needs no further update ([`MAX_EVENT_ITERATIONS`]: more is an error naming the component
+//! and the time); then states, nominals and indicators are read again (the FMU may have
+//! re-initialised them) and the adaptive solver restarts its step-size control.
+//!
+//! Solvers: `rk4` (fixed, `substeps` per communication step), `dopri5` (Dormand-Prince
+//! 5(4), adaptive) and `rosenbrock` (the L-stable Rosenbrock 2(3) of Shampine and Reichelt's
+//! ode23s, adaptive, for stiff models; Jacobian by finite differences). Adaptive solvers take
+//! `tolerance` as the relative tolerance and `tolerance x nominal` as each state's absolute
+//! one, as FMPy does.
 
 use super::{SimError, TIME_EPS};
-use crate::import::{EventUpdate, FmiError, Slave};
+use crate::import::{FmiError, Slave};
 use crate::system::{ComponentSpec, Solver};
-use std::cell::RefCell;
+
+/// Event times are located to within this, relative to max(1, |t|) [s].
+pub const EVENT_TIME_TOL: f64 = 1e-12;
+/// Updates of the discrete states at one event before the iteration counts as not converging.
+pub const MAX_EVENT_ITERATIONS: usize = 1000;
+/// Integrator steps within one communication step before the solver counts as stalled.
+const MAX_SOLVER_STEPS: usize = 10_000_000;
 
 pub struct Me {
     pub x: Vec<f64>,
+    nominal: Vec<f64>,
+    /// event indicators at the current point
+    z: Vec<f64>,
     pub next_event: Option<f64>,
     solver: Solver,
     substeps: usize,
     tolerance: f64,
+    needs_step_call: bool,
+    /// the adaptive solvers' last accepted step, restarted after an event
+    h_last: Option<f64>,
+    /// the FMU asked to end the simulation
+    pub terminated: bool,
 }
 
-impl Me {
-    pub fn new(n_states: usize, c: &ComponentSpec) -> Me {
-        Me { x: vec![0.0; n_states], next_event: None, solver: c.solver, substeps: c.substeps, tolerance: c.tolerance }
-    }
+/// Where an integration between two points ended.
+enum Reached {
+    End,
+    /// a state event located at the point the FMU now holds
+    StateEvent,
+    StepEvent,
+    Terminated,
 }
 
-/// Event iteration in event mode; returns the next time event.
-pub fn event_iteration(s: &mut dyn Slave) -> Result<Option<f64>, FmiError> {
-    let mut ev = EventUpdate { needs_update: true, ..Default::default() };
-    let mut guard = 0;
-    while ev.needs_update {
-        ev = s.update_discrete_states()?;
-        guard += 1;
-        if guard > 1000 {
-            break;
-        }
-    }
-    Ok(ev.next_event)
-}
-
-pub fn handle_event(s: &mut dyn Slave, x: &mut [f64]) -> Result<Option<f64>, FmiError> {
-    s.enter_event_mode()?;
-    let next = event_iteration(s)?;
-    s.enter_continuous_time_mode()?;
-    s.get_states(x)?;
-    Ok(next)
-}
-
+/// The solver's derivative calls: set time and states, read the derivatives.
 fn derivatives(s: &mut dyn Slave, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), FmiError> {
     s.set_time(t)?;
     s.set_states(x)?;
     s.get_derivatives(dx)
 }
 
-/// Advances an ME component from t0 to t1 with its inputs held, stopping at time events
-/// inside the interval (an event at t1 waits for the next communication point's inputs).
-pub fn integrate(s: &mut dyn Slave, name: &str, me: &mut Me, t0: f64, t1: f64) -> Result<(), SimError> {
-    let mut t = t0;
-    while t < t1 - TIME_EPS {
-        let te = me.next_event.filter(|&te| te > t + TIME_EPS && te < t1 - TIME_EPS);
-        let tend = te.unwrap_or(t1);
-        match me.solver {
-            Solver::Rk4 => {
-                let n = ((me.substeps as f64) * (tend - t) / (t1 - t0)).ceil().max(1.0) as usize;
-                rk4(s, &mut me.x, t, tend, n)?
+impl Me {
+    pub fn new(n_states: usize, c: &ComponentSpec, needs_step_call: bool) -> Me {
+        Me {
+            x: vec![0.0; n_states],
+            nominal: vec![1.0; n_states],
+            z: vec![],
+            next_event: None,
+            solver: c.solver,
+            substeps: c.substeps,
+            tolerance: c.tolerance,
+            needs_step_call,
+            h_last: None,
+            terminated: false,
+        }
+    }
+
+    /// After `exitInitializationMode`: the initial event iteration, continuous-time mode, and
+    /// the states, nominals and indicators as the FMU now has them (their number too: FMI
+    /// 3.0 arrays follow the structural parameters).
+    pub fn start(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
+        self.terminated = false;
+        self.h_last = None;
+        self.x = vec![0.0; s.number_of_states()?];
+        self.nominal = vec![1.0; self.x.len()];
+        self.z = vec![0.0; s.number_of_event_indicators()?];
+        self.iterate(s, name, t)?;
+        s.enter_continuous_time_mode()?;
+        self.reread(s, true)
+    }
+
+    /// The event iteration in event mode (the FMU is already there).
+    fn iterate(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            let ev = s.update_discrete_states()?;
+            self.next_event = ev.next_event;
+            if ev.terminate {
+                self.terminated = true;
+                return Ok(());
             }
-            Solver::Dopri5 => dopri5(s, name, &mut me.x, t, tend, me.tolerance)?,
+            if !ev.needs_update {
+                return Ok(());
+            }
         }
-        t = tend;
-        s.set_time(t)?;
-        s.set_states(&me.x)?;
-        let (step_event, _) = s.completed_integrator_step()?;
-        if te.is_some() || step_event {
-            me.next_event = handle_event(s, &mut me.x)?;
+        Err(SimError::EventIteration { component: name.into(), t, iterations: MAX_EVENT_ITERATIONS })
+    }
+
+    /// States (which an event may re-initialise), nominals and indicators, read again.
+    fn reread(&mut self, s: &mut dyn Slave, nominals: bool) -> Result<(), SimError> {
+        s.get_states(&mut self.x)?;
+        if nominals && !self.nominal.is_empty() {
+            s.get_nominals(&mut self.nominal)?;
+            for n in &mut self.nominal {
+                *n = if n.is_finite() && *n > 0.0 { *n } else { 1.0 };
+            }
+        }
+        if !self.z.is_empty() {
+            s.get_event_indicators(&mut self.z)?;
+        }
+        self.h_last = None;
+        Ok(())
+    }
+
+    /// An event at t: event mode, the iteration, continuous-time mode, everything read again.
+    pub fn event(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
+        s.enter_event_mode()?;
+        self.iterate(s, name, t)?;
+        s.enter_continuous_time_mode()?;
+        self.reread(s, true)
+    }
+
+    /// At a communication point, after the inputs were set: a time event due now, or a state
+    /// event the new inputs caused.
+    pub fn at_point(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
+        if self.next_event.is_some_and(|te| te <= t + TIME_EPS) {
+            return self.event(s, name, t);
+        }
+        if !self.z.is_empty() {
+            let before = self.z.clone();
+            s.get_event_indicators(&mut self.z)?;
+            if crossed(&before, &self.z) {
+                return self.event(s, name, t);
+            }
+        }
+        Ok(())
+    }
+
+    /// From t0 to t1 with the inputs held, stopping at every event on the way.
+    pub fn integrate(&mut self, s: &mut dyn Slave, name: &str, t0: f64, t1: f64) -> Result<(), SimError> {
+        let mut t = t0;
+        while t < t1 - TIME_EPS && !self.terminated {
+            let te = self.next_event.filter(|&te| te > t + TIME_EPS && te < t1 - TIME_EPS);
+            let tend = te.unwrap_or(t1);
+            let (reached, at) = self.advance(s, name, t, tend, t1 - t0)?;
+            t = at;
+            match reached {
+                Reached::Terminated => self.terminated = true,
+                Reached::End if te.is_some() => self.event(s, name, t)?,
+                Reached::End => {}
+                Reached::StateEvent | Reached::StepEvent => self.event(s, name, t)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// Solver steps from t to tend; returns where and why they stopped, the FMU holding that
+    /// point's time and states.
+    fn advance(&mut self, s: &mut dyn Slave, name: &str, t0: f64, tend: f64, comm: f64) -> Result<(Reached, f64), SimError> {
+        let mut t = t0;
+        let fixed = match self.solver {
+            Solver::Rk4 => Some((tend - t0) / ((self.substeps as f64) * (tend - t0) / comm).ceil().max(1.0)),
+            _ => None,
+        };
+        let mut h = fixed.or(self.h_last).unwrap_or_else(|| (tend - t0).min(comm / 100.0));
+        for _ in 0..MAX_SOLVER_STEPS {
+            if t >= tend - TIME_EPS {
+                return Ok((Reached::End, tend));
+            }
+            let last = t + h >= tend - TIME_EPS;
+            let step = if last { tend - t } else { h };
+            let (x_new, err) = self.try_step(s, t, step)?;
+            if fixed.is_none() && err > 1.0 {
+                h = step * (0.9 * err.powf(-1.0 / self.order())).clamp(0.1, 0.9);
+                if h < 1e-14 * t.abs().max(1.0) {
+                    return Err(self.fail(name, t0, tend, format!("step size underflow at t = {t} s")));
+                }
+                continue;
+            }
+            let t_new = if last { tend } else { t + step };
+            match self.accept(s, t, t_new, x_new)? {
+                Some(r) => return Ok(r),
+                None => t = t_new,
+            }
+            // a step cut short to reach tend says nothing of the step size the next one can take
+            if fixed.is_none() && !last {
+                h = step * (0.9 * err.max(1e-10).powf(-1.0 / self.order())).clamp(0.2, 5.0);
+                self.h_last = Some(h);
+            }
+        }
+        Err(self.fail(name, t0, tend, format!("more than {MAX_SOLVER_STEPS} steps in one communication step")))
+    }
+
+    fn fail(&self, name: &str, t0: f64, t1: f64, why: String) -> SimError {
+        SimError::Solver { component: name.into(), solver: self.solver_name(), t0, t1, why }
+    }
+
+    fn solver_name(&self) -> &'static str {
+        match self.solver {
+            Solver::Rk4 => "RK4",
+            Solver::Dopri5 => "Dopri5",
+            Solver::Rosenbrock => "Rosenbrock",
         }
     }
-    Ok(())
+
+    /// The order of the adaptive solvers' error estimate, for step-size control.
+    fn order(&self) -> f64 {
+        match self.solver {
+            Solver::Rosenbrock => 3.0,
+            _ => 5.0,
+        }
+    }
+
+    /// An accepted step to (t_new, x_new): the FMU told, indicators checked (a crossing
+    /// located), completedIntegratorStep called. `Some` when the integration must stop here.
+    fn accept(&mut self, s: &mut dyn Slave, t: f64, t_new: f64, x_new: Vec<f64>) -> Result<Option<(Reached, f64)>, SimError> {
+        s.set_time(t_new)?;
+        s.set_states(&x_new)?;
+        if !self.z.is_empty() {
+            let mut z_new = vec![0.0; self.z.len()];
+            s.get_event_indicators(&mut z_new)?;
+            if crossed(&self.z, &z_new) {
+                let (te, xe) = self.locate(s, t, t_new, x_new)?;
+                s.set_time(te)?;
+                s.set_states(&xe)?;
+                self.x = xe;
+                return Ok(Some((Reached::StateEvent, te)));
+            }
+            self.z = z_new;
+        }
+        self.x = x_new;
+        if self.needs_step_call {
+            let (enter, terminate) = s.completed_integrator_step()?;
+            if terminate {
+                return Ok(Some((Reached::Terminated, t_new)));
+            }
+            if enter {
+                return Ok(Some((Reached::StepEvent, t_new)));
+            }
+        }
+        Ok(None)
+    }
+
+    /// The first time in (t, t_hi] where an indicator has changed sign, by bisection; each
+    /// trial point is a fresh solver step from (t, self.x).
+    fn locate(&mut self, s: &mut dyn Slave, t: f64, mut hi: f64, mut x_hi: Vec<f64>) -> Result<(f64, Vec<f64>), SimError> {
+        let mut lo = t;
+        let tol = EVENT_TIME_TOL * t.abs().max(1.0);
+        let mut z = vec![0.0; self.z.len()];
+        for _ in 0..200 {
+            if hi - lo <= tol {
+                break;
+            }
+            let mid = 0.5 * (lo + hi);
+            let (x_mid, _) = self.try_step(s, t, mid - t)?;
+            s.set_time(mid)?;
+            s.set_states(&x_mid)?;
+            s.get_event_indicators(&mut z)?;
+            if crossed(&self.z, &z) {
+                (hi, x_hi) = (mid, x_mid);
+            } else {
+                lo = mid;
+            }
+        }
+        Ok((hi, x_hi))
+    }
+
+    /// One solver step of size h from (t, self.x): the new state and the error norm (0 for
+    /// RK4).
+    fn try_step(&self, s: &mut dyn Slave, t: f64, h: f64) -> Result<(Vec<f64>, f64), SimError> {
+        match self.solver {
+            Solver::Rk4 => Ok((rk4(s, t, &self.x, h)?, 0.0)),
+            Solver::Dopri5 => Ok(dopri5(s, t, &self.x, h, &self.scale(&self.x))?),
+            Solver::Rosenbrock => rosenbrock(s, t, &self.x, h, &self.nominal, &self.scale(&self.x)),
+        }
+    }
+
+    /// The error scale of each state: its absolute tolerance plus the relative one.
+    fn scale(&self, x: &[f64]) -> Vec<f64> {
+        x.iter().zip(&self.nominal).map(|(xi, n)| self.tolerance * (n + xi.abs())).collect()
+    }
 }
 
-fn rk4(s: &mut dyn Slave, x: &mut [f64], t0: f64, t1: f64, n: usize) -> Result<(), FmiError> {
-    let nx = x.len();
-    let h = (t1 - t0) / n as f64;
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; nx], vec![0.0; nx], vec![0.0; nx]);
-    let along = |tmp: &mut [f64], x: &[f64], k: &[f64], f: f64| {
-        for ((t, x), k) in tmp.iter_mut().zip(x).zip(k) {
-            *t = x + f * k;
-        }
+/// Has any indicator changed sign (`z > 0` on one side, `z <= 0` on the other)?
+fn crossed(before: &[f64], after: &[f64]) -> bool {
+    before.iter().zip(after).any(|(a, b)| (*a > 0.0) != (*b > 0.0))
+}
+
+/// `x + f * k`, element by element.
+fn along(x: &[f64], k: &[f64], f: f64) -> Vec<f64> {
+    x.iter().zip(k).map(|(x, k)| x + f * k).collect()
+}
+
+fn rk4(s: &mut dyn Slave, t: f64, x: &[f64], h: f64) -> Result<Vec<f64>, FmiError> {
+    let n = x.len();
+    let (mut k1, mut k2, mut k3, mut k4) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    derivatives(s, t, x, &mut k1)?;
+    derivatives(s, t + 0.5 * h, &along(x, &k1, 0.5 * h), &mut k2)?;
+    derivatives(s, t + 0.5 * h, &along(x, &k2, 0.5 * h), &mut k3)?;
+    derivatives(s, t + h, &along(x, &k3, h), &mut k4)?;
+    Ok((0..n).map(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])).collect())
+}
+
+/// Dormand-Prince 5(4): the 5th-order solution and the scaled max-norm of the error.
+fn dopri5(s: &mut dyn Slave, t: f64, x: &[f64], h: f64, scale: &[f64]) -> Result<(Vec<f64>, f64), FmiError> {
+    const C: [f64; 6] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0];
+    const A: [&[f64]; 6] = [
+        &[],
+        &[0.2],
+        &[3.0 / 40.0, 9.0 / 40.0],
+        &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
+        &[19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0],
+        &[9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0],
+    ];
+    const B: [f64; 7] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+    const E: [f64; 7] = [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0, -1.0 / 40.0];
+    let n = x.len();
+    let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; 7];
+    for stage in 0..6 {
+        let xs: Vec<f64> = (0..n).map(|j| x[j] + h * A[stage].iter().enumerate().map(|(i, a)| a * k[i][j]).sum::<f64>()).collect();
+        derivatives(s, t + C[stage] * h, &xs, &mut k[stage])?;
+    }
+    let x_new: Vec<f64> = (0..n).map(|j| x[j] + h * (0..7).map(|i| B[i] * k[i][j]).sum::<f64>()).collect();
+    derivatives(s, t + h, &x_new, &mut k[6])?;
+    let err = (0..n).map(|j| (h * (0..7).map(|i| E[i] * k[i][j]).sum::<f64>()).abs() / scale[j].max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
+    Ok((x_new, err))
+}
+
+/// One step of the Rosenbrock 2(3) method of ode23s (Shampine & Reichelt 1997): the
+/// 2nd-order solution and the scaled max-norm of its 3rd-order error estimate.
+fn rosenbrock(s: &mut dyn Slave, t: f64, x: &[f64], h: f64, nominal: &[f64], scale: &[f64]) -> Result<(Vec<f64>, f64), SimError> {
+    use nalgebra::{DMatrix, DVector};
+    let n = x.len();
+    let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
+    let e32 = 6.0 + std::f64::consts::SQRT_2;
+    let f = |s: &mut dyn Slave, t: f64, x: &[f64]| -> Result<DVector<f64>, FmiError> {
+        let mut dx = vec![0.0; n];
+        derivatives(s, t, x, &mut dx)?;
+        Ok(DVector::from_vec(dx))
     };
-    for i in 0..n {
-        let t = t0 + i as f64 * h;
-        derivatives(s, t, x, &mut k1)?;
-        along(&mut tmp, x, &k1, 0.5 * h);
-        derivatives(s, t + 0.5 * h, &tmp, &mut k2)?;
-        along(&mut tmp, x, &k2, 0.5 * h);
-        derivatives(s, t + 0.5 * h, &tmp, &mut k3)?;
-        along(&mut tmp, x, &k3, h);
-        derivatives(s, t + h, &tmp, &mut k4)?;
-        for (j, xj) in x.iter_mut().enumerate() {
-            *xj += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        }
+    let f0 = f(s, t, x)?;
+    // the Jacobian and df/dt by forward differences, each perturbation scaled to its state
+    let mut jac = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let delta = f64::EPSILON.sqrt() * x[j].abs().max(nominal[j]).max(1e-10);
+        let mut xp = x.to_vec();
+        xp[j] += delta;
+        jac.set_column(j, &((f(s, t, &xp)? - &f0) / delta));
     }
-    Ok(())
-}
-
-struct OdeFmu<'a> {
-    s: RefCell<&'a mut dyn Slave>,
-    /// the first FMU error; the solver itself cannot carry one
-    err: &'a RefCell<Option<FmiError>>,
-}
-
-impl ode_solvers::System<f64, ode_solvers::DVector<f64>> for OdeFmu<'_> {
-    fn system(&self, t: f64, y: &ode_solvers::DVector<f64>, dy: &mut ode_solvers::DVector<f64>) {
-        if self.err.borrow().is_some() {
-            dy.fill(0.0);
-            return;
-        }
-        let mut s = self.s.borrow_mut();
-        if let Err(e) = derivatives(&mut **s, t, y.as_slice(), dy.as_mut_slice()) {
-            *self.err.borrow_mut() = Some(e);
-            dy.fill(0.0);
-        }
-    }
-}
-
-fn dopri5(s: &mut dyn Slave, name: &str, x: &mut [f64], t0: f64, t1: f64, tol: f64) -> Result<(), SimError> {
-    let err = RefCell::new(None);
-    let sys = OdeFmu { s: RefCell::new(s), err: &err };
-    let y0 = ode_solvers::DVector::from_column_slice(x);
-    let mut solver = ode_solvers::Dopri5::new(sys, t0, t1, t1 - t0, y0, tol, tol * 1e-3);
-    let r = solver.integrate();
-    if let Some(e) = err.borrow_mut().take() {
-        return Err(SimError::Fmi(e));
-    }
-    let fail = |why: String| SimError::Solver { component: name.into(), solver: "Dopri5", t0, t1, why };
-    r.map_err(|e| fail(e.to_string()))?;
-    let last = solver.y_out().last().ok_or_else(|| fail("returned no state".into()))?;
-    x.copy_from_slice(last.as_slice());
-    Ok(())
+    let dt = f64::EPSILON.sqrt() * t.abs().max(1.0);
+    let tdot = (f(s, t + dt, x)? - &f0) / dt;
+    let w = (DMatrix::identity(n, n) - &jac * (h * d)).lu();
+    let solve = |b: DVector<f64>| w.solve(&b);
+    let component = s.name().to_string();
+    let singular =
+        || SimError::Solver { component: component.clone(), solver: "Rosenbrock", t0: t, t1: t + h, why: "I - h d J is singular".into() };
+    let k1 = solve(&f0 + &tdot * (h * d)).ok_or_else(singular)?;
+    let x1: Vec<f64> = along(x, k1.as_slice(), 0.5 * h);
+    let f1 = f(s, t + 0.5 * h, &x1)?;
+    let k2 = solve(&f1 - &k1).ok_or_else(singular)? + &k1;
+    let x_new: Vec<f64> = along(x, k2.as_slice(), h);
+    let f2 = f(s, t + h, &x_new)?;
+    let k3 = solve(&f2 - (&k2 - &f1) * e32 - (&k1 - &f0) * 2.0 + &tdot * (h * d)).ok_or_else(singular)?;
+    let err_vec = (&k1 - &k2 * 2.0 + &k3) * (h / 6.0);
+    let err = err_vec.iter().zip(scale).map(|(e, sc)| e.abs() / sc.max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
+    Ok((x_new, err))
 }

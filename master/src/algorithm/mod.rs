@@ -7,10 +7,15 @@
 //! outputs its inputs are connected to and sets them; every output it reads is then final for
 //! t_k (its component was handled before it, or has no direct feedthrough). Then every
 //! component advances to t_k + h: Co-Simulation through `doStep`, Model Exchange by the
-//! master's integrator with the inputs held (RK4 with fixed substeps, or adaptive Dopri5 from
-//! `ode_solvers`), handling time events inside the step and those at t_k right after the
-//! component's inputs are set. Jacobi: every component gets the connection values of the
-//! previous point, all advance, then the outputs are read (fmpy.ssp's and libcosim's order).
+//! master's integrator with the inputs held (`me.rs`: RK4, Dopri5 or Rosenbrock, with time,
+//! state and step events), an event at t_k handled right after the component's inputs are
+//! set. Jacobi: every component gets the connection values of the previous point, all
+//! advance, then the outputs are read (fmpy.ssp's and libcosim's order).
+//!
+//! **Time.** A run goes from the system's start to its stop time in steps of `step`; when the
+//! span is not a whole number of steps the last one is shortened, so the last point is the
+//! stop time exactly. The system's tolerance, when it has one, goes to every FMU. A
+//! component that asks to terminate (CS `terminate`, ME `terminateSimulation`) ends the run.
 //!
 //! **Replay.** A Co-Simulation component with no connected inputs, whose variables no
 //! registered signal reads and on which no registered parameter is set produces the same
@@ -22,23 +27,30 @@
 //! component every time. Gauss-Seidel only.
 
 mod build;
+mod grid;
 mod me;
 mod replay;
 mod schedule;
+mod step;
 
-use crate::import::{FmiError, Fmu, LoadError, Slave, VarType, Variable};
-use crate::observer::{Flow, Manipulator, Observer};
+pub use me::{EVENT_TIME_TOL, MAX_EVENT_ITERATIONS};
+
+use crate::import::{Causality, FmiError, Fmu, LoadError, Slave, Value, VarType, Variable};
 use crate::system::{NameError, SpecError};
-use schedule::{perform, Op};
+use grid::Grid;
+use schedule::Op;
 
 /// Times closer than this are the same instant [s] (communication points, time events).
 pub const TIME_EPS: f64 = 1e-9;
 
-#[derive(Clone, Copy, Debug)]
-enum Start {
-    Real(u32, f64),
-    Int(u32, i32),
-    Bool(u32, bool),
+/// A start value: every element of variable `vr`, set before initialisation; structural
+/// parameters first, in configuration mode.
+#[derive(Clone, Debug)]
+struct Start {
+    vr: u32,
+    ty: VarType,
+    values: Vec<Value>,
+    structural: bool,
 }
 
 struct Component {
@@ -47,6 +59,10 @@ struct Component {
     slave: Box<dyn Slave>,
     starts: Vec<Start>,
     me: Option<me::Me>,
+    /// the component asked to end the simulation
+    terminated: bool,
+    /// ... during a step it did not complete
+    short: bool,
 }
 
 /// A value an observer reads: a connection's (no FMI call) or any variable's.
@@ -66,11 +82,21 @@ pub struct Param {
     ty: VarType,
 }
 
-/// A Float64 input a [`Manipulator`] drives.
+/// An input a [`Manipulator`](crate::observer::Manipulator) drives (numbers and Booleans).
 #[derive(Clone, Copy, Debug)]
 pub struct Input {
     comp: usize,
     vr: u32,
+    ty: VarType,
+}
+
+/// A recorded variable of any type: every element of `vr`, `names` one per element.
+#[derive(Clone, Debug)]
+pub struct Column {
+    pub names: Vec<String>,
+    comp: usize,
+    vr: u32,
+    ty: VarType,
 }
 
 /// Why a system could not be built, or a name in it not resolved.
@@ -96,6 +122,8 @@ pub enum BuildError {
     Ambiguous(String),
     #[error("'{name}' is {what}; {why}")]
     Use { name: String, what: String, why: &'static str },
+    #[error(transparent)]
+    Value(#[from] crate::import::value::ValueError),
 }
 
 /// Why a run stopped with an error.
@@ -105,6 +133,8 @@ pub enum SimError {
     Fmi(#[from] FmiError),
     #[error("component '{component}': {solver} from t = {t0} s to {t1} s: {why}")]
     Solver { component: String, solver: &'static str, t0: f64, t1: f64, why: String },
+    #[error("component '{component}': the event iteration at t = {t} s did not converge in {iterations} updates of the discrete states")]
+    EventIteration { component: String, t: f64, iterations: usize },
 }
 
 /// How a run ended.
@@ -114,6 +144,8 @@ pub struct Outcome {
     pub points: usize,
     /// an observer stopped the run early
     pub stopped: bool,
+    /// a component asked to end the simulation
+    pub terminated: bool,
 }
 
 pub struct System {
@@ -132,8 +164,8 @@ pub struct System {
     conn_names: Vec<(String, String)>,
     /// what the master decided on the user's behalf (printed by the CLI)
     pub notes: Vec<String>,
-    h: f64,
-    samples: usize,
+    grid: Grid,
+    tolerance: Option<f64>,
     replay_allowed: bool,
     /// components read by a Var signal or set by a parameter: never replayed
     pinned: Vec<bool>,
@@ -160,8 +192,19 @@ impl Point<'_> {
         }
     }
 
+    /// Sets input `i` to `v` (rounded to its type: whole numbers, Booleans from 0 / not 0).
     pub fn set(&mut self, i: Input, v: f64) -> Result<(), FmiError> {
-        self.comps[i.comp].slave.set_real(&[i.vr], &[v])
+        let s = &mut self.comps[i.comp].slave;
+        if i.ty == VarType::Float64 {
+            return s.set_real(&[i.vr], &[v]);
+        }
+        let value = Value::from_f64(i.ty, v).map_err(|e| crate::import::arguments(s.name(), "set input", e.to_string()))?;
+        s.set_typed(i.ty, &[i.vr], &[value])
+    }
+
+    /// Every element of a recorded column.
+    pub fn read_column(&mut self, c: &Column) -> Result<Vec<Value>, FmiError> {
+        self.comps[c.comp].slave.get_typed(c.ty, &[c.vr], c.names.len())
     }
 }
 
@@ -173,18 +216,23 @@ impl System {
 
     /// Communication step [s].
     pub fn step(&self) -> f64 {
-        self.h
+        self.grid.h
     }
 
     /// Communication steps in a run.
     pub fn samples(&self) -> usize {
-        self.samples
+        self.grid.n
     }
 
-    /// Sets the length of later runs in communication steps (a recording for replay is kept
-    /// per length).
+    /// Sets the length of later runs to `n` steps from the start (a recording for replay is
+    /// kept per length).
     pub fn set_samples(&mut self, n: usize) {
-        self.samples = n;
+        self.grid = Grid::new(self.grid.start, self.grid.start + n as f64 * self.grid.h, self.grid.h);
+    }
+
+    /// Start and stop time of a run [s].
+    pub fn span(&self) -> (f64, f64) {
+        (self.grid.start, self.grid.stop)
     }
 
     /// The component names in step order.
@@ -233,14 +281,14 @@ impl System {
         Ok(p)
     }
 
-    /// A Float64 input to drive from a manipulator.
+    /// A scalar input of a number or Boolean type to drive from a manipulator.
     pub fn input(&mut self, name: &str) -> Result<Input, BuildError> {
         let (comp, v) = self.variable(name)?;
-        if v.ty != VarType::Float64 {
-            let what = format!("{:?}", v.ty);
-            return Err(BuildError::Use { name: name.into(), what, why: "only Float64 inputs can be driven from a table" });
+        if !v.ty.is_numeric() || v.size != 1 {
+            let what = format!("a {:?} variable of {} elements", v.ty, v.size);
+            return Err(BuildError::Use { name: name.into(), what, why: "a table drives scalar numbers and Booleans" });
         }
-        let i = Input { comp, vr: v.vr };
+        let i = Input { comp, vr: v.vr, ty: v.ty };
         self.pin(comp);
         Ok(i)
     }
@@ -250,13 +298,59 @@ impl System {
         let mut out = vec![];
         for ci in 0..self.comps.len() {
             let c = &self.comps[ci];
-            let vars = c.fmu.md.variables.iter().filter(|v| v.causality == crate::import::Causality::Output);
+            let vars = c.fmu.md.variables.iter().filter(|v| v.causality == Causality::Output);
             for v in vars.filter(|v| v.ty == VarType::Float64 && v.size == 1) {
                 out.push((format!("{}.{}", c.name, v.name), Signal::Var(ci, v.vr)));
             }
             self.pin(ci);
         }
         out
+    }
+
+    /// Columns to record: the variables named (any causality; "component.variable", or the
+    /// name alone in a one-component system), else every output of a number or Boolean type
+    /// of every component (Strings and Binaries are named in `notes`). Arrays give a column
+    /// per element, `A[1,2]`, sized by the structural parameters' start values.
+    pub fn columns(&mut self, names: Option<&[String]>) -> Result<Vec<Column>, BuildError> {
+        let single = self.comps.len() == 1;
+        let mut out = vec![];
+        let mut skipped = vec![];
+        let wanted: Vec<(usize, u32, String)> = match names {
+            Some(list) => list.iter().map(|n| self.variable(n).map(|(ci, v)| (ci, v.vr, v.name.clone()))).collect::<Result<_, _>>()?,
+            None => (0..self.comps.len())
+                .flat_map(|ci| {
+                    self.comps[ci]
+                        .fmu
+                        .md
+                        .variables
+                        .iter()
+                        .filter(|v| v.causality == Causality::Output)
+                        .map(move |v| (ci, v.vr, v.name.clone()))
+                })
+                .collect(),
+        };
+        for (ci, _, vname) in wanted {
+            let c = &self.comps[ci];
+            let v = c.fmu.var(&vname)?;
+            if names.is_none() && !v.ty.is_numeric() {
+                skipped.push(format!("{}.{} ({:?})", c.name, v.name, v.ty));
+                continue;
+            }
+            let dims = c.fmu.md.dims_of(v, &|vr| structural_size(&c.starts, vr));
+            let prefix = if single { String::new() } else { format!("{}.", c.name) };
+            let names = v.element_names(&dims).into_iter().map(|n| format!("{prefix}{n}")).collect();
+            out.push(Column { names, comp: ci, vr: v.vr, ty: v.ty });
+        }
+        if !skipped.is_empty() {
+            self.notes.push(format!(
+                "note: not recorded (not numbers; name them with --output-variables to record them): {}",
+                skipped.join(", ")
+            ));
+        }
+        for ci in out.iter().map(|c| c.comp).collect::<Vec<_>>() {
+            self.pin(ci);
+        }
+        Ok(out)
     }
 
     fn pin(&mut self, ci: usize) {
@@ -278,7 +372,7 @@ impl System {
     }
 
     fn replay_key(&self) -> (u64, usize) {
-        (self.h.to_bits(), self.samples)
+        (self.grid.h.to_bits(), self.grid.n)
     }
 
     /// FMI calls the master makes per communication step of a run (gets, sets and doSteps;
@@ -302,93 +396,10 @@ impl System {
     pub fn empty_call(&mut self, comp: usize) -> Result<(), FmiError> {
         self.comps[comp].slave.get_real(&[], &mut [])
     }
+}
 
-    /// Reset, start values, `params`, initialisation with initial values propagated along the
-    /// step order.
-    fn initialize(&mut self, params: &[(Param, f64)]) -> Result<(), SimError> {
-        let stop = Some(self.samples as f64 * self.h);
-        for c in &mut self.comps {
-            c.slave.reset()?;
-            for s in &c.starts {
-                match *s {
-                    Start::Real(vr, v) => c.slave.set_real(&[vr], &[v])?,
-                    Start::Int(vr, v) => c.slave.set_int(&[vr], &[v])?,
-                    Start::Bool(vr, v) => c.slave.set_bool(&[vr], &[v])?,
-                }
-            }
-        }
-        for &(p, v) in params {
-            let s = &mut self.comps[p.comp].slave;
-            match p.ty {
-                VarType::Int32 => s.set_int(&[p.vr], &[v as i32])?,
-                VarType::Boolean => s.set_bool(&[p.vr], &[v != 0.0])?,
-                _ => s.set_real(&[p.vr], &[v])?,
-            }
-        }
-        for c in &mut self.comps {
-            c.slave.enter_init(0.0, stop, None)?;
-        }
-        // Jacobi: the connections carry zeros into the first step, as in fmpy.ssp
-        self.buf.fill(0.0);
-        perform(&self.exchange, &mut self.comps, &mut self.buf, None, 0.0, self.h, true)?;
-        for c in &mut self.comps {
-            c.slave.exit_init()?;
-            if let Some(m) = c.me.as_mut() {
-                m.next_event = me::event_iteration(c.slave.as_mut())?;
-                c.slave.enter_continuous_time_mode()?;
-                c.slave.get_states(&mut m.x)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// One run from t = 0: reset, start values, `params`, initialisation, then at every
-    /// communication point the manipulator, the exchange, the observer and the step. With
-    /// `end_point` the observer also sees the stop time (no step after it).
-    pub fn simulate<O: Observer>(
-        &mut self,
-        params: &[(Param, f64)],
-        mut inputs: Option<&mut dyn Manipulator>,
-        obs: &mut O,
-        end_point: bool,
-    ) -> Result<Outcome, SimError> {
-        self.initialize(params)?;
-        let last = if end_point { self.samples } else { self.samples - 1 };
-        let w = self.replay.conns.len();
-        let replaying = self.replay_ready() && self.replay.table.len() >= (last + 1) * w;
-        let recording = !replaying && w > 0;
-        if recording {
-            self.replay.valid = None;
-            self.replay.table.clear();
-        }
-        let skip = replaying.then_some(&self.replay.sources[..]);
-        let mut out = Outcome { points: 0, stopped: false };
-        for k in 0..=last {
-            let t = k as f64 * self.h;
-            if let Some(m) = inputs.as_deref_mut() {
-                m.manipulate(k, t, &mut Point { buf: &self.buf, comps: &mut self.comps })?;
-            }
-            if replaying {
-                for (&c, &v) in self.replay.conns.iter().zip(&self.replay.table[k * w..(k + 1) * w]) {
-                    self.buf[c] = v;
-                }
-            }
-            perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.h, false)?;
-            if recording {
-                self.replay.table.extend(self.replay.conns.iter().map(|&c| self.buf[c]));
-            }
-            out.points += 1;
-            if obs.observe(k, t, &mut Point { buf: &self.buf, comps: &mut self.comps })? == Flow::Stop {
-                out.stopped = true;
-                break;
-            }
-            if k < self.samples {
-                perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.h, false)?;
-            }
-        }
-        if recording && !out.stopped {
-            self.replay.valid = Some(self.replay_key());
-        }
-        Ok(out)
-    }
+/// A structural parameter's value among a component's start values, as a size.
+fn structural_size(starts: &[Start], vr: u32) -> Option<usize> {
+    let s = starts.iter().find(|s| s.vr == vr && s.structural)?;
+    s.values.first()?.as_f64().map(|x| x as usize)
 }

@@ -2,7 +2,7 @@
 //! components it follows.
 
 use super::build::Link;
-use super::{me, BuildError, Component, SimError};
+use super::{BuildError, Component, SimError, TIME_EPS};
 
 /// One thing the master does at a communication point. The connection values live in
 /// `System::buf`, one slot per connection, the slots a `Get` fills side by side.
@@ -65,7 +65,7 @@ pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bo
 }
 
 /// Carries out `ops` at t (components marked in `skip` neither read nor advanced; no events
-/// during initialisation).
+/// during initialisation). True when a component asked to end the simulation.
 pub fn perform(
     ops: &[Op],
     comps: &mut [Component],
@@ -74,7 +74,8 @@ pub fn perform(
     t: f64,
     h: f64,
     init: bool,
-) -> Result<(), SimError> {
+) -> Result<bool, SimError> {
+    let mut ended = false;
     let skipped = |c: usize| skip.is_some_and(|s| s[c]);
     for op in ops {
         match op {
@@ -87,9 +88,9 @@ pub fn perform(
             Op::Events { comp } => {
                 let c = &mut comps[*comp];
                 if let Some(m) = c.me.as_mut().filter(|_| !init) {
-                    if m.next_event.is_some_and(|te| te <= t + super::TIME_EPS) {
-                        m.next_event = me::handle_event(c.slave.as_mut(), &mut m.x)?;
-                    }
+                    m.at_point(c.slave.as_mut(), &c.name, t)?;
+                    c.terminated |= m.terminated;
+                    ended |= m.terminated;
                 }
             }
             Op::Advance { comp } => {
@@ -97,14 +98,24 @@ pub fn perform(
                 match c.me.as_mut() {
                     None if skipped(*comp) => {}
                     None => {
-                        c.slave.do_step(t, h)?;
+                        let r = c.slave.do_step(t, h)?;
+                        if r.terminate {
+                            c.terminated = true;
+                            ended = true;
+                            // an FMU that stopped short of t + h has no values for it
+                            c.short |= r.last_time < t + h - TIME_EPS;
+                        }
                     }
-                    Some(m) => me::integrate(c.slave.as_mut(), &c.name, m, t, t + h)?,
+                    Some(m) => {
+                        m.integrate(c.slave.as_mut(), &c.name, t, t + h)?;
+                        c.terminated |= m.terminated;
+                        ended |= m.terminated;
+                    }
                 }
             }
         }
     }
-    Ok(())
+    Ok(ended)
 }
 
 /// Sets inputs `vrs` from the buffer slots `from`, gathered on the stack when few.

@@ -1,7 +1,8 @@
 //! FMI 2.0 instance on the `fmi` crate's raw bindings.
 
 use super::log::{Sink, FMI2_LOGGER};
-use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult};
+use super::value::{in_range, Value};
+use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
 use fmi::fmi2::binding as b;
 
 pub struct Inst {
@@ -13,6 +14,9 @@ pub struct Inst {
     kind: Kind,
     sink: Box<Sink>,
     states: Vec<b::fmi2FMUstate>,
+    /// the model description's counts (FMI 2.0 has no call for them)
+    n_states: usize,
+    n_event_indicators: usize,
 }
 
 // SAFETY: an instance is used by one thread at a time (the master moves, never shares, it);
@@ -29,6 +33,18 @@ impl Inst {
             identifier: id.into(),
             reason: e.to_string(),
         })?;
+        let common = super::exports!(lib; fmi2Instantiate, fmi2FreeInstance, fmi2SetupExperiment, fmi2EnterInitializationMode,
+            fmi2ExitInitializationMode, fmi2Terminate, fmi2Reset, fmi2GetReal, fmi2SetReal);
+        let own: &[(&str, bool)] = match kind {
+            Kind::CoSimulation => &super::exports!(lib; fmi2DoStep),
+            Kind::ModelExchange => &super::exports!(lib; fmi2EnterEventMode, fmi2EnterContinuousTimeMode, fmi2NewDiscreteStates,
+                fmi2CompletedIntegratorStep, fmi2SetTime, fmi2SetContinuousStates, fmi2GetContinuousStates, fmi2GetDerivatives,
+                fmi2GetNominalsOfContinuousStates, fmi2GetEventIndicators),
+        };
+        let functions = super::missing(&[&common[..], own].concat());
+        if !functions.is_empty() {
+            return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions });
+        }
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let callbacks = Box::new(b::fmi2CallbackFunctions {
@@ -50,7 +66,8 @@ impl Inst {
         if c.is_null() {
             return Err(LoadError::Instantiate { path: path.clone(), call: "fmi2Instantiate", messages: sink.all() });
         }
-        Ok(Inst { lib, c, _callbacks: callbacks, name, kind, sink, states: vec![] })
+        let (n_states, n_event_indicators) = (fmu.md.n_states, fmu.md.n_event_indicators);
+        Ok(Inst { lib, c, _callbacks: callbacks, name, kind, sink, states: vec![], n_states, n_event_indicators })
     }
 
     #[inline(always)]
@@ -85,11 +102,37 @@ impl Drop for Inst {
     fn drop(&mut self) {
         // SAFETY: the states and the instance are this library's, freed once, here.
         unsafe {
-            for s in &mut self.states {
-                self.lib.fmi2FreeFMUstate(self.c, s);
+            if self.lib.fmi2FreeFMUstate.is_ok() {
+                for s in &mut self.states {
+                    self.lib.fmi2FreeFMUstate(self.c, s);
+                }
             }
+            // checked at load: the instance exists only when this is exported
             self.lib.fmi2FreeInstance(self.c);
         }
+    }
+}
+
+impl Inst {
+    /// After a discarded step: FMI 2.0 §4.2.3, a slave that wants to end the simulation
+    /// discards the step and says so through fmi2Terminated.
+    #[cold]
+    #[inline(never)]
+    fn terminated(&mut self, t: f64) -> Option<StepResult> {
+        if self.lib.fmi2GetBooleanStatus.is_err() {
+            return None;
+        }
+        let (mut term, mut last) = (0, t);
+        // SAFETY: plain values and a place for one Boolean
+        let q = unsafe { self.lib.fmi2GetBooleanStatus(self.c, b::fmi2StatusKind_fmi2Terminated, &mut term) };
+        if q != b::fmi2Status_fmi2OK || term == 0 {
+            return None;
+        }
+        if self.lib.fmi2GetRealStatus.is_ok() {
+            // SAFETY: plain values and a place for one Real
+            unsafe { self.lib.fmi2GetRealStatus(self.c, b::fmi2StatusKind_fmi2LastSuccessfulTime, &mut last) };
+        }
+        Some(StepResult { terminate: true, last_time: last, ..Default::default() })
     }
 }
 
@@ -114,12 +157,14 @@ impl Slave for Inst {
     }
     fn get_int(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult<()> {
         self.same_len("fmi2GetInteger", vrs.len(), out.len())?;
+        super::exported(&self.lib.fmi2GetInteger, &self.name, stringify!(fmi2GetInteger))?;
         // SAFETY: both arrays hold vrs.len() elements
         let s = unsafe { self.lib.fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         self.check("fmi2GetInteger", s)
     }
     fn set_int(&mut self, vrs: &[u32], v: &[i32]) -> FmiResult<()> {
         self.same_len("fmi2SetInteger", vrs.len(), v.len())?;
+        super::exported(&self.lib.fmi2SetInteger, &self.name, stringify!(fmi2SetInteger))?;
         // SAFETY: both arrays hold vrs.len() elements
         let s = unsafe { self.lib.fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
         self.check("fmi2SetInteger", s)
@@ -127,6 +172,7 @@ impl Slave for Inst {
     fn get_bool(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult<()> {
         self.same_len("fmi2GetBoolean", vrs.len(), out.len())?;
         let mut tmp = vec![0 as b::fmi2Boolean; vrs.len()];
+        super::exported(&self.lib.fmi2GetBoolean, &self.name, stringify!(fmi2GetBoolean))?;
         // SAFETY: both arrays hold vrs.len() elements
         let s = unsafe { self.lib.fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), tmp.as_mut_ptr()) };
         self.check("fmi2GetBoolean", s)?;
@@ -138,6 +184,7 @@ impl Slave for Inst {
     fn set_bool(&mut self, vrs: &[u32], v: &[bool]) -> FmiResult<()> {
         self.same_len("fmi2SetBoolean", vrs.len(), v.len())?;
         let tmp: Vec<b::fmi2Boolean> = v.iter().map(|&x| x as b::fmi2Boolean).collect();
+        super::exported(&self.lib.fmi2SetBoolean, &self.name, stringify!(fmi2SetBoolean))?;
         // SAFETY: both arrays hold vrs.len() elements
         let s = unsafe { self.lib.fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), tmp.as_ptr()) };
         self.check("fmi2SetBoolean", s)
@@ -154,11 +201,17 @@ impl Slave for Inst {
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult<StepResult> {
         // SAFETY: plain values
         let s = unsafe { self.lib.fmi2DoStep(self.c, t, h, 1) };
+        if s == b::fmi2Status_fmi2Discard {
+            if let Some(r) = self.terminated(t) {
+                return Ok(r);
+            }
+        }
         self.check("fmi2DoStep", s)?;
         Ok(StepResult { last_time: t + h, ..Default::default() })
     }
     fn get_state(&mut self) -> FmiResult<usize> {
         let mut st: b::fmi2FMUstate = std::ptr::null_mut();
+        super::exported(&self.lib.fmi2GetFMUstate, &self.name, stringify!(fmi2GetFMUstate))?;
         // SAFETY: st is a valid place for the FMU to write its state pointer
         let s = unsafe { self.lib.fmi2GetFMUstate(self.c, &mut st) };
         self.check("fmi2GetFMUstate", s)?;
@@ -167,6 +220,7 @@ impl Slave for Inst {
     }
     fn set_state(&mut self, id: usize) -> FmiResult<()> {
         let st = self.state("fmi2SetFMUstate", id)?;
+        super::exported(&self.lib.fmi2SetFMUstate, &self.name, stringify!(fmi2SetFMUstate))?;
         // SAFETY: a state this instance created
         let s = unsafe { self.lib.fmi2SetFMUstate(self.c, st) };
         self.check("fmi2SetFMUstate", s)
@@ -174,10 +228,12 @@ impl Slave for Inst {
     fn serialize_state(&mut self, id: usize) -> FmiResult<Vec<u8>> {
         let st = self.state("fmi2SerializeFMUstate", id)?;
         let mut n = 0usize;
+        super::exported(&self.lib.fmi2SerializedFMUstateSize, &self.name, stringify!(fmi2SerializedFMUstateSize))?;
         // SAFETY: a state this instance created; n is a valid place for the size
         let s = unsafe { self.lib.fmi2SerializedFMUstateSize(self.c, st, &mut n) };
         self.check("fmi2SerializedFMUstateSize", s)?;
         let mut buf = vec![0u8; n];
+        super::exported(&self.lib.fmi2SerializeFMUstate, &self.name, stringify!(fmi2SerializeFMUstate))?;
         // SAFETY: buf holds the n bytes the FMU asked for
         let s = unsafe { self.lib.fmi2SerializeFMUstate(self.c, st, buf.as_mut_ptr() as *mut _, n) };
         self.check("fmi2SerializeFMUstate", s)?;
@@ -185,13 +241,15 @@ impl Slave for Inst {
     }
     fn deserialize_state(&mut self, bytes: &[u8]) -> FmiResult<usize> {
         let mut st: b::fmi2FMUstate = std::ptr::null_mut();
+        super::exported(&self.lib.fmi2DeSerializeFMUstate, &self.name, stringify!(fmi2DeSerializeFMUstate))?;
         // SAFETY: bytes holds bytes.len() bytes; st is a valid place for the new state
         let s = unsafe { self.lib.fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const _, bytes.len(), &mut st) };
         self.check("fmi2DeSerializeFMUstate", s)?;
         self.states.push(st);
         Ok(self.states.len() - 1)
     }
-    super::calls! {
+    // the ME functions are checked for ME instances only; a CS instance has no Me to call them
+    super::calls! { loaded:
         fn exit_init() => fmi2ExitInitializationMode();
         fn terminate() => fmi2Terminate();
         fn reset() => fmi2Reset();
@@ -237,10 +295,94 @@ impl Slave for Inst {
             return Err(super::arguments(&self.name, call, why));
         }
         let (u, k) = (unknowns.as_ptr(), knowns.as_ptr());
+        super::exported(&self.lib.fmi2GetDirectionalDerivative, &self.name, stringify!(fmi2GetDirectionalDerivative))?;
         // SAFETY: seed has knowns.len() and out unknowns.len() elements, checked above
         let s =
             unsafe { self.lib.fmi2GetDirectionalDerivative(self.c, u, unknowns.len(), k, knowns.len(), seed.as_ptr(), out.as_mut_ptr()) };
         self.check(call, s)
+    }
+    fn get_typed(&mut self, ty: VarType, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
+        self.same_len("fmi2Get*", vrs.len(), n)?;
+        match ty {
+            VarType::Float64 => {
+                let mut b = vec![0.0; n];
+                self.get_real(vrs, &mut b)?;
+                Ok(b.into_iter().map(Value::Float).collect())
+            }
+            VarType::Int32 | VarType::Enumeration => {
+                let mut b = vec![0; n];
+                self.get_int(vrs, &mut b)?;
+                Ok(b.into_iter().map(|x| Value::Int(x as i64)).collect())
+            }
+            VarType::Boolean => {
+                let mut b = vec![false; n];
+                self.get_bool(vrs, &mut b)?;
+                Ok(b.into_iter().map(Value::Bool).collect())
+            }
+            VarType::String => {
+                let mut ptrs: Vec<b::fmi2String> = vec![std::ptr::null(); n];
+                super::exported(&self.lib.fmi2GetString, &self.name, stringify!(fmi2GetString))?;
+                // SAFETY: ptrs has room for n pointers; the FMU keeps the strings valid until its next call
+                let s = unsafe { self.lib.fmi2GetString(self.c, vrs.as_ptr(), n, ptrs.as_mut_ptr()) };
+                self.check("fmi2GetString", s)?;
+                // SAFETY: each pointer is null or a NUL-terminated string the FMU just returned
+                Ok(ptrs.into_iter().map(|p| Value::Str(unsafe { super::c_text(p) })).collect())
+            }
+            other => Err(super::arguments(&self.name, "fmi2Get*", format!("FMI 2.0 has no {other:?} variables"))),
+        }
+    }
+    fn set_typed(&mut self, ty: VarType, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
+        let refuse = |call, why: String| super::arguments(&self.name, call, why);
+        match ty {
+            VarType::Float64 => {
+                let f = values
+                    .iter()
+                    .map(|v| v.as_f64().ok_or_else(|| refuse("fmi2SetReal", format!("{v:?} is not a number"))))
+                    .collect::<FmiResult<Vec<_>>>()?;
+                self.set_real(vrs, &f)
+            }
+            VarType::Int32 | VarType::Enumeration => {
+                let ints = values
+                    .iter()
+                    .map(|v| in_range(v, i32::MIN as i128, i32::MAX as i128, "an Integer").map(|x| x as i32))
+                    .collect::<Result<Vec<_>, _>>();
+                self.set_int(vrs, &ints.map_err(|e| refuse("fmi2SetInteger", e.to_string()))?)
+            }
+            VarType::Boolean => {
+                let b: Vec<bool> = values.iter().map(|v| v.as_f64().is_some_and(|x| x != 0.0)).collect();
+                self.set_bool(vrs, &b)
+            }
+            VarType::String => {
+                self.same_len("fmi2SetString", vrs.len(), values.len())?;
+                let owned = values
+                    .iter()
+                    .map(|v| match v {
+                        Value::Str(s) => {
+                            std::ffi::CString::new(s.as_str()).map_err(|_| refuse("fmi2SetString", format!("{s:?} contains a NUL")))
+                        }
+                        other => Err(refuse("fmi2SetString", format!("{other:?} is not text"))),
+                    })
+                    .collect::<FmiResult<Vec<_>>>()?;
+                let ptrs: Vec<b::fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+                super::exported(&self.lib.fmi2SetString, &self.name, stringify!(fmi2SetString))?;
+                // SAFETY: ptrs point to the NUL-terminated strings in owned, alive for the call
+                let s = unsafe { self.lib.fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
+                self.check("fmi2SetString", s)
+            }
+            other => Err(refuse("fmi2Set*", format!("FMI 2.0 has no {other:?} variables"))),
+        }
+    }
+    fn enter_configuration_mode(&mut self) -> FmiResult<()> {
+        Err(super::arguments(&self.name, "fmi3EnterConfigurationMode", "FMI 2.0 has no structural parameters".into()))
+    }
+    fn exit_configuration_mode(&mut self) -> FmiResult<()> {
+        Err(super::arguments(&self.name, "fmi3ExitConfigurationMode", "FMI 2.0 has no structural parameters".into()))
+    }
+    fn number_of_states(&mut self) -> FmiResult<usize> {
+        Ok(self.n_states)
+    }
+    fn number_of_event_indicators(&mut self) -> FmiResult<usize> {
+        Ok(self.n_event_indicators)
     }
     fn messages(&self) -> Vec<String> {
         self.sink.all()

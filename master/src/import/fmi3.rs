@@ -2,7 +2,8 @@
 //! calls); log messages come to our callback with the sink as instance environment.
 
 use super::log::{Sink, FMI3_LOGGER};
-use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult};
+use super::value::{in_range, int_range, Value};
+use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
 use fmi::fmi3::binding as b;
 
 pub struct Inst {
@@ -28,6 +29,18 @@ impl Inst {
             identifier: id.into(),
             reason: e.to_string(),
         })?;
+        let common = super::exports!(lib; fmi3FreeInstance, fmi3EnterInitializationMode, fmi3ExitInitializationMode, fmi3Terminate, fmi3Reset, fmi3GetFloat64, fmi3SetFloat64);
+        let own: &[(&str, bool)] = match kind {
+            Kind::CoSimulation => &super::exports!(lib; fmi3InstantiateCoSimulation, fmi3DoStep),
+            Kind::ModelExchange => &super::exports!(lib; fmi3InstantiateModelExchange, fmi3EnterEventMode, fmi3EnterContinuousTimeMode,
+                fmi3UpdateDiscreteStates, fmi3CompletedIntegratorStep, fmi3SetTime, fmi3SetContinuousStates, fmi3GetContinuousStates,
+                fmi3GetContinuousStateDerivatives, fmi3GetNominalsOfContinuousStates, fmi3GetEventIndicators,
+                fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators),
+        };
+        let functions = super::missing(&[&common[..], own].concat());
+        if !functions.is_empty() {
+            return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions });
+        }
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let env = sink.env();
@@ -63,6 +76,10 @@ impl Inst {
         super::checked(s == b::fmi3Status_fmi3OK || s == b::fmi3Status_fmi3Warning, &self.name, &self.sink, call, s as i32)
     }
 
+    fn refuse(&self, call: &'static str, why: String) -> super::FmiError {
+        super::arguments(&self.name, call, why)
+    }
+
     fn state(&self, call: &'static str, id: usize) -> FmiResult<b::fmi3FMUState> {
         self.states.get(id).copied().ok_or_else(|| super::arguments(&self.name, call, format!("no FMU state {id}")))
     }
@@ -72,9 +89,12 @@ impl Drop for Inst {
     fn drop(&mut self) {
         // SAFETY: the states and the instance are this library's, freed once, here.
         unsafe {
-            for s in &mut self.states {
-                self.lib.fmi3FreeFMUState(self.c, s);
+            if self.lib.fmi3FreeFMUState.is_ok() {
+                for s in &mut self.states {
+                    self.lib.fmi3FreeFMUState(self.c, s);
+                }
             }
+            // checked at load: the instance exists only when this is exported
             self.lib.fmi3FreeInstance(self.c);
         }
     }
@@ -88,11 +108,14 @@ impl Slave for Inst {
         self.kind
     }
     super::calls! {
-        fn get_real(vrs: &[u32], out: &mut [f64]) => fmi3GetFloat64(vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len());
-        fn set_real(vrs: &[u32], v: &[f64]) => fmi3SetFloat64(vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len());
         fn get_int(vrs: &[u32], out: &mut [i32]) => fmi3GetInt32(vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len());
         fn set_int(vrs: &[u32], v: &[i32]) => fmi3SetInt32(vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len());
         fn set_bool(vrs: &[u32], v: &[bool]) => fmi3SetBoolean(vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len());
+    }
+    // the ME functions are checked for ME instances only; a CS instance has no Me to call them
+    super::calls! { loaded:
+        fn get_real(vrs: &[u32], out: &mut [f64]) => fmi3GetFloat64(vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len());
+        fn set_real(vrs: &[u32], v: &[f64]) => fmi3SetFloat64(vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len());
         fn exit_init() => fmi3ExitInitializationMode();
         fn terminate() => fmi3Terminate();
         fn reset() => fmi3Reset();
@@ -108,6 +131,7 @@ impl Slave for Inst {
     fn get_bool(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult<()> {
         // read as bytes: an FMU that writes 2 for true must not make a Rust bool invalid
         let mut tmp = vec![0u8; out.len()];
+        super::exported(&self.lib.fmi3GetBoolean, &self.name, stringify!(fmi3GetBoolean))?;
         // SAFETY: tmp holds out.len() one-byte values, the size of fmi3Boolean
         let s = unsafe { self.lib.fmi3GetBoolean(self.c, vrs.as_ptr(), vrs.len(), tmp.as_mut_ptr() as *mut b::fmi3Boolean, tmp.len()) };
         self.check("fmi3GetBoolean", s)?;
@@ -132,6 +156,7 @@ impl Slave for Inst {
     }
     fn get_state(&mut self) -> FmiResult<usize> {
         let mut st: b::fmi3FMUState = std::ptr::null_mut();
+        super::exported(&self.lib.fmi3GetFMUState, &self.name, stringify!(fmi3GetFMUState))?;
         // SAFETY: st is a valid place for the FMU to write its state pointer
         let s = unsafe { self.lib.fmi3GetFMUState(self.c, &mut st) };
         self.check("fmi3GetFMUState", s)?;
@@ -140,6 +165,7 @@ impl Slave for Inst {
     }
     fn set_state(&mut self, id: usize) -> FmiResult<()> {
         let st = self.state("fmi3SetFMUState", id)?;
+        super::exported(&self.lib.fmi3SetFMUState, &self.name, stringify!(fmi3SetFMUState))?;
         // SAFETY: a state this instance created
         let s = unsafe { self.lib.fmi3SetFMUState(self.c, st) };
         self.check("fmi3SetFMUState", s)
@@ -147,10 +173,12 @@ impl Slave for Inst {
     fn serialize_state(&mut self, id: usize) -> FmiResult<Vec<u8>> {
         let st = self.state("fmi3SerializeFMUState", id)?;
         let mut n = 0usize;
+        super::exported(&self.lib.fmi3SerializedFMUStateSize, &self.name, stringify!(fmi3SerializedFMUStateSize))?;
         // SAFETY: a state this instance created; n is a valid place for the size
         let s = unsafe { self.lib.fmi3SerializedFMUStateSize(self.c, st, &mut n) };
         self.check("fmi3SerializedFMUStateSize", s)?;
         let mut buf = vec![0u8; n];
+        super::exported(&self.lib.fmi3SerializeFMUState, &self.name, stringify!(fmi3SerializeFMUState))?;
         // SAFETY: buf holds the n bytes the FMU asked for
         let s = unsafe { self.lib.fmi3SerializeFMUState(self.c, st, buf.as_mut_ptr(), n) };
         self.check("fmi3SerializeFMUState", s)?;
@@ -158,6 +186,7 @@ impl Slave for Inst {
     }
     fn deserialize_state(&mut self, bytes: &[u8]) -> FmiResult<usize> {
         let mut st: b::fmi3FMUState = std::ptr::null_mut();
+        super::exported(&self.lib.fmi3DeserializeFMUState, &self.name, stringify!(fmi3DeserializeFMUState))?;
         // SAFETY: bytes holds bytes.len() bytes; st is a valid place for the new state
         let s = unsafe { self.lib.fmi3DeserializeFMUState(self.c, bytes.as_ptr(), bytes.len(), &mut st) };
         self.check("fmi3DeserializeFMUState", s)?;
@@ -189,13 +218,168 @@ impl Slave for Inst {
     }
     fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64]) -> FmiResult<()> {
         let (u, k) = ((unknowns.as_ptr(), unknowns.len()), (knowns.as_ptr(), knowns.len()));
+        super::exported(&self.lib.fmi3GetDirectionalDerivative, &self.name, "fmi3GetDirectionalDerivative")?;
         // SAFETY: every array is passed with its own length, which FMI 3.0 takes separately
         let s = unsafe {
             self.lib.fmi3GetDirectionalDerivative(self.c, u.0, u.1, k.0, k.1, seed.as_ptr(), seed.len(), out.as_mut_ptr(), out.len())
         };
         self.check("fmi3GetDirectionalDerivative", s)
     }
+    fn get_typed(&mut self, ty: VarType, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
+        /// A numeric getter into a buffer of its C type, each value wrapped as a `Value`.
+        macro_rules! get {
+            ($f:ident, $t:ty, $wrap:expr) => {{
+                let mut buf = vec![<$t>::default(); n];
+                super::exported(&self.lib.$f, &self.name, stringify!($f))?;
+                // SAFETY: buf has room for the n values asked for; vrs holds vrs.len() references
+                let s = unsafe { self.lib.$f(self.c, vrs.as_ptr(), vrs.len(), buf.as_mut_ptr(), n) };
+                self.check(stringify!($f), s)?;
+                Ok(buf.into_iter().map($wrap).collect())
+            }};
+        }
+        match ty {
+            VarType::Float64 => get!(fmi3GetFloat64, f64, Value::Float),
+            VarType::Float32 => get!(fmi3GetFloat32, f32, |x| Value::Float(x as f64)),
+            VarType::Int8 => get!(fmi3GetInt8, i8, |x| Value::Int(x as i64)),
+            VarType::Int16 => get!(fmi3GetInt16, i16, |x| Value::Int(x as i64)),
+            VarType::Int32 => get!(fmi3GetInt32, i32, |x| Value::Int(x as i64)),
+            VarType::Int64 | VarType::Enumeration => get!(fmi3GetInt64, i64, Value::Int),
+            VarType::UInt8 => get!(fmi3GetUInt8, u8, |x| Value::UInt(x as u64)),
+            VarType::UInt16 => get!(fmi3GetUInt16, u16, |x| Value::UInt(x as u64)),
+            VarType::UInt32 => get!(fmi3GetUInt32, u32, |x| Value::UInt(x as u64)),
+            VarType::UInt64 => get!(fmi3GetUInt64, u64, Value::UInt),
+            VarType::Boolean => {
+                let mut b = vec![false; n];
+                self.get_bool(vrs, &mut b)?;
+                Ok(b.into_iter().map(Value::Bool).collect())
+            }
+            VarType::String => self.get_strings(vrs, n),
+            VarType::Binary => self.get_binaries(vrs, n),
+            VarType::Clock => Err(self.refuse("fmi3GetClock", "clocks are not read by this master".into())),
+        }
+    }
+    fn set_typed(&mut self, ty: VarType, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
+        /// A numeric setter from the values converted to its C type, each checked to fit.
+        macro_rules! set {
+            ($f:ident, $t:ty) => {{
+                let (lo, hi, want) = int_range(ty).expect("an integer type");
+                let buf = values
+                    .iter()
+                    .map(|v| in_range(v, lo, hi, want).map(|x| x as $t))
+                    .collect::<Result<Vec<$t>, _>>()
+                    .map_err(|e| self.refuse(stringify!($f), e.to_string()))?;
+                super::exported(&self.lib.$f, &self.name, stringify!($f))?;
+                // SAFETY: buf holds the values, vrs the references, each with its own length
+                let s = unsafe { self.lib.$f(self.c, vrs.as_ptr(), vrs.len(), buf.as_ptr(), buf.len()) };
+                self.check(stringify!($f), s)
+            }};
+        }
+        let floats = || {
+            values
+                .iter()
+                .map(|v| v.as_f64().ok_or_else(|| self.refuse("fmi3SetFloat64", format!("{v:?} is not a number"))))
+                .collect::<FmiResult<Vec<f64>>>()
+        };
+        match ty {
+            VarType::Float64 => self.set_real(vrs, &floats()?),
+            VarType::Float32 => {
+                let buf: Vec<f32> = floats()?.into_iter().map(|x| x as f32).collect();
+                super::exported(&self.lib.fmi3SetFloat32, &self.name, stringify!(fmi3SetFloat32))?;
+                // SAFETY: buf holds the values, vrs the references, each with its own length
+                let s = unsafe { self.lib.fmi3SetFloat32(self.c, vrs.as_ptr(), vrs.len(), buf.as_ptr(), buf.len()) };
+                self.check("fmi3SetFloat32", s)
+            }
+            VarType::Int8 => set!(fmi3SetInt8, i8),
+            VarType::Int16 => set!(fmi3SetInt16, i16),
+            VarType::Int32 => set!(fmi3SetInt32, i32),
+            VarType::Int64 | VarType::Enumeration => set!(fmi3SetInt64, i64),
+            VarType::UInt8 => set!(fmi3SetUInt8, u8),
+            VarType::UInt16 => set!(fmi3SetUInt16, u16),
+            VarType::UInt32 => set!(fmi3SetUInt32, u32),
+            VarType::UInt64 => set!(fmi3SetUInt64, u64),
+            VarType::Boolean => {
+                let b: Vec<bool> = values.iter().map(|v| v.as_f64().is_some_and(|x| x != 0.0)).collect();
+                self.set_bool(vrs, &b)
+            }
+            VarType::String => self.set_strings(vrs, values),
+            VarType::Binary => self.set_binaries(vrs, values),
+            VarType::Clock => Err(self.refuse("fmi3SetClock", "clocks are not set by this master".into())),
+        }
+    }
+    super::calls! {
+        fn enter_configuration_mode() => fmi3EnterConfigurationMode();
+        fn exit_configuration_mode() => fmi3ExitConfigurationMode();
+    }
+    fn number_of_states(&mut self) -> FmiResult<usize> {
+        let mut n = 0;
+        // SAFETY: n is a valid place for the count
+        let s = unsafe { self.lib.fmi3GetNumberOfContinuousStates(self.c, &mut n) };
+        self.check("fmi3GetNumberOfContinuousStates", s).map(|_| n)
+    }
+    fn number_of_event_indicators(&mut self) -> FmiResult<usize> {
+        let mut n = 0;
+        // SAFETY: n is a valid place for the count
+        let s = unsafe { self.lib.fmi3GetNumberOfEventIndicators(self.c, &mut n) };
+        self.check("fmi3GetNumberOfEventIndicators", s).map(|_| n)
+    }
     fn messages(&self) -> Vec<String> {
         self.sink.all()
+    }
+}
+
+impl Inst {
+    fn get_strings(&mut self, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
+        let mut ptrs: Vec<b::fmi3String> = vec![std::ptr::null(); n];
+        super::exported(&self.lib.fmi3GetString, &self.name, stringify!(fmi3GetString))?;
+        // SAFETY: ptrs has room for n pointers; the FMU keeps the strings valid until its next call
+        let s = unsafe { self.lib.fmi3GetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr(), n) };
+        self.check("fmi3GetString", s)?;
+        // SAFETY: each pointer is null or a NUL-terminated string the FMU just returned
+        Ok(ptrs.into_iter().map(|p| Value::Str(unsafe { super::c_text(p) })).collect())
+    }
+    fn set_strings(&mut self, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
+        let owned = values
+            .iter()
+            .map(|v| match v {
+                Value::Str(s) => {
+                    std::ffi::CString::new(s.as_str()).map_err(|_| self.refuse("fmi3SetString", format!("{s:?} contains a NUL")))
+                }
+                other => Err(self.refuse("fmi3SetString", format!("{other:?} is not text"))),
+            })
+            .collect::<FmiResult<Vec<_>>>()?;
+        let ptrs: Vec<b::fmi3String> = owned.iter().map(|c| c.as_ptr()).collect();
+        super::exported(&self.lib.fmi3SetString, &self.name, stringify!(fmi3SetString))?;
+        // SAFETY: ptrs point to the NUL-terminated strings in owned, alive for the call
+        let s = unsafe { self.lib.fmi3SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr(), ptrs.len()) };
+        self.check("fmi3SetString", s)
+    }
+    fn get_binaries(&mut self, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
+        let (mut sizes, mut ptrs): (Vec<usize>, Vec<b::fmi3Binary>) = (vec![0; n], vec![std::ptr::null(); n]);
+        super::exported(&self.lib.fmi3GetBinary, &self.name, stringify!(fmi3GetBinary))?;
+        // SAFETY: sizes and ptrs have room for n entries; the FMU keeps the bytes valid until its next call
+        let s = unsafe { self.lib.fmi3GetBinary(self.c, vrs.as_ptr(), vrs.len(), sizes.as_mut_ptr(), ptrs.as_mut_ptr(), n) };
+        self.check("fmi3GetBinary", s)?;
+        let bytes = |(p, n): (b::fmi3Binary, usize)| {
+            if p.is_null() {
+                return vec![];
+            }
+            // SAFETY: the pointer holds the size the FMU reported beside it
+            unsafe { std::slice::from_raw_parts(p, n) }.to_vec()
+        };
+        Ok(ptrs.into_iter().zip(sizes).map(|x| Value::Bytes(bytes(x))).collect())
+    }
+    fn set_binaries(&mut self, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
+        let bufs = values
+            .iter()
+            .map(|v| match v {
+                Value::Bytes(b) => Ok(b.as_slice()),
+                other => Err(self.refuse("fmi3SetBinary", format!("{other:?} is not bytes"))),
+            })
+            .collect::<FmiResult<Vec<&[u8]>>>()?;
+        let (sizes, ptrs): (Vec<usize>, Vec<b::fmi3Binary>) = bufs.iter().map(|b| (b.len(), b.as_ptr())).unzip();
+        super::exported(&self.lib.fmi3SetBinary, &self.name, stringify!(fmi3SetBinary))?;
+        // SAFETY: each pointer holds the size beside it; all live for the call
+        let s = unsafe { self.lib.fmi3SetBinary(self.c, vrs.as_ptr(), vrs.len(), sizes.as_ptr(), ptrs.as_ptr(), ptrs.len()) };
+        self.check("fmi3SetBinary", s)
     }
 }

@@ -1,4 +1,8 @@
-//! The parts of `modelDescription.xml` (FMI 2.0 or 3.0) the master needs, read with quick-xml.
+//! The parts of `modelDescription.xml` (FMI 2.0 or 3.0) the master needs, read with quick-xml:
+//! the interfaces, the default experiment, every variable with its type, causality,
+//! variability, unit (its own or its declared type's), start value, array dimensions and
+//! aliases, and the model structure (outputs and their dependencies, state derivatives,
+//! event indicators).
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -50,6 +54,11 @@ impl VarType {
             (3, "Clock") => Clock,
             _ => return None,
         })
+    }
+
+    /// A number the master reads and writes as one (every type but String, Binary, Clock).
+    pub fn is_numeric(self) -> bool {
+        !matches!(self, VarType::String | VarType::Binary | VarType::Clock)
     }
 }
 
@@ -139,6 +148,13 @@ impl std::fmt::Display for Variability {
     }
 }
 
+/// One dimension of an FMI 3.0 array: a fixed size, or the value of a structural parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dim {
+    Fixed(usize),
+    Parameter(u32),
+}
+
 #[derive(Clone, Debug)]
 pub struct Variable {
     pub name: String,
@@ -149,8 +165,44 @@ pub struct Variable {
     pub unit: Option<String>,
     pub start: Option<String>,
     pub description: String,
-    /// number of elements (FMI 3.0 arrays), 1 for scalars
+    /// FMI 3.0 array dimensions (empty for scalars)
+    pub dims: Vec<Dim>,
+    /// number of elements with the structural parameters at their start values
     pub size: usize,
+    /// the value reference of the state this variable is the derivative of
+    pub derivative_of: Option<u32>,
+    /// the variable this one is an alias of (FMI 3.0 `<Alias>`): same value reference
+    pub alias_of: Option<String>,
+}
+
+impl Variable {
+    /// The element names of an array variable (`A[1,2]`, row-major, 1-based) for sizes `dims`;
+    /// the variable's own name for a scalar.
+    pub fn element_names(&self, dims: &[usize]) -> Vec<String> {
+        if dims.is_empty() {
+            return vec![self.name.clone()];
+        }
+        let total: usize = dims.iter().product();
+        (0..total)
+            .map(|mut k| {
+                let mut idx = vec![0; dims.len()];
+                for (i, &d) in dims.iter().enumerate().rev() {
+                    idx[i] = k % d.max(1) + 1;
+                    k /= d.max(1);
+                }
+                format!("{}[{}]", self.name, idx.iter().map(usize::to_string).collect::<Vec<_>>().join(","))
+            })
+            .collect()
+    }
+}
+
+/// The default experiment, as the model description gives it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Experiment {
+    pub start: Option<f64>,
+    pub stop: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step: Option<f64>,
 }
 
 /// Why a model description could not be read.
@@ -168,12 +220,14 @@ pub enum MdError {
     Missing { element: String, attribute: &'static str },
     #[error("<{element}> {attribute} = '{value}' is not valid")]
     Bad { element: String, attribute: &'static str, value: String },
-    #[error("{variable}: <Dimension> without a numeric start (structural parameters are not supported)")]
+    #[error("{variable}: <Dimension> needs a start or a valueReference")]
     Dimension { variable: String },
-    #[error("<Outputs> names variable index {0}, which does not exist")]
-    Index(usize),
+    #[error("{0} names variable index {1}, which does not exist")]
+    Index(&'static str, usize),
     #[error("the model description declares neither CoSimulation nor ModelExchange")]
     NoInterface,
+    #[error("this FMU supports only FMI 3.0 Scheduled Execution (clocks), which this master does not run; it needs Co-Simulation or Model Exchange")]
+    ScheduledExecutionOnly,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -184,11 +238,17 @@ pub struct ModelDescription {
     pub cs_identifier: Option<String>,
     pub me_identifier: Option<String>,
     pub can_get_set_state: bool,
+    /// ME: the FMU needs completedIntegratorStep after every integrator step
+    pub needs_completed_integrator_step: bool,
     pub variables: Vec<Variable>,
+    /// value references of the state derivatives, in the model structure's order
+    pub derivatives: Vec<u32>,
+    /// value references of the event indicators (FMI 3.0; FMI 2.0 has only their number)
+    pub event_indicator_vrs: Vec<u32>,
+    /// continuous states and event indicators with the structural parameters at their start
     pub n_states: usize,
     pub n_event_indicators: usize,
-    pub default_stop: Option<f64>,
-    pub default_step: Option<f64>,
+    pub experiment: Experiment,
     /// Per output value reference: the value references it depends on directly (`None`:
     /// not declared, which means "depends on everything").
     pub output_deps: Vec<(u32, Option<Vec<u32>>)>,
@@ -225,6 +285,19 @@ impl Attrs {
         let v = self.need(k)?;
         v.parse().map_err(|_| MdError::Bad { element: self.element.clone(), attribute: k, value: v })
     }
+
+    fn number(&self, k: &str) -> Option<f64> {
+        self.get(k).and_then(|s| s.trim().parse().ok())
+    }
+}
+
+/// FMI 2.0 index-based references, resolved to value references once every variable is read.
+#[derive(Default)]
+struct Fmi2Refs {
+    outputs: Vec<(usize, Option<Vec<usize>>)>,
+    derivatives: Vec<usize>,
+    /// (variable position, index of the state it is the derivative of)
+    derivative_of: Vec<(usize, usize)>,
 }
 
 /// What the reader is inside of.
@@ -233,11 +306,17 @@ struct Parse {
     md: ModelDescription,
     current: Option<Variable>,
     in_structure: bool,
+    in_variables: bool,
     section: String,
-    /// FMI 2.0 names outputs and dependencies by 1-based ScalarVariable index
-    fmi2_outputs: Vec<(usize, Option<Vec<usize>>)>,
-    fmi2_derivatives: usize,
+    /// the type definition being read (FMI 2.0 `<SimpleType>`) and the units by type name
+    simple_type: Option<String>,
+    type_units: HashMap<String, String>,
+    declared: Vec<Option<String>>,
+    /// the FMI 3.0 aliases of the variable being read, pushed after it
+    aliases: Vec<Variable>,
+    fmi2: Fmi2Refs,
     saw_root: bool,
+    scheduled_execution: bool,
 }
 
 impl ModelDescription {
@@ -265,6 +344,11 @@ impl ModelDescription {
         self.variables.iter().find(|v| v.name == name)
     }
 
+    /// The (first) variable with value reference `vr`.
+    pub fn by_vr(&self, vr: u32) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.vr == vr && v.alias_of.is_none())
+    }
+
     /// Does output `vr` depend directly on an input (an algebraic path through the FMU)?
     /// `Some(true/false)` when the model structure says so, `None` when it does not say.
     pub fn feedthrough(&self, vr: u32) -> Option<bool> {
@@ -275,64 +359,121 @@ impl ModelDescription {
             _ => None,
         }
     }
+
+    /// The sizes of `v`'s dimensions when structural parameter `vr` has value `param(vr)`.
+    pub fn dims_of(&self, v: &Variable, param: &dyn Fn(u32) -> Option<usize>) -> Vec<usize> {
+        v.dims
+            .iter()
+            .map(|d| match *d {
+                Dim::Fixed(n) => n,
+                Dim::Parameter(vr) => param(vr).or_else(|| self.start_size(vr)).unwrap_or(1),
+            })
+            .collect()
+    }
+
+    /// A structural parameter's start value as a size.
+    fn start_size(&self, vr: u32) -> Option<usize> {
+        self.by_vr(vr)?.start.as_ref()?.trim().parse().ok()
+    }
 }
 
 impl Parse {
     fn start(&mut self, e: &BytesStart, empty: bool) -> Result<(), MdError> {
         let a = Attrs::read(e)?;
-        let v3 = self.md.fmi_version == 3;
         match a.element.as_str() {
             "fmiModelDescription" => self.root(&a)?,
             "CoSimulation" | "ModelExchange" => self.interface(&a)?,
+            "ScheduledExecution" => self.scheduled_execution = true,
             "DefaultExperiment" => {
-                self.md.default_stop = a.get("stopTime").and_then(|s| s.parse().ok());
-                self.md.default_step = a.get("stepSize").and_then(|s| s.parse().ok());
+                let x = &mut self.md.experiment;
+                (x.start, x.stop, x.tolerance, x.step) =
+                    (a.number("startTime"), a.number("stopTime"), a.number("tolerance"), a.number("stepSize"));
             }
+            "ModelVariables" => self.in_variables = true,
             "ModelStructure" => self.in_structure = true,
-            "Outputs" | "Derivatives" | "InitialUnknowns" if self.in_structure => self.section = a.element.clone(),
-            "Unknown" if self.in_structure && self.section == "Outputs" => {
-                let idx: usize = a.parsed("index")?;
-                self.fmi2_outputs.push((idx, deps(&a)));
-            }
-            "Unknown" if self.in_structure && self.section == "Derivatives" => self.fmi2_derivatives += 1,
-            "Output" if self.in_structure => {
-                let vr: u32 = a.parsed("valueReference")?;
-                self.md.output_deps.push((vr, deps(&a)));
-            }
-            "ContinuousStateDerivative" if self.in_structure => self.md.n_states += 1,
-            "EventIndicator" if self.in_structure => self.md.n_event_indicators += 1,
+            "SimpleType" => self.simple_type = a.get("name"),
+            name if self.in_structure => self.structure(name, &a)?,
             "ScalarVariable" => {
                 self.current = Some(variable(&a)?);
+                self.declared.push(None);
                 if empty {
                     self.push_current();
                 }
             }
             "Dimension" => {
                 if let Some(v) = self.current.as_mut() {
-                    let d: usize =
-                        a.get("start").and_then(|s| s.parse().ok()).ok_or_else(|| MdError::Dimension { variable: v.name.clone() })?;
-                    v.size *= d;
+                    let d = match (a.get("start").and_then(|s| s.parse().ok()), a.get("valueReference").and_then(|s| s.parse().ok())) {
+                        (Some(n), _) => Dim::Fixed(n),
+                        (None, Some(vr)) => Dim::Parameter(vr),
+                        _ => return Err(MdError::Dimension { variable: v.name.clone() }),
+                    };
+                    v.dims.push(d);
                 }
             }
-            n if !v3 => {
-                if let (Some(v), Some(ty)) = (self.current.as_mut(), VarType::from_element(n, 2)) {
-                    v.ty = ty;
-                    v.unit = a.get("unit");
-                    v.start = a.get("start");
+            "Alias" if self.md.fmi_version == 3 => {
+                if let Some(v) = &self.current {
+                    let alias = Variable { name: a.need("name")?, alias_of: Some(v.name.clone()), ..v.clone() };
+                    self.aliases.push(alias);
                 }
             }
-            n if !self.in_structure => {
-                if let Some(ty) = VarType::from_element(n, 3) {
-                    let mut v = variable(&a)?;
-                    v.ty = ty;
-                    v.unit = a.get("unit");
-                    v.start = a.get("start");
-                    self.current = Some(v);
-                    if empty {
-                        self.push_current();
-                    }
+            n => self.type_element(n, &a, empty)?,
+        }
+        Ok(())
+    }
+
+    /// A type element: FMI 2.0's inside `<ScalarVariable>` or `<SimpleType>`, FMI 3.0's
+    /// variables or type definitions (`Float64Type`).
+    fn type_element(&mut self, n: &str, a: &Attrs, empty: bool) -> Result<(), MdError> {
+        if let Some(t) = n.strip_suffix("Type").filter(|_| self.md.fmi_version == 3) {
+            if VarType::from_element(t, 3).is_some() {
+                if let (Some(name), Some(unit)) = (a.get("name"), a.get("unit")) {
+                    self.type_units.insert(name, unit);
                 }
             }
+            return Ok(());
+        }
+        let Some(ty) = VarType::from_element(n, self.md.fmi_version) else { return Ok(()) };
+        if self.md.fmi_version == 2 {
+            if let Some(t) = self.simple_type.as_ref().filter(|_| self.current.is_none()) {
+                if let Some(unit) = a.get("unit") {
+                    self.type_units.insert(t.clone(), unit);
+                }
+                return Ok(());
+            }
+            if let Some(v) = self.current.as_mut() {
+                (v.ty, v.unit, v.start) = (ty, a.get("unit"), a.get("start"));
+                if let Some(d) = a.get("derivative").and_then(|s| s.parse().ok()) {
+                    self.fmi2.derivative_of.push((self.md.variables.len(), d));
+                }
+                *self.declared.last_mut().expect("pushed with the variable") = a.get("declaredType");
+            }
+            return Ok(());
+        }
+        if !self.in_variables {
+            return Ok(());
+        }
+        let mut v = variable(a)?;
+        (v.ty, v.unit, v.start) = (ty, a.get("unit"), a.get("start"));
+        v.derivative_of = a.get("derivative").and_then(|s| s.parse().ok());
+        self.current = Some(v);
+        self.declared.push(a.get("declaredType"));
+        if empty {
+            self.push_current();
+        }
+        Ok(())
+    }
+
+    fn structure(&mut self, name: &str, a: &Attrs) -> Result<(), MdError> {
+        match name {
+            "Outputs" | "Derivatives" | "InitialUnknowns" | "DiscreteStates" => self.section = name.into(),
+            "Unknown" if self.section == "Outputs" => self.fmi2.outputs.push((a.parsed("index")?, deps(a))),
+            "Unknown" if self.section == "Derivatives" => self.fmi2.derivatives.push(a.parsed("index")?),
+            "Output" => {
+                let vr: u32 = a.parsed("valueReference")?;
+                self.md.output_deps.push((vr, deps(a)));
+            }
+            "ContinuousStateDerivative" => self.md.derivatives.push(a.parsed("valueReference")?),
+            "EventIndicator" => self.md.event_indicator_vrs.push(a.parsed("valueReference")?),
             _ => {}
         }
         Ok(())
@@ -366,6 +507,9 @@ impl Parse {
             self.md.cs_identifier = Some(id);
         } else {
             self.md.me_identifier = Some(id);
+            let flag = |k: &str| a.get(k).as_deref() == Some("true");
+            self.md.needs_completed_integrator_step =
+                if self.md.fmi_version == 2 { !flag("completedIntegratorStepNotNeeded") } else { flag("needsCompletedIntegratorStep") };
         }
         self.md.can_get_set_state |= a.get(key).as_deref() == Some("true");
         Ok(())
@@ -373,17 +517,30 @@ impl Parse {
 
     fn end(&mut self, name: &str) {
         let v3_type = self.md.fmi_version == 3 && VarType::from_element(name, 3).is_some();
-        if name == "ScalarVariable" || (v3_type && !self.in_structure) {
+        if name == "ScalarVariable" || (v3_type && self.in_variables && !self.in_structure) {
             self.push_current();
         }
-        if name == "ModelStructure" {
-            self.in_structure = false;
+        match name {
+            "ModelStructure" => self.in_structure = false,
+            "ModelVariables" => self.in_variables = false,
+            "SimpleType" => self.simple_type = None,
+            _ => {}
         }
     }
 
     fn push_current(&mut self) {
         if let Some(v) = self.current.take() {
             self.md.variables.push(v);
+            let declared = self.declared.last().cloned().flatten();
+            for mut alias in std::mem::take(&mut self.aliases) {
+                // an alias shares the value, so also the type and unit of its variable
+                (alias.ty, alias.unit, alias.start, alias.dims, alias.derivative_of) = {
+                    let v = self.md.variables.last().expect("just pushed");
+                    (v.ty, v.unit.clone(), v.start.clone(), v.dims.clone(), v.derivative_of)
+                };
+                self.md.variables.push(alias);
+                self.declared.push(declared.clone());
+            }
         }
     }
 
@@ -391,27 +548,60 @@ impl Parse {
         if !self.saw_root {
             return Err(MdError::NoRoot);
         }
-        let md = &mut self.md;
-        if md.fmi_version == 2 {
-            md.n_states = self.fmi2_derivatives;
-            let vrs: Vec<u32> = md.variables.iter().map(|v| v.vr).collect();
-            let vr_of = |i: usize| vrs.get(i.wrapping_sub(1)).copied();
-            for (idx, deps) in self.fmi2_outputs {
-                let vr = vr_of(idx).ok_or(MdError::Index(idx))?;
-                let deps = deps.map(|d| d.into_iter().filter_map(vr_of).collect());
-                md.output_deps.push((vr, deps));
+        if self.md.cs_identifier.is_none() && self.md.me_identifier.is_none() {
+            return Err(if self.scheduled_execution { MdError::ScheduledExecutionOnly } else { MdError::NoInterface });
+        }
+        for (v, declared) in self.md.variables.iter_mut().zip(&self.declared) {
+            if v.unit.is_none() {
+                v.unit = declared.as_ref().and_then(|t| self.type_units.get(t).cloned());
             }
         }
-        if md.cs_identifier.is_none() && md.me_identifier.is_none() {
-            return Err(MdError::NoInterface);
+        if self.md.fmi_version == 2 {
+            self.resolve_fmi2()?;
+        }
+        let md = &mut self.md;
+        let sizes: Vec<usize> = md.variables.iter().map(|v| md.dims_of(v, &|_| None).iter().product()).collect();
+        for (v, n) in md.variables.iter_mut().zip(sizes) {
+            v.size = n;
+        }
+        if md.fmi_version == 3 {
+            let size = |vr: u32| md.by_vr(vr).map_or(1, |v| v.size);
+            let (nx, nz) = (md.derivatives.iter().map(|&d| size(d)).sum(), md.event_indicator_vrs.iter().map(|&z| size(z)).sum());
+            (md.n_states, md.n_event_indicators) = (nx, nz);
         }
         Ok(self.md)
+    }
+
+    /// FMI 2.0 names outputs, derivatives and derivative targets by 1-based variable index.
+    fn resolve_fmi2(&mut self) -> Result<(), MdError> {
+        let md = &mut self.md;
+        let vrs: Vec<u32> = md.variables.iter().map(|v| v.vr).collect();
+        let vr_of = |what: &'static str, i: usize| vrs.get(i.wrapping_sub(1)).copied().ok_or(MdError::Index(what, i));
+        for (idx, deps) in std::mem::take(&mut self.fmi2.outputs) {
+            let vr = vr_of("<Outputs>", idx)?;
+            let deps = deps.map(|d| d.into_iter().filter_map(|i| vr_of("<Outputs>", i).ok()).collect());
+            md.output_deps.push((vr, deps));
+        }
+        md.derivatives = self.fmi2.derivatives.iter().map(|&i| vr_of("<Derivatives>", i)).collect::<Result<_, _>>()?;
+        md.n_states = md.derivatives.len();
+        for &(pos, state) in &self.fmi2.derivative_of {
+            md.variables[pos].derivative_of = Some(vr_of("a derivative attribute", state)?);
+        }
+        Ok(())
     }
 }
 
 /// The `dependencies` list of a model-structure entry (`None` when absent).
 fn deps<T: std::str::FromStr>(a: &Attrs) -> Option<Vec<T>> {
     a.get("dependencies").map(|d| d.split_whitespace().filter_map(|x| x.parse().ok()).collect())
+}
+
+/// An enumerated attribute of variable `name`, `default` when absent.
+fn enumerated<T>(a: &Attrs, name: &str, attr: &'static str, parse: fn(&str) -> Option<T>, default: T) -> Result<T, MdError> {
+    match a.get(attr) {
+        None => Ok(default),
+        Some(s) => parse(&s).ok_or(MdError::Bad { element: format!("{} '{name}'", a.element), attribute: attr, value: s }),
+    }
 }
 
 fn variable(a: &Attrs) -> Result<Variable, MdError> {
@@ -425,17 +615,12 @@ fn variable(a: &Attrs) -> Result<Variable, MdError> {
         unit: None,
         start: None,
         description: a.get("description").unwrap_or_default(),
+        dims: vec![],
         size: 1,
+        derivative_of: None,
+        alias_of: None,
         name,
     })
-}
-
-/// An enumerated attribute of variable `name`, `default` when absent.
-fn enumerated<T>(a: &Attrs, name: &str, attr: &'static str, parse: fn(&str) -> Option<T>, default: T) -> Result<T, MdError> {
-    match a.get(attr) {
-        None => Ok(default),
-        Some(s) => parse(&s).ok_or(MdError::Bad { element: format!("{} '{name}'", a.element), attribute: attr, value: s }),
-    }
 }
 
 #[cfg(test)]
@@ -446,25 +631,60 @@ mod tests {
     fn fmi2_outputs_and_their_dependencies_resolve_to_value_references() {
         let xml = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">
           <CoSimulation modelIdentifier="m"/>
+          <TypeDefinitions><SimpleType name="Len"><Real unit="m"/></SimpleType></TypeDefinitions>
           <ModelVariables>
             <ScalarVariable name="u" valueReference="7" causality="input"><Real start="0"/></ScalarVariable>
-            <ScalarVariable name="y" valueReference="9" causality="output"><Real unit="m"/></ScalarVariable>
+            <ScalarVariable name="y" valueReference="9" causality="output"><Real declaredType="Len"/></ScalarVariable>
+            <ScalarVariable name="der(y)" valueReference="3"><Real derivative="2"/></ScalarVariable>
           </ModelVariables>
-          <ModelStructure><Outputs><Unknown index="2" dependencies="1"/></Outputs></ModelStructure>
+          <ModelStructure><Outputs><Unknown index="2" dependencies="1"/></Outputs><Derivatives><Unknown index="3"/></Derivatives></ModelStructure>
         </fmiModelDescription>"#;
         let md = ModelDescription::parse(xml).unwrap();
-        assert_eq!(md.variables.len(), 2);
+        assert_eq!(md.variables.len(), 3);
         assert_eq!(md.variable("y").unwrap().unit.as_deref(), Some("m"));
         assert_eq!(md.output_deps, vec![(9, Some(vec![7]))]);
         assert_eq!(md.feedthrough(9), Some(true));
+        assert_eq!((md.derivatives.clone(), md.n_states), (vec![3], 1));
+        assert_eq!(md.variable("der(y)").unwrap().derivative_of, Some(9));
     }
 
     #[test]
-    fn a_bad_causality_is_named() {
+    fn fmi3_arrays_aliases_and_declared_units() {
+        let xml = r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
+          <ModelExchange modelIdentifier="m" needsCompletedIntegratorStep="true"/>
+          <TypeDefinitions><Float64Type name="Position" unit="m"/></TypeDefinitions>
+          <DefaultExperiment startTime="1e-5" stopTime="2" tolerance="1e-4"/>
+          <ModelVariables>
+            <UInt64 name="n" valueReference="1" causality="structuralParameter" variability="tunable" start="2"/>
+            <Float64 name="x" valueReference="2" declaredType="Position"><Dimension valueReference="1"/><Alias name="x_alias"/></Float64>
+            <Float64 name="der(x)" valueReference="3" derivative="2"><Dimension valueReference="1"/></Float64>
+            <Float64 name="A" valueReference="4" causality="parameter" variability="fixed" start="1 2 3 4 5 6"><Dimension start="2"/><Dimension start="3"/></Float64>
+          </ModelVariables>
+          <ModelStructure><ContinuousStateDerivative valueReference="3"/><EventIndicator valueReference="2"/></ModelStructure>
+        </fmiModelDescription>"#;
+        let md = ModelDescription::parse(xml).unwrap();
+        let names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["n", "x", "x_alias", "der(x)", "A"]);
+        let x = md.variable("x").unwrap();
+        assert_eq!((x.size, x.unit.as_deref(), x.dims.clone()), (2, Some("m"), vec![Dim::Parameter(1)]));
+        assert_eq!(md.variable("x_alias").unwrap().alias_of.as_deref(), Some("x"));
+        assert_eq!((md.n_states, md.n_event_indicators), (2, 2));
+        assert_eq!(md.dims_of(x, &|vr| (vr == 1).then_some(5)), vec![5]);
+        let a = md.variable("A").unwrap();
+        assert_eq!(a.element_names(&[2, 3])[..4], ["A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]"]);
+        assert_eq!(md.experiment, Experiment { start: Some(1e-5), stop: Some(2.0), tolerance: Some(1e-4), step: None });
+        assert!(md.needs_completed_integrator_step);
+    }
+
+    #[test]
+    fn a_bad_causality_and_a_clocks_only_fmu_are_named() {
         let xml = r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t">
           <CoSimulation modelIdentifier="m"/><ModelVariables><Float64 name="x" valueReference="1" causality="outptu"/></ModelVariables>
         </fmiModelDescription>"#;
         let e = ModelDescription::parse(xml).unwrap_err().to_string();
         assert!(e.contains("causality = 'outptu'") && e.contains("'x'"), "{e}");
+        let xml = r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t"><ScheduledExecution modelIdentifier="m"/></fmiModelDescription>"#;
+        let e = ModelDescription::parse(xml).unwrap_err().to_string();
+        assert!(e.contains("Scheduled Execution"), "{e}");
     }
 }

@@ -8,18 +8,26 @@
 /// Wrappers of C calls that take the instance and plain arguments and return only a status:
 /// one table per standard (`fmi2.rs`, `fmi3.rs`) instead of a hand-written copy of each.
 macro_rules! calls {
+    // functions `Inst::new` checked the binary exports for this kind: no check per call
+    (loaded: $(fn $name:ident($($arg:ident: $ty:ty),*) => $c:ident($($e:expr),*);)*) => {
+        $( $crate::import::calls!(@fn false, $name($($arg: $ty),*) => $c($($e),*)); )*
+    };
     ($(fn $name:ident($($arg:ident: $ty:ty),*) => $c:ident($($e:expr),*);)*) => {
-        $(
-            fn $name(&mut self $(, $arg: $ty)*) -> $crate::import::FmiResult<()> {
-                // SAFETY: the instance is live; each pointer argument comes with its slice's
-                // own length, which is what the C function reads or writes.
-                let s = unsafe { self.lib.$c(self.c $(, $e)*) };
-                self.check(stringify!($c), s)
+        $( $crate::import::calls!(@fn true, $name($($arg: $ty),*) => $c($($e),*)); )*
+    };
+    (@fn $guard:literal, $name:ident($($arg:ident: $ty:ty),*) => $c:ident($($e:expr),*)) => {
+        fn $name(&mut self $(, $arg: $ty)*) -> $crate::import::FmiResult<()> {
+            if $guard {
+                $crate::import::exported(&self.lib.$c, &self.name, stringify!($c))?;
             }
-        )*
+            // SAFETY: the instance is live; each pointer argument comes with its slice's
+            // own length, which is what the C function reads or writes.
+            let s = unsafe { self.lib.$c(self.c $(, $e)*) };
+            self.check(stringify!($c), s)
+        }
     };
 }
-use calls;
+pub(crate) use calls;
 
 pub mod archive;
 mod fmi2;
@@ -28,8 +36,10 @@ mod libpython;
 mod log;
 pub mod md;
 pub mod platform;
+pub mod value;
 
-pub use md::{Causality, ModelDescription, VarType, Variability, Variable};
+pub use md::{Causality, Experiment, ModelDescription, VarType, Variability, Variable};
+pub use value::Value;
 
 use std::path::{Path, PathBuf};
 
@@ -113,6 +123,8 @@ pub enum LoadError {
     NoInterface { path: PathBuf, kind: Kind },
     #[error("{path}: cannot load the binary of '{identifier}': {reason}")]
     Library { path: PathBuf, identifier: String, reason: String },
+    #[error("{path}: the binary {} does not export {}, which {kind} needs (built without them, or with a function-name prefix?)", .binary.display(), .functions.join(", "))]
+    MissingFunctions { path: PathBuf, binary: PathBuf, kind: Kind, functions: Vec<&'static str> },
     #[error("{path}: {call} failed{}", last_message(.messages))]
     Instantiate { path: PathBuf, call: &'static str, messages: Vec<String> },
     #[error("{path}: {what} contains a NUL character")]
@@ -191,6 +203,17 @@ pub trait Slave: Send {
     fn completed_integrator_step(&mut self) -> FmiResult<(bool, bool)>;
     /// d(unknowns)/d(knowns) * seed; `seed` has one value per known, `out` one per unknown.
     fn directional_derivative(&mut self, unknowns: &[u32], knowns: &[u32], seed: &[f64], out: &mut [f64]) -> FmiResult<()>;
+    /// `n` values of variables `vrs` of type `ty` (arrays give several each).
+    fn get_typed(&mut self, ty: VarType, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>>;
+    /// Sets variables `vrs` of type `ty` (arrays take several values each).
+    fn set_typed(&mut self, ty: VarType, vrs: &[u32], values: &[Value]) -> FmiResult<()>;
+    /// FMI 3.0 configuration mode, where structural parameters are set.
+    fn enter_configuration_mode(&mut self) -> FmiResult<()>;
+    fn exit_configuration_mode(&mut self) -> FmiResult<()>;
+    /// Continuous states and event indicators now (FMI 3.0 asks the instance: array sizes
+    /// follow its structural parameters; FMI 2.0 has the model description's counts).
+    fn number_of_states(&mut self) -> FmiResult<usize>;
+    fn number_of_event_indicators(&mut self) -> FmiResult<usize>;
     /// The FMU's log messages so far (most recent last).
     fn messages(&self) -> Vec<String>;
 }
@@ -305,6 +328,48 @@ fn failed(instance: &str, sink: &log::Sink, call: &'static str, status: i32) -> 
 }
 
 #[cold]
+/// A string an FMU returned (null: empty).
+///
+/// # Safety
+/// `p` is null or points to a NUL-terminated string that stays valid for the call.
+pub(crate) unsafe fn c_text(p: *const std::ffi::c_char) -> String {
+    if p.is_null() {
+        return String::new();
+    }
+    // SAFETY: not null, and NUL-terminated by the caller's contract
+    unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned()
+}
+
+/// A function the FMU's binary does not export is refused before the call (the bindings
+/// would panic on it).
+#[inline(always)]
+pub(crate) fn exported<F, E>(f: &Result<F, E>, instance: &str, call: &'static str) -> FmiResult<()> {
+    if f.is_ok() {
+        Ok(())
+    } else {
+        Err(not_exported(instance, call))
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_exported(instance: &str, call: &'static str) -> FmiError {
+    arguments(instance, call, "the FMU's binary does not export this function".into())
+}
+
+/// The names of the functions in `found` (name, exported) that are missing.
+pub(crate) fn missing(found: &[(&'static str, bool)]) -> Vec<&'static str> {
+    found.iter().filter(|(_, ok)| !ok).map(|(n, _)| *n).collect()
+}
+
+/// (name, exported) of each binding function named.
+macro_rules! exports {
+    ($lib:expr; $($f:ident),* $(,)?) => {
+        [$((stringify!($f), $lib.$f.is_ok())),*]
+    };
+}
+use exports;
+
 pub(crate) fn arguments(instance: &str, call: &'static str, reason: String) -> FmiError {
     FmiError::Arguments { instance: instance.to_string(), call, reason }
 }

@@ -1,0 +1,120 @@
+//! One run of a system: reset, start values (structural parameters in configuration mode),
+//! the caller's parameters, initialisation, then every communication point.
+
+use super::schedule::perform;
+use super::{Outcome, Param, Point, SimError, Start, System};
+use crate::import::{Slave, VarType};
+use crate::observer::{Flow, Manipulator, Observer};
+
+/// Start values on a reset instance: structural parameters first, in configuration mode.
+fn apply_starts(s: &mut dyn Slave, starts: &[Start]) -> Result<(), SimError> {
+    let structural: Vec<&Start> = starts.iter().filter(|x| x.structural).collect();
+    if !structural.is_empty() {
+        s.enter_configuration_mode()?;
+        for x in &structural {
+            s.set_typed(x.ty, &[x.vr], &x.values)?;
+        }
+        s.exit_configuration_mode()?;
+    }
+    for x in starts.iter().filter(|x| !x.structural) {
+        s.set_typed(x.ty, &[x.vr], &x.values)?;
+    }
+    Ok(())
+}
+
+impl System {
+    /// Reset, start values, `params`, initialisation with initial values propagated along
+    /// the step order.
+    fn initialize(&mut self, params: &[(Param, f64)]) -> Result<(), SimError> {
+        let (start, stop) = (self.grid.start, self.grid.stop);
+        for c in &mut self.comps {
+            c.slave.reset()?;
+            c.terminated = false;
+            c.short = false;
+            apply_starts(c.slave.as_mut(), &c.starts)?;
+        }
+        for &(p, v) in params {
+            let s = &mut self.comps[p.comp].slave;
+            match p.ty {
+                VarType::Int32 => s.set_int(&[p.vr], &[v as i32])?,
+                VarType::Boolean => s.set_bool(&[p.vr], &[v != 0.0])?,
+                _ => s.set_real(&[p.vr], &[v])?,
+            }
+        }
+        for c in &mut self.comps {
+            c.slave.enter_init(start, Some(stop), self.tolerance)?;
+        }
+        // Jacobi: the connections carry zeros into the first step, as in fmpy.ssp
+        self.buf.fill(0.0);
+        perform(&self.exchange, &mut self.comps, &mut self.buf, None, start, self.grid.h, true)?;
+        for c in &mut self.comps {
+            c.slave.exit_init()?;
+            if let Some(m) = c.me.as_mut() {
+                m.start(c.slave.as_mut(), &c.name, start)?;
+                c.terminated |= m.terminated;
+            }
+        }
+        Ok(())
+    }
+
+    /// One run from the start time: reset, start values, `params`, initialisation, then at
+    /// every communication point the manipulator, the exchange, the observer and the step.
+    /// With `end_point` the observer also sees the stop time (no step after it).
+    pub fn simulate<O: Observer>(
+        &mut self,
+        params: &[(Param, f64)],
+        mut inputs: Option<&mut dyn Manipulator>,
+        obs: &mut O,
+        end_point: bool,
+    ) -> Result<Outcome, SimError> {
+        self.initialize(params)?;
+        let n = self.grid.n;
+        let last = if end_point { n } else { n - 1 };
+        let w = self.replay.conns.len();
+        let replaying = self.replay_ready() && self.replay.table.len() >= (last + 1) * w;
+        let recording = !replaying && w > 0;
+        if recording {
+            self.replay.valid = None;
+            self.replay.table.clear();
+        }
+        let skip = replaying.then_some(&self.replay.sources[..]);
+        let mut out = Outcome { points: 0, stopped: false, terminated: false };
+        for k in 0..=last {
+            let t = self.grid.t(k);
+            if let Some(m) = inputs.as_deref_mut() {
+                m.manipulate(k, t, &mut Point { buf: &self.buf, comps: &mut self.comps })?;
+            }
+            if replaying {
+                for (&c, &v) in self.replay.conns.iter().zip(&self.replay.table[k * w..(k + 1) * w]) {
+                    self.buf[c] = v;
+                }
+            }
+            if !out.terminated {
+                // an event at t may end the simulation: t is still observed, nothing after it
+                out.terminated = perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.grid.h, false)?;
+            }
+            if recording {
+                self.replay.table.extend(self.replay.conns.iter().map(|&c| self.buf[c]));
+            }
+            out.points += 1;
+            if obs.observe(k, t, &mut Point { buf: &self.buf, comps: &mut self.comps })? == Flow::Stop {
+                out.stopped = true;
+                break;
+            }
+            if out.terminated {
+                break;
+            }
+            if k < n {
+                // a component that asked to terminate ends the run after one last observation
+                out.terminated = perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.grid.dt(k), false)?;
+                if out.terminated && (!end_point || self.comps.iter().any(|c| c.short)) {
+                    break;
+                }
+            }
+        }
+        if recording && !out.stopped && !out.terminated {
+            self.replay.valid = Some(self.replay_key());
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,273 @@
+"""`codesign run` on every Modelica Reference FMU against FMPy's simulate_fmu.
+
+For each FMU of the fixture set (FMI 2.0 and 3.0) and each interface it has (Co-Simulation,
+Model Exchange), both tools simulate with the same start, stop and output interval and tight
+tolerances (the master: Dopri5, or Rosenbrock for the stiff Roberts; FMPy: CVode). Checked:
+
+1. every output FMPy records is in our CSV, whatever its type (arrays as `y[1]`, ...), on the
+   same time grid, and agrees within 1e-4 of the signal's range (1e-4 of its size when it
+   is constant);
+2. Clocks (Scheduled Execution only) is refused with an error that says so;
+3. BouncingBall in Model Exchange: the bounce times, recovered from the samples after each
+   bounce (the flight is a parabola), within 1e-6 s of the analytic ones, and the height
+   never below the floor beyond the event tolerance;
+4. the exact stop time: VanDerPol with --stop-time 1 --step 0.3 (and 0.4) ends at 1.0;
+5. StateSpace with its structural parameters changed in configuration mode (m = n = r = 2):
+   two outputs, y = (1, 2)(e^t - 1), against the analytic solution. The shipped v0.0.41 binary
+   cannot take any structural value (a bug in its setUInt64, see fixed_statespace): it is
+   checked to give a clear error, and the test rebuilds it from its own sources with the one
+   line fixed (needs a C compiler and cargo).
+
+Usage: python python/reference_fmus.py CODESIGN [FIXTURES]
+Exits non-zero on any failure; the last line is 'N passed, N failed'.
+"""
+
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import zipfile
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+FIXTURES = os.path.join(ROOT, "..", "shared", "fixtures", "reference-fmus")
+RTOL = 1e-10  # both sides' integrators
+AGREE = 1e-4  # of each signal's range
+
+# model: (start, stop, output interval) for both tools; None keeps the default experiment's
+CASES = {
+    "BouncingBall": (0.0, 3.0, 0.01),
+    "Dahlquist": (0.0, 10.0, 0.1),
+    "VanDerPol": (0.0, 20.0, 0.01),
+    "Feedthrough": (0.0, 2.0, 0.1),
+    "Stair": (0.0, 10.0, 0.2),
+    "Resource": (0.0, 1.0, 0.1),
+    "StateSpace": (0.0, 10.0, 0.1),
+    # stiff: the FMU's own Co-Simulation solver is explicit Euler with 1 ms steps
+    "Roberts": (1e-5, 40.0, 0.5),
+}
+
+results = []
+
+
+def check(name, ok, detail=""):
+    results.append(bool(ok))
+    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
+
+
+def run(codesign, args):
+    """codesign run ARGS: (exit code, stdout, stderr)."""
+    p = subprocess.run([codesign, "run"] + args, capture_output=True, text=True, timeout=600)
+    return p.returncode, p.stdout, p.stderr
+
+
+def table(text):
+    """Our CSV as {column: array}; Booleans as 0/1."""
+    lines = text.strip().splitlines()
+    names = [n.strip('"') for n in lines[0].split(",")]
+    rows = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    return {n: rows[:, j] for j, n in enumerate(names)}
+
+
+def fmpy_columns(res):
+    """FMPy's result as {column: array}, array variables split into `name[i]` columns."""
+    out = {}
+    for n in res.dtype.names:
+        col = np.asarray(res[n], dtype=float)
+        if col.ndim == 1:
+            out[n] = col
+        else:
+            for idx in np.ndindex(col.shape[1:]):
+                out[f"{n}[{','.join(str(i + 1) for i in idx)}]"] = col[(slice(None),) + idx]
+    return out
+
+
+def compare(label, ours, theirs, stop):
+    """FMPy's rows against ours at the same times. Ours may have one more, the last: FMPy
+    leaves out the stop time when the output grid misses it (ours ends there, the last step
+    shortened) and, in Model Exchange, the event at which the FMU asked to terminate."""
+    n, m = len(theirs["time"]), len(ours["time"])
+    extra = m - n
+    t_ok = extra in (0, 1) and np.allclose(ours["time"][:n], theirs["time"], rtol=0, atol=1e-9)
+    detail = f"{m} rows, FMPy {n}; last t {ours['time'][-1]} vs {theirs['time'][-1]}"
+    if extra == 1:
+        detail += " (FMPy leaves out the last point)"
+    check(f"{label}: same time grid", t_ok, detail)
+    if not t_ok:
+        return
+    missing = [k for k in theirs if k not in ours]
+    check(f"{label}: every output FMPy records is in the CSV", not missing, f"missing {missing}" if missing else f"{len(theirs) - 1} outputs")
+    worst, where = 0.0, ""
+    for k, want in theirs.items():
+        if k == "time" or k not in ours:
+            continue
+        span = np.max(want) - np.min(want)
+        scale = span if span > 0 else max(np.max(np.abs(want)), 1.0)
+        err = np.max(np.abs(ours[k][:n] - want)) / scale
+        if err > worst:
+            worst, where = err, k
+    check(f"{label}: agrees within {AGREE} of each signal's range", worst <= AGREE, f"worst {worst:.2e} ({where or 'all exact'})")
+
+
+def case(codesign, fixtures, version, model, interface):
+    fmu = os.path.join(fixtures, f"fmi{version}", f"{model}.fmu")
+    start, stop, step = CASES[model]
+    solver = "rosenbrock" if model == "Roberts" else "dopri5"
+    label = f"FMI {version}.0 {model} {interface.upper()}"
+    args = [fmu, "--interface", interface, "--start-time", repr(start), "--stop-time", repr(stop), "--step", repr(step), "--tolerance", repr(RTOL)]
+    if interface == "me":
+        args += ["--solver", solver]
+    if model == "Roberts" and interface == "cs":
+        args[args.index("--stop-time") + 1] = "1.0"
+        stop = 1.0
+    rc, out, err = run(codesign, args)
+    check(f"{label}: codesign run", rc == 0, err.strip().splitlines()[-1] if rc else "")
+    if rc:
+        return None
+    ours = table(out)
+    fmi_type = "CoSimulation" if interface == "cs" else "ModelExchange"
+    res = simulate_fmu(fmu, fmi_type=fmi_type, start_time=start, stop_time=stop, output_interval=step, relative_tolerance=RTOL, solver="CVode", record_events=False)
+    compare(label, ours, fmpy_columns(res), stop)
+    if model == "Stair":
+        # counter reaches 10 at t = 9 s and the FMU asks to terminate there
+        t, c = ours["time"][-1], ours["counter"][-1]
+        check(f"{label}: ends where the FMU terminates", t == 9.0 and c == 10 and "ended the simulation at t = 9" in err, f"last row t = {t}, counter = {c}")
+    return ours
+
+
+def bounces(codesign, fixtures):
+    """Bounce times of BouncingBall (h0 = 1 m, g = 9.81 m/s^2, e = 0.7, v_min = 0.1 m/s)."""
+    g, e, vmin = 9.81, 0.7, 0.1
+    t1 = math.sqrt(2.0 / g)
+    want, t, v = [t1], t1, g * t1
+    while e * v >= vmin:
+        v *= e
+        t += 2 * v / g
+        want.append(t)
+    for version in (2, 3):
+        fmu = os.path.join(fixtures, f"fmi{version}", "BouncingBall.fmu")
+        rc, out, err = run(codesign, [fmu, "--interface", "me", "--stop-time", "3", "--step", "0.01", "--tolerance", "1e-10", "--output-variables", "h,v"])
+        if rc:
+            check(f"FMI {version}.0 BouncingBall ME bounces", False, err.strip())
+            continue
+        r = table(out)
+        got = []
+        for k in range(1, len(r["time"])):
+            if r["v"][k - 1] < 0 < r["v"][k]:
+                # back along the parabola from the sample after the bounce to h = 0
+                hk, vk = r["h"][k], r["v"][k]
+                tau = (-vk + math.sqrt(vk * vk + 2 * g * hk)) / g
+                got.append(r["time"][k] - tau)
+        # the last bounce stops the ball (v = 0): its time is where h reaches the floor for good
+        rest = [k for k in range(len(r["time"])) if r["v"][k] == 0 and r["h"][k] < 1e-9 and r["time"][k] > 0]
+        if rest:
+            k = rest[0] - 1
+            hk, vk = r["h"][k], r["v"][k]
+            got.append(r["time"][k] + (vk + math.sqrt(vk * vk + 2 * g * hk)) / g)
+        n = len(want) == len(got)
+        worst = max((abs(a - b) for a, b in zip(got, want)), default=math.inf) if n else math.inf
+        check(f"FMI {version}.0 BouncingBall ME: {len(want)} bounces within 1e-6 s of the analytic times", n and worst <= 1e-6, f"{len(got)} found, worst {worst:.1e} s")
+        floor = np.min(r["h"])
+        check(f"FMI {version}.0 BouncingBall ME: never below the floor", floor >= -1e-9, f"min h = {floor:.3e} m")
+
+
+def stop_time(codesign, fixtures):
+    fmu = os.path.join(fixtures, "fmi3", "VanDerPol.fmu")
+    for step, rows in (("0.3", 5), ("0.4", 4)):
+        rc, out, err = run(codesign, [fmu, "--stop-time", "1", "--step", step])
+        r = table(out) if rc == 0 else {"time": [math.nan]}
+        t = r["time"]
+        check(f"--stop-time 1 --step {step} ends at 1.0", rc == 0 and t[-1] == 1.0 and len(t) == rows, f"last t = {t[-1]}, {len(t)} rows")
+
+
+def clocks(codesign, fixtures):
+    rc, out, err = run(codesign, [os.path.join(fixtures, "fmi3", "Clocks.fmu")])
+    check("Clocks: refused, naming Scheduled Execution", rc != 0 and "Scheduled Execution" in err and "Clocks.fmu" in err, err.strip())
+
+
+def fmi3_headers():
+    """The FMI 3.0 headers of the fmi-sys crate the workspace builds with."""
+    meta = json.loads(subprocess.run(["cargo", "metadata", "--format-version", "1"], cwd=ROOT, capture_output=True, text=True, check=True).stdout)
+    sys_crate = next(p for p in meta["packages"] if p["name"] == "fmi-sys")
+    return os.path.join(os.path.dirname(sys_crate["manifest_path"]), "fmi-standard3", "headers")
+
+
+def fixed_statespace(fixtures, out, prefixed=False):
+    """StateSpace rebuilt from the sources it ships, with its setUInt64 fixed: v0.0.41 (and
+    the upstream main branch) moves the value index on before checking it, so that no count
+    of values passes both its checks and no importer can set m, n or r. The one change:
+    check the index after the move, not one further."""
+    src = os.path.join(out, "src")
+    with zipfile.ZipFile(os.path.join(fixtures, "fmi3", "StateSpace.fmu")) as z:
+        z.extractall(src)
+    model_c = os.path.join(src, "sources", "model.c")
+    text = open(model_c).read()
+    head, tail = text.split("Status setUInt64(", 1)
+    body, rest = tail.split("\nStatus ", 1)
+    assert body.count("ASSERT_NVALUES(1);") == 3, "StateSpace's setUInt64 changed upstream; revisit the fix"
+    open(model_c, "w").write(head + "Status setUInt64(" + body.replace("ASSERT_NVALUES(1);", "ASSERT_NVALUES(0);") + "\nStatus " + rest)
+    lib = os.path.join(src, "binaries", "x86_64-linux", "StateSpace.so")
+    sources = [os.path.join(src, "sources", f) for f in ("fmi3Functions.c", "model.c", "cosimulation.c")]
+    subprocess.run(["cc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=3"] + ([] if prefixed else ["-DDISABLE_PREFIX"]) + [ "-I", os.path.join(src, "sources"), "-I", fmi3_headers(), "-o", lib] + sources + ["-lm"], check=True)
+    fmu = os.path.join(out, "StateSpace.fmu")
+    with zipfile.ZipFile(fmu, "w") as z:
+        for f in ("modelDescription.xml", "binaries/x86_64-linux/StateSpace.so"):
+            z.write(os.path.join(src, f), f)
+    return fmu
+
+
+def structural(codesign, fixtures):
+    """m = n = r = 2 in configuration mode: x' = x + u, y = x, x(0) = 0, u = (1, 2), so
+    y = u (e^t - 1) (Co-Simulation: the FMU's Euler with 1 ms steps)."""
+    starts = ["--start", "m=2", "--start", "n=2", "--start", "r=2", "--start", "A=1 0 0 1", "--start", "B=1 0 0 1", "--start", "C=1 0 0 1", "--start", "D=0 0 0 0"]
+    shipped = os.path.join(fixtures, "fmi3", "StateSpace.fmu")
+    rc, out, err = run(codesign, [shipped, "--stop-time", "1"] + starts)
+    check("StateSpace v0.0.41: its setUInt64 error reported, naming the FMU and call", rc != 0 and "StateSpace.fmu" in err and "fmi3SetUInt64" in err, err.strip())
+    with tempfile.TemporaryDirectory() as tmp:
+        # built with the sources' default function-name prefix (StateSpace_fmi3...): nothing
+        # the standard names is exported, which must be an error, not a crash
+        rc, out, err = run(codesign, [fixed_statespace(fixtures, tmp, prefixed=True), "--stop-time", "1"])
+        check("an FMU whose binary lacks the standard's functions: refused, naming them", rc == 2 and "does not export fmi3FreeInstance" in err and "panicked" not in err, err.strip()[:300])
+    with tempfile.TemporaryDirectory() as tmp:
+        fmu = fixed_statespace(fixtures, tmp)
+        for interface in ("cs", "me"):
+            rc, out, err = run(codesign, [fmu, "--interface", interface, "--stop-time", "1", "--step", "0.1", "--tolerance", "1e-10"] + starts)
+            if rc:
+                check(f"StateSpace (setUInt64 fixed) {interface.upper()} with m = n = r = 2", False, err.strip())
+                continue
+            r = table(out)
+            cols = [k for k in r if k != "time"]
+            want = {"y[1]": np.expm1(r["time"]), "y[2]": 2 * np.expm1(r["time"])}
+            tol = 2e-3 if interface == "cs" else 1e-8
+            e = max(np.max(np.abs(r[k] - w)) / np.max(np.abs(w)) for k, w in want.items()) if cols == list(want) else math.inf
+            check(f"StateSpace (setUInt64 fixed) {interface.upper()} with m = n = r = 2: columns {cols}, y = u (e^t - 1)", e <= tol, f"relative error {e:.1e} (tolerance {tol})")
+
+
+def main():
+    codesign = sys.argv[1]
+    fixtures = sys.argv[2] if len(sys.argv) > 2 else FIXTURES
+    for version in (2, 3):
+        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
+            model = name[:-4]
+            if model == "Clocks":
+                continue
+            md = read_model_description(os.path.join(fixtures, f"fmi{version}", name))
+            for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
+                if has:
+                    case(codesign, fixtures, version, model, interface)
+    clocks(codesign, fixtures)
+    bounces(codesign, fixtures)
+    stop_time(codesign, fixtures)
+    structural(codesign, fixtures)
+    passed = sum(results)
+    print(f"{passed} passed, {len(results) - passed} failed")
+    sys.exit(0 if passed == len(results) else 1)
+
+
+if __name__ == "__main__":
+    main()
