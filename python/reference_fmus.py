@@ -185,6 +185,35 @@ def stop_time(codesign, fixtures):
         check(f"--stop-time 1 --step {step} ends at 1.0", rc == 0 and t[-1] == 1.0 and len(t) == rows, f"last t = {t[-1]}, {len(t)} rows")
 
 
+def typed_inputs(codesign, fixtures):
+    """Feedthrough's outputs follow its inputs: a table of Int8, UInt16, Boolean, Enumeration and
+    Float32 inputs drives it (values hold until the next row), and --output-variables records a
+    String and a Binary too."""
+    names = ["Int8", "UInt16", "Boolean", "Enumeration", "Float32_discrete"]
+    rows = [(0.0, -5, 7, "false", 1, 0.5), (0.5, 100, 65535, "true", 2, -1.25)]
+    with tempfile.TemporaryDirectory() as tmp:
+        table_csv = os.path.join(tmp, "in.csv")
+        with open(table_csv, "w") as f:
+            f.write(",".join(['"time"'] + [f'"{n}_input"' for n in names]) + "\n")
+            for r in rows:
+                f.write(",".join(str(x) for x in r) + "\n")
+        fmu = os.path.join(fixtures, "fmi3", "Feedthrough.fmu")
+        outs = ",".join(f"{n}_output" for n in names) + ",String_output,Binary_output"
+        rc, out, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.25", "--input", table_csv, "--output-variables", outs, "--start", "String_input=hi", "--start", "Binary_input=0aff"])
+        if rc:
+            check("Feedthrough driven by a typed input table", False, err.strip())
+            return
+        lines = out.strip().splitlines()
+        cells = [l.split(",") for l in lines[1:]]
+        want_row = lambda t: rows[1] if t >= 0.5 else rows[0]
+        ok = len(cells) == 5
+        for c in cells:
+            w = want_row(float(c[0]))
+            got = [int(c[1]), int(c[2]), c[3] == "1", int(c[4]), float(c[5])]
+            ok &= got == [w[1], w[2], w[3] == "true", w[4], w[5]] and c[6] == '"hi"' and c[7] == "0aff"
+        check("Feedthrough (FMI 3.0) driven by an Int8/UInt16/Boolean/Enumeration/Float32 table; String and Binary recorded", ok, f"{len(cells)} rows; last {lines[-1]}")
+
+
 def clocks(codesign, fixtures):
     rc, out, err = run(codesign, [os.path.join(fixtures, "fmi3", "Clocks.fmu")])
     check("Clocks: refused, naming Scheduled Execution", rc != 0 and "Scheduled Execution" in err and "Clocks.fmu" in err, err.strip())
@@ -261,6 +290,7 @@ def main():
                 if has:
                     case(codesign, fixtures, version, model, interface)
     clocks(codesign, fixtures)
+    typed_inputs(codesign, fixtures)
     bounces(codesign, fixtures)
     stop_time(codesign, fixtures)
     structural(codesign, fixtures)
