@@ -130,3 +130,22 @@ fn exact_and_nsga2_fronts_and_the_comparison_table() {
     let passive = exact.lines().nth(1).unwrap();
     assert!(passive.contains(",0.0,") && passive.split(',').nth(3).unwrap().starts_with("85526"), "{passive}");
 }
+
+/// The small-population sweep in which the GA's 0 % winner was infeasible only through unused
+/// sensors: every cap reports its design's own FV (the passive 85,526 at 0 %), never the
+/// penalty, for seeds 1..5.
+#[test]
+fn small_populations_report_real_fvs_not_penalties() {
+    for seed in 1..=5 {
+        let d = tempfile::tempdir().unwrap();
+        let o = Command::new(BIN)
+            .args(["pareto", "--caps", "3", "--population", "30", "--stall", "3", "--threads", "1", "--quiet", "--seed", &seed.to_string()])
+            .args(["--out", d.path().to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rows: Vec<Vec<f64>> = table(d.path()).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(rows[0][3].round(), 85_526.0, "seed {seed}: 0 % cap FV {}", rows[0][3]);
+        assert!(rows.iter().all(|r| r[3] < 1e6), "seed {seed}: a penalty value in the table: {rows:?}");
+    }
+}

@@ -29,11 +29,7 @@ pub struct Contents<'a> {
 pub fn write_fmu(out: &Path, info: &ModelInfo, fmi_version: u8, c: &Contents) -> Result<(), PackageError> {
     let lib = std::fs::read(c.library).map_err(|source| PackageError::Library { path: c.library.into(), source })?;
     let err = |e: &dyn std::fmt::Display| PackageError::Write { path: out.into(), why: e.to_string() };
-    if let Some(dir) = out.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
-    }
-    let f = std::fs::File::create(out).map_err(|e| err(&e))?;
-    let mut z = zip::ZipWriter::new(f);
+    let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     let md = if fmi_version == 2 { xml::fmi2(info) } else { xml::fmi3(info) };
     let binary = c.binary.to_string_lossy().replace('\\', "/");
@@ -49,6 +45,24 @@ pub fn write_fmu(out: &Path, info: &ModelInfo, fmi_version: u8, c: &Contents) ->
         z.start_file(name, opts).map_err(|e| err(&e))?;
         z.write_all(&data).map_err(|e| err(&e))?;
     }
-    z.finish().map_err(|e| err(&e))?;
-    Ok(())
+    let bytes = z.finish().map_err(|e| err(&e))?.into_inner();
+    write_whole(out, &bytes).map_err(|e| err(&e))
+}
+
+/// Writes `bytes` to a temporary name beside `out` and renames it over `out`: a full disk or a
+/// kill leaves the previous FMU, never a partial one.
+fn write_whole(out: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = out.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let written = std::fs::File::create(&tmp).and_then(|mut f| f.write_all(bytes).and_then(|_| f.sync_all()));
+    match written.and_then(|_| std::fs::rename(&tmp, out)) {
+        Ok(()) => Ok(()),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
 }

@@ -6,11 +6,13 @@
 //! - [`algorithm`]: stepping a system (Gauss-Seidel or Jacobi, Model Exchange integration,
 //!   replay of input-free components);
 //! - [`observer`]: what a run records and what drives its inputs;
-//! - [`run`]: one FMU or SSP from start to stop time, as a CSV table.
+//! - [`run`]: one FMU or SSP from start to stop time, as a CSV table;
+//! - [`files`]: outputs written whole or not at all, and output folders locked.
 //!
 //! Nothing here knows what the FMUs model.
 
 pub mod algorithm;
+pub mod files;
 pub mod import;
 pub mod observer;
 pub mod run;

@@ -86,6 +86,9 @@ pub struct Table<'a> {
     pub last: Option<f64>,
     /// the first write that failed; the run was stopped there
     pub error: Option<std::io::Error>,
+    /// the first value that was not a finite number (column, time); the run was stopped
+    /// after writing its row
+    pub not_finite: Option<(String, f64)>,
 }
 
 impl<'a> Table<'a> {
@@ -93,7 +96,7 @@ impl<'a> Table<'a> {
     pub fn new(columns: Vec<Column>, sink: &'a mut dyn Write) -> Table<'a> {
         let names = std::iter::once("time").chain(columns.iter().flat_map(|c| c.names.iter().map(String::as_str)));
         let header = names.map(|n| format!("\"{}\"", n.replace('"', "\"\""))).collect::<Vec<_>>().join(",");
-        let mut t = Table { columns, sink, line: String::new(), rows: 0, last: None, error: None };
+        let mut t = Table { columns, sink, line: String::new(), rows: 0, last: None, error: None, not_finite: None };
         t.error = writeln!(t.sink, "{header}").err();
         t
     }
@@ -115,7 +118,10 @@ impl Observer for Table<'_> {
         self.line.clear();
         self.line.push_str(&format!("{t:?}"));
         for c in &self.columns {
-            for v in at.read_column(c)? {
+            for (name, v) in c.names.iter().zip(at.read_column(c)?) {
+                if self.not_finite.is_none() && v.as_f64().is_some_and(|x| !x.is_finite()) {
+                    self.not_finite = Some((name.clone(), t));
+                }
                 self.line.push(',');
                 self.line.push_str(&v.csv());
             }
@@ -125,7 +131,7 @@ impl Observer for Table<'_> {
             Ok(()) => {
                 self.rows += 1;
                 self.last = Some(t);
-                Ok(Flow::Continue)
+                Ok(if self.not_finite.is_some() { Flow::Stop } else { Flow::Continue })
             }
             Err(e) => {
                 self.error = Some(e);

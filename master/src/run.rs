@@ -68,6 +68,8 @@ pub enum RunError {
     Sim { file: PathBuf, rows: usize, source: SimError },
     #[error("{}: {problem}", .file.display())]
     Invalid { file: PathBuf, problem: Problem },
+    #[error("{}: '{name}' is not a finite number at t = {t} s; the simulation diverged or the FMU failed ({rows} rows written, the last one with it)", .file.display())]
+    NotFinite { file: PathBuf, name: String, t: f64, rows: usize },
     #[error("{}: the FMU has no {interface:?} interface{}", .file.display(), if *.interface == Interface::Me { " (Model Exchange)" } else { " (Co-Simulation)" })]
     NoInterface { file: PathBuf, interface: Interface },
     #[error("--start {name}: {why}")]
@@ -267,9 +269,12 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
     let mut held = Held { inputs: &inputs, values: &values };
     let mut out = Table::new(columns, sink);
     let result = sys.simulate(&[], Some(&mut held), &mut out, true);
-    let (rows, last) = (out.rows, out.last);
+    let (rows, last, not_finite) = (out.rows, out.last, out.not_finite.clone());
     let written = out.finish().map_err(RunError::Output)?;
     let outcome = result.map_err(|source| RunError::Sim { file: o.file.clone(), rows, source })?;
+    if let Some((name, t)) = not_finite {
+        return Err(RunError::NotFinite { file: o.file.clone(), name, t, rows });
+    }
     if outcome.terminated {
         notes.push(format!("note: the FMU ended the simulation at t = {} s", last.unwrap_or(spec.start)));
     }
@@ -314,13 +319,12 @@ pub struct WriteError {
     pub source: std::io::Error,
 }
 
-/// Writes `text` to `path`, creating its folder.
+/// Writes `text` to `path` whole, creating its folder: a failed write leaves what was there.
 pub fn write(path: &Path, text: &str) -> Result<(), WriteError> {
-    let err = |source| WriteError { path: path.into(), source };
-    if let Some(d) = path.parent() {
-        std::fs::create_dir_all(d).map_err(err)?;
-    }
-    std::fs::write(path, text).map_err(err)
+    crate::files::write(path, text.as_bytes()).map_err(|e| match e {
+        crate::files::FileError::Write { path, source } => WriteError { path, source },
+        locked => WriteError { path: path.into(), source: std::io::Error::other(locked.to_string()) },
+    })
 }
 
 #[cfg(test)]

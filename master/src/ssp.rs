@@ -246,11 +246,8 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
     }
     ssd.push_str(&format!("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>\n", spec.start, spec.stop));
     let e = |x: &dyn std::fmt::Display| SspError::Write { path: out.into(), why: x.to_string() };
-    if let Some(d) = out.parent() {
-        std::fs::create_dir_all(d).map_err(|x| e(&x))?;
-    }
-    let f = std::fs::File::create(out).map_err(|x| e(&x))?;
-    let mut z = zip::ZipWriter::new(f);
+    // in memory, then written whole: a failed export leaves what was there
+    let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let opts = zip::write::SimpleFileOptions::default();
     z.start_file("SystemStructure.ssd", opts).map_err(|x| e(&x))?;
     z.write_all(ssd.as_bytes()).map_err(|x| e(&x))?;
@@ -259,8 +256,8 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
         z.start_file(name, opts).map_err(|x| e(&x))?;
         z.write_all(&data).map_err(|x| e(&x))?;
     }
-    z.finish().map_err(|x| e(&x))?;
-    Ok(())
+    let bytes = z.finish().map_err(|x| e(&x))?.into_inner();
+    crate::files::write(out, &bytes).map_err(|x| e(&x))
 }
 
 #[cfg(test)]

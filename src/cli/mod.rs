@@ -64,11 +64,20 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
     };
     let summary = match &a.output {
         Some(p) => {
-            let f = std::fs::File::create(p).with_context(|| format!("cannot create {}", p.display()))?;
-            let mut w = std::io::BufWriter::new(f);
-            let r = master::run::run(&o, &mut w);
-            drop(w);
-            r.with_context(|| format!("the rows before the error are in {}", p.display()))?
+            // a failed run never replaces a good table: its rows go to OUTPUT.partial
+            let mut f = master::files::AtomicFile::create(p)?;
+            match master::run::run(&o, &mut f) {
+                Ok(s) => {
+                    f.commit()?;
+                    let _ = std::fs::remove_file(p.with_extension("partial.csv"));
+                    s
+                }
+                Err(e) => {
+                    let partial = p.with_extension("partial.csv");
+                    f.keep_as(&partial)?;
+                    anyhow::bail!("{e}; the rows before it are in {}", partial.display());
+                }
+            }
         }
         None => master::run::run(&o, &mut std::io::BufWriter::new(std::io::stdout().lock()))?,
     };

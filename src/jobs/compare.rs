@@ -20,6 +20,8 @@ pub struct Compared {
 /// Baselines of the surrogate plant with the rig's 2-sample delay against the front in
 /// `front_file` (a pareto.json); files into `out`.
 pub fn run(front_file: &Path, out: &Path) -> Result<Compared, JobError> {
+    // one run per output folder: a second would overwrite the first one's files
+    let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let front = read_front(front_file)?;
     let (tuned, baselines) = baseline::all(&PlantSpec::surrogate(), 2)?;
     let files = crate::report::compare::write(out, &front, &baselines)?;

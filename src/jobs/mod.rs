@@ -37,6 +37,8 @@ pub enum JobError {
     Toml(#[from] suspension_models::TomlError),
     #[error("cannot read {path}: {source}")]
     Read { path: PathBuf, source: std::io::Error },
+    #[error(transparent)]
+    Files(#[from] fmi_master::files::FileError),
 }
 
 /// The system a command runs on: a system file or the embedded default system over the FMUs

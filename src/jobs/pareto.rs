@@ -111,6 +111,8 @@ pub struct ParetoReport {
 }
 
 pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, JobError> {
+    // one run per output folder: a second would overwrite the first one's files
+    let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
     let pool = Pool::new(job.threads, job.path.factory())?;
     let mut ev = Evaluator::new(pool, &job.path.name());

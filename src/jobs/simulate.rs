@@ -33,6 +33,8 @@ pub struct Simulated {
 }
 
 pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
+    // one run per output folder: a second would overwrite the first one's files
+    let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     let (trace, notes, path) = match &job.source {
         Source::Native { plant_file } => {
             let native = match plant_file {

@@ -4,7 +4,7 @@
 
 use super::ga::{self, GaSettings, Gene, SettingsError};
 use super::nsga2::{self, Nsga2Settings};
-use super::{design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
+use super::{canonical, design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
 use suspension_models::design::{class_index, gain_index, switch_indices};
 use suspension_models::{Design, AXLES, LOOPS};
@@ -101,6 +101,10 @@ pub fn exact(
         let i = ga::best_index(&st.scores);
         let design = design_of(&st.population[i]);
         progress(k, combos.len(), *c, st.scores[i].0);
+        if st.scores[i].0 >= UNSTABLE_FV {
+            // no stable design of this architecture found: no point, rather than a penalty
+            continue;
+        }
         let cost = design.cost_percent();
         points.push(Point {
             point: k + 1,
@@ -111,6 +115,9 @@ pub fn exact(
             design,
             generations: st.generation + 1,
         });
+    }
+    for (k, p) in points.iter_mut().enumerate() {
+        p.point = k + 1;
     }
     mark_front(&mut points);
     Ok(points)
@@ -125,7 +132,8 @@ pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<V
             failure.get_or_insert(e);
             vec![UNSTABLE_FV; xs.len()]
         });
-        xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [design_of(x).cost_percent(), f], violation: 0.0 }).collect()
+        // the cost of what the design really buys (its canonical form)
+        xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [canonical(&design_of(x)).cost_percent(), f], violation: 0.0 }).collect()
     };
     let passive = vec![Design::default().to_vec().to_vec()];
     let (pop, evs) = nsga2::run(s, &genes, seed, &passive, &mut evaluate);
@@ -138,12 +146,12 @@ pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<V
         cost_percent: e.f[0],
         fv: e.f[1],
         nondominated: false,
-        design: design_of(x),
+        design: canonical(&design_of(x)),
         generations: s.generations,
     };
     let mut points: Vec<Point> = pop.iter().zip(&evs).enumerate().map(point).collect();
     mark_front(&mut points);
-    points.retain(|p| p.nondominated);
+    points.retain(|p| p.nondominated && p.fv < UNSTABLE_FV);
     points.sort_by(|a, b| a.cost_percent.total_cmp(&b.cost_percent));
     for (k, p) in points.iter_mut().enumerate() {
         p.point = k + 1;

@@ -74,11 +74,9 @@ fn neighbours(d: &Design) -> Vec<Vec<f64>> {
 }
 
 fn save(path: &Path, cp: &Checkpoint) -> Result<(), SweepError> {
-    // write then rename: a kill never leaves a half-written checkpoint
-    let tmp = path.with_extension("json.tmp");
+    // written whole: a kill never leaves a half-written checkpoint
     let text = serde_json::to_string(cp).expect("a checkpoint serialises");
-    std::fs::write(&tmp, text).map_err(|source| SweepError::Write { path: tmp.clone(), source })?;
-    std::fs::rename(&tmp, path).map_err(|source| SweepError::Write { path: path.into(), source })
+    fmi_master::run::write(path, &text).map_err(|e| SweepError::Write { path: e.path, source: e.source })
 }
 
 fn load(path: &Path, s: &SweepSettings, ev: &Evaluator) -> Result<Checkpoint, SweepError> {
@@ -163,7 +161,9 @@ fn one_cap(
     // Deb's penalty never uses an infeasible design's own FV (it scores the worst feasible
     // FV plus the violation), so only designs within the cap are simulated
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
-        let viol: Vec<f64> = xs.iter().map(|x| (design_of(x).cost_percent() - cap).max(0.0)).collect();
+        // a design costs what its canonical form costs: sensors without loops, actuators
+        // without loops do nothing and are not bought (the closed loop is the same)
+        let viol: Vec<f64> = xs.iter().map(|x| (canonical(&design_of(x)).cost_percent() - cap).max(0.0)).collect();
         let feasible: Vec<Vec<f64>> = xs.iter().zip(&viol).filter(|(_, v)| **v <= 0.0).map(|(x, _)| x.clone()).collect();
         let mut fv = match ev.fv(&feasible) {
             Ok(f) => f.into_iter(),
@@ -188,16 +188,30 @@ fn one_cap(
     if let Some(e) = failure.or(write_err) {
         return Err(e);
     }
-    let i = ga::best_index(&st.scores);
-    let design = canonical(&design_of(&st.population[i]));
+    let (design, fv) = best_point(&st, ev)?;
     Ok(Point {
         point: ci + 1,
         cap_percent: cap,
         cost_percent: design.cost_percent(),
-        fv: st.scores[i].0,
+        fv,
         nondominated: false,
         design,
         generations: st.generation + 1,
+    })
+}
+
+/// The cap's point: the best feasible, stable design of the final population, or the passive
+/// rig (cost 0, within every cap) when it is better or the GA found none. The FV reported is
+/// always that design's own, never a penalty.
+fn best_point(st: &GaState, ev: &mut Evaluator) -> Result<(Design, f64), SweepError> {
+    let passive = Design::default();
+    let passive_fv = ev.fv(&[passive.to_vec().to_vec()])?[0];
+    let found = (0..st.scores.len())
+        .filter(|&i| st.scores[i].1 <= 0.0 && st.scores[i].0 < UNSTABLE_FV)
+        .min_by(|&a, &b| st.scores[a].0.total_cmp(&st.scores[b].0).then(a.cmp(&b)));
+    Ok(match found {
+        Some(i) if st.scores[i].0 <= passive_fv => (canonical(&design_of(&st.population[i])), st.scores[i].0),
+        _ => (passive, passive_fv),
     })
 }
 

@@ -22,8 +22,9 @@ unsafe impl Send for Inst {}
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
         let path = &fmu.path;
+        super::elf::check(&fmu.library(id)).map_err(|why| LoadError::Binary { path: path.clone(), binary: fmu.binary_rel(id), why })?;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
-        // the folder it was extracted to.
+        // the folder it was extracted to, and its header was checked above.
         let lib = unsafe { b::Fmi3Binding::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
             path: path.clone(),
             identifier: id.into(),

@@ -224,6 +224,12 @@ pub enum MdError {
     Dimension { variable: String },
     #[error("{0} names variable index {1}, which does not exist")]
     Index(&'static str, usize),
+    #[error("<{element}> modelIdentifier = '{value}' is not a plain C identifier (letters, digits, '_'); it names the FMU's binary")]
+    Identifier { element: String, value: String },
+    #[error("{what} {value} is used twice")]
+    Duplicate { what: &'static str, value: String },
+    #[error("<ModelStructure> names value reference {0}, which no variable has")]
+    UnknownReference(u32),
     #[error("the model description declares neither CoSimulation nor ModelExchange")]
     NoInterface,
     #[error("this FMU supports only FMI 3.0 Scheduled Execution (clocks), which this master does not run; it needs Co-Simulation or Model Exchange")]
@@ -466,11 +472,11 @@ impl Parse {
     fn structure(&mut self, name: &str, a: &Attrs) -> Result<(), MdError> {
         match name {
             "Outputs" | "Derivatives" | "InitialUnknowns" | "DiscreteStates" => self.section = name.into(),
-            "Unknown" if self.section == "Outputs" => self.fmi2.outputs.push((a.parsed("index")?, deps(a))),
+            "Unknown" if self.section == "Outputs" => self.fmi2.outputs.push((a.parsed("index")?, deps(a)?)),
             "Unknown" if self.section == "Derivatives" => self.fmi2.derivatives.push(a.parsed("index")?),
             "Output" => {
                 let vr: u32 = a.parsed("valueReference")?;
-                self.md.output_deps.push((vr, deps(a)));
+                self.md.output_deps.push((vr, deps(a)?));
             }
             "ContinuousStateDerivative" => self.md.derivatives.push(a.parsed("valueReference")?),
             "EventIndicator" => self.md.event_indicator_vrs.push(a.parsed("valueReference")?),
@@ -495,13 +501,25 @@ impl Parse {
             .or(a.get("instantiationToken"))
             .ok_or(MdError::Missing { element: a.element.clone(), attribute: "guid / instantiationToken" })?;
         if self.md.fmi_version == 2 {
-            self.md.n_event_indicators = a.get("numberOfEventIndicators").and_then(|s| s.parse().ok()).unwrap_or(0);
+            self.md.n_event_indicators = match a.get("numberOfEventIndicators") {
+                None => 0,
+                Some(v) => {
+                    v.parse().map_err(|_| MdError::Bad { element: a.element.clone(), attribute: "numberOfEventIndicators", value: v })?
+                }
+            };
         }
         Ok(())
     }
 
     fn interface(&mut self, a: &Attrs) -> Result<(), MdError> {
         let id = a.need("modelIdentifier")?;
+        // it names the binary: anything but a C identifier could reach outside the archive
+        let mut chars = id.chars();
+        let plain =
+            chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if !plain {
+            return Err(MdError::Identifier { element: a.element.clone(), value: id });
+        }
         let key = if self.md.fmi_version == 2 { "canGetAndSetFMUstate" } else { "canGetAndSetFMUState" };
         if a.element == "CoSimulation" {
             self.md.cs_identifier = Some(id);
@@ -559,6 +577,7 @@ impl Parse {
         if self.md.fmi_version == 2 {
             self.resolve_fmi2()?;
         }
+        check_unique(&self.md)?;
         let md = &mut self.md;
         let sizes: Vec<usize> = md.variables.iter().map(|v| md.dims_of(v, &|_| None).iter().product()).collect();
         for (v, n) in md.variables.iter_mut().zip(sizes) {
@@ -579,7 +598,7 @@ impl Parse {
         let vr_of = |what: &'static str, i: usize| vrs.get(i.wrapping_sub(1)).copied().ok_or(MdError::Index(what, i));
         for (idx, deps) in std::mem::take(&mut self.fmi2.outputs) {
             let vr = vr_of("<Outputs>", idx)?;
-            let deps = deps.map(|d| d.into_iter().filter_map(|i| vr_of("<Outputs>", i).ok()).collect());
+            let deps = deps.map(|d| d.into_iter().map(|i| vr_of("<Outputs> dependencies", i)).collect::<Result<_, _>>()).transpose()?;
             md.output_deps.push((vr, deps));
         }
         md.derivatives = self.fmi2.derivatives.iter().map(|&i| vr_of("<Derivatives>", i)).collect::<Result<_, _>>()?;
@@ -591,9 +610,47 @@ impl Parse {
     }
 }
 
+/// Names are unique; FMI 3.0 value references are unique (aliases are `<Alias>` elements);
+/// an FMI 2.0 alias set (one value reference and type) has at most one input; FMI 3.0
+/// model-structure references name variables that exist.
+fn check_unique(md: &ModelDescription) -> Result<(), MdError> {
+    let mut names: Vec<&str> = md.variables.iter().map(|v| v.name.as_str()).collect();
+    names.sort_unstable();
+    if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+        return Err(MdError::Duplicate { what: "variable name", value: w[0].into() });
+    }
+    let own: Vec<&Variable> = md.variables.iter().filter(|v| v.alias_of.is_none()).collect();
+    let mut keys: Vec<(u32, VarType, bool, &str)> =
+        own.iter().map(|v| (v.vr, v.ty, v.causality == Causality::Input, v.name.as_str())).collect();
+    keys.sort_unstable_by_key(|k| (k.0, k.1 as u8, !k.2));
+    for w in keys.windows(2) {
+        let same_type = w[0].0 == w[1].0 && w[0].1 == w[1].1;
+        if md.fmi_version == 3 && w[0].0 == w[1].0 {
+            return Err(MdError::Duplicate { what: "value reference", value: format!("{} ({} and {})", w[0].0, w[0].3, w[1].3) });
+        }
+        if same_type && w[0].2 && w[1].2 {
+            return Err(MdError::Duplicate {
+                what: "value reference of two inputs",
+                value: format!("{} ({} and {})", w[0].0, w[0].3, w[1].3),
+            });
+        }
+    }
+    if md.fmi_version == 3 {
+        let known = |vr: &u32| own.iter().any(|v| v.vr == *vr);
+        for (o, deps) in &md.output_deps {
+            if let Some(bad) = std::iter::once(o).chain(deps.iter().flatten()).find(|r| !known(r)) {
+                return Err(MdError::UnknownReference(*bad));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The `dependencies` list of a model-structure entry (`None` when absent).
-fn deps<T: std::str::FromStr>(a: &Attrs) -> Option<Vec<T>> {
-    a.get("dependencies").map(|d| d.split_whitespace().filter_map(|x| x.parse().ok()).collect())
+fn deps<T: std::str::FromStr>(a: &Attrs) -> Result<Option<Vec<T>>, MdError> {
+    let Some(d) = a.get("dependencies") else { return Ok(None) };
+    let bad = |x: &str| MdError::Bad { element: a.element.clone(), attribute: "dependencies", value: x.into() };
+    d.split_whitespace().map(|x| x.parse().map_err(|_| bad(x))).collect::<Result<Vec<T>, _>>().map(Some)
 }
 
 /// An enumerated attribute of variable `name`, `default` when absent.

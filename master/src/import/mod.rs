@@ -30,6 +30,7 @@ macro_rules! calls {
 pub(crate) use calls;
 
 pub mod archive;
+pub mod elf;
 mod fmi2;
 mod fmi3;
 mod libpython;
@@ -121,6 +122,8 @@ pub enum LoadError {
     NoBinary { path: PathBuf, binary: PathBuf, platform: String },
     #[error("{path}: this FMU does not support {kind}")]
     NoInterface { path: PathBuf, kind: Kind },
+    #[error("{path}: the binary {} cannot be loaded: {why}", .binary.display())]
+    Binary { path: PathBuf, binary: PathBuf, why: elf::ElfError },
     #[error("{path}: cannot load the binary of '{identifier}': {reason}")]
     Library { path: PathBuf, identifier: String, reason: String },
     #[error("{path}: the binary {} does not export {}, which {kind} needs (built without them, or with a function-name prefix?)", .binary.display(), .functions.join(", "))]

@@ -1,0 +1,153 @@
+//! Output files that are whole or absent: written to a temporary name beside the target
+//! (unique per process and file) and renamed over it when complete, so that a full disk, a
+//! crash or a kill never leaves a partial file where a good one was; and an advisory lock on
+//! an output folder, so that two runs never write into one folder at once.
+
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// A file that could not be written, or a folder that is in use.
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    #[error("cannot write {path}: {source}")]
+    Write { path: PathBuf, source: std::io::Error },
+    #[error("{path} is in use by another run (process {pid}); wait for it to finish or choose another output folder")]
+    Locked { path: PathBuf, pid: String },
+}
+
+fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
+    move |source| FileError::Write { path: path.to_path_buf(), source }
+}
+
+static COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A temporary name beside `path`: hidden, and unique per process and call.
+fn temporary(path: &Path) -> PathBuf {
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let name = path.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.{n}.tmp", std::process::id()))
+}
+
+/// A file being written: `commit` puts it in place; dropped uncommitted, it is removed and the
+/// target is untouched.
+pub struct AtomicFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: Option<std::io::BufWriter<File>>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path` (its folder is created).
+    pub fn create(path: &Path) -> Result<AtomicFile, FileError> {
+        if let Some(d) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(d).map_err(write_err(d))?;
+        }
+        let tmp = temporary(path);
+        let f = File::create(&tmp).map_err(write_err(path))?;
+        Ok(AtomicFile { path: path.into(), tmp, file: Some(std::io::BufWriter::new(f)) })
+    }
+
+    /// Flushes, syncs and renames the file over its target.
+    pub fn commit(mut self) -> Result<(), FileError> {
+        let path = self.path.clone();
+        let w = self.file.take().expect("committed once");
+        let f = w.into_inner().map_err(|e| e.into_error()).map_err(write_err(&path))?;
+        f.sync_all().map_err(write_err(&path))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(write_err(&path))
+    }
+
+    /// Renames what was written to `other` (e.g. a `.partial` beside the target) instead.
+    pub fn keep_as(mut self, other: &Path) -> Result<(), FileError> {
+        if let Some(mut w) = self.file.take() {
+            let _ = w.flush();
+        }
+        std::fs::rename(&self.tmp, other).map_err(write_err(other))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.as_mut().expect("not committed").write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.as_mut().expect("not committed").flush()
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if self.file.take().is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Writes `bytes` to `path` whole (or leaves what was there).
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes).map_err(write_err(path))?;
+    f.commit()
+}
+
+/// An advisory lock on an output folder for the life of the value (`flock` on
+/// `DIR/.codesign.lock`, released by the kernel when the process ends, even by kill -9).
+pub struct FolderLock {
+    _file: File,
+}
+
+impl FolderLock {
+    /// Locks `dir` (created if missing), or says which process holds it.
+    pub fn acquire(dir: &Path) -> Result<FolderLock, FileError> {
+        std::fs::create_dir_all(dir).map_err(write_err(dir))?;
+        let path = dir.join(".codesign.lock");
+        let mut file =
+            std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(write_err(&path))?;
+        use std::os::fd::AsRawFd;
+        // SAFETY: flock on a descriptor this function owns; LOCK_NB never blocks
+        let r = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if r != 0 {
+            let pid = std::fs::read_to_string(&path).unwrap_or_default().trim().to_string();
+            return Err(FileError::Locked { path: dir.into(), pid: if pid.is_empty() { "unknown".into() } else { pid } });
+        }
+        file.set_len(0).map_err(write_err(&path))?;
+        write!(file, "{}", std::process::id()).map_err(write_err(&path))?;
+        Ok(FolderLock { _file: file })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_is_whole_or_the_old_one_stays() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("sub/a.csv");
+        write(&p, b"good\n").unwrap();
+        {
+            let mut f = AtomicFile::create(&p).unwrap();
+            f.write_all(b"half").unwrap();
+            // dropped without commit: a failed run
+        }
+        assert_eq!(std::fs::read(&p).unwrap(), b"good\n");
+        let names: Vec<_> = std::fs::read_dir(p.parent().unwrap()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "no temporary left: {names:?}");
+        let mut f = AtomicFile::create(&p).unwrap();
+        f.write_all(b"new\n").unwrap();
+        f.commit().unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"new\n");
+    }
+
+    #[test]
+    fn a_locked_folder_is_refused_until_released() {
+        let d = tempfile::tempdir().unwrap();
+        let a = FolderLock::acquire(d.path()).unwrap();
+        // flock is per open file description: a second open in this process conflicts too
+        let e = FolderLock::acquire(d.path()).err().unwrap().to_string();
+        assert!(e.contains("in use by another run") && e.contains(&std::process::id().to_string()), "{e}");
+        drop(a);
+        assert!(FolderLock::acquire(d.path()).is_ok());
+    }
+}
