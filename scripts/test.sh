@@ -67,6 +67,11 @@ pyfmu() {
     check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/NonlinearPlant.fmu --out target/out/pyfmu
 }
 run "plant swap: a pythonfmu plant through codesign simulate" pyfmu
+isolation() {
+  "$VENV/bin/pythonfmu" build -f python/crash_plant.py -d target/pyfmu >/dev/null &&
+    "$VENV/bin/python" python/isolation_checks.py target/release/codesign target/pyfmu/CrashPlant.fmu
+}
+run "process isolation: sweeps over a plant FMU that segfaults, aborts or hangs on some designs" isolation
 fourstate() {
   ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null || return 1
   local native4

@@ -22,12 +22,12 @@
 //! u = ["controller.u_fr", "controller.u_fl"]
 //! ```
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// How a component is run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Interface {
     /// Co-Simulation: the FMU steps itself
@@ -37,7 +37,7 @@ pub enum Interface {
 }
 
 /// The master's integrator for Model Exchange components.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Solver {
     /// classical Runge-Kutta with `substeps` fixed steps per communication step
@@ -50,7 +50,7 @@ pub enum Solver {
 }
 
 /// The order of the exchange at a communication point (see `algorithm`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Order {
     /// along the signal flow, derived from the declared direct feedthrough
@@ -59,7 +59,7 @@ pub enum Order {
     Jacobi,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SystemSpec {
     pub step: f64,
@@ -112,7 +112,7 @@ fn default_replay() -> bool {
     true
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ComponentSpec {
     pub name: String,
@@ -157,7 +157,7 @@ fn default_tolerance() -> f64 {
     1e-10
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ConnectionSpec {
     pub from: String,
@@ -165,7 +165,7 @@ pub struct ConnectionSpec {
 }
 
 /// One probe: a signal, or a list of them.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(untagged)]
 pub enum ProbeSpec {
     One(String),

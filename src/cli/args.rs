@@ -52,6 +52,9 @@ pub enum Command {
         #[arg(value_enum)]
         shell: clap_complete::Shell,
     },
+    /// Serves evaluations on stdin/stdout for an isolated sweep (started by `pareto`)
+    #[command(hide = true)]
+    Worker,
 }
 
 /// An FMI version of our FMUs.
@@ -154,9 +157,24 @@ pub struct ParetoArgs {
     /// Evaluation threads [default: all cores]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
-    /// Evaluate through the FMUs (the default FMUs, FMI 2.0) instead of natively
+    /// Evaluate through the FMUs (the default system's, FMI --fmi) instead of natively; implied
+    /// by --system, --plant, --map, --interface, --solver and --order
     #[arg(long)]
     pub fmu: bool,
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Each evaluation thread's FMUs in a worker process: an FMU that crashes, aborts or hangs
+    /// fails that design (listed in failed.csv), not the sweep [default: on with --system or
+    /// --plant, whose FMUs are not ours]
+    #[arg(long, overrides_with = "no_isolate")]
+    pub isolate: bool,
+    /// FMUs in this process even with --system or --plant
+    #[arg(long, overrides_with = "isolate")]
+    pub no_isolate: bool,
+    /// Seconds an isolated evaluation may take before its worker is killed and the design
+    /// fails
+    #[arg(long, default_value_t = 600.0, value_parser = positive)]
+    pub eval_timeout: f64,
     /// Continue from OUT/checkpoint.json after an interruption (same flags)
     #[arg(long)]
     pub resume: bool,

@@ -41,6 +41,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             let dir = fmus::fmu_dir_or_default(a.fmu_dir)?;
             Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref())?)
         }
+        Command::Worker => Ok(codesign::evaluate::isolated::serve(std::io::stdin().lock(), std::io::stdout().lock())?),
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut <Cli as clap::CommandFactory>::command(), "codesign", &mut std::io::stdout());
             Ok(())
@@ -90,7 +91,7 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn system_options(a: &SystemArgs) -> anyhow::Result<SystemOptions> {
+pub(crate) fn system_options(a: &SystemArgs) -> anyhow::Result<SystemOptions> {
     // the embedded system's FMUs are only needed when no system file names its own
     let fmu_dir = match (&a.fmu_dir, &a.system) {
         (Some(d), _) => d.clone(),

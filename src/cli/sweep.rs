@@ -1,8 +1,8 @@
 //! `codesign pareto` and `codesign compare` (which runs the default sweep when it has no front).
 
 use super::args::{CompareArgs, GaArgs, ParetoArgs};
-use super::fmus;
 use anyhow::Context;
+use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
 use codesign::optimise::ga::GaSettings;
 use codesign::optimise::sweep::{describe, SweepSettings};
@@ -53,6 +53,12 @@ fn progress(quiet: bool) -> impl FnMut(Event) {
         }
         match e {
             Event::Generation(p) => {
+                for (d, cause) in p.failed {
+                    if tty {
+                        eprintln!();
+                    }
+                    eprintln!("failed: design with {} (all values in failed.csv): {cause}", compact(d));
+                }
                 last = describe(p);
                 if tty {
                     eprint!("\r{last}   ");
@@ -83,10 +89,52 @@ fn progress(quiet: bool) -> impl FnMut(Event) {
     }
 }
 
+/// Native, or the FMU system the flags describe (isolated when asked, or by default when the
+/// FMUs are not ours).
+fn eval_path(a: &ParetoArgs) -> anyhow::Result<EvalPath> {
+    let s = &a.system;
+    let custom = s.system.is_some() || s.plant.is_some();
+    let fmu = a.fmu || custom || !s.map.is_empty() || s.interface.is_some() || s.solver.is_some() || s.order.is_some();
+    if !fmu {
+        return Ok(EvalPath::Native);
+    }
+    let opts = super::system_options(s)?;
+    let spec = opts.spec()?;
+    let mut name = match &s.system {
+        Some(f) => format!("fmu system={}", std::path::absolute(f).unwrap_or(f.clone()).display()),
+        None => format!("fmu-fmi{}", opts.fmi),
+    };
+    if let Some(p) = &s.plant {
+        name.push_str(&format!(" plant={}", std::path::absolute(p).unwrap_or(p.clone()).display()));
+    }
+    for (k, v) in &s.map {
+        name.push_str(&format!(" map {k}={v}"));
+    }
+    for (flag, v) in [
+        ("interface", opts.interface.map(|x| format!("{x:?}"))),
+        ("solver", opts.solver.map(|x| format!("{x:?}"))),
+        ("order", opts.order.map(|x| format!("{x:?}"))),
+    ] {
+        if let Some(v) = v {
+            name.push_str(&format!(" {flag}={v}"));
+        }
+    }
+    let isolate = (a.isolate || (custom && !a.no_isolate)).then(|| -> anyhow::Result<Isolation> {
+        let exe = std::env::current_exe().context("cannot find this program's executable for the worker processes")?;
+        Ok(Isolation { exe, timeout: std::time::Duration::from_secs_f64(a.eval_timeout) })
+    });
+    Ok(EvalPath::Fmu { spec: Box::new(spec), name, isolate: isolate.transpose()? })
+}
+
+/// A design's hardware and loops in a few words.
+fn compact(d: &suspension_models::Design) -> String {
+    format!("actuator classes {}/{}, loops z {} zdd {}", d.i_act_f, d.i_act_r, d.b_cl_z as u8, d.b_cl_zdd as u8)
+}
+
 pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
     let settings = settings(a)?;
     let threads = a.threads.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    let path = if a.fmu { EvalPath::Fmu { dir: fmus::ensure_default_fmus()?, version: 2 } } else { EvalPath::Native };
+    let path = eval_path(a)?;
     let job = ParetoJob {
         out: a.out.clone(),
         settings,

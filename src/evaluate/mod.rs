@@ -1,9 +1,11 @@
 //! One closed-loop evaluation of a design, and what it reports: on the native path
 //! ([`native`], the reference equations in plain Rust: the test oracle and speed baseline),
 //! on the FMU path ([`fmu`], the FMUs stepped by the generic master), and many at once on
-//! worker threads ([`pool`]).
+//! worker threads ([`pool`]), optionally each with its FMUs in a worker process
+//! ([`isolated`]).
 
 pub mod fmu;
+pub mod isolated;
 pub mod native;
 pub mod pool;
 
@@ -116,6 +118,10 @@ pub enum EvalError {
     Panicked(String),
     #[error("not evaluated: worker {0} died")]
     WorkerDied(usize),
+    #[error("{0}")]
+    Crashed(String),
+    #[error("in the worker process: {0}")]
+    Remote(String),
 }
 
 impl From<fmi_master::SimError> for EvalError {
@@ -143,4 +149,6 @@ pub enum LoopError {
     NoDesignComponent(String),
     #[error("[probes] {role}: {why} (roles: z, zddot, u = [4 signals], d = [4 signals])")]
     Probe { role: String, why: String },
+    #[error("worker process: {0}")]
+    Worker(String),
 }

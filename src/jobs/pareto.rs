@@ -2,7 +2,8 @@
 //! and optionally the exact and NSGA-II fronts with their hypervolumes.
 
 use super::JobError;
-use crate::evaluate::fmu::FmuLoop;
+use crate::evaluate::fmu::{default_spec, FmuLoop};
+use crate::evaluate::isolated::{Isolated, Isolation};
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::pool::{Factory, Pool};
 use crate::evaluate::Evaluate;
@@ -12,6 +13,7 @@ use crate::optimise::nsga2::Nsga2Settings;
 use crate::optimise::sweep::{self, Progress, SweepSettings};
 use crate::optimise::{best_within, hypervolume, reference, Evaluator, Point};
 use crate::report::{front, trace::write_trace};
+use fmi_master::SystemSpec;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -44,27 +46,46 @@ impl SweepConfig {
 #[derive(Clone, Debug)]
 pub enum EvalPath {
     Native,
-    /// the default system over the FMUs in `dir`, FMI `version`
+    /// a system of FMUs (the default one over our FMUs, or the user's, or with a swapped
+    /// plant); `name` identifies it in checkpoints and summaries; with `isolate`, each pool
+    /// thread's FMUs live in a worker process
     Fmu {
-        dir: PathBuf,
-        version: u8,
+        spec: Box<SystemSpec>,
+        name: String,
+        isolate: Option<Isolation>,
     },
 }
 
 impl EvalPath {
+    /// The default system over the FMUs in `dir`, FMI `version`, in process.
+    pub fn default_fmus(dir: &Path, version: u8) -> EvalPath {
+        EvalPath::Fmu { spec: Box::new(default_spec(dir, version)), name: format!("fmu-fmi{version}"), isolate: None }
+    }
+
     /// The name checkpoints record and summaries print.
     pub fn name(&self) -> String {
         match self {
             EvalPath::Native => "native".into(),
-            EvalPath::Fmu { version, .. } => format!("fmu-fmi{version}"),
+            EvalPath::Fmu { name, isolate, .. } => format!("{name}{}", if isolate.is_some() { ", isolated" } else { "" }),
         }
     }
 
     fn factory(&self) -> Factory {
         match self.clone() {
             EvalPath::Native => Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>)),
-            EvalPath::Fmu { dir, version } => Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, version)?) as Box<dyn Evaluate>)),
+            EvalPath::Fmu { spec, isolate: None, .. } => Arc::new(move |_| Ok(Box::new(FmuLoop::new(&spec)?) as Box<dyn Evaluate>)),
+            EvalPath::Fmu { spec, isolate: Some(iso), .. } => {
+                Arc::new(move |_| Ok(Box::new(Isolated::new(iso.clone(), &spec)?) as Box<dyn Evaluate>))
+            }
         }
+    }
+
+    /// One recorded run of `design` on this path (in process).
+    fn trace(&self, design: &Design) -> Result<crate::evaluate::Trace, JobError> {
+        Ok(match self {
+            EvalPath::Native => NativeLoop::default_system().run(design, true),
+            EvalPath::Fmu { spec, .. } => FmuLoop::new(spec)?.run(design, true)?,
+        })
     }
 }
 
@@ -126,8 +147,10 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     })?;
     on(Event::CapDone);
     let mut files = front::write_outputs(&job.out, &sum.points)?;
-    files.extend(point_traces(&job.out, &sum.points)?);
-    let passive = NativeLoop::default_system().run(&Design::default(), false).fv();
+    files.extend(point_traces(&job.out, &sum.points, &job.path)?);
+    files.extend(write_failures(&job.out, &ev)?);
+    // the reference is the passive rig on this path's plant
+    let passive = ev.fv(&[Design::default().to_vec().to_vec()])?[0];
     let refp = reference(passive);
     let front: Vec<Point> = sum.points.iter().filter(|p| p.nondominated).cloned().collect();
     let mut fronts: Vec<(&'static str, Vec<Point>)> = vec![("GA sweep", front)];
@@ -160,17 +183,41 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     })
 }
 
-/// A time-domain run (native path) per front point under `out/points/point_NN/`.
-fn point_traces(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, JobError> {
-    let native = NativeLoop::default_system();
+/// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path.
+fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<PathBuf>, JobError> {
     let mut files = vec![];
     for p in points.iter().filter(|p| p.nondominated) {
-        let tr = native.run(&p.design, true);
+        let tr = path.trace(&p.design)?;
         let dir = out.join("points").join(format!("point_{:02}", p.point));
         let title = format!("point {}: cost {:.1} %, FV {:.0} um/s^2", p.point, p.cost_percent, p.fv);
         files.extend(write_trace(&dir, &tr, &title)?);
     }
     Ok(files)
+}
+
+/// `failed.csv`: every design whose evaluation failed, with its cause (none: no file, and an
+/// old one is removed).
+fn write_failures(out: &Path, ev: &Evaluator) -> Result<Vec<PathBuf>, JobError> {
+    let failed = ev.failures.lock().unwrap_or_else(|p| p.into_inner()).clone();
+    let path = out.join("failed.csv");
+    if failed.is_empty() {
+        let _ = std::fs::remove_file(&path);
+        return Ok(vec![]);
+    }
+    let mut text = String::from("\"cause\"");
+    for k in suspension_models::DESIGN_KEYS {
+        text.push_str(&format!(",\"{k}\""));
+    }
+    text.push('\n');
+    for (d, cause) in &failed {
+        text.push_str(&format!("\"{}\"", cause.replace('"', "'")));
+        for v in d.to_vec() {
+            text.push_str(&format!(",{v:?}"));
+        }
+        text.push('\n');
+    }
+    crate::report::write(&path, &text).map_err(crate::report::ReportError::from)?;
+    Ok(vec![path])
 }
 
 /// `--exact` with a GA restricted to each combination (population at most 60), and the gap

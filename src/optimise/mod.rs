@@ -14,6 +14,7 @@ use crate::evaluate::{EvalError, Metrics};
 use ga::Gene;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 use suspension_models::{design_bounds, Design, AXLES, LOOPS};
 
 /// FV given to unstable designs [um/s^2]: worse than any stable one, still ordered.
@@ -50,21 +51,27 @@ fn key(x: &[f64]) -> [u64; 18] {
     k
 }
 
-/// Evaluates batches through the pool, each distinct design once per sweep.
+/// Evaluates batches through the pool, each distinct design once per sweep. A design whose
+/// evaluation fails (its FMU crashed, returned an error, hung) scores as unstable and is
+/// listed in `failures`; only when no evaluation has succeeded yet is a failure an error (the
+/// setup is broken, not the design).
 pub struct Evaluator {
     pool: Pool,
-    cache: HashMap<[u64; 18], Metrics>,
+    cache: HashMap<[u64; 18], Option<Metrics>>,
     pub evaluations: usize,
+    succeeded: usize,
     /// the evaluation path, e.g. "native" or "fmu-fmi2" (checkpoints record it)
     pub name: String,
+    /// every failed design with its cause, in the order they failed
+    pub failures: Arc<Mutex<Vec<(Design, String)>>>,
 }
 
 impl Evaluator {
     pub fn new(pool: Pool, name: &str) -> Evaluator {
-        Evaluator { pool, cache: HashMap::new(), evaluations: 0, name: name.into() }
+        Evaluator { pool, cache: HashMap::new(), evaluations: 0, succeeded: 0, name: name.into(), failures: Default::default() }
     }
 
-    /// FV of each design ([`UNSTABLE_FV`] for an unstable one).
+    /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one).
     pub fn fv(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, EvalError> {
         let mut todo: Vec<Design> = vec![];
         let mut keys = vec![];
@@ -75,17 +82,27 @@ impl Evaluator {
                 todo.push(design_of(x));
             }
         }
-        for (k, r) in keys.into_iter().zip(self.pool.map(&todo)) {
-            self.cache.insert(k, r?);
+        let mut first = None;
+        for ((k, d), r) in keys.into_iter().zip(&todo).zip(self.pool.map(&todo)) {
+            match r {
+                Ok(m) => {
+                    self.succeeded += 1;
+                    self.cache.insert(k, Some(m));
+                }
+                Err(e) => {
+                    self.failures.lock().unwrap_or_else(|p| p.into_inner()).push((*d, e.to_string()));
+                    first.get_or_insert(e);
+                    self.cache.insert(k, None);
+                }
+            }
+        }
+        if let (Some(e), 0) = (first, self.succeeded) {
+            return Err(e);
         }
         self.evaluations += todo.len();
-        let fv = |x: &Vec<f64>| {
-            let m = self.cache[&key(x)];
-            if m.unstable || !m.fv.is_finite() {
-                UNSTABLE_FV
-            } else {
-                m.fv
-            }
+        let fv = |x: &Vec<f64>| match self.cache[&key(x)] {
+            Some(m) if !m.unstable && m.fv.is_finite() => m.fv,
+            _ => UNSTABLE_FV,
         };
         Ok(xs.iter().map(fv).collect())
     }

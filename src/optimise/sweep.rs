@@ -102,6 +102,8 @@ pub struct Progress<'a> {
     pub cap_percent: f64,
     pub state: &'a GaState,
     pub designs_per_s: f64,
+    /// designs whose evaluation failed since the last report, with the cause
+    pub failed: &'a [(Design, String)],
 }
 
 /// The sweep; writes `out/checkpoint.json` as it goes and returns the table. `progress` sees
@@ -158,6 +160,8 @@ fn one_cap(
     };
     let tc = Instant::now();
     let (mut failure, mut write_err) = (None, None);
+    let failures = ev.failures.clone();
+    let mut seen = failures.lock().unwrap_or_else(|p| p.into_inner()).len();
     // Deb's penalty never uses an infeasible design's own FV (it scores the worst feasible
     // FV plus the violation), so only designs within the cap are simulated
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
@@ -181,7 +185,9 @@ fn one_cap(
             return false;
         }
         let rate = st.evaluations as f64 / tc.elapsed().as_secs_f64().max(1e-9);
-        progress(&Progress { cap_index: ci, caps: s.caps, cap_percent: cap, state: st, designs_per_s: rate });
+        let all = failures.lock().unwrap_or_else(|p| p.into_inner());
+        progress(&Progress { cap_index: ci, caps: s.caps, cap_percent: cap, state: st, designs_per_s: rate, failed: &all[seen..] });
+        seen = all.len();
         true
     };
     let (st, _stop) = ga::run(&s.ga, &genes, seed, start, &mut evaluate, &mut after);

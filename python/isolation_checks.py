@@ -1,0 +1,78 @@
+"""A sweep survives a plant FMU that crashes its host (process isolation, `pareto --isolate`).
+
+The plant is python/crash_plant.py (pythonfmu): it segfaults, aborts or hangs as soon as an
+actuator command exceeds 15 Nm, which the passive rig never reaches and active designs do.
+For each mode a small sweep must finish (exit 0), list the failed designs in failed.csv with
+the cause (SIGSEGV, SIGABRT, the watchdog), print them in its log, and still report the
+passive rig's FV at the 0 % cap. Without isolation the same sweep dies with the signal, which
+shows the FMU really crashes.
+
+Usage: python python/isolation_checks.py CODESIGN CRASH_PLANT_FMU
+Exits non-zero on any failure; the last line is 'N passed, N failed'.
+"""
+
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+SMALL = ["--caps", "2", "--population", "16", "--elite", "1", "--stall", "1", "--max-generations", "2", "--threads", "2", "--seed", "1"]
+
+results = []
+
+
+def check(name, ok, detail=""):
+    results.append(bool(ok))
+    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
+
+
+def system_file(tmp, fmu_dir, plant, mode):
+    """The default system with the crash plant, its mode set as a start value."""
+    text = open(os.path.join(ROOT, "examples", "default_system.toml")).read()
+    for m in ("RoadDisturbance", "SuspensionController"):
+        text = text.replace(f'"fmi2/{m}.fmu"', f'"{os.path.join(fmu_dir, "fmi2", m + ".fmu")}"')
+    text = text.replace('"fmi2/SuspensionPlant.fmu"', f'"{plant}"\nstart = {{ mode = {mode} }}')
+    path = os.path.join(tmp, f"crash_{mode}.toml")
+    open(path, "w").write(text)
+    return path
+
+
+def sweep(codesign, out, extra):
+    return subprocess.run([codesign, "pareto", "--out", out] + SMALL + extra, capture_output=True, text=True, timeout=900)
+
+
+def main():
+    codesign, plant = sys.argv[1], os.path.abspath(sys.argv[2])
+    fmu_dir = os.path.join(ROOT, "target", "fmu")
+    with tempfile.TemporaryDirectory() as tmp:
+        cases = [
+            ("segfault (--plant: isolated by default)", ["--plant", plant], "SIGSEGV"),
+            ("abort", ["--system", system_file(tmp, fmu_dir, plant, 2)], "SIGABRT"),
+            ("hang", ["--system", system_file(tmp, fmu_dir, plant, 3), "--eval-timeout", "5"], "watchdog"),
+        ]
+        for name, extra, cause in cases:
+            out = os.path.join(tmp, name.split()[0])
+            p = sweep(codesign, out, extra)
+            check(f"{name}: the sweep finishes", p.returncode == 0, p.stderr.strip().splitlines()[-1] if p.returncode else "")
+            failed_csv = os.path.join(out, "failed.csv")
+            rows = list(csv.DictReader(open(failed_csv))) if os.path.exists(failed_csv) else []
+            causes = {r["cause"] for r in rows}
+            check(f"{name}: failed designs listed with the cause", rows and all(cause in c for c in causes), f"{len(rows)} in failed.csv: {sorted(causes)}")
+            logged = [l for l in p.stderr.splitlines() if l.startswith("failed: design")]
+            check(f"{name}: each failure in the log", len(logged) == len(rows) and rows, f"{len(logged)} log lines")
+            table = os.path.join(out, "pareto.csv")
+            first = next(csv.DictReader(open(table))) if os.path.exists(table) else {}
+            fv = float(first.get("fv_um_s2", "nan"))
+            check(f"{name}: the 0 % cap is the passive rig, FV from a real run", first.get("cost_percent") == "0.0" and 1e3 < fv < 1e6, f"FV {fv}")
+        p = sweep(codesign, os.path.join(tmp, "inproc"), ["--plant", plant, "--no-isolate"])
+        check("without isolation the same sweep dies of the FMU's segfault", p.returncode == -11, f"exit {p.returncode}")
+    passed = sum(results)
+    print(f"{passed} passed, {len(results) - passed} failed")
+    sys.exit(0 if passed == len(results) else 1)
+
+
+if __name__ == "__main__":
+    main()
