@@ -44,6 +44,8 @@ run "the closed loop in FMPy, in the master's step order, against codesign simul
   "$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
 run "every Reference FMU through codesign run (CS and ME, FMI 2.0 and 3.0) against FMPy" \
   "$VENV/bin/python" python/reference_fmus.py target/release/codesign
+run "the hostile-input corpus (crafted archives, files, CLI misuse, FMI calls in wrong states)" \
+  "$VENV/bin/python" python/hostile_corpus.py target/release/codesign target/fmu
 crosscheck() {
   rm -rf target/crosscheck
   ./target/release/codesign crosscheck export target/crosscheck --fmu-dir target/fmu >/dev/null &&

@@ -165,3 +165,33 @@ fn a_bad_matrix_entry_is_refused_by_name() {
         assert!(e.contains("D[1,1] = 1: this FMU was exported with D = 0"), "{e}");
     }
 }
+
+/// Steps the plant cannot take (a NaN time, a step so long the discretisation overflows) are
+/// refused with an error naming them, and the instance goes on exactly where it was.
+#[test]
+fn refused_steps_leave_the_instance_usable() {
+    for v in [2, 3] {
+        let f = open(v, "SuspensionPlant");
+        let (mut a, mut b) = (cs(&f), cs(&f));
+        let uv: Vec<u32> = ["u_fr", "u_fl", "u_rr", "u_rl"].iter().map(|n| vr(&f, n)).collect();
+        let zv = [vr(&f, "zddot")];
+        for s in [&mut a, &mut b] {
+            s.enter_init(0.0, None, None).unwrap();
+            s.exit_init().unwrap();
+            s.set_real(&uv, &[1.0, 0.0, -0.5, 0.25]).unwrap();
+            s.do_step(0.0, 1e-3).unwrap();
+        }
+        let e = a.do_step(f64::NAN, 1e-3).unwrap_err().to_string();
+        assert!(e.contains("currentCommunicationPoint = NaN"), "FMI {v}: {e}");
+        let e = a.do_step(1e-3, 1e300).unwrap_err().to_string();
+        assert!(e.contains("the step was not taken"), "FMI {v}: {e}");
+        // a continues as b, which never saw the refused calls
+        let (mut ya, mut yb) = ([0.0], [0.0]);
+        for s in [&mut a, &mut b] {
+            s.do_step(1e-3, 1e-3).unwrap();
+        }
+        a.get_real(&zv, &mut ya).unwrap();
+        b.get_real(&zv, &mut yb).unwrap();
+        assert_eq!(ya[0].to_bits(), yb[0].to_bits(), "FMI {v}");
+    }
+}

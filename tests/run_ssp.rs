@@ -105,5 +105,5 @@ fn bad_ssp_and_run_inputs_are_named() {
         .err()
         .unwrap()
         .to_string();
-    assert!(e.contains("'abc' is not a number"), "{e}");
+    assert!(e.contains("u_fr = abc is not a number"), "{e}");
 }

@@ -48,6 +48,9 @@ pub enum ModelError {
     Parameter { name: String, value: f64, reason: String },
     #[error("{name} became {value} at t = {t} s ({reason})")]
     Diverged { name: String, value: f64, t: f64, reason: &'static str },
+    /// like `Diverged`, found before any state changed: the instance stays usable
+    #[error("{name} would become {value} at t = {t} s ({reason}); the step was not taken")]
+    Step { name: String, value: f64, t: f64, reason: &'static str },
 }
 
 /// Values of all variables (one f64 per scalar element; Integer and Boolean stored exactly as

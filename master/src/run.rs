@@ -134,6 +134,9 @@ impl InputTable {
         if names.first().map(String::as_str) != Some("time") {
             return Err(InputError::NoTime { path: p() });
         }
+        if let Some(i) = (1..names.len()).find(|&i| names[..i].contains(&names[i])) {
+            return Err(InputError::Row { path: p(), line: 1, why: format!("column '{}' appears twice", names[i]) });
+        }
         let mut rows: Vec<Vec<f64>> = vec![];
         for (i, l) in lines {
             let row = |why: String| InputError::Row { path: p(), line: i + 1, why };

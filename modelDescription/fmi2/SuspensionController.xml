@@ -94,52 +94,52 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- index="14" -->
-    <ScalarVariable name="kp_z_f" valueReference="13" description="proportional gain; the paper's Kp_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..2" causality="parameter" variability="tunable">
-      <Real unit="Nm/mm" min="0" max="2" start="0"/>
+    <ScalarVariable name="kp_z_f" valueReference="13" description="proportional gain; the paper's Kp_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..2" causality="parameter" variability="tunable">
+      <Real unit="Nm/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="15" -->
-    <ScalarVariable name="ki_z_f" valueReference="14" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm/(mm.s)" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="ki_z_f" valueReference="14" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm/(mm.s)" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="16" -->
-    <ScalarVariable name="kd_z_f" valueReference="15" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="kd_z_f" valueReference="15" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="17" -->
-    <ScalarVariable name="kp_z_r" valueReference="16" description="proportional gain; the paper's Kp_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..2" causality="parameter" variability="tunable">
-      <Real unit="Nm/mm" min="0" max="2" start="0"/>
+    <ScalarVariable name="kp_z_r" valueReference="16" description="proportional gain; the paper's Kp_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..2" causality="parameter" variability="tunable">
+      <Real unit="Nm/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="18" -->
-    <ScalarVariable name="ki_z_r" valueReference="17" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm/(mm.s)" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="ki_z_r" valueReference="17" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm/(mm.s)" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="19" -->
-    <ScalarVariable name="kd_z_r" valueReference="18" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="kd_z_r" valueReference="18" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="20" -->
-    <ScalarVariable name="kp_zdd_f" valueReference="19" description="proportional gain; the paper's Kp_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.05" causality="parameter" variability="tunable">
-      <Real unit="Nm.s2/mm" min="0" max="0.05" start="0"/>
+    <ScalarVariable name="kp_zdd_f" valueReference="19" description="proportional gain; the paper's Kp_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.05" causality="parameter" variability="tunable">
+      <Real unit="Nm.s2/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="21" -->
-    <ScalarVariable name="ki_zdd_f" valueReference="20" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="ki_zdd_f" valueReference="20" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="22" -->
-    <ScalarVariable name="kd_zdd_f" valueReference="21" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_f column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s3/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="kd_zdd_f" valueReference="21" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s3/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="23" -->
-    <ScalarVariable name="kp_zdd_r" valueReference="22" description="proportional gain; the paper's Kp_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.05" causality="parameter" variability="tunable">
-      <Real unit="Nm.s2/mm" min="0" max="0.05" start="0"/>
+    <ScalarVariable name="kp_zdd_r" valueReference="22" description="proportional gain; the paper's Kp_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.05" causality="parameter" variability="tunable">
+      <Real unit="Nm.s2/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="24" -->
-    <ScalarVariable name="ki_zdd_r" valueReference="23" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="ki_zdd_r" valueReference="23" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="25" -->
-    <ScalarVariable name="kd_zdd_r" valueReference="24" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_r column (its Ti/Td act as parallel Ki/Kd); bounds 0..0.01" causality="parameter" variability="tunable">
-      <Real unit="Nm.s3/mm" min="0" max="0.01" start="0"/>
+    <ScalarVariable name="kd_zdd_r" valueReference="24" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+      <Real unit="Nm.s3/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="26" -->
     <ScalarVariable name="sample_period" valueReference="25" description="controller sample period" causality="parameter" variability="fixed">

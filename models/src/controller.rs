@@ -111,8 +111,8 @@ impl Controller {
                 "ki" => "integral gain of the parallel PID Kp + Ki/s + Kd s",
                 _ => "derivative gain of the parallel PID Kp + Ki/s + Kd s",
             };
-            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); bounds 0..{hi}");
-            design.push(info.add(Var::real(name).tunable(0.0).range(0.0, hi).unit(unit).desc(&desc)));
+            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..{hi}");
+            design.push(info.add(Var::real(name).tunable(0.0).min(0.0).unit(unit).desc(&desc)));
         }
         let ts = info.add(Var::real("sample_period").fixed(1e-3).min(1e-6).unit("s").desc("controller sample period"));
         let delay = info.add(

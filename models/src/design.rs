@@ -131,10 +131,12 @@ pub enum DesignError {
     Toml(#[from] crate::TomlError),
     #[error("{key} = {value}: actuator classes are 0..3")]
     Class { key: &'static str, value: u8 },
-    #[error("{key} = {value} is outside its bounds 0..{hi}")]
-    Bound { key: &'static str, value: f64, hi: f64 },
+    #[error("{key} = {value}: gains are finite numbers >= 0")]
+    Gain { key: &'static str, value: f64 },
     #[error("design file {path}: {source}")]
     File { path: PathBuf, source: Box<DesignError> },
+    #[error("design file {path}: {why} (keys: i_act_f, i_act_r 0..3; b_sen_z, b_sen_zdd, b_cl_z, b_cl_zdd true/false or 1/0; the 12 gains kp/ki/kd_z/zdd_f/r)")]
+    Fields { path: PathBuf, why: String },
 }
 
 impl Design {
@@ -227,7 +229,9 @@ impl Design {
         (*slot.0, *slot.1, *slot.2) = (g[0], g[1], g[2]);
     }
 
-    /// Checks the bounds of docs/method.md §5 (the controller FMU's min/max), naming the key.
+    /// Checks what the controller can run: actuator classes 0..3, gains finite and >= 0
+    /// (the controller FMU's min), naming the key. The co-design bounds are
+    /// [`Design::outside_search_space`]'s: they bind the optimiser, not a simulation.
     pub fn validate(&self) -> Result<(), DesignError> {
         for a in AXLES {
             if self.class(a) > 3 {
@@ -236,20 +240,37 @@ impl Design {
         }
         let vals = self.to_vec();
         let first = gain_index(Loop::Z, Axle::Front);
-        for (i, (key, _, hi, _)) in GAINS.iter().enumerate() {
+        for (i, (key, ..)) in GAINS.iter().enumerate() {
             let x = vals[first + i];
-            if !(0.0..=*hi).contains(&x) {
-                return Err(DesignError::Bound { key, value: x, hi: *hi });
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(DesignError::Gain { key, value: x });
             }
         }
         Ok(())
     }
 
-    /// A design file: TOML with any of the 18 keys (missing ones 0, the passive rig),
-    /// checked against the bounds.
+    /// The first gain outside the co-design search space of docs/method.md §5 (the GA's
+    /// bounds), as (key, value, upper bound).
+    pub fn outside_search_space(&self) -> Option<(&'static str, f64, f64)> {
+        let vals = self.to_vec();
+        let first = gain_index(Loop::Z, Axle::Front);
+        GAINS.iter().enumerate().find(|(i, (_, _, hi, _))| vals[first + i] > *hi).map(|(i, (key, _, hi, _))| (*key, vals[first + i], *hi))
+    }
+
+    /// A design file: TOML with any of the 18 keys (missing ones 0, the passive rig; switches
+    /// true/false or 1/0), checked by [`Design::validate`].
     pub fn load(path: &Path) -> Result<Design, DesignError> {
         let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read { path: path.into(), source })?;
-        let d: Design = toml::from_str(&text).map_err(|e| crate::TomlError::new(&format!("design file {}", path.display()), &text, &e))?;
+        let origin = format!("design file {}", path.display());
+        let mut table: toml::Table = toml::from_str(&text).map_err(|e| crate::TomlError::new(&origin, &text, &e))?;
+        for key in ["b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd"] {
+            if let Some(toml::Value::Integer(i @ (0 | 1))) = table.get(key) {
+                let b = *i == 1;
+                table.insert(key.into(), toml::Value::Boolean(b));
+            }
+        }
+        let d: Design =
+            table.try_into().map_err(|e: toml::de::Error| DesignError::Fields { path: path.into(), why: e.message().to_string() })?;
         d.validate().map_err(|e| DesignError::File { path: path.into(), source: Box::new(e) })?;
         Ok(d)
     }

@@ -69,11 +69,28 @@ pub enum Shape {
     Names { list: &'static str, got: usize, want: usize },
     #[error("variable name '{0}' is used twice")]
     Duplicate(String),
+    #[error("variable name '{0}' is not a plain identifier (a letter or '_', then letters, digits, '_'); FMI tools refuse other names")]
+    BadName(String),
+    #[error("{states} states is more than {max}: the FMU carries A as {states}^2 parameters; raise --max-states if it is meant to")]
+    TooManyStates { states: usize, max: usize },
 }
+
+/// States a plant FMU may have unless the user raises it (`fmu build --max-states`).
+pub const DEFAULT_MAX_STATES: usize = 100;
 
 /// Fields of the surrogate file's `plant` object that describe the fit, not the model.
 const FIT_FIELDS: [&str; 8] =
     ["drive_block", "fit_error_dB", "fit_error_deg", "poles_re_im", "form", "identifiability_note", "note", "state_nominal"];
+
+/// The first non-finite number in a TOML value, with its path (`plant.A[2][1]`, 1-based).
+fn non_finite(v: &toml::Value, at: String) -> Option<(String, f64)> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => Some((at, *x)),
+        toml::Value::Array(a) => a.iter().enumerate().find_map(|(i, x)| non_finite(x, format!("{at}[{}]", i + 1))),
+        toml::Value::Table(t) => t.iter().find_map(|(k, x)| non_finite(x, if at.is_empty() { k.clone() } else { format!("{at}.{k}") })),
+        _ => None,
+    }
+}
 
 impl PlantSpec {
     /// The project's default plant: the documented surrogate of the Haemers et al. rig.
@@ -103,6 +120,10 @@ impl PlantSpec {
                     json: json_err.to_string(),
                     toml: crate::TomlError::new(origin, text, &e),
                 })?;
+                // JSON has no NaN or infinity: name the entry before they become nulls
+                if let Some((at, x)) = non_finite(&t, String::new()) {
+                    return Err(PlantError::Fields { origin: origin.into(), message: format!("{at} = {x} is not a finite number") });
+                }
                 serde_json::to_value(t).map_err(|e| fields(&e))?
             }
         };
@@ -176,9 +197,24 @@ impl PlantSpec {
         names("output_units", &self.output_units, p)?;
         let mut all: Vec<String> =
             self.inputs().into_iter().chain(self.outputs()).chain(self.states().into_iter().map(|s| format!("x_{s}"))).collect();
+        let plain = |s: &str| {
+            let mut c = s.chars();
+            c.next().is_some_and(|x| x.is_ascii_alphabetic() || x == '_') && c.all(|x| x.is_ascii_alphanumeric() || x == '_')
+        };
+        if let Some(bad) = all.iter().find(|s| !plain(s)) {
+            return Err(Shape::BadName(bad.strip_prefix("x_").filter(|_| bad.starts_with("x_")).unwrap_or(bad).to_string()));
+        }
         all.sort();
         if let Some(w) = all.windows(2).find(|w| w[0] == w[1]) {
             return Err(Shape::Duplicate(w[0].clone()));
+        }
+        Ok(())
+    }
+
+    /// Refuses a plant of more than `max` states (building its FMU).
+    pub fn check_size(&self, max: usize) -> Result<(), Shape> {
+        if self.n() > max {
+            return Err(Shape::TooManyStates { states: self.n(), max });
         }
         Ok(())
     }
@@ -480,11 +516,12 @@ impl Model for Plant {
         let k = self.zoh_for(h);
         let x = self.x;
         self.zoh[k].1.step(v.slice(x), v.slice(self.u), &mut self.sx);
-        v.slice_mut(x).copy_from_slice(&self.sx);
-        if let Some(i) = v.slice(x).iter().position(|s| !s.is_finite()) {
+        // checked before the states change: a step that cannot be taken leaves them as they were
+        if let Some(i) = self.sx.iter().position(|s| !s.is_finite()) {
             let name = self.info.vars[self.x.index + i].name.clone();
-            return Err(ModelError::Diverged { name, value: v.slice(x)[i], t: t + h, reason: "the plant diverges for these inputs" });
+            return Err(ModelError::Step { name, value: self.sx[i], t: t + h, reason: "the plant diverges for these inputs or this step" });
         }
+        v.slice_mut(x).copy_from_slice(&self.sx);
         Ok(())
     }
 

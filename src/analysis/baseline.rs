@@ -222,7 +222,7 @@ fn evaluate(
         spectral_radius: rho,
         linear,
         simulated_settles: settles(long),
-        in_design_space: design.is_some_and(|d| d.validate().is_ok()),
+        in_design_space: design.is_some_and(|d| d.validate().is_ok() && d.outside_search_space().is_none()),
     }
 }
 

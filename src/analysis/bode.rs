@@ -44,6 +44,10 @@ pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
     Ok(Some(PlantSpec::load(&p)?))
 }
 
+/// The largest relative difference between the two analysed periods for a response to count
+/// as settled (a linear, stable plant gives about 1e-9).
+pub const SETTLED: f64 = 1e-3;
+
 pub fn run(o: &BodeOptions) -> Result<BodeResult, AnalysisError> {
     let name = |n: &str| o.map.iter().find(|(a, _)| a == n).map(|(_, b)| b.clone()).unwrap_or_else(|| n.to_string());
     let inputs = [name("u_fr"), name("u_fl"), name("u_rr"), name("u_rl")];

@@ -180,6 +180,27 @@ fn period_of(f_hz: &[f64], s: &SimSettings) -> Result<usize, AnalysisError> {
     Ok(period)
 }
 
+/// The units the analysis works in (the controller's gains are per these units), with the
+/// spellings that mean the same.
+const UNITS: [(&str, &[&str]); 3] = [("u_", &["Nm", "N.m", "N m", "N*m"]), ("zddot", &["mm/s^2", "mm/s2", "mm.s-2"]), ("z", &["mm"])];
+
+/// A declared unit other than the one the analysis works in is refused (no unit: assumed
+/// right). The role is the name before `--map`.
+fn check_units<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a String>) -> Result<(), AnalysisError> {
+    for (n, role) in names.zip(["u_fr", "u_fl", "u_rr", "u_rl", "zddot", "z"]) {
+        let (_, v) = sys.variable(n)?;
+        let Some(unit) = &v.unit else { continue };
+        let want =
+            UNITS.iter().find(|(r, _)| if r.ends_with('_') { role.starts_with(r) } else { role == *r }).map(|(_, w)| *w).unwrap_or(&[]);
+        if !want.is_empty() && !want.contains(&unit.as_str()) {
+            let why =
+                format!("'{n}' ({role}) is in {unit}; the analysis works in {} (export the plant in those units, or scale it)", want[0]);
+            return Err(AnalysisError::Fmu { fmu: fmu.into(), why });
+        }
+    }
+    Ok(())
+}
+
 /// Checks that `names` are variables of causality `want` in the one-FMU system.
 fn check_causality(sys: &System, fmu: &Path, names: &[String], want: Causality) -> Result<(), AnalysisError> {
     for n in names {
@@ -206,6 +227,16 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
     let mut sys = System::from_spec(&spec)?;
     check_causality(&sys, fmu, inputs, Causality::Input)?;
     check_causality(&sys, fmu, outputs, Causality::Output)?;
+    check_units(&sys, fmu, inputs.iter().chain(outputs))?;
+    let roles = ["u_fr", "u_fl", "u_rr", "u_rl"];
+    let mut vrs: Vec<(u32, &str, &String)> =
+        inputs.iter().zip(roles).map(|(n, r)| sys.variable(n).map(|(_, v)| (v.vr, r, n))).collect::<Result<_, _>>()?;
+    vrs.sort();
+    if let Some(w) = vrs.windows(2).find(|w| w[0].0 == w[1].0) {
+        let why =
+            format!("{} and {} both drive '{}' (value reference {}); each channel needs its own input", w[0].1, w[1].1, w[1].2, w[0].0);
+        return Err(AnalysisError::Fmu { fmu: fmu.into(), why });
+    }
     let driven: Vec<Input> = inputs.iter().map(|n| sys.input(n)).collect::<Result<_, _>>()?;
     let signals: Vec<(String, Signal)> = outputs.iter().map(|o| Ok((o.clone(), sys.signal(o)?))).collect::<Result<_, BuildError>>()?;
     let runs: Vec<Vec<f64>> = if s.sine { f_hz.iter().map(|f| vec![*f]).collect() } else { vec![f_hz.to_vec()] };

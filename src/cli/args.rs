@@ -20,6 +20,12 @@ pub struct Cli {
     /// No progress output (results and files are still printed)
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// Megabytes an FMU or SSP archive may extract to at most
+    #[arg(long, global = true, default_value_t = 1024, value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
+    pub max_extract_mb: u64,
+    /// Megabytes a model description may have at most
+    #[arg(long, global = true, default_value_t = 256, value_parser = clap::value_parser!(u64).range(1..=65_536))]
+    pub max_model_description_mb: u64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -173,7 +179,7 @@ pub struct ParetoArgs {
     pub no_isolate: bool,
     /// Seconds an isolated evaluation may take before its worker is killed and the design
     /// fails
-    #[arg(long, default_value_t = 600.0, value_parser = positive)]
+    #[arg(long, default_value_t = 600.0, value_parser = positive, allow_negative_numbers = true)]
     pub eval_timeout: f64,
     /// Continue from OUT/checkpoint.json after an interruption (same flags)
     #[arg(long)]
@@ -200,19 +206,19 @@ pub struct GaArgs {
     #[arg(long)]
     pub elite: Option<u64>,
     /// Crossover fraction 0..1 [default: 0.4]
-    #[arg(long, value_parser = fraction)]
+    #[arg(long, value_parser = fraction, allow_negative_numbers = true)]
     pub crossover_fraction: Option<f64>,
     /// Stall generations before a GA stops [default: 10]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub stall: Option<u64>,
     /// Function tolerance of the stall test [default: 1e-10]
-    #[arg(long, value_parser = non_negative)]
+    #[arg(long, value_parser = non_negative, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Generations per GA at most [default: unlimited]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub max_generations: Option<u64>,
     /// Seconds per GA at most [default: 7200]
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub max_time: Option<f64>,
 }
 
@@ -224,18 +230,18 @@ pub struct RunArgs {
     #[arg(long, value_name = "NAME=VALUE", value_parser = pair)]
     pub start: Vec<(String, String)>,
     /// Start time [s] [default: the default experiment's, else 0]
-    #[arg(long, value_parser = number)]
+    #[arg(long, value_parser = number, allow_negative_numbers = true)]
     pub start_time: Option<f64>,
     /// Stop time [s] [default: the default experiment's, else start + 1 s]
-    #[arg(long, value_parser = number)]
+    #[arg(long, value_parser = number, allow_negative_numbers = true)]
     pub stop_time: Option<f64>,
     /// Communication step = output interval [s] [default: the default experiment's, else
     /// (stop - start)/500; shortened to the run; the last step ends at the stop time]
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub step: Option<f64>,
     /// Relative tolerance, passed to the FMU and used by the adaptive ME integrators
     /// [default: the default experiment's; integrator 1e-6]
-    #[arg(long, value_parser = positive)]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub tolerance: Option<f64>,
     /// Co-Simulation or Model Exchange [default: cs when the FMU has it]
     #[arg(long, value_enum)]
@@ -314,25 +320,25 @@ pub struct BodeArgs {
     #[arg(long, value_name = "A=B", value_parser = pair)]
     pub map: Vec<(String, String)>,
     /// Lowest frequency [Hz]
-    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive, allow_negative_numbers = true)]
     pub fmin: f64,
     /// Highest frequency [Hz]
-    #[arg(long, default_value_t = 100.0, value_parser = positive)]
+    #[arg(long, default_value_t = 100.0, value_parser = positive, allow_negative_numbers = true)]
     pub fmax: f64,
     /// Frequencies on the grid (log-spaced, rounded to multiples of --df)
     #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u64).range(2..=10_000))]
     pub points: u64,
     /// Frequency resolution [Hz]; grid points are multiples of it
-    #[arg(long, default_value_t = 0.25, value_parser = positive)]
+    #[arg(long, default_value_t = 0.25, value_parser = positive, allow_negative_numbers = true)]
     pub df: f64,
     /// Simulated time before the analysed windows [s]
-    #[arg(long, default_value_t = 3.0, value_parser = non_negative)]
+    #[arg(long, default_value_t = 3.0, value_parser = non_negative, allow_negative_numbers = true)]
     pub settle: f64,
     /// Peak excitation per input [Nm]
-    #[arg(long, default_value_t = 0.5, value_parser = positive)]
+    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
     pub amplitude: f64,
     /// Communication step [s]
-    #[arg(long, default_value_t = 0.001, value_parser = positive)]
+    #[arg(long, default_value_t = 0.001, value_parser = positive, allow_negative_numbers = true)]
     pub step: f64,
     /// All frequencies at once, or one run each
     #[arg(long, value_enum, default_value = "multisine")]
@@ -356,7 +362,7 @@ pub struct RoadArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// ISO 8608 roughness factor, 3..9
-    #[arg(long, default_value_t = 5.0, value_parser = roughness)]
+    #[arg(long, default_value_t = 5.0, value_parser = roughness, allow_negative_numbers = true)]
     pub k: f64,
     #[arg(long, default_value = "out/road")]
     pub out: PathBuf,
@@ -376,6 +382,9 @@ pub enum FmuCommand {
         /// Use the libfmu_*.so already built in DIR instead of running cargo
         #[arg(long, value_name = "DIR")]
         lib_dir: Option<PathBuf>,
+        /// States the plant may have at most (its FMU carries A as n^2 parameters)
+        #[arg(long, default_value_t = suspension_models::plant::DEFAULT_MAX_STATES as u64, value_parser = clap::value_parser!(u64).range(1..=5000))]
+        max_states: u64,
     },
     /// Write the modelDescription.xml files of the default FMUs
     Descriptions {

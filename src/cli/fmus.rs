@@ -36,15 +36,19 @@ pub fn ensure_default_fmus() -> anyhow::Result<PathBuf> {
     let dir = default_fmu_dir();
     if !dir.join("fmi3").join("RoadDisturbance.fmu").exists() {
         eprintln!("building the default FMUs into {} ...", dir.display());
-        build(&dir, None, None)?;
+        build(&dir, None, None, suspension_models::plant::DEFAULT_MAX_STATES)?;
     }
     Ok(dir)
 }
 
 /// Builds the release libraries (unless `lib_dir` is given) and writes every FMU into `out`.
-pub fn build(out: &Path, plant: Option<&Path>, lib_dir: Option<&Path>) -> anyhow::Result<Vec<PathBuf>> {
+pub fn build(out: &Path, plant: Option<&Path>, lib_dir: Option<&Path>, max_states: usize) -> anyhow::Result<Vec<PathBuf>> {
     let plant = match plant {
-        Some(p) => suspension_models::PlantSpec::load(p)?,
+        Some(p) => {
+            let spec = suspension_models::PlantSpec::load(p)?;
+            spec.check_size(max_states).with_context(|| format!("plant file {}", p.display()))?;
+            spec
+        }
         None => suspension_models::PlantSpec::surrogate(),
     };
     let libs = match lib_dir {

@@ -4,7 +4,6 @@ pub mod args;
 mod fmus;
 mod sweep;
 
-use anyhow::Context;
 use args::*;
 use codesign::analysis::bode::BodeOptions;
 use codesign::analysis::frf::{SimSettings, CHANNELS};
@@ -15,6 +14,9 @@ use suspension_models::{Design, RoadParams};
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let quiet = cli.quiet;
+    master::import::archive::set_limits(cli.max_extract_mb << 20, cli.max_model_description_mb << 20);
+    // what a killed run could not clean up
+    master::import::archive::remove_stale();
     match cli.command {
         Command::Pareto(a) => sweep::pareto(&a, quiet).map(|_| ()),
         Command::Run(a) => run_fmu(a),
@@ -140,14 +142,18 @@ fn bode(a: BodeArgs) -> anyhow::Result<()> {
     let sim =
         SimSettings { ts: a.step, df: a.df, settle: a.settle, amplitude: a.amplitude, sine: matches!(a.excitation, Excitation::Sine) };
     let o = BodeOptions { fmu: fmu.clone(), map: a.map, f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
-    let (r, files) = jobs::bode::run(&o, &a.out).with_context(|| format!("frequency response of {}", fmu.display()))?;
+    let (r, files) = jobs::bode::run(&o, &a.out)?;
     for f in &files {
         println!("wrote {}", f.display());
     }
     let n = r.simulated.f_hz.len();
     println!("{n} frequencies, {} channels; the two analysed windows differ by {:.1e} (relative)", CHANNELS.len(), r.window_mismatch);
-    if r.window_mismatch > 1e-3 {
-        eprintln!("warning: the response has not settled or the plant is not linear; raise --settle or lower --amplitude");
+    if r.window_mismatch > codesign::analysis::bode::SETTLED {
+        anyhow::bail!(
+            "the response has not settled: the two analysed periods differ by {:.1e} (more than {:.0e}), so the plant is unstable or not linear, or --settle is too short; no phase-margin gains from it (raise --settle or lower --amplitude)",
+            r.window_mismatch,
+            codesign::analysis::bode::SETTLED
+        );
     }
     println!("phase-margin gains of the acceleration loop, from the simulated response (all four actuators):");
     for t in &r.tuned {
@@ -173,9 +179,9 @@ fn road(a: RoadArgs) -> anyhow::Result<()> {
 
 fn fmu(c: FmuCommand) -> anyhow::Result<()> {
     match c {
-        FmuCommand::Build { out, plant, lib_dir } => {
+        FmuCommand::Build { out, plant, lib_dir, max_states } => {
             let out = out.unwrap_or_else(fmus::default_fmu_dir);
-            for p in fmus::build(&out, plant.as_deref(), lib_dir.as_deref())? {
+            for p in fmus::build(&out, plant.as_deref(), lib_dir.as_deref(), max_states as usize)? {
                 println!("wrote {}", p.display());
             }
         }

@@ -93,7 +93,11 @@ impl Isolated {
     }
 
     fn start(&mut self) -> Result<(), String> {
+        use fmi_master::import::archive::{max_extracted, max_model_description};
+        // the worker opens the FMUs again: with this process's limits
         let mut child = Command::new(&self.iso.exe)
+            .args(["--max-extract-mb", &(max_extracted() >> 20).to_string()])
+            .args(["--max-model-description-mb", &(max_model_description() >> 20).to_string()])
             .arg("worker")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())

@@ -49,6 +49,10 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
             (l.run(&job.design, true)?, notes, "FMU")
         }
     };
+    let mut notes = notes;
+    if let Some((key, value, hi)) = job.design.outside_search_space() {
+        notes.push(format!("note: {key} = {value} is outside the co-design search space (0..{hi}); simulated as given"));
+    }
     let title = format!("{path} path, cost {:.1} %", job.design.cost_percent());
     let files = write_trace(&job.out, &trace, &title)?;
     Ok(Simulated { trace, files, notes, path })

@@ -2,7 +2,7 @@
 //! an instance between them (initialisation, stepping, events, termination, reset).
 
 use super::{Core, Instance, Interface, Status, TIME_EPS};
-use crate::{Causality, Model, Values, Variability};
+use crate::{Causality, Model, ModelError, Values, Variability};
 
 /// Instance modes of the FMI 2.0 and 3.0 state machines. FMI 2.0's "slave initialized"
 /// and "step complete" are `Step`; its ME "event mode" and "continuous-time mode" are the same.
@@ -93,13 +93,15 @@ impl<M: Model> Instance<M> {
         if !h.is_finite() || h <= 0.0 {
             return Err(self.fail(format!("communicationStepSize = {h} must be positive and finite")));
         }
-        if (t - self.core.time).abs() > TIME_EPS * (1.0 + t.abs()) {
+        if !t.is_finite() || (t - self.core.time).abs() > TIME_EPS * (1.0 + t.abs()) {
             return Err(self.fail(format!("currentCommunicationPoint = {t} does not match the instance's time {}", self.core.time)));
         }
         // a step reads states and inputs, never outputs: no need to compute them first
         self.prepare_if_needed()?;
-        if let Err(e) = self.model.do_step(&mut self.core.values, t, h) {
-            return Err(self.fail_model(format!("step from t = {t} with h = {h}: {e}")));
+        match self.model.do_step(&mut self.core.values, t, h) {
+            Ok(()) => {}
+            Err(e @ ModelError::Step { .. }) => return Err(self.fail(format!("step from t = {t} with h = {h}: {e}"))),
+            Err(e) => return Err(self.fail_model(format!("step from t = {t} with h = {h}: {e}"))),
         }
         self.core.time = t + h;
         self.dirty = true;

@@ -66,7 +66,12 @@ fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> 
             toml::Value::Array(items) => {
                 items.iter().map(|x| element(v.ty, x)).collect::<Option<Vec<_>>>().ok_or_else(|| bad("a list of the variable's type"))?
             }
-            toml::Value::String(s) => Value::parse_list(v.ty, s)?,
+            toml::Value::String(s) => Value::parse_list(v.ty, s).map_err(|e| BuildError::Start {
+                component: c.name.clone(),
+                name: name.clone(),
+                value: s.clone(),
+                want: e.want,
+            })?,
             x => vec![element(v.ty, x).ok_or_else(|| bad(type_name(v.ty)))?],
         };
         for x in &values {

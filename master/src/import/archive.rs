@@ -1,6 +1,30 @@
 //! Extracting FMU and SSP archives into a private temporary folder.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Bytes an archive may extract to at most, all entries together (1 GiB unless raised): a
+/// small archive can otherwise fill the disk (a "zip bomb").
+static MAX_EXTRACTED: AtomicU64 = AtomicU64::new(1 << 30);
+/// Bytes a model description may have at most (256 MiB unless raised); it is read whole.
+static MAX_MODEL_DESCRIPTION: AtomicU64 = AtomicU64::new(256 << 20);
+
+/// Raises or lowers the limits for this process (the CLI's `--max-extract-mb` and
+/// `--max-model-description-mb`).
+pub fn set_limits(extracted: u64, model_description: u64) {
+    MAX_EXTRACTED.store(extracted, Ordering::Relaxed);
+    MAX_MODEL_DESCRIPTION.store(model_description, Ordering::Relaxed);
+}
+
+/// The extraction limit [bytes].
+pub fn max_extracted() -> u64 {
+    MAX_EXTRACTED.load(Ordering::Relaxed)
+}
+
+/// The model-description limit [bytes].
+pub fn max_model_description() -> u64 {
+    MAX_MODEL_DESCRIPTION.load(Ordering::Relaxed)
+}
 
 /// Why an archive could not be opened; each names the archive.
 #[derive(Debug, thiserror::Error)]
@@ -17,6 +41,34 @@ pub enum ArchiveError {
     TempDir { path: PathBuf, source: std::io::Error },
     #[error("{path}: extracting {target}: {source}")]
     Write { path: PathBuf, target: PathBuf, source: std::io::Error },
+    #[error("{path}: the archive extracts to more than {limit_mb} MB (at '{entry}'); raise --max-extract-mb if it is meant to")]
+    TooLarge { path: PathBuf, entry: String, limit_mb: u64 },
+}
+
+/// Extraction folders are named `codesign-PID-...` so that a later process can tell the
+/// ones whose process is gone (killed before it could remove them).
+fn temp_prefix() -> String {
+    format!("codesign-{}-", std::process::id())
+}
+
+/// Removes the extraction folders of processes that no longer exist (left by a kill, a
+/// signal or a crash); returns how many. Folders of live processes, and anything not named
+/// by this program, are left alone.
+pub fn remove_stale() -> usize {
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return 0 };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix("codesign-").and_then(|r| r.split('-').next()).and_then(|p| p.parse::<i32>().ok()) else {
+            continue;
+        };
+        // SAFETY: kill with signal 0 only asks whether the process exists
+        let gone = pid > 0 && unsafe { libc::kill(pid, 0) } != 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
+        if gone && e.file_type().is_ok_and(|t| t.is_dir()) && std::fs::remove_dir_all(e.path()).is_ok() {
+            removed += 1;
+        }
+    }
+    removed
 }
 
 /// Extracts `path` (a zip; `what` names it in errors, e.g. "FMU") into a new temporary folder,
@@ -25,13 +77,15 @@ pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, Arc
     let p = || path.to_path_buf();
     let file = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
-    let dir = tempfile::Builder::new().prefix("codesign-").tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+    let dir = tempfile::Builder::new().prefix(&temp_prefix()).tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+    let limit = MAX_EXTRACTED.load(Ordering::Relaxed);
+    let mut left = limit;
     for index in 0..zip.len() {
         let mut entry = zip.by_index(index).map_err(|source| ArchiveError::Entry { path: p(), index, source })?;
         let Some(rel) = entry.enclosed_name() else {
             return Err(ArchiveError::Outside { path: p(), entry: entry.name().to_string(), what });
         };
-        let target = dir.path().join(rel);
+        let target = dir.path().join(&rel);
         let fail = |source: std::io::Error| ArchiveError::Write { path: p(), target: target.clone(), source };
         if entry.is_dir() {
             std::fs::create_dir_all(&target).map_err(fail)?;
@@ -40,8 +94,17 @@ pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, Arc
         if let Some(parent) = target.parent() {
             std::fs::create_dir_all(parent).map_err(fail)?;
         }
+        let too_large = || ArchiveError::TooLarge { path: p(), entry: rel.display().to_string(), limit_mb: limit >> 20 };
+        // the declared size may lie: the bytes are counted as they are written too
+        if entry.size() > left {
+            return Err(too_large());
+        }
         let mut f = std::fs::File::create(&target).map_err(fail)?;
-        std::io::copy(&mut entry, &mut f).map_err(fail)?;
+        let n = std::io::copy(&mut std::io::Read::take(&mut entry, left + 1), &mut f).map_err(fail)?;
+        if n > left {
+            return Err(too_large());
+        }
+        left -= n;
     }
     Ok(dir)
 }

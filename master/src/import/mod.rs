@@ -116,6 +116,8 @@ pub enum LoadError {
     Archive(#[from] archive::ArchiveError),
     #[error("{path}: the archive has no modelDescription.xml at its root")]
     NoModelDescription { path: PathBuf },
+    #[error("{path}: modelDescription.xml has {size_mb} MB, more than {limit_mb} MB; raise --max-model-description-mb if it is meant to")]
+    ModelDescriptionTooLarge { path: PathBuf, size_mb: u64, limit_mb: u64 },
     #[error("{path}: modelDescription.xml: {source}")]
     ModelDescription { path: PathBuf, source: md::MdError },
     #[error("{path}: no binary for this platform: {binary} is missing (the FMU was not built for {platform})")]
@@ -232,8 +234,13 @@ impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, LoadError> {
         let path = path.as_ref().to_path_buf();
         let dir = archive::extract(&path, "FMU")?;
-        let xml =
-            std::fs::read(dir.path().join("modelDescription.xml")).map_err(|_| LoadError::NoModelDescription { path: path.clone() })?;
+        let md_path = dir.path().join("modelDescription.xml");
+        let size = std::fs::metadata(&md_path).map_err(|_| LoadError::NoModelDescription { path: path.clone() })?.len();
+        let limit = archive::max_model_description();
+        if size > limit {
+            return Err(LoadError::ModelDescriptionTooLarge { path, size_mb: size >> 20, limit_mb: limit >> 20 });
+        }
+        let xml = std::fs::read(&md_path).map_err(|_| LoadError::NoModelDescription { path: path.clone() })?;
         let md = ModelDescription::parse_bytes(&xml).map_err(|source| LoadError::ModelDescription { path: path.clone(), source })?;
         let fmu = Fmu { path, md, dir };
         for id in [&fmu.md.cs_identifier, &fmu.md.me_identifier].into_iter().flatten() {
