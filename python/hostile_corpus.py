@@ -298,6 +298,27 @@ def sweeps():
     first.wait()
 
 
+def signals():
+    """SIGTERM, SIGINT and SIGHUP mid-run: the exit says which, no extraction folder is left."""
+    import signal as sg
+
+    for sig in (sg.SIGTERM, sg.SIGINT, sg.SIGHUP):
+        p = subprocess.Popen([CODESIGN, "simulate", "--out", path(f"sig{sig}")], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, preexec_fn=limit)
+        mine = lambda: [d for d in os.listdir(tempfile.gettempdir()) if d.startswith(f"codesign-{p.pid}-")]
+        for _ in range(100):
+            if mine():
+                break
+            time.sleep(0.05)
+        had = len(mine())
+        p.send_signal(sig)
+        rc = p.wait(timeout=60)
+        left = mine()
+        results.append(rc == 128 + sig and had > 0 and not left)
+        kind = "right result" if results[-1] else ("crash" if rc in (101,) else "wrong")
+        counts[kind] += 1
+        print(f"{'ok  ' if results[-1] else 'FAIL'} [{kind}] {sg.Signals(sig).name} during simulate: exit {rc}, {had} extraction folders before, {len(left)} after")
+
+
 # ---------------------------------------------------------------- FMI calls in wrong states
 WRONG = textwrap.dedent(
     """
@@ -364,7 +385,7 @@ def main():
     FMU_DIR = os.path.abspath(sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "target", "fmu"))
     with tempfile.TemporaryDirectory() as tmp:
         TMP = tmp
-        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps):
+        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps, signals):
             part()
         fmi_wrong_states(sys.executable)
     n = len(results)

@@ -3,7 +3,7 @@
 //! under 1 MB), `<Model>_in.csv` (inputs, one row per communication step) and
 //! `<Model>_ref.opt` (StartTime, StopTime, StepSize, RelTol).
 
-use fmi_master::run::{csv, run, write, RunError, RunOptions, WriteError};
+use fmi_master::run::{csv, run, write, write_bytes, RunError, RunOptions, WriteError};
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -63,8 +63,8 @@ pub fn export(fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>, CrosscheckErro
             let fmu = dir.join(format!("{model}.fmu"));
             let src = fmu_dir.join(format!("fmi{v}")).join(format!("{model}.fmu"));
             let copy_err = |source| CrosscheckError::Copy { from: src.clone(), to: fmu.clone(), source };
-            std::fs::create_dir_all(&dir).map_err(copy_err)?;
-            std::fs::copy(&src, &fmu).map_err(copy_err)?;
+            let bytes = std::fs::read(&src).map_err(copy_err)?;
+            write_bytes(&fmu, &bytes)?;
             let n = (stop / STEP).round() as usize;
             let input = if inputs.is_empty() {
                 None

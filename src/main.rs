@@ -22,6 +22,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    clean_up_on_signals();
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -57,4 +58,28 @@ fn chain(e: &anyhow::Error) -> String {
         }
     }
     msg
+}
+
+/// SIGINT, SIGTERM and SIGHUP end the program after removing its extraction folders (their
+/// destructors would not run). The signals are blocked in every thread and taken by one that
+/// waits for them; child processes start with none blocked.
+fn clean_up_on_signals() {
+    // SAFETY: sigset_t is plain data, initialised by sigemptyset before use
+    let mut set: libc::sigset_t = unsafe { std::mem::zeroed() };
+    // SAFETY: set is a valid sigset_t; blocking before any other thread exists covers them all
+    unsafe {
+        libc::sigemptyset(&mut set);
+        for s in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
+            libc::sigaddset(&mut set, s);
+        }
+        libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut());
+    }
+    std::thread::spawn(move || {
+        let mut sig = 0;
+        // SAFETY: set holds the blocked signals; sig is a valid place for the one received
+        if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
+            codesign::master::import::archive::remove_own();
+            std::process::exit(128 + sig);
+        }
+    });
 }

@@ -324,7 +324,12 @@ pub struct WriteError {
 
 /// Writes `text` to `path` whole, creating its folder: a failed write leaves what was there.
 pub fn write(path: &Path, text: &str) -> Result<(), WriteError> {
-    crate::files::write(path, text.as_bytes()).map_err(|e| match e {
+    write_bytes(path, text.as_bytes())
+}
+
+/// [`write`] for bytes.
+pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
+    crate::files::write(path, bytes).map_err(|e| match e {
         crate::files::FileError::Write { path, source } => WriteError { path, source },
         locked => WriteError { path: path.into(), source: std::io::Error::other(locked.to_string()) },
     })

@@ -51,6 +51,18 @@ fn temp_prefix() -> String {
     format!("codesign-{}-", std::process::id())
 }
 
+/// Removes this process's own extraction folders (on a signal that ends it, when no destructor
+/// will run); returns how many.
+pub fn remove_own() -> usize {
+    let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return 0 };
+    let prefix = temp_prefix();
+    entries
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .filter(|e| std::fs::remove_dir_all(e.path()).is_ok())
+        .count()
+}
+
 /// Removes the extraction folders of processes that no longer exist (left by a kill, a
 /// signal or a crash); returns how many. Folders of live processes, and anything not named
 /// by this program, are left alone.
