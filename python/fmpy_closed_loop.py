@@ -29,6 +29,30 @@ CORNERS = ["fr", "fl", "rr", "rl"]
 H, N = 1e-3, 30000
 # an active design (acceleration loop, class 1 actuators), besides the passive rig
 ACTIVE = {"i_act_f": 1, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.02, "kp_zdd_r": 0.02, "ki_zdd_f": 0.001, "ki_zdd_r": 0.001}
+# a design on the two-class example catalogue, its gains beyond the paper's bounds
+CATALOGUE = os.path.join(ROOT, "examples", "catalogue_two_class.toml")
+CUSTOM = {"i_act_f": 2, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.08, "kp_zdd_r": 0.03, "ki_zdd_f": 0.002}
+
+
+def catalogue_parameters(path):
+    """The controller FMU's catalogue parameters for a catalogue file, as FMPy sets them."""
+    import tomllib
+
+    c = tomllib.load(open(path, "rb"))
+    p = {"n_classes": len(c["actuator"]), "sensor_z_cost": float(c["sensor_z_cost"]), "sensor_zdd_cost": float(c["sensor_zdd_cost"]), "loop_cost": float(c["loop_cost"])}
+    for k, a in enumerate(c["actuator"]):
+        p[f"class_limit_{k + 1}"] = float(a["limit_nm"])
+        p[f"class_cost_{k + 1}"] = float(a["cost"])
+    return p, c
+
+
+def catalogue_cost(c, d):
+    """The catalogue's cost of design d in percent, by hand."""
+    cost = lambda k: 0.0 if k == 0 else c["actuator"][k - 1]["cost"]
+    full = 2 * max(a["cost"] for a in c["actuator"]) + c["sensor_z_cost"] + c["sensor_zdd_cost"] + 2 * c["loop_cost"]
+    raw = cost(d.get("i_act_f", 0)) + cost(d.get("i_act_r", 0)) + c["sensor_z_cost"] * d.get("b_sen_z", False) + c["sensor_zdd_cost"] * d.get("b_sen_zdd", False)
+    raw += c["loop_cost"] * (d.get("b_cl_z", False) + d.get("b_cl_zdd", False))
+    return 100.0 * raw / full
 
 
 class Component:
@@ -100,6 +124,7 @@ def run_fmpy(fmu_dir, version, design):
         c.fmu.exitInitializationMode()
     zddot = np.empty(N)
     u = np.empty((N, 4))
+    cost = ctrl.get(ctrl.refs(["cost_percent"]))[0]
     t0 = time.perf_counter()
     for k in range(N):
         t = k * H
@@ -115,16 +140,17 @@ def run_fmpy(fmu_dir, version, design):
     seconds = time.perf_counter() - t0
     for c in comps:
         c.close()
+    run_fmpy.cost = cost
     return zddot, u, seconds
 
 
-def run_rust(binary, fmu_dir, version, design, order="gauss-seidel"):
+def run_rust(binary, fmu_dir, version, design, order="gauss-seidel", extra=()):
     out = tempfile.mkdtemp()
     dfile = os.path.join(out, "design.toml")
     with open(dfile, "w") as f:
         for k, v in design.items():
             f.write(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n")
-    p = subprocess.run([binary, "simulate", "--fmu-dir", fmu_dir, "--fmi", str(version), "--design", dfile, "--order", order, "--out", out], capture_output=True, text=True, check=True)
+    p = subprocess.run([binary, "simulate", "--fmu-dir", fmu_dir, "--fmi", str(version), "--design", dfile, "--order", order, "--out", out] + list(extra), capture_output=True, text=True, check=True)
     with open(os.path.join(out, "simulation.csv")) as f:
         rows = list(csv.reader(f))
     head = rows[0]
@@ -155,6 +181,20 @@ def main():
             check(f"FMI {v} {label} zddot series", dz <= 1e-9, f"max deviation {dz:.1e} of the peak")
             du = np.max(np.abs(uf - ur))
             check(f"FMI {v} {label} u_* series", du <= 1e-9, f"max deviation {du:.1e} Nm")
+    # a catalogue of one's own: FMPy sets it on the controller FMU as parameters; the FV, the
+    # series and the FMU's cost_percent agree with codesign simulate --catalogue (FMU and native)
+    params, cat = catalogue_parameters(CATALOGUE)
+    want_cost = catalogue_cost(cat, CUSTOM)
+    for v in (2, 3):
+        zf, uf, _ = run_fmpy(fmu_dir, v, {**params, **CUSTOM})
+        zr, ur, fv_rust = run_rust(binary, fmu_dir, v, CUSTOM, extra=["--catalogue", CATALOGUE])
+        fv_py = 1000.0 * np.sqrt(np.mean(zf ** 2))
+        check(f"FMI {v} two-class catalogue: FV, FMPy loop vs codesign simulate --catalogue", abs(fv_py - fv_rust) <= 1e-9 * fv_rust + 1e-3, f"{fv_py:.6f} vs {fv_rust:.3f} um/s^2")
+        dz = np.max(np.abs(zf - zr)) / np.max(np.abs(zr))
+        check(f"FMI {v} two-class catalogue: zddot series", dz <= 1e-9, f"max deviation {dz:.1e} of the peak")
+        check(f"FMI {v} two-class catalogue: the FMU's cost_percent is the catalogue's", abs(run_fmpy.cost - want_cost) <= 1e-12, f"{run_fmpy.cost:.12f} vs {want_cost:.12f} % by hand")
+    _, _, fv_native = run_rust(binary, fmu_dir, 2, CUSTOM, extra=["--catalogue", CATALOGUE, "--native"])
+    check("two-class catalogue: native path vs FMU path", abs(fv_native - fv_rust) <= 1e-9 * fv_rust + 1e-3, f"{fv_native:.3f} vs {fv_rust:.3f} um/s^2")
     # fmpy.ssp on the default system's SSP (FMI 2.0; fmpy.ssp has no FMI 3.0). Its order is
     # Jacobi: each component gets the previous step's connector values, steps, and its outputs
     # are read after the step, so its row k holds the values at t_{k+1}. Expected, exactly:

@@ -74,6 +74,8 @@ isolation() {
     "$VENV/bin/python" python/isolation_checks.py target/release/codesign target/pyfmu/CrashPlant.fmu
 }
 run "process isolation: sweeps over a plant FMU that segfaults, aborts or hangs on some designs" isolation
+run "your rig: a sweep on a pythonfmu plant FMU, on a plant file, on a catalogue of one's own; validate" \
+  "$VENV/bin/python" python/rig_checks.py target/release/codesign target/pyfmu/NonlinearPlant.fmu
 fourstate() {
   ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null || return 1
   local native4
@@ -98,6 +100,8 @@ run "frequency response of the pythonfmu plant: the same tuned gain" bode_py
 
 compare() {
   ./target/release/codesign compare | tail -n 1 || return 1
+  # the default sweep (seed 1) must keep its table: costs exact, FV within 1e-9
+  python3 scripts/check_front.py tests/data/pareto_seed1.csv out/pareto/pareto.csv || return 1
   for f in compare.csv compare.md compare.svg; do
     test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; return 1; }
   done

@@ -6,7 +6,7 @@ use codesign::analysis::linear::{closed_loop, LinearPlant, LtiLaw};
 use codesign::evaluate::native::NativeLoop;
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::PI;
-use suspension_models::{Design, PlantSpec};
+use suspension_models::{Catalogue, Design, PlantSpec};
 
 const TS: f64 = 1e-3;
 
@@ -83,7 +83,7 @@ fn verdicts(native: &NativeLoop, plant: &LinearPlant, law: &LtiLaw, sim: Option<
 #[test]
 fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
     let spec = PlantSpec::surrogate();
-    let mut native = baseline::verdict_loop(&spec, 2).unwrap();
+    let mut native = baseline::verdict_loop(&spec, Catalogue::paper()).unwrap();
     native.saturation = false;
     let plant = LinearPlant::new(&spec, TS).unwrap();
     let k = plant.kept.len();
@@ -143,7 +143,8 @@ fn stability_verdicts_agree_with_the_closed_loop_eigenvalues() {
     let (a, b2, _, _) = plant.reduced();
     let window = NativeLoop::default_system();
     let l = baseline::kalman_gain(&plant, &window).unwrap();
-    for bryson in [None, Some(3)] {
+    // Bryson's weighting with class 3's limit (5 Nm)
+    for bryson in [None, Some(Catalogue::paper().limit(3))] {
         let (q, r) = baseline::lqr_weights(&plant, &window, bryson);
         let gain = codesign::analysis::lqr::lqr(&a, &b2, &q, &r).unwrap();
         for law in [LtiLaw::state_feedback(&gain), LtiLaw::estimator(&gain, &l, &plant)] {
@@ -192,7 +193,7 @@ fn pid_as_an_lti_law_runs_like_the_pid_path() {
 
 #[test]
 fn every_baseline_is_reported_with_agreeing_verdicts() {
-    let (tuned, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
+    let (tuned, all) = baseline::all(&PlantSpec::surrogate(), Catalogue::paper()).unwrap();
     assert_eq!(tuned.len(), 6);
     assert_eq!(all.len(), 6 * 3 + 3 * 2 * 2);
     for b in &all {
@@ -223,7 +224,7 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
             generations: 0,
         })
         .collect();
-    let (_, all) = baseline::all(&PlantSpec::surrogate(), 2).unwrap();
+    let (_, all) = baseline::all(&PlantSpec::surrogate(), Catalogue::paper()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     codesign::report::compare::write(dir.path(), &front, &all).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();

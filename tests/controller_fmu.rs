@@ -4,7 +4,7 @@
 mod common;
 use codesign::master::{Fmu, Slave};
 use common::*;
-use suspension_models::{cost_percent, ACTUATOR_LIMITS};
+use suspension_models::Catalogue;
 
 struct Ctl {
     f: Fmu,
@@ -73,7 +73,8 @@ fn saturates_at_each_class_limit() {
                 c.real("kp_zdd_r", 0.05);
                 // e = -zddot = sign * 1e5 mm/s^2: the effort 5000 Nm saturates any class
                 c.sample0(0.0, -sign * 1e5, [0.25, -0.5, 0.125, 0.0]);
-                let (lf, lr) = (ACTUATOR_LIMITS[class as usize], ACTUATOR_LIMITS[3 - class as usize]);
+                let paper = Catalogue::paper();
+                let (lf, lr) = (paper.limit(class as u8), paper.limit(3 - class as u8));
                 assert_eq!(c.get("f_front_sat"), sign * lf);
                 assert_eq!(c.get("f_rear_sat"), sign * lr);
                 assert_eq!(c.get("u_fr"), sign * lf + 0.25);
@@ -135,9 +136,48 @@ fn cost_percent_matches_method_md() {
             c.sample0(0.0, 0.0, [0.0; 4]);
             let got = c.get("cost_percent");
             assert!((got - want).abs() < 0.05, "[{f},{r}]: {got} vs {want}");
-            assert_eq!(got, cost_percent(f as usize, r as usize, false, true, false, true));
+            assert_eq!(got, Catalogue::paper().cost_of([f as u8, r as u8], false, true, false, true));
         });
     }
+}
+
+/// A catalogue of one's own through the FMU's parameters alone: two classes, other limits and
+/// costs; saturation and cost_percent follow them, and a class beyond n_classes is refused.
+#[test]
+fn a_custom_catalogue_through_the_parameters() {
+    let cat = Catalogue::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/catalogue_two_class.toml")).unwrap();
+    let set = |c: &mut Ctl| {
+        c.int("n_classes", 2);
+        for (k, a) in cat.actuators.iter().enumerate() {
+            c.real(&format!("class_limit_{}", k + 1), a.limit_nm);
+            c.real(&format!("class_cost_{}", k + 1), a.cost);
+        }
+        c.real("sensor_z_cost", cat.sensor_z_cost);
+        c.real("sensor_zdd_cost", cat.sensor_zdd_cost);
+        c.real("loop_cost", cat.loop_cost);
+        c.int("delay_samples", 0);
+        c.flag("b_sen_zdd", true);
+        c.flag("b_cl_zdd", true);
+        c.real("kp_zdd_f", 0.05);
+        c.real("kp_zdd_r", 0.05);
+    };
+    each(|c| {
+        set(c);
+        c.int("i_act_f", 2);
+        c.int("i_act_r", 1);
+        // e = -1000 mm/s^2: f = -50 Nm on both axles, saturated at 4 and 1.5 Nm
+        c.sample0(0.0, 1000.0, [0.0; 4]);
+        assert_eq!((c.get("f_front_sat"), c.get("f_rear_sat")), (-4.0, -1.5));
+        let want = cat.cost_of([2, 1], false, true, false, true);
+        assert_eq!(c.get("cost_percent"), want);
+        assert!((want - 100.0 * (30.0 + 10.0 + 3.0 + 1.0) / (2.0 * 30.0 + 2.0 + 3.0 + 2.0)).abs() < 1e-12);
+    });
+    each(|c| {
+        set(c);
+        c.int("i_act_f", 3);
+        let e = c.s.enter_init(0.0, Some(30.0), None).and_then(|_| c.s.exit_init()).unwrap_err().to_string();
+        assert!(e.contains("i_act_f = 3") && e.contains("2 actuator classes"), "{e}");
+    });
 }
 
 #[test]
@@ -175,7 +215,7 @@ fn bad_input_returns_error_and_the_instance_survives() {
     for v in [2, 3] {
         let mut c = Ctl::new(v, false);
         let (ia, kp, z) = (vr(&c.f, "i_act_f"), vr(&c.f, "kp_zdd_f"), vr(&c.f, "z"));
-        fails_with(c.s.set_int(&[ia], &[7]), "i_act_f = 7 is above its maximum 3");
+        fails_with(c.s.set_int(&[ia], &[9]), "i_act_f = 9 is above its maximum 8");
         fails_with(c.s.set_real(&[kp], &[-0.01]), "kp_zdd_f = -0.01 is below its minimum 0");
         fails_with(c.s.set_real(&[kp], &[f64::NAN]), "kp_zdd_f = NaN is not a finite number");
         fails_with(c.s.set_real(&[z], &[f64::INFINITY]), "z = inf is not a finite number");

@@ -13,7 +13,7 @@ fn a_changed_description_is_detected_and_named() {
     let tmp = tempfile::tempdir().unwrap();
     codesign::export::write_descriptions(tmp.path()).unwrap();
     let p = tmp.path().join("fmi3/SuspensionController.xml");
-    let text = std::fs::read_to_string(&p).unwrap().replace("max=\"3\"", "max=\"4\"");
+    let text = std::fs::read_to_string(&p).unwrap().replace("max=\"8\"", "max=\"4\"");
     std::fs::write(&p, text).unwrap();
     let e = codesign::export::check_descriptions(tmp.path()).unwrap_err().to_string();
     assert!(e.contains("SuspensionController.xml differs"), "{e}");

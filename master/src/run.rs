@@ -83,7 +83,7 @@ pub enum RunError {
 /// A start value from the command line, as TOML would give it: true/false, an integer, a
 /// number, or else the text itself (String variables; the type is checked when the system
 /// is built).
-fn value(s: &str) -> toml::Value {
+pub fn start_value(s: &str) -> toml::Value {
     match s {
         "true" => toml::Value::Boolean(true),
         "false" => toml::Value::Boolean(false),
@@ -184,7 +184,7 @@ fn timing(o: &RunOptions, e: &Experiment, spec: &mut SystemSpec, notes: &mut Vec
 
 /// A system of one FMU, its component named after the model: Co-Simulation when the FMU has
 /// it (or as asked), else Model Exchange integrated by `o.solver` (Dopri5 by default); time
-/// settings as [`RunOptions`] documents. Not validated.
+/// settings as [`RunOptions`] documents, `o.start` applied. Not validated.
 pub fn single_fmu_spec(o: &RunOptions) -> Result<(SystemSpec, Vec<String>), RunError> {
     let file = &o.file;
     let fmu = Fmu::open(file)?;
@@ -220,6 +220,7 @@ pub fn single_fmu_spec(o: &RunOptions) -> Result<(SystemSpec, Vec<String>), RunE
     };
     let mut notes = vec![];
     timing(o, &md.experiment, &mut spec, &mut notes);
+    apply_starts(&mut spec, &o.start)?;
     Ok((spec, notes))
 }
 
@@ -237,7 +238,7 @@ pub struct RunSummary {
 /// the rows before the failure).
 pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, RunError> {
     let ext = o.file.extension().and_then(|e| e.to_str()).unwrap_or("");
-    let (mut spec, mut notes, _keep) = match ext {
+    let (spec, mut notes, _keep) = match ext {
         "ssp" => {
             let s = crate::ssp::read(&o.file, o.step.unwrap_or(1e-3))?;
             let mut spec = s.spec.clone();
@@ -250,6 +251,7 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
                     c.solver = o.solver.unwrap_or(c.solver);
                 }
             }
+            apply_starts(&mut spec, &o.start)?;
             (spec, notes, Some(s))
         }
         "fmu" => {
@@ -258,7 +260,6 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
         }
         _ => return Err(RunError::Extension(o.file.clone())),
     };
-    apply_starts(&mut spec, &o.start)?;
     spec.validate().map_err(|problem| RunError::Invalid { file: o.file.clone(), problem })?;
     let mut sys = System::from_spec(&spec)?;
     let table = o.input.as_ref().map(|p| InputTable::load(p)).transpose()?;
@@ -293,7 +294,7 @@ fn apply_starts(spec: &mut SystemSpec, start: &[(String, String)]) -> Result<(),
             _ if single => (spec.components[0].name.clone(), name.clone()),
             _ => return Err(RunError::Start { name: name.clone(), why: "expected component.variable".into() }),
         };
-        let value = value(v);
+        let value = start_value(v);
         let c = spec.components.iter_mut().find(|c| c.name == comp).expect("found above");
         c.start.insert(var, value);
     }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="SuspensionController" guid="{ad721503-d8dc-e558-e523-a79de9c0559f}" description="PID control architecture of the Haemers et al. active suspension (actuator class per axle, sensor and loop switches, 12 gains, saturation, delay)" version="0.1.0" generationTool="suspension-codesign 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="SuspensionController" guid="{ceada26a-4113-09b3-9e1c-0ed1b542683a}" description="PID control architecture of the Haemers et al. active suspension (actuator class per axle, sensor and loop switches, 12 gains, saturation, delay)" version="0.1.0" generationTool="suspension-codesign 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="SuspensionController" completedIntegratorStepNotNeeded="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="SuspensionController" canHandleVariableCommunicationStepSize="true" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -70,12 +70,12 @@
       <Real unit="Nm" start="0"/>
     </ScalarVariable>
     <!-- index="8" -->
-    <ScalarVariable name="i_act_f" valueReference="7" description="actuator class on the front axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm" causality="parameter" variability="tunable">
-      <Integer min="0" max="3" start="0"/>
+    <ScalarVariable name="i_act_f" valueReference="7" description="actuator class on the front axle: 0 none, else 1..n_classes with output limit class_limit_k" causality="parameter" variability="tunable">
+      <Integer min="0" max="8" start="0"/>
     </ScalarVariable>
     <!-- index="9" -->
-    <ScalarVariable name="i_act_r" valueReference="8" description="actuator class on the rear axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm" causality="parameter" variability="tunable">
-      <Integer min="0" max="3" start="0"/>
+    <ScalarVariable name="i_act_r" valueReference="8" description="actuator class on the rear axle: 0 none, else 1..n_classes with output limit class_limit_k" causality="parameter" variability="tunable">
+      <Integer min="0" max="8" start="0"/>
     </ScalarVariable>
     <!-- index="10" -->
     <ScalarVariable name="b_sen_z" valueReference="9" description="position sensor present" causality="parameter" variability="tunable">
@@ -94,51 +94,51 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <!-- index="14" -->
-    <ScalarVariable name="kp_z_f" valueReference="13" description="proportional gain; the paper's Kp_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..2" causality="parameter" variability="tunable">
+    <ScalarVariable name="kp_z_f" valueReference="13" description="proportional gain; the paper's Kp_z_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..2" causality="parameter" variability="tunable">
       <Real unit="Nm/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="15" -->
-    <ScalarVariable name="ki_z_f" valueReference="14" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="ki_z_f" valueReference="14" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm/(mm.s)" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="16" -->
-    <ScalarVariable name="kd_z_f" valueReference="15" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="kd_z_f" valueReference="15" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="17" -->
-    <ScalarVariable name="kp_z_r" valueReference="16" description="proportional gain; the paper's Kp_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..2" causality="parameter" variability="tunable">
+    <ScalarVariable name="kp_z_r" valueReference="16" description="proportional gain; the paper's Kp_z_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..2" causality="parameter" variability="tunable">
       <Real unit="Nm/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="18" -->
-    <ScalarVariable name="ki_z_r" valueReference="17" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="ki_z_r" valueReference="17" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_z_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm/(mm.s)" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="19" -->
-    <ScalarVariable name="kd_z_r" valueReference="18" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="kd_z_r" valueReference="18" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_z_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="20" -->
-    <ScalarVariable name="kp_zdd_f" valueReference="19" description="proportional gain; the paper's Kp_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.05" causality="parameter" variability="tunable">
+    <ScalarVariable name="kp_zdd_f" valueReference="19" description="proportional gain; the paper's Kp_zdd_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.05" causality="parameter" variability="tunable">
       <Real unit="Nm.s2/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="21" -->
-    <ScalarVariable name="ki_zdd_f" valueReference="20" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="ki_zdd_f" valueReference="20" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="22" -->
-    <ScalarVariable name="kd_zdd_f" valueReference="21" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_f column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="kd_zdd_f" valueReference="21" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_f column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s3/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="23" -->
-    <ScalarVariable name="kp_zdd_r" valueReference="22" description="proportional gain; the paper's Kp_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.05" causality="parameter" variability="tunable">
+    <ScalarVariable name="kp_zdd_r" valueReference="22" description="proportional gain; the paper's Kp_zdd_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.05" causality="parameter" variability="tunable">
       <Real unit="Nm.s2/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="24" -->
-    <ScalarVariable name="ki_zdd_r" valueReference="23" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="ki_zdd_r" valueReference="23" description="integral gain of the parallel PID Kp + Ki/s + Kd s; the paper's Ti_zdd_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="25" -->
-    <ScalarVariable name="kd_zdd_r" valueReference="24" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_r column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..0.01" causality="parameter" variability="tunable">
+    <ScalarVariable name="kd_zdd_r" valueReference="24" description="derivative gain of the parallel PID Kp + Ki/s + Kd s; the paper's Td_zdd_r column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..0.01" causality="parameter" variability="tunable">
       <Real unit="Nm.s3/mm" min="0" start="0"/>
     </ScalarVariable>
     <!-- index="26" -->
@@ -176,6 +176,86 @@
     <!-- index="34" -->
     <ScalarVariable name="cost_percent" valueReference="33" description="hardware cost in percent of the most expensive configuration (see the FMU documentation, Cost)" causality="output" variability="discrete" initial="calculated">
       <Real unit="%"/>
+    </ScalarVariable>
+    <!-- index="35" -->
+    <ScalarVariable name="n_classes" valueReference="34" description="actuator classes of the catalogue (class_limit_k, class_cost_k for k = 1..n_classes)" causality="parameter" variability="fixed">
+      <Integer min="1" max="8" start="3"/>
+    </ScalarVariable>
+    <!-- index="36" -->
+    <ScalarVariable name="class_limit_1" valueReference="35" description="largest output of actuator class 1" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- index="37" -->
+    <ScalarVariable name="class_limit_2" valueReference="36" description="largest output of actuator class 2" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="2"/>
+    </ScalarVariable>
+    <!-- index="38" -->
+    <ScalarVariable name="class_limit_3" valueReference="37" description="largest output of actuator class 3" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="5"/>
+    </ScalarVariable>
+    <!-- index="39" -->
+    <ScalarVariable name="class_limit_4" valueReference="38" description="largest output of actuator class 4" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="40" -->
+    <ScalarVariable name="class_limit_5" valueReference="39" description="largest output of actuator class 5" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="41" -->
+    <ScalarVariable name="class_limit_6" valueReference="40" description="largest output of actuator class 6" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="42" -->
+    <ScalarVariable name="class_limit_7" valueReference="41" description="largest output of actuator class 7" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="43" -->
+    <ScalarVariable name="class_limit_8" valueReference="42" description="largest output of actuator class 8" causality="parameter" variability="fixed">
+      <Real unit="Nm" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="44" -->
+    <ScalarVariable name="class_cost_1" valueReference="43" description="raw cost of actuator class 1 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="5.7"/>
+    </ScalarVariable>
+    <!-- index="45" -->
+    <ScalarVariable name="class_cost_2" valueReference="44" description="raw cost of actuator class 2 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="14.3"/>
+    </ScalarVariable>
+    <!-- index="46" -->
+    <ScalarVariable name="class_cost_3" valueReference="45" description="raw cost of actuator class 3 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="42.9"/>
+    </ScalarVariable>
+    <!-- index="47" -->
+    <ScalarVariable name="class_cost_4" valueReference="46" description="raw cost of actuator class 4 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="48" -->
+    <ScalarVariable name="class_cost_5" valueReference="47" description="raw cost of actuator class 5 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="49" -->
+    <ScalarVariable name="class_cost_6" valueReference="48" description="raw cost of actuator class 6 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="50" -->
+    <ScalarVariable name="class_cost_7" valueReference="49" description="raw cost of actuator class 7 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="51" -->
+    <ScalarVariable name="class_cost_8" valueReference="50" description="raw cost of actuator class 8 per axle" causality="parameter" variability="fixed">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <!-- index="52" -->
+    <ScalarVariable name="sensor_z_cost" valueReference="51" description="raw cost of the position sensor" causality="parameter" variability="fixed">
+      <Real min="0" start="1.4"/>
+    </ScalarVariable>
+    <!-- index="53" -->
+    <ScalarVariable name="sensor_zdd_cost" valueReference="52" description="raw cost of the acceleration sensor" causality="parameter" variability="fixed">
+      <Real min="0" start="4.3"/>
+    </ScalarVariable>
+    <!-- index="54" -->
+    <ScalarVariable name="loop_cost" valueReference="53" description="raw cost of each PID loop" causality="parameter" variability="fixed">
+      <Real min="0" start="2.1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -10,7 +10,8 @@
 //! `I[k] = I[k-1] + Ts e[k]`, `D[k] = (e[k] - e[k-1]) / Ts`, `f = kp e + ki I + kd D`
 //! (e[-1] = 0, I[-1] = 0), `u_i[k] = sat(f_axle[k - delay], limit) + d_i[k]`, f[k < 0] = 0.
 
-use crate::design::{Design, ACTUATOR_LIMITS, GAINS};
+use crate::catalogue::{Actuator, Catalogue, MAX_CLASSES};
+use crate::design::{Design, GAINS};
 use fmu_template::{Model, ModelError, ModelInfo, Values, Var, VarId, TIME_EPS};
 use std::path::Path;
 
@@ -44,10 +45,66 @@ pub fn pid_sample(d: &Design, ts: f64, s: &PidState, z: f64, zddot: f64) -> ((f6
     ((f, r), n)
 }
 
+/// The effort `f` within an actuator's output limit `l` [Nm].
 #[inline]
-pub fn saturate(f: f64, class: u8) -> f64 {
-    let l = ACTUATOR_LIMITS[class as usize];
+pub fn saturate(f: f64, l: f64) -> f64 {
     f.clamp(-l, l)
+}
+
+/// The catalogue's parameters on the controller FMU (limits and costs of the classes, sensor
+/// and loop costs), so that the FMU alone reproduces a custom catalogue in any tool.
+#[derive(Clone, Copy, Debug)]
+struct CatalogueVars {
+    n_classes: VarId,
+    limit: [VarId; MAX_CLASSES],
+    cost: [VarId; MAX_CLASSES],
+    sensor_z: VarId,
+    sensor_zdd: VarId,
+    loop_cost: VarId,
+}
+
+impl CatalogueVars {
+    fn add(info: &mut ModelInfo) -> CatalogueVars {
+        let paper = Catalogue::paper();
+        let n_classes = info.add(
+            Var::integer("n_classes")
+                .fixed(paper.classes() as f64)
+                .range(1.0, MAX_CLASSES as f64)
+                .desc("actuator classes of the catalogue (class_limit_k, class_cost_k for k = 1..n_classes)"),
+        );
+        let class = |k: usize| paper.actuators.get(k).cloned().unwrap_or(Actuator { name: String::new(), limit_nm: 0.0, cost: 0.0 });
+        let limit = std::array::from_fn(|k| {
+            let v = Var::real(&format!("class_limit_{}", k + 1)).fixed(class(k).limit_nm).min(0.0).unit("Nm");
+            info.add(v.desc(&format!("largest output of actuator class {}", k + 1)))
+        });
+        let cost = std::array::from_fn(|k| {
+            let v = Var::real(&format!("class_cost_{}", k + 1)).fixed(class(k).cost).min(0.0);
+            info.add(v.desc(&format!("raw cost of actuator class {} per axle", k + 1)))
+        });
+        let raw = |name: &str, value: f64, what: &str| Var::real(name).fixed(value).min(0.0).desc(what);
+        let sensor_z = info.add(raw("sensor_z_cost", paper.sensor_z_cost, "raw cost of the position sensor"));
+        let sensor_zdd = info.add(raw("sensor_zdd_cost", paper.sensor_zdd_cost, "raw cost of the acceleration sensor"));
+        let loop_cost = info.add(raw("loop_cost", paper.loop_cost, "raw cost of each PID loop"));
+        CatalogueVars { n_classes, limit, cost, sensor_z, sensor_zdd, loop_cost }
+    }
+
+    /// The catalogue these parameters describe (sample period and delay as given).
+    fn read(&self, v: &Values, ts: f64, delay: usize) -> Catalogue {
+        let n = (v.int(self.n_classes).max(1) as usize).min(MAX_CLASSES);
+        let actuators = (0..n)
+            .map(|k| Actuator { name: format!("class {}", k + 1), limit_nm: v.get(self.limit[k]), cost: v.get(self.cost[k]) })
+            .collect();
+        Catalogue {
+            name: String::new(),
+            sample_period: ts,
+            delay_samples: delay,
+            sensor_z_cost: v.get(self.sensor_z),
+            sensor_zdd_cost: v.get(self.sensor_zdd),
+            loop_cost: v.get(self.loop_cost),
+            actuators,
+            bounds: Catalogue::paper().bounds,
+        }
+    }
 }
 
 pub struct Controller {
@@ -61,8 +118,9 @@ pub struct Controller {
     u: [VarId; 4],
     f_sat: [VarId; 2],
     cost: VarId,
-    /// (design, sample period, delay) as of the last prepare; None until then
-    cached: Option<(Design, f64, usize)>,
+    catalogue: CatalogueVars,
+    /// (design, sample period, delay, catalogue) as of the last prepare; None until then
+    cached: Option<(Design, f64, usize, Catalogue)>,
     /// internal slots: k_next, PID state (4), then history of (f_front, f_rear), newest first
     k_next: usize,
     pid: usize,
@@ -92,8 +150,8 @@ impl Controller {
                 info.add(
                     Var::integer(name)
                         .tunable(0.0)
-                        .range(0.0, 3.0)
-                        .desc(&format!("actuator class on the {what} axle: 0 none, 1 / 2 / 3 with max output 1 / 2 / 5 Nm")),
+                        .range(0.0, MAX_CLASSES as f64)
+                        .desc(&format!("actuator class on the {what} axle: 0 none, else 1..n_classes with output limit class_limit_k")),
                 ),
             );
         }
@@ -105,19 +163,22 @@ impl Controller {
         ] {
             design.push(info.add(Var::boolean(name).tunable(0.0).desc(what)));
         }
-        for (name, paper, hi, unit) in GAINS {
+        let bounds = crate::catalogue::Catalogue::paper().design_bounds();
+        for (i, (name, paper, unit)) in GAINS.into_iter().enumerate() {
             let kind = match &name[..2] {
                 "kp" => "proportional gain",
                 "ki" => "integral gain of the parallel PID Kp + Ki/s + Kd s",
                 _ => "derivative gain of the parallel PID Kp + Ki/s + Kd s",
             };
-            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); co-design search space 0..{hi}");
+            let hi = bounds[6 + i].1;
+            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..{hi}");
             design.push(info.add(Var::real(name).tunable(0.0).min(0.0).unit(unit).desc(&desc)));
         }
-        let ts = info.add(Var::real("sample_period").fixed(1e-3).min(1e-6).unit("s").desc("controller sample period"));
+        let paper = Catalogue::paper();
+        let ts = info.add(Var::real("sample_period").fixed(paper.sample_period).min(1e-6).unit("s").desc("controller sample period"));
         let delay = info.add(
             Var::integer("delay_samples")
-                .fixed(2.0)
+                .fixed(paper.delay_samples as f64)
                 .range(0.0, MAX_DELAY as f64)
                 .desc("delay of the control effort in samples (the rig's measurement and computation latency)"),
         );
@@ -141,24 +202,42 @@ impl Controller {
                 .unit("%")
                 .desc("hardware cost in percent of the most expensive configuration (see the FMU documentation, Cost)"),
         );
+        let catalogue = CatalogueVars::add(&mut info);
         let k_next = info.add_internal(1);
         let pid = info.add_internal(4);
         let hist = info.add_internal(2 * (MAX_DELAY + 1));
         info.time_events = true;
         info.documentation = DOC.to_string();
-        Controller { info, z, zddot, d, design: design.try_into().unwrap(), ts, delay, u, f_sat, cost, cached: None, k_next, pid, hist }
+        Controller {
+            info,
+            z,
+            zddot,
+            d,
+            design: design.try_into().unwrap(),
+            ts,
+            delay,
+            u,
+            f_sat,
+            cost,
+            catalogue,
+            cached: None,
+            k_next,
+            pid,
+            hist,
+        }
     }
 
     /// The parameters in force: cached between parameter changes (the template prepares after
     /// every change once initialised), read afresh before.
     /// `f` sees them by reference: a Design is 18 values, copied twice a step otherwise.
     #[inline]
-    fn with_params<R>(&self, v: &mut Values, f: impl FnOnce(&mut Values, &Design, f64, usize) -> R) -> R {
+    fn with_params<R>(&self, v: &mut Values, f: impl FnOnce(&mut Values, &Design, f64, usize, &Catalogue) -> R) -> R {
         match &self.cached {
-            Some((d, ts, delay)) => f(v, d, *ts, *delay),
+            Some((d, ts, delay, cat)) => f(v, d, *ts, *delay, cat),
             None => {
                 let (d, ts, delay) = (self.design(v), v.get(self.ts), v.int(self.delay) as usize);
-                f(v, &d, ts, delay)
+                let cat = self.catalogue.read(v, ts, delay);
+                f(v, &d, ts, delay, &cat)
             }
         }
     }
@@ -201,8 +280,16 @@ impl Model for Controller {
     }
 
     fn prepare(&mut self, v: &mut Values) -> Result<(), ModelError> {
-        // Every constraint is a min/max of the variable table, checked when set.
-        self.cached = Some((self.design(v), v.get(self.ts), v.int(self.delay) as usize));
+        // Every other constraint is a min/max of the variable table, checked when set.
+        let (d, ts, delay) = (self.design(v), v.get(self.ts), v.int(self.delay) as usize);
+        let cat = self.catalogue.read(v, ts, delay);
+        for (name, class) in [("i_act_f", d.i_act_f), ("i_act_r", d.i_act_r)] {
+            if class as usize > cat.classes() {
+                let reason = format!("the catalogue has {} actuator classes (n_classes)", cat.classes());
+                return Err(ModelError::Parameter { name: name.into(), value: class as f64, reason });
+            }
+        }
+        self.cached = Some((d, ts, delay, cat));
         Ok(())
     }
 
@@ -211,7 +298,7 @@ impl Model for Controller {
     }
 
     fn outputs(&mut self, v: &mut Values, t: f64) {
-        let ((sf, sr), cost) = self.with_params(v, |v, d, ts, delay| (self.effort(v, d, ts, delay, t), d.cost_percent()));
+        let ((sf, sr), cost) = self.with_params(v, |v, d, ts, delay, cat| (self.effort(v, d, ts, delay, cat, t), cat.cost_percent(d)));
         for (i, u) in self.u.iter().enumerate() {
             let s = if i < 2 { sf } else { sr };
             v.set(*u, s + v.get(self.d[i]));
@@ -228,13 +315,13 @@ impl Model for Controller {
 
     fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, ModelError> {
         self.commit_due(v, t);
-        Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _| ts)))
+        Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _, _| ts)))
     }
 }
 
 impl Controller {
     /// The saturated (front, rear) effort in force at t.
-    fn effort(&self, v: &Values, d: &Design, ts: f64, delay: usize, t: f64) -> (f64, f64) {
+    fn effort(&self, v: &Values, d: &Design, ts: f64, delay: usize, cat: &Catalogue, t: f64) -> (f64, f64) {
         let h = self.hist;
         // A sample due now but not yet committed (Co-Simulation at a communication point):
         // the output is what committing it would give.
@@ -247,12 +334,12 @@ impl Controller {
         } else {
             (v.0[h + 2 * delay], v.0[h + 2 * delay + 1])
         };
-        (saturate(ff, d.i_act_f), saturate(fr, d.i_act_r))
+        (saturate(ff, cat.limit(d.i_act_f)), saturate(fr, cat.limit(d.i_act_r)))
     }
 
     /// Commits every sample due by t.
     fn commit_due(&self, v: &mut Values, t: f64) {
-        self.with_params(v, |v, d, ts, delay| {
+        self.with_params(v, |v, d, ts, delay, _| {
             while self.due(v, ts, t) {
                 self.commit(v, d, ts, delay);
             }
@@ -261,7 +348,7 @@ impl Controller {
 }
 
 const DOC: &str = r#"<h2>Architecture</h2>
-<p>Two optional sensors on the platform (<code>z</code> [mm], <code>zddot</code> [mm/s^2]); for each an optional PID loop, applied separately to the front and to the rear actuators (4 PID controllers). The front (rear) effort drives both front (rear) actuators, saturates at its actuator class's maximum output (class 0 / 1 / 2 / 3: 0 / 1 / 2 / 5 Nm), and the road force <code>d_i</code> is added after saturation. A loop without its sensor contributes nothing.</p>
+<p>Two optional sensors on the platform (<code>z</code> [mm], <code>zddot</code> [mm/s^2]); for each an optional PID loop, applied separately to the front and to the rear actuators (4 PID controllers). The front (rear) effort drives both front (rear) actuators, saturates at its actuator class's output limit <code>class_limit_k</code> (class 0: none; the paper's classes 1 / 2 / 3: 1 / 2 / 5 Nm), and the road force <code>d_i</code> is added after saturation. A loop without its sensor contributes nothing.</p>
 <h2>Equations (per sample k, period Ts = <code>sample_period</code>)</h2>
 <pre>e_z[k] = -z[k]          e_a[k] = -zddot[k]
 I[k]   = I[k-1] + Ts e[k]             (I[-1] = 0)
@@ -270,7 +357,7 @@ f_axle[k] = sum over active loops of  kp e[k] + ki I[k] + kd D[k]
 u_i[k] = sat(f_axle[k - delay_samples], limit of the axle's class) + d_i[k]   (f[k &lt; 0] = 0)</pre>
 <p>The gains are those of the parallel PID C(s) = kp + ki/s + kd s. The paper's Kp / Ti / Td columns are our kp / ki / kd: with Ti = 0 in its optimal results, Ti and Td act as the parallel integral and derivative gains. No anti-windup.</p>
 <h2>Cost</h2>
-<p><code>cost_percent</code> = 100 raw / 95.7 with raw = actuator cost per axle (0 / 5.7 / 14.3 / 42.9 for class 0..3) + 1.4 (position sensor) + 4.3 (acceleration sensor) + 2.1 per PID loop.</p>
+<p><code>cost_percent</code> = 100 raw / full with raw = <code>class_cost_k</code> of each axle's class (class 0: 0) + <code>sensor_z_cost</code> and <code>sensor_zdd_cost</code> for each sensor present + <code>loop_cost</code> per PID loop, and full the raw cost of the largest class on both axles with both sensors and both loops. The defaults are the paper's catalogue: classes 1 / 2 / 3 with limits 1 / 2 / 5 Nm and costs 5.7 / 14.3 / 42.9, sensors 1.4 and 4.3, loops 2.1 (full = 95.7). Another catalogue is set through these parameters (<code>n_classes</code> up to 8).</p>
 <h2>Timing</h2>
 <p>Co-Simulation: a sample is taken at every multiple of Ts; at a communication point the outputs already reflect the sample due at that instant (computed from the inputs just set), and <code>fmi*DoStep</code> commits it. Steps longer than Ts hold the inputs for the samples inside. Model Exchange: the samples are time events; outputs are piecewise constant in the effort, plus the continuous input d.</p>"#;
 

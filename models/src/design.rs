@@ -1,21 +1,11 @@
 //! The design space of docs/method.md §5-6: actuator class per axle, sensor and loop switches and
-//! the 12 PID gains, their bounds and the hardware cost. The gains form one table, loop x
+//! the 12 PID gains (their bounds and the hardware's cost are the catalogue's, `catalogue.rs`). The gains form one table, loop x
 //! axle x term, in the paper's order; [`gain_index`] says where each block stands among the
 //! 18 genes.
 
+use crate::catalogue::{Catalogue, MAX_CLASSES};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Maximum output [Nm] of actuator class 0..3.
-pub const ACTUATOR_LIMITS: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
-/// Raw cost of actuator class 0..3 per axle.
-pub const ACTUATOR_COST: [f64; 4] = [0.0, 5.7, 14.3, 42.9];
-pub const COST_SENSOR_Z: f64 = 1.4;
-pub const COST_SENSOR_ZDD: f64 = 4.3;
-pub const COST_LOOP: f64 = 2.1;
-/// Raw cost of the most expensive configuration: the largest class on both axles, both
-/// sensors and both loops (95.7, docs/method.md §6).
-pub const COST_FULL: f64 = 2.0 * ACTUATOR_COST[3] + COST_SENSOR_Z + COST_SENSOR_ZDD + 2.0 * COST_LOOP;
 
 /// The 18 design keys, in the paper's order.
 pub const DESIGN_KEYS: [&str; 18] = [
@@ -71,32 +61,21 @@ pub fn gain_index(l: Loop, a: Axle) -> usize {
 }
 
 /// (name, paper symbol, upper bound, unit) of the 12 gains, in gene order.
-pub const GAINS: [(&str, &str, f64, &str); 12] = [
-    ("kp_z_f", "Kp_z_f", 2.0, "Nm/mm"),
-    ("ki_z_f", "Ti_z_f", 0.01, "Nm/(mm.s)"),
-    ("kd_z_f", "Td_z_f", 0.01, "Nm.s/mm"),
-    ("kp_z_r", "Kp_z_r", 2.0, "Nm/mm"),
-    ("ki_z_r", "Ti_z_r", 0.01, "Nm/(mm.s)"),
-    ("kd_z_r", "Td_z_r", 0.01, "Nm.s/mm"),
-    ("kp_zdd_f", "Kp_zdd_f", 0.05, "Nm.s2/mm"),
-    ("ki_zdd_f", "Ti_zdd_f", 0.01, "Nm.s/mm"),
-    ("kd_zdd_f", "Td_zdd_f", 0.01, "Nm.s3/mm"),
-    ("kp_zdd_r", "Kp_zdd_r", 0.05, "Nm.s2/mm"),
-    ("ki_zdd_r", "Ti_zdd_r", 0.01, "Nm.s/mm"),
-    ("kd_zdd_r", "Td_zdd_r", 0.01, "Nm.s3/mm"),
+/// (name, paper symbol, unit) of the 12 gains, in gene order.
+pub const GAINS: [(&str, &str, &str); 12] = [
+    ("kp_z_f", "Kp_z_f", "Nm/mm"),
+    ("ki_z_f", "Ti_z_f", "Nm/(mm.s)"),
+    ("kd_z_f", "Td_z_f", "Nm.s/mm"),
+    ("kp_z_r", "Kp_z_r", "Nm/mm"),
+    ("ki_z_r", "Ti_z_r", "Nm/(mm.s)"),
+    ("kd_z_r", "Td_z_r", "Nm.s/mm"),
+    ("kp_zdd_f", "Kp_zdd_f", "Nm.s2/mm"),
+    ("ki_zdd_f", "Ti_zdd_f", "Nm.s/mm"),
+    ("kd_zdd_f", "Td_zdd_f", "Nm.s3/mm"),
+    ("kp_zdd_r", "Kp_zdd_r", "Nm.s2/mm"),
+    ("ki_zdd_r", "Ti_zdd_r", "Nm.s/mm"),
+    ("kd_zdd_r", "Td_zdd_r", "Nm.s3/mm"),
 ];
-
-/// Bounds of the 18 genes in [`DESIGN_KEYS`] order: (lower, upper, integer).
-pub fn design_bounds() -> [(f64, f64, bool); 18] {
-    let mut b = [(0.0, 1.0, true); 18];
-    for a in AXLES {
-        b[class_index(a)] = (0.0, 3.0, true);
-    }
-    for (i, (_, _, hi, _)) in GAINS.iter().enumerate() {
-        b[gain_index(Loop::Z, Axle::Front) + i] = (0.0, *hi, false);
-    }
-    b
-}
 
 /// One point of the design space: the controller FMU's 18 parameters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -129,7 +108,7 @@ pub enum DesignError {
     Read { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Toml(#[from] crate::TomlError),
-    #[error("{key} = {value}: actuator classes are 0..3")]
+    #[error("{key} = {value}: actuator classes are 0..{}", MAX_CLASSES)]
     Class { key: &'static str, value: u8 },
     #[error("{key} = {value}: gains are finite numbers >= 0")]
     Gain { key: &'static str, value: f64 },
@@ -229,12 +208,12 @@ impl Design {
         (*slot.0, *slot.1, *slot.2) = (g[0], g[1], g[2]);
     }
 
-    /// Checks what the controller can run: actuator classes 0..3, gains finite and >= 0
-    /// (the controller FMU's min), naming the key. The co-design bounds are
-    /// [`Design::outside_search_space`]'s: they bind the optimiser, not a simulation.
+    /// Checks what a controller can run: actuator classes up to [`MAX_CLASSES`], gains finite
+    /// and >= 0 (the controller FMU's min), naming the key. A catalogue's classes and bounds
+    /// are its own checks (`Catalogue::outside`): they bind the optimiser, not a simulation.
     pub fn validate(&self) -> Result<(), DesignError> {
         for a in AXLES {
-            if self.class(a) > 3 {
+            if self.class(a) as usize > MAX_CLASSES {
                 return Err(DesignError::Class { key: DESIGN_KEYS[class_index(a)], value: self.class(a) });
             }
         }
@@ -247,14 +226,6 @@ impl Design {
             }
         }
         Ok(())
-    }
-
-    /// The first gain outside the co-design search space of docs/method.md §5 (the GA's
-    /// bounds), as (key, value, upper bound).
-    pub fn outside_search_space(&self) -> Option<(&'static str, f64, f64)> {
-        let vals = self.to_vec();
-        let first = gain_index(Loop::Z, Axle::Front);
-        GAINS.iter().enumerate().find(|(i, (_, _, hi, _))| vals[first + i] > *hi).map(|(i, (key, _, hi, _))| (*key, vals[first + i], *hi))
     }
 
     /// A design file: TOML with any of the 18 keys (missing ones 0, the passive rig; switches
@@ -275,19 +246,10 @@ impl Design {
         Ok(d)
     }
 
+    /// Cost on the paper's catalogue (`Catalogue::cost_percent` for another).
     pub fn cost_percent(&self) -> f64 {
-        cost_percent(self.i_act_f as usize, self.i_act_r as usize, self.b_sen_z, self.b_sen_zdd, self.b_cl_z, self.b_cl_zdd)
+        Catalogue::paper().cost_percent(self)
     }
-}
-
-/// Cost in percent of the most expensive configuration (docs/method.md §6).
-pub fn cost_percent(i_f: usize, i_r: usize, sen_z: bool, sen_zdd: bool, cl_z: bool, cl_zdd: bool) -> f64 {
-    let raw = ACTUATOR_COST[i_f]
-        + ACTUATOR_COST[i_r]
-        + COST_SENSOR_Z * sen_z as i32 as f64
-        + COST_SENSOR_ZDD * sen_zdd as i32 as f64
-        + COST_LOOP * (cl_z as i32 + cl_zdd as i32) as f64;
-    100.0 * raw / COST_FULL
 }
 
 #[cfg(test)]
@@ -295,15 +257,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn cost_examples_of_method_md() {
-        assert_eq!(COST_FULL, 95.7);
-        // docs/method.md §6 (rounded to 0.1 %)
-        let c = |f, r| cost_percent(f, r, false, true, false, true);
-        for (f, r, want) in [(0, 1, 12.6), (1, 1, 18.6), (1, 2, 27.6), (2, 2, 36.6), (3, 2, 66.5), (3, 3, 96.3)] {
-            assert!((c(f, r) - want).abs() < 0.05, "[{f},{r}]: {} vs {want}", c(f, r));
-        }
-        assert!((cost_percent(3, 3, true, true, true, true) - 100.0).abs() < 1e-12);
-        assert_eq!(cost_percent(0, 0, false, false, false, false), 0.0);
+    fn a_full_design_costs_100_percent_and_the_passive_rig_0() {
+        let full = Design { i_act_f: 3, i_act_r: 3, b_sen_z: true, b_sen_zdd: true, b_cl_z: true, b_cl_zdd: true, ..Default::default() };
+        assert!((full.cost_percent() - 100.0).abs() < 1e-12);
+        assert_eq!(Design::default().cost_percent(), 0.0);
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! paper's published parameters and frequency-response points (`data/surrogate_plant.json`);
 //! it is not the paper's identified model, whose matrices are not public.
 
+pub mod catalogue;
 pub mod controller;
 pub mod design;
 pub mod linalg;
@@ -16,8 +17,9 @@ pub const SURROGATE_JSON: &str = include_str!("../data/surrogate_plant.json");
 /// Phases of the default road (seed 0).
 pub const ROAD_SEED0_CSV: &str = include_str!("../data/road_seed0_phases.csv");
 
+pub use catalogue::{Catalogue, CatalogueError, MAX_CLASSES};
 pub use controller::Controller;
-pub use design::{cost_percent, design_bounds, Axle, Design, DesignError, Loop, ACTUATOR_LIMITS, AXLES, DESIGN_KEYS, LOOPS};
+pub use design::{Axle, Design, DesignError, Loop, AXLES, DESIGN_KEYS, LOOPS};
 pub use plant::{Plant, PlantSpec};
 pub use road::{Road, RoadParams};
 

@@ -29,9 +29,8 @@ use crate::evaluate::native::NativeLoop;
 use crate::evaluate::{LoopError, Trace};
 use nalgebra::DMatrix;
 use serde::Serialize;
-use suspension_models::{cost_percent, Design, PlantSpec, ACTUATOR_LIMITS};
+use suspension_models::{Catalogue, Design, PlantSpec};
 
-pub const CLASSES: [u8; 3] = [1, 2, 3];
 pub const MARGINS: [f64; 3] = [30.0, 60.0, 90.0];
 /// An eigenvalue this close to 1 is the integrator's constant mode (see [`Verdict`]).
 const UNIT_ROOT: f64 = 1e-6;
@@ -73,8 +72,11 @@ pub const VERDICT_REST_S: f64 = 65.0;
 pub const VERDICT_WINDOW_S: f64 = 10.0;
 
 /// The loop of the simulated verdict: `plant` on the default road with a long rest after it.
-pub fn verdict_loop(plant: &PlantSpec, delay: usize) -> Result<NativeLoop, LoopError> {
-    NativeLoop::new(plant, &suspension_models::RoadParams { t_rest_after: VERDICT_REST_S, ..Default::default() }, delay)
+pub fn verdict_loop(plant: &PlantSpec, cat: &Catalogue) -> Result<NativeLoop, LoopError> {
+    let mut lp =
+        NativeLoop::new(plant, &suspension_models::RoadParams { t_rest_after: VERDICT_REST_S, ..Default::default() }, cat.delay_samples)?;
+    lp.use_catalogue(cat);
+    Ok(lp)
 }
 
 fn rms(s: &[f64]) -> f64 {
@@ -160,10 +162,10 @@ pub fn pid_design(t: &Tuned, class: u8) -> Design {
 
 /// LQR weights: identity, or Bryson's rule (1 / max^2 of each state in the passive run on the
 /// default road, 1 / limit^2 of each axle effort).
-pub fn lqr_weights(plant: &LinearPlant, native: &NativeLoop, bryson: Option<u8>) -> (DMatrix<f64>, DMatrix<f64>) {
+pub fn lqr_weights(plant: &LinearPlant, native: &NativeLoop, bryson: Option<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
     let (ad, _, _, _) = plant.reduced();
     let k = ad.nrows();
-    let Some(class) = bryson else { return (DMatrix::identity(k, k), DMatrix::identity(2, 2)) };
+    let Some(l) = bryson else { return (DMatrix::identity(k, k), DMatrix::identity(2, 2)) };
     let bd = plant.observed_bd();
     let (mut x, mut xmax) = (nalgebra::DVector::zeros(k), vec![0.0f64; k]);
     for s in 0..native.samples {
@@ -174,7 +176,6 @@ pub fn lqr_weights(plant: &LinearPlant, native: &NativeLoop, bryson: Option<u8>)
         }
     }
     let q = DMatrix::from_fn(k, k, |i, j| if i == j && xmax[i] > 0.0 { 1.0 / (xmax[i] * xmax[i]) } else { 0.0 });
-    let l = ACTUATOR_LIMITS[class as usize];
     (q, DMatrix::identity(2, 2) / (l * l))
 }
 
@@ -203,7 +204,7 @@ fn evaluate(
     class: u8,
     gains: String,
     design: Option<&Design>,
-    cost: f64,
+    cat: &Catalogue,
     tr: &Trace,
     long: &Trace,
     phi: &DMatrix<f64>,
@@ -214,7 +215,10 @@ fn evaluate(
         method: method.into(),
         tuning,
         classes: [class, class],
-        cost_percent: cost,
+        cost_percent: match design {
+            Some(d) => cat.cost_percent(d),
+            None => cat.cost_of([class, class], true, true, true, true),
+        },
         gains,
         fv: m.fv,
         peak_zddot: m.peak_zddot,
@@ -222,41 +226,43 @@ fn evaluate(
         spectral_radius: rho,
         linear,
         simulated_settles: settles(long),
-        in_design_space: design.is_some_and(|d| d.validate().is_ok() && d.outside_search_space().is_none()),
+        in_design_space: design.is_some_and(|d| d.validate().is_ok() && cat.outside(d).is_none()),
     }
 }
 
-/// Every baseline on `plant` (the default road, `delay` samples of effort delay).
-pub fn all(spec: &PlantSpec, delay: usize) -> Result<(Vec<Tuned>, Vec<Baseline>), AnalysisError> {
-    let native = NativeLoop::new(spec, &suspension_models::RoadParams::default(), delay)?;
-    let long = verdict_loop(spec, delay)?;
+/// Every baseline on `plant` (the default road; the catalogue's delay, actuators and costs;
+/// each of its classes on both axles).
+pub fn all(spec: &PlantSpec, cat: &Catalogue) -> Result<(Vec<Tuned>, Vec<Baseline>), AnalysisError> {
+    let native = NativeLoop::with_catalogue(spec, cat)?;
+    let delay = cat.delay_samples;
+    let long = verdict_loop(spec, cat)?;
+    let classes: Vec<u8> = (1..=cat.classes() as u8).collect();
     let plant = LinearPlant::new(spec, native.ts)?;
     let tuned = tuned_gains(spec, native.ts)?;
     let k = plant.kept.len();
     let mut out = vec![];
     for t in &tuned {
-        for c in CLASSES {
+        for &c in &classes {
             let d = pid_design(t, c);
             let (tr, tl) = (native.run(&d, false), long.run(&d, true));
             let phi = closed_loop(&plant, &LtiLaw::pid(&d, native.ts, k), delay)?;
             let gains = format!("kp={:.5} ki={:.5}", t.kp, t.ki);
-            out.push(evaluate(t.kind, format!("PM {:.0}", t.pm_deg), c, gains, Some(&d), d.cost_percent(), &tr, &tl, &phi));
+            out.push(evaluate(t.kind, format!("PM {:.0}", t.pm_deg), c, gains, Some(&d), cat, &tr, &tl, &phi));
         }
     }
     let (a, b2, _, _) = plant.reduced();
     let l = kalman_gain(&plant, &native)?;
-    for c in CLASSES {
-        for (name, bryson) in [("Q, R = I", None), ("Bryson", Some(c))] {
+    for &c in &classes {
+        for (name, bryson) in [("Q, R = I", None), ("Bryson", Some(cat.limit(c)))] {
             let (q, r) = lqr_weights(&plant, &native, bryson);
             let gain = lqr::lqr(&a, &b2, &q, &r)?;
-            let cost = cost_percent(c as usize, c as usize, true, true, true, true);
             for (method, law) in
                 [("LQR full state", LtiLaw::state_feedback(&gain)), ("LQR estimator", LtiLaw::estimator(&gain, &l, &plant))]
             {
                 let phi = closed_loop(&plant, &law, delay)?;
                 let tr = native.run_law(&mut law.clone(), (c, c), false);
                 let tl = long.run_law(&mut law.clone(), (c, c), true);
-                out.push(evaluate(method, name.into(), c, format!("|K|={:.4e}", gain.norm()), None, cost, &tr, &tl, &phi));
+                out.push(evaluate(method, name.into(), c, format!("|K|={:.4e}", gain.norm()), None, cat, &tr, &tl, &phi));
             }
         }
     }

@@ -132,11 +132,17 @@ pub struct SimSettings {
     pub amplitude: f64,
     /// one frequency per run instead of all at once
     pub sine: bool,
+    /// start values of the plant FMU (name, value as text)
+    pub starts: Vec<(String, String)>,
+    /// Co-Simulation or Model Exchange [the FMU's Co-Simulation when it has it]
+    pub interface: Option<fmi_master::system::Interface>,
+    /// the Model Exchange integrator
+    pub solver: Option<fmi_master::system::Solver>,
 }
 
 impl Default for SimSettings {
     fn default() -> Self {
-        SimSettings { ts: 1e-3, df: 0.25, settle: 3.0, amplitude: 0.5, sine: false }
+        SimSettings { ts: 1e-3, df: 0.25, settle: 3.0, amplitude: 0.5, sine: false, starts: vec![], interface: None, solver: None }
     }
 }
 
@@ -222,7 +228,14 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
     let period = period_of(f_hz, s)?;
     let settle = (s.settle / s.ts).ceil() as usize;
     let samples = settle + 2 * period;
-    let o = fmi_master::run::RunOptions { stop: Some(samples as f64 * s.ts), step: Some(s.ts), ..fmi_master::run::RunOptions::new(fmu) };
+    let o = fmi_master::run::RunOptions {
+        stop: Some(samples as f64 * s.ts),
+        step: Some(s.ts),
+        start: s.starts.clone(),
+        interface: s.interface,
+        solver: s.solver,
+        ..fmi_master::run::RunOptions::new(fmu)
+    };
     let (spec, _) = fmi_master::run::single_fmu_spec(&o)?;
     let mut sys = System::from_spec(&spec)?;
     check_causality(&sys, fmu, inputs, Causality::Input)?;

@@ -61,6 +61,13 @@ pub enum Command {
     /// Serves evaluations on stdin/stdout for an isolated sweep (started by `pareto`)
     #[command(hide = true)]
     Worker,
+    /// Print the hardware catalogue and search space (the paper's, or FILE checked)
+    Catalogue {
+        #[arg(long, value_name = "FILE")]
+        catalogue: Option<PathBuf>,
+    },
+    /// Re-evaluate a front on another plant: the model-versus-rig table
+    Validate(ValidateArgs),
 }
 
 /// An FMI version of our FMUs.
@@ -177,6 +184,10 @@ pub struct ParetoArgs {
     /// FMUs in this process even with --system or --plant
     #[arg(long, overrides_with = "isolate")]
     pub no_isolate: bool,
+    /// A native sweep re-simulates its front through the FMUs (FMI 2.0 and 3.0) and fails on a
+    /// mismatch above 1e-9; this skips that
+    #[arg(long)]
+    pub no_verify: bool,
     /// Seconds an isolated evaluation may take before its worker is killed and the design
     /// fails
     #[arg(long, default_value_t = 600.0, value_parser = positive, allow_negative_numbers = true)]
@@ -271,12 +282,9 @@ pub struct SimulateArgs {
     pub design: Option<PathBuf>,
     #[command(flatten)]
     pub system: SystemArgs,
-    /// The plain-Rust reference loop instead of the FMUs
+    /// The plain-Rust reference loop instead of the FMUs (implied by --plant-file)
     #[arg(long)]
     pub native: bool,
-    /// With --native: a plant file (JSON/TOML) instead of the surrogate
-    #[arg(long, value_name = "FILE", requires = "native")]
-    pub plant_file: Option<PathBuf>,
     /// Where simulation.csv and simulation.svg go
     #[arg(long, default_value = "out/simulate")]
     pub out: PathBuf,
@@ -309,16 +317,25 @@ pub struct SystemArgs {
     /// FMI version of the default system's FMUs
     #[arg(long, value_enum, default_value = "2")]
     pub fmi: Fmi,
+    /// A start value (repeat): component.variable=VALUE, or a plant variable's NAME=VALUE
+    #[arg(long, value_name = "NAME=VALUE", value_parser = pair)]
+    pub start: Vec<(String, String)>,
+    /// An LTI plant file (JSON/TOML: A, B, C, D, names, units) on the native path instead of
+    /// the surrogate
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["system", "plant", "map", "interface", "solver", "order", "start"])]
+    pub plant_file: Option<PathBuf>,
+    /// The hardware catalogue and search space (TOML; `codesign catalogue` prints the
+    /// default) [default: the paper's]
+    #[arg(long, value_name = "FILE")]
+    pub catalogue: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
 pub struct BodeArgs {
-    /// The plant FMU [default: the default plant FMU, FMI 2.0]
-    #[arg(long, value_name = "FMU")]
-    pub plant: Option<PathBuf>,
-    /// Plant variable B plays A (u_fr, u_fl, u_rr, u_rl, z, zddot; repeat)
-    #[arg(long, value_name = "A=B", value_parser = pair)]
-    pub map: Vec<(String, String)>,
+    /// The plant: the system's component "plant" (--plant FMU, --system FILE, --map for the
+    /// roles u_fr, u_fl, u_rr, u_rl, z, zddot, --start for its parameters)
+    #[command(flatten)]
+    pub system: SystemArgs,
     /// Lowest frequency [Hz]
     #[arg(long, default_value_t = 1.0, value_parser = positive, allow_negative_numbers = true)]
     pub fmin: f64,
@@ -348,10 +365,30 @@ pub struct BodeArgs {
 }
 
 #[derive(Args, Debug)]
+pub struct ValidateArgs {
+    /// The front (a pareto.json) [default: out/pareto/pareto.json]
+    #[arg(long, value_name = "FILE", default_value = "out/pareto/pareto.json")]
+    pub front: PathBuf,
+    /// The other plant and its system (--plant FMU, --system, --start, --plant-file, ...)
+    #[command(flatten)]
+    pub system: SystemArgs,
+    /// Evaluate the other plant natively (implied by --plant-file)
+    #[arg(long)]
+    pub native: bool,
+    /// Where validate.csv, validate.md and validate.svg go
+    #[arg(long, default_value = "out/validate")]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
 pub struct CompareArgs {
     /// A pareto.json [default: out/pareto/pareto.json; when missing the default sweep runs first]
     #[arg(long, value_name = "FILE")]
     pub front: Option<PathBuf>,
+    /// The plant the front was optimised on: an LTI one, a plant file (--plant-file) or one of
+    /// our plant FMUs (they carry their matrices); and the catalogue
+    #[command(flatten)]
+    pub system: SystemArgs,
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
 }

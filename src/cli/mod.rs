@@ -10,7 +10,7 @@ use codesign::analysis::frf::{SimSettings, CHANNELS};
 use codesign::jobs::{self, simulate::Source, SystemOptions};
 use codesign::master;
 use std::path::PathBuf;
-use suspension_models::{Design, RoadParams};
+use suspension_models::{Catalogue, Design, PlantSpec, RoadParams};
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     let quiet = cli.quiet;
@@ -44,6 +44,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref())?)
         }
         Command::Worker => Ok(codesign::evaluate::isolated::serve(std::io::stdin().lock(), std::io::stdout().lock())?),
+        Command::Catalogue { catalogue } => {
+            let c = match catalogue {
+                Some(f) => Catalogue::load(&f)?,
+                None => Catalogue::paper().clone(),
+            };
+            print!("{}", if c.is_paper() { suspension_models::catalogue::PAPER_TOML.to_string() } else { c.to_toml() });
+            Ok(())
+        }
+        Command::Validate(a) => sweep::validate(a),
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut <Cli as clap::CommandFactory>::command(), "codesign", &mut std::io::stdout());
             Ok(())
@@ -109,7 +118,42 @@ pub(crate) fn system_options(a: &SystemArgs) -> anyhow::Result<SystemOptions> {
         interface: a.interface.map(Into::into),
         solver: a.solver.map(Into::into),
         order: a.order.map(Into::into),
+        starts: a.start.clone(),
+        catalogue: Some(catalogue(a)?),
     })
+}
+
+/// `--catalogue FILE`, else the paper's.
+pub(crate) fn catalogue(a: &SystemArgs) -> anyhow::Result<Catalogue> {
+    Ok(match &a.catalogue {
+        Some(f) => Catalogue::load(f)?,
+        None => Catalogue::paper().clone(),
+    })
+}
+
+/// The LTI plant of `--plant-file`, or of the system's plant FMU when it carries its
+/// matrices (ours do); None for a plant FMU without them.
+pub(crate) fn lti_plant(a: &SystemArgs) -> anyhow::Result<Option<PlantSpec>> {
+    if let Some(f) = &a.plant_file {
+        return Ok(Some(PlantSpec::load(f)?));
+    }
+    let fmu = plant_fmu(a)?.0;
+    Ok(codesign::analysis::bode::lti_of(&fmu)?)
+}
+
+/// The system's plant FMU and its start values as text (bode drives the plant alone).
+fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)> {
+    let spec = system_options(a)?.spec()?;
+    let c = spec
+        .components
+        .iter()
+        .find(|c| c.name == jobs::PLANT_COMPONENT)
+        .ok_or_else(|| anyhow::anyhow!("the system has no component '{}' (the plant)", jobs::PLANT_COMPONENT))?;
+    let text = |v: &toml::Value| match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
 }
 
 fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
@@ -117,8 +161,15 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         Some(f) => Design::load(f)?,
         None => Design::default(),
     };
-    let source = if a.native { Source::Native { plant_file: a.plant_file.clone() } } else { Source::Fmu(system_options(&a.system)?) };
-    let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, out: a.out.clone() })?;
+    let native = a.native || a.system.plant_file.is_some();
+    let source =
+        if native { Source::Native { plant_file: a.system.plant_file.clone() } } else { Source::Fmu(Box::new(system_options(&a.system)?)) };
+    let cat = catalogue(&a.system)?;
+    if let (Some(f), false) = (&a.design, cat.has_classes(&design)) {
+        let (k, v) = if design.i_act_f as usize > cat.classes() { ("i_act_f", design.i_act_f) } else { ("i_act_r", design.i_act_r) };
+        anyhow::bail!("design file {}: {k} = {v}: the catalogue has {} actuator classes", f.display(), cat.classes());
+    }
+    let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone() })?;
     for n in &r.notes {
         eprintln!("{n}");
     }
@@ -126,7 +177,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         println!("wrote {}", p.display());
     }
     let (m, tr) = (r.trace.metrics, &r.trace);
-    println!("peak |zddot| = {:.3} mm/s^2, rms effort = {:.5} Nm, cost = {:.2} %", m.peak_zddot, m.rms_effort, design.cost_percent());
+    println!("peak |zddot| = {:.3} mm/s^2, rms effort = {:.5} Nm, cost = {:.2} %", m.peak_zddot, m.rms_effort, cat.cost_percent(&design));
     if let Some(k) = tr.unstable_at {
         println!("unstable: |zddot| exceeded the divergence bound at t = {:.3} s", k as f64 * tr.ts);
     }
@@ -135,13 +186,21 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
 }
 
 fn bode(a: BodeArgs) -> anyhow::Result<()> {
-    let fmu = match a.plant {
-        Some(p) => p,
-        None => fmus::ensure_default_fmus()?.join("fmi2").join("SuspensionPlant.fmu"),
+    if a.system.plant_file.is_some() {
+        anyhow::bail!("bode measures a plant FMU; build one from the plant file first: codesign fmu build --plant FILE");
+    }
+    let (fmu, starts) = plant_fmu(&a.system)?;
+    let sim = SimSettings {
+        ts: a.step,
+        df: a.df,
+        settle: a.settle,
+        amplitude: a.amplitude,
+        sine: matches!(a.excitation, Excitation::Sine),
+        starts,
+        interface: a.system.interface.map(Into::into),
+        solver: a.system.solver.map(Into::into),
     };
-    let sim =
-        SimSettings { ts: a.step, df: a.df, settle: a.settle, amplitude: a.amplitude, sine: matches!(a.excitation, Excitation::Sine) };
-    let o = BodeOptions { fmu: fmu.clone(), map: a.map, f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
+    let o = BodeOptions { fmu: fmu.clone(), map: a.system.map.clone(), f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
     let (r, files) = jobs::bode::run(&o, &a.out)?;
     for f in &files {
         println!("wrote {}", f.display());

@@ -8,6 +8,7 @@ use codesign::optimise::ga::GaSettings;
 use codesign::optimise::sweep::{describe, SweepSettings};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use suspension_models::Catalogue;
 
 /// Flags over the config file over the paper's settings.
 fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
@@ -40,7 +41,8 @@ fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
         ga.max_time = v;
     }
     ga.validate()?;
-    Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga })
+    let catalogue = super::catalogue(&a.system)?;
+    Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga, catalogue })
 }
 
 /// Progress on stderr: a line redrawn in place on a terminal, one line per cap in a log.
@@ -96,7 +98,8 @@ fn eval_path(a: &ParetoArgs) -> anyhow::Result<EvalPath> {
     let custom = s.system.is_some() || s.plant.is_some();
     let fmu = a.fmu || custom || !s.map.is_empty() || s.interface.is_some() || s.solver.is_some() || s.order.is_some();
     if !fmu {
-        return Ok(EvalPath::Native);
+        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
+        return Ok(EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) });
     }
     let opts = super::system_options(s)?;
     let spec = opts.spec()?;
@@ -131,11 +134,38 @@ fn compact(d: &suspension_models::Design) -> String {
     format!("actuator classes {}/{}, loops z {} zdd {}", d.i_act_f, d.i_act_r, d.b_cl_z as u8, d.b_cl_zdd as u8)
 }
 
+/// The FMU paths a native sweep's front is re-simulated on (FMI 2.0 and 3.0): the default
+/// FMUs, or FMUs of the plant file packaged into OUT/fmu.
+fn verify_paths(a: &ParetoArgs, path: &EvalPath) -> anyhow::Result<Vec<EvalPath>> {
+    let EvalPath::Native { catalogue, .. } = path else { return Ok(vec![]) };
+    if a.no_verify {
+        return Ok(vec![]);
+    }
+    let dir = match &a.system.plant_file {
+        Some(f) => {
+            let dir = a.out.join("fmu");
+            super::fmus::build(&dir, Some(f), None, suspension_models::plant::DEFAULT_MAX_STATES)
+                .with_context(|| format!("the plant FMUs for checking the front ({})", dir.display()))?;
+            dir
+        }
+        None => super::fmus::ensure_default_fmus()?,
+    };
+    Ok([2, 3]
+        .map(|v| {
+            let mut spec = codesign::evaluate::fmu::default_spec(&dir, v);
+            codesign::evaluate::fmu::apply_catalogue(&mut spec, catalogue);
+            EvalPath::Fmu { spec: Box::new(spec), name: format!("fmu-fmi{v}"), isolate: None }
+        })
+        .into())
+}
+
 pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
     let settings = settings(a)?;
     let threads = a.threads.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
     let path = eval_path(a)?;
+    let verify = verify_paths(a, &path)?;
     let job = ParetoJob {
+        verify,
         out: a.out.clone(),
         settings,
         threads,
@@ -164,6 +194,22 @@ fn print_report(job: &ParetoJob, r: &ParetoReport) {
         }
         let worst = e.gaps.iter().map(|g| g.3).fold(0.0, f64::max);
         println!("largest gap of the GA to the exact front: {worst:.2} %");
+    }
+    let cat = &job.settings.catalogue;
+    let at: Vec<String> = r
+        .points
+        .iter()
+        .filter(|p| p.nondominated)
+        .filter_map(|p| {
+            let keys = codesign::optimise::at_bounds(&p.design, cat);
+            (!keys.is_empty()).then(|| format!("point {}: {}", p.point, keys.join(", ")))
+        })
+        .collect();
+    if !at.is_empty() {
+        println!("gains at their upper bound (the search space binds there; see --catalogue): {}", at.join("; "));
+    }
+    for (path, n, worst) in &r.verified {
+        println!("verified: the {n} front points re-simulated on the {path} path agree to {worst:.1e} (relative, at most 1e-9)");
     }
     println!("hypervolume against (cost {:.0} %, FV {:.1} um/s^2) [% x um/s^2]:", r.reference[0], r.reference[1]);
     for (name, hv, n) in &r.hypervolumes {
@@ -197,9 +243,11 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
     let f = out.join("pareto.json");
     if !f.exists() {
         eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
-        let settings = SweepSettings { caps: 15, seed: 1, ga: GaSettings::default() };
+        let settings = SweepSettings { caps: 15, seed: 1, ga: GaSettings::default(), catalogue: Catalogue::paper().clone() };
         let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-        let job = ParetoJob { out, settings, threads, path: EvalPath::Native, resume: false, exact: false, nsga2: None };
+        let dir = super::fmus::ensure_default_fmus()?;
+        let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();
+        let job = ParetoJob { out, settings, threads, path: EvalPath::native(), verify, resume: false, exact: false, nsga2: None };
         let r = pareto::run(&job, &mut progress(quiet)).context("the default sweep")?;
         print_report(&job, &r);
     }
@@ -211,7 +259,12 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
         Some(f) => f,
         None => default_front(quiet)?,
     };
-    let r = codesign::jobs::compare::run(&front, &a.out).with_context(|| format!("comparing the baselines with {}", front.display()))?;
+    let plant = super::lti_plant(&a.system)?.ok_or_else(|| {
+        anyhow::anyhow!("compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file) or one of our plant FMUs, which carry their matrices")
+    })?;
+    let cat = super::catalogue(&a.system)?;
+    let r = codesign::jobs::compare::run(&front, &a.out, &plant, &cat)
+        .with_context(|| format!("comparing the baselines with {}", front.display()))?;
     println!("phase-margin gains from the sampled response u(all four) -> zddot:");
     for t in &r.tuned {
         println!(
@@ -228,5 +281,45 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
         println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {settles}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear);
     }
     println!("compare: {}", r.summary);
+    Ok(())
+}
+
+/// `codesign validate`: the front on another plant (its FMU path, or natively on a plant file).
+pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
+    let s = &a.system;
+    let other = if a.native || s.plant_file.is_some() {
+        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
+        EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) }
+    } else {
+        let opts = super::system_options(s)?;
+        let mut name = match (&s.system, &s.plant) {
+            (Some(f), _) => format!("the FMUs of {}", f.display()),
+            (None, Some(p)) => format!("plant FMU {}", p.display()),
+            (None, None) => format!("the default FMUs (FMI {})", opts.fmi),
+        };
+        for (k, v) in &s.start {
+            name.push_str(&format!(", {k} = {v}"));
+        }
+        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None }
+    };
+    let r = codesign::jobs::validate::run(&a.front, &other, &a.out).with_context(|| format!("validating {}", a.front.display()))?;
+    for f in &r.files {
+        println!("wrote {}", f.display());
+    }
+    println!("{:>5} {:>7} {:>12} {:>12} {:>7}  stable (model / other)", "point", "cost %", "FV model", "FV other", "ratio");
+    for row in &r.rows {
+        println!(
+            "{:>5} {:>7.1} {:>12.1} {:>12.1} {:>7.3}  {} / {}",
+            row.point,
+            row.cost_percent,
+            row.model_fv,
+            row.other_fv,
+            row.ratio(),
+            row.stable_model,
+            row.stable_other
+        );
+    }
+    let worst = r.rows.iter().map(|x| (x.ratio() - 1.0).abs()).fold(0.0, f64::max);
+    println!("validate: {} front points on {}; largest FV change {:.1} %", r.rows.len(), r.path, 100.0 * worst);
     Ok(())
 }

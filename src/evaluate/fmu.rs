@@ -11,7 +11,7 @@ use fmi_master::observer::{Flow, Observer};
 use fmi_master::system::{ProbeSpec, SystemSpec};
 use fmi_master::{FmiError, Param, Point, Signal, System};
 use std::path::Path;
-use suspension_models::{Design, DESIGN_KEYS};
+use suspension_models::{Catalogue, Design, DESIGN_KEYS};
 
 /// The default system (our three FMUs, the paper's settings), shipped as an example file.
 pub const DEFAULT_SYSTEM: &str = include_str!("../../examples/default_system.toml");
@@ -78,6 +78,30 @@ impl FmuLoop {
         tr.metrics = watch.acc.metrics(self.sys.samples(), tr.unstable_at.is_some());
         Ok(tr)
     }
+}
+
+/// A catalogue other than the paper's, as start values of the system's design component (the
+/// controller FMU's catalogue parameters); the paper's leaves the system as it is.
+pub fn apply_catalogue(spec: &mut SystemSpec, cat: &Catalogue) {
+    if cat.is_paper() {
+        return;
+    }
+    let comp = spec.design.clone().unwrap_or_else(|| DESIGN_COMPONENT.into());
+    let Some(c) = spec.components.iter_mut().find(|c| c.name == comp) else { return };
+    let mut set = |k: &str, v: toml::Value| {
+        c.start.insert(k.into(), v);
+    };
+    set("n_classes", toml::Value::Integer(cat.classes() as i64));
+    for k in 0..suspension_models::MAX_CLASSES {
+        let a = cat.actuators.get(k);
+        set(&format!("class_limit_{}", k + 1), toml::Value::Float(a.map_or(0.0, |a| a.limit_nm)));
+        set(&format!("class_cost_{}", k + 1), toml::Value::Float(a.map_or(0.0, |a| a.cost)));
+    }
+    set("sensor_z_cost", toml::Value::Float(cat.sensor_z_cost));
+    set("sensor_zdd_cost", toml::Value::Float(cat.sensor_zdd_cost));
+    set("loop_cost", toml::Value::Float(cat.loop_cost));
+    set("sample_period", toml::Value::Float(cat.sample_period));
+    set("delay_samples", toml::Value::Integer(cat.delay_samples as i64));
 }
 
 impl Evaluate for FmuLoop {

@@ -151,4 +151,6 @@ pub enum LoopError {
     Probe { role: String, why: String },
     #[error("worker process: {0}")]
     Worker(String),
+    #[error("the catalogue's sample_period = {catalogue} s differs from the road's {road} s; the native loop runs at one rate (use the FMU path)")]
+    Rate { catalogue: f64, road: f64 },
 }

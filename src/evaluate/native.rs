@@ -4,7 +4,7 @@
 use super::{diverged, Accum, EvalError, Evaluate, LoopError, Metrics, Trace};
 use suspension_models::controller::{pid_sample, saturate, PidState};
 use suspension_models::linalg::DiscreteLti;
-use suspension_models::{Design, PlantSpec, RoadParams};
+use suspension_models::{Catalogue, Design, PlantSpec, RoadParams};
 
 /// The discretised plant, the road disturbance and the loop settings, prepared once and
 /// reused for any number of designs.
@@ -27,6 +27,13 @@ pub struct NativeLoop {
     pub d_lag: usize,
     /// false: efforts pass unsaturated (the linear loop, for stability checks)
     pub saturation: bool,
+    /// output limit of actuator class 0..=n [Nm] (the catalogue's)
+    limits: Vec<f64>,
+}
+
+/// Output limits of classes 0..=n.
+fn limits(cat: &Catalogue) -> Vec<f64> {
+    (0..=cat.classes()).map(|c| cat.limit(c as u8)).collect()
 }
 
 /// The states that output rows `rows` observe: those their C rows touch, closed under Ad.
@@ -153,7 +160,40 @@ impl NativeLoop {
         let samples = road.window_samples();
         let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
         let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
-        Ok(NativeLoop { n: nr, p: 2, lti, kept, feedthrough, iz: 0, ia: 1, ts: road.ts, delay, samples, d, d_lag: 0, saturation: true })
+        let limits = limits(Catalogue::paper());
+        Ok(NativeLoop {
+            n: nr,
+            p: 2,
+            lti,
+            kept,
+            feedthrough,
+            iz: 0,
+            ia: 1,
+            ts: road.ts,
+            delay,
+            samples,
+            d,
+            d_lag: 0,
+            saturation: true,
+            limits,
+        })
+    }
+
+    /// The loop on `plant` and the default road with a catalogue's actuators and delay; its
+    /// sample period must be the road's (the native loop runs at one rate).
+    pub fn with_catalogue(plant: &PlantSpec, cat: &Catalogue) -> Result<NativeLoop, LoopError> {
+        let road = RoadParams::default();
+        if cat.sample_period != road.ts {
+            return Err(LoopError::Rate { catalogue: cat.sample_period, road: road.ts });
+        }
+        let mut lp = NativeLoop::new(plant, &road, cat.delay_samples)?;
+        lp.use_catalogue(cat);
+        Ok(lp)
+    }
+
+    /// The catalogue's actuator limits from now on (its delay and rate are the caller's).
+    pub fn use_catalogue(&mut self, cat: &Catalogue) {
+        self.limits = limits(cat);
     }
 
     /// The default system: surrogate plant, default road, 2 samples of delay.
@@ -191,7 +231,8 @@ impl NativeLoop {
             let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |f: (f64, f64), u: &mut [f64; 4]| {
-                let (sf, sr) = if self.saturation { (saturate(f.0, classes.0), saturate(f.1, classes.1)) } else { f };
+                let lim = |c: u8| self.limits.get(c as usize).copied().unwrap_or(0.0);
+                let (sf, sr) = if self.saturation { (saturate(f.0, lim(classes.0)), saturate(f.1, lim(classes.1))) } else { f };
                 *u = [sf + dk[0], sf + dk[1], sr + dk[2], sr + dk[3]];
                 (sf, sr)
             };

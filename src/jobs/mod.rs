@@ -5,10 +5,12 @@ pub mod bode;
 pub mod compare;
 pub mod pareto;
 pub mod simulate;
+pub mod validate;
 
 use crate::evaluate::fmu::default_spec;
 use fmi_master::system::{Interface, Order, Problem, Solver, SpecError, SystemSpec};
 use std::path::PathBuf;
+use suspension_models::Catalogue;
 
 /// Anything a job can fail with; each wraps the error of the layer that failed.
 #[derive(Debug, thiserror::Error)]
@@ -39,6 +41,10 @@ pub enum JobError {
     Read { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
     Files(#[from] fmi_master::files::FileError),
+    #[error("{0}")]
+    Design(String),
+    #[error(transparent)]
+    Catalogue(#[from] suspension_models::CatalogueError),
 }
 
 /// The system a command runs on: a system file or the embedded default system over the FMUs
@@ -55,6 +61,11 @@ pub struct SystemOptions {
     pub interface: Option<Interface>,
     pub solver: Option<Solver>,
     pub order: Option<Order>,
+    /// start values: "component.variable" or a plant variable's name, and its value as text
+    pub starts: Vec<(String, String)>,
+    /// the hardware catalogue; another than the paper's goes to the design component as
+    /// start values
+    pub catalogue: Option<Catalogue>,
 }
 
 /// The component a plant swap replaces.
@@ -77,6 +88,17 @@ impl SystemOptions {
                 .ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
             let fmu = self.plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
             spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
+        }
+        for (name, value) in &self.starts {
+            let (comp, var) = match fmi_master::system::split(name) {
+                Ok((c, v)) if spec.components.iter().any(|x| x.name == c) => (c.to_string(), v.to_string()),
+                _ => (PLANT_COMPONENT.to_string(), name.clone()),
+            };
+            let c = spec.components.iter_mut().find(|c| c.name == comp).ok_or_else(|| Problem::NoSuchComponent(comp.clone()))?;
+            c.start.insert(var, fmi_master::run::start_value(value));
+        }
+        if let Some(cat) = &self.catalogue {
+            crate::evaluate::fmu::apply_catalogue(&mut spec, cat);
         }
         Ok(spec)
     }

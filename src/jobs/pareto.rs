@@ -17,7 +17,7 @@ use fmi_master::SystemSpec;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use suspension_models::Design;
+use suspension_models::{Catalogue, Design, PlantSpec};
 
 /// A sweep config file: any of the sweep's settings (flags override it).
 #[derive(Deserialize, Default, Debug)]
@@ -45,18 +45,21 @@ impl SweepConfig {
 /// Where designs are evaluated.
 #[derive(Clone, Debug)]
 pub enum EvalPath {
-    Native,
+    /// the closed loop in plain Rust on an LTI plant file (None: the surrogate), with the
+    /// catalogue's actuators and delay
+    Native { plant: Option<Box<PlantSpec>>, catalogue: Box<Catalogue> },
     /// a system of FMUs (the default one over our FMUs, or the user's, or with a swapped
     /// plant); `name` identifies it in checkpoints and summaries; with `isolate`, each pool
     /// thread's FMUs live in a worker process
-    Fmu {
-        spec: Box<SystemSpec>,
-        name: String,
-        isolate: Option<Isolation>,
-    },
+    Fmu { spec: Box<SystemSpec>, name: String, isolate: Option<Isolation> },
 }
 
 impl EvalPath {
+    /// The native loop on the surrogate and the paper's catalogue.
+    pub fn native() -> EvalPath {
+        EvalPath::Native { plant: None, catalogue: Box::new(Catalogue::paper().clone()) }
+    }
+
     /// The default system over the FMUs in `dir`, FMI `version`, in process.
     pub fn default_fmus(dir: &Path, version: u8) -> EvalPath {
         EvalPath::Fmu { spec: Box::new(default_spec(dir, version)), name: format!("fmu-fmi{version}"), isolate: None }
@@ -65,14 +68,24 @@ impl EvalPath {
     /// The name checkpoints record and summaries print.
     pub fn name(&self) -> String {
         match self {
-            EvalPath::Native => "native".into(),
+            EvalPath::Native { plant: None, .. } => "native".into(),
+            EvalPath::Native { plant: Some(p), .. } => format!("native (plant of {} states)", p.n()),
             EvalPath::Fmu { name, isolate, .. } => format!("{name}{}", if isolate.is_some() { ", isolated" } else { "" }),
+        }
+    }
+
+    fn native_loop(plant: &Option<Box<PlantSpec>>, cat: &Catalogue) -> Result<NativeLoop, crate::evaluate::LoopError> {
+        match plant {
+            Some(p) => NativeLoop::with_catalogue(p, cat),
+            None => NativeLoop::with_catalogue(&PlantSpec::surrogate(), cat),
         }
     }
 
     fn factory(&self) -> Factory {
         match self.clone() {
-            EvalPath::Native => Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>)),
+            EvalPath::Native { plant, catalogue } => {
+                Arc::new(move |_| Ok(Box::new(EvalPath::native_loop(&plant, &catalogue)?) as Box<dyn Evaluate>))
+            }
             EvalPath::Fmu { spec, isolate: None, .. } => Arc::new(move |_| Ok(Box::new(FmuLoop::new(&spec)?) as Box<dyn Evaluate>)),
             EvalPath::Fmu { spec, isolate: Some(iso), .. } => {
                 Arc::new(move |_| Ok(Box::new(Isolated::new(iso.clone(), &spec)?) as Box<dyn Evaluate>))
@@ -81,9 +94,9 @@ impl EvalPath {
     }
 
     /// One recorded run of `design` on this path (in process).
-    fn trace(&self, design: &Design) -> Result<crate::evaluate::Trace, JobError> {
+    pub fn trace(&self, design: &Design) -> Result<crate::evaluate::Trace, JobError> {
         Ok(match self {
-            EvalPath::Native => NativeLoop::default_system().run(design, true),
+            EvalPath::Native { plant, catalogue } => EvalPath::native_loop(plant, catalogue)?.run(design, true),
             EvalPath::Fmu { spec, .. } => FmuLoop::new(spec)?.run(design, true)?,
         })
     }
@@ -94,6 +107,8 @@ pub struct ParetoJob {
     pub settings: SweepSettings,
     pub threads: usize,
     pub path: EvalPath,
+    /// paths the front is re-simulated on at the end; every FV must agree to [`VERIFY_REL`]
+    pub verify: Vec<EvalPath>,
     pub resume: bool,
     /// also every architecture with its gains optimised
     pub exact: bool,
@@ -116,7 +131,12 @@ pub struct Exact {
     pub gaps: Vec<(f64, f64, f64, f64)>,
 }
 
+/// Relative FV agreement required of a front re-simulated on another path.
+pub const VERIFY_REL: f64 = 1e-9;
+
 pub struct ParetoReport {
+    /// (path, front points re-simulated, largest relative FV difference)
+    pub verified: Vec<(String, usize, f64)>,
     pub points: Vec<Point>,
     pub seconds: f64,
     pub evaluations: usize,
@@ -161,7 +181,7 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     let nsga2 = match job.nsga2 {
         Some(generations) => {
             let ns = Nsga2Settings { generations, ..Default::default() };
-            let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev)?;
+            let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev, &job.settings.catalogue)?;
             files.extend(front::write_named(&job.out, "nsga2", &pts)?);
             fronts.push(("NSGA-II", pts.clone()));
             Some(pts)
@@ -169,7 +189,9 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
         None => None,
     };
     let hypervolumes = fronts.iter().map(|(n, f)| (*n, hypervolume(f, refp), f.len())).collect();
+    let verified = verify(job, &sum.points)?;
     Ok(ParetoReport {
+        verified,
         points: sum.points,
         seconds: sum.seconds,
         evaluations: sum.evaluations,
@@ -193,6 +215,31 @@ fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<Pat
         files.extend(write_trace(&dir, &tr, &title)?);
     }
     Ok(files)
+}
+
+/// Each front point re-simulated on every verification path; a difference above
+/// [`VERIFY_REL`] fails the run, naming the point and the path.
+fn verify(job: &ParetoJob, points: &[Point]) -> Result<Vec<(String, usize, f64)>, JobError> {
+    let mut out = vec![];
+    for path in &job.verify {
+        let mut worst = 0.0f64;
+        let front: Vec<&Point> = points.iter().filter(|p| p.nondominated).collect();
+        for p in &front {
+            let fv = path.trace(&p.design)?.fv();
+            let rel = ((fv - p.fv) / p.fv).abs();
+            if rel.is_nan() || rel > VERIFY_REL {
+                return Err(JobError::Design(format!(
+                    "front point {} re-simulated on the {} path gives FV {fv} against {} on the sweep's ({rel:.1e} relative, more than {VERIFY_REL:e})",
+                    p.point,
+                    path.name(),
+                    p.fv
+                )));
+            }
+            worst = worst.max(rel);
+        }
+        out.push((path.name(), front.len(), worst));
+    }
+    Ok(out)
 }
 
 /// `failed.csv`: every design whose evaluation failed, with its cause (none: no file, and an
@@ -232,7 +279,7 @@ fn exact(
     let t = std::time::Instant::now();
     let pop = job.settings.ga.population.min(60);
     let ga = GaSettings { population: pop, elite_count: (pop / 10).max(1), ..job.settings.ga.clone() };
-    let points = fronts::exact(&ga, job.settings.seed, ev, &mut |index, count, combination, fv| {
+    let points = fronts::exact(&ga, job.settings.seed, ev, &job.settings.catalogue, &mut |index, count, combination, fv| {
         on(Event::Combination { index, count, combination, fv })
     })?;
     files.extend(front::write_named(&job.out, "exact", &points)?);

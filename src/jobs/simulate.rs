@@ -6,19 +6,21 @@ use crate::evaluate::native::NativeLoop;
 use crate::evaluate::Trace;
 use crate::report::trace::write_trace;
 use std::path::PathBuf;
-use suspension_models::{Design, PlantSpec, RoadParams};
+use suspension_models::{Catalogue, Design, PlantSpec};
 
 /// Where the loop runs.
 pub enum Source {
     /// the reference equations in plain Rust, on the surrogate or a plant file
     Native { plant_file: Option<PathBuf> },
     /// through the FMUs of a system
-    Fmu(SystemOptions),
+    Fmu(Box<SystemOptions>),
 }
 
 pub struct SimulateJob {
     pub design: Design,
     pub source: Source,
+    /// the hardware catalogue (the FMU path carries it in the system's start values)
+    pub catalogue: Catalogue,
     /// where simulation.csv and simulation.svg go
     pub out: PathBuf,
 }
@@ -35,12 +37,18 @@ pub struct Simulated {
 pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
+    if !job.catalogue.has_classes(&job.design) {
+        let n = job.catalogue.classes();
+        let (f, r) = (job.design.i_act_f, job.design.i_act_r);
+        return Err(JobError::Design(format!("the design's actuator classes {f}/{r} go beyond the catalogue's {n}")));
+    }
     let (trace, notes, path) = match &job.source {
         Source::Native { plant_file } => {
-            let native = match plant_file {
-                Some(f) => NativeLoop::new(&PlantSpec::load(f)?, &RoadParams::default(), 2)?,
-                None => NativeLoop::default_system(),
+            let plant = match plant_file {
+                Some(f) => PlantSpec::load(f)?,
+                None => PlantSpec::surrogate(),
             };
+            let native = NativeLoop::with_catalogue(&plant, &job.catalogue)?;
             (native.run(&job.design, true), vec![], "native")
         }
         Source::Fmu(opts) => {
@@ -50,10 +58,10 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
         }
     };
     let mut notes = notes;
-    if let Some((key, value, hi)) = job.design.outside_search_space() {
+    if let Some((key, value, hi)) = job.catalogue.outside(&job.design) {
         notes.push(format!("note: {key} = {value} is outside the co-design search space (0..{hi}); simulated as given"));
     }
-    let title = format!("{path} path, cost {:.1} %", job.design.cost_percent());
+    let title = format!("{path} path, cost {:.1} %", job.catalogue.cost_percent(&job.design));
     let files = write_trace(&job.out, &trace, &title)?;
     Ok(Simulated { trace, files, notes, path })
 }

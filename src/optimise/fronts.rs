@@ -7,7 +7,7 @@ use super::nsga2::{self, Nsga2Settings};
 use super::{canonical, design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
 use suspension_models::design::{class_index, gain_index, switch_indices};
-use suspension_models::{Design, AXLES, LOOPS};
+use suspension_models::{Catalogue, Design, AXLES, LOOPS};
 
 #[derive(Debug, thiserror::Error)]
 pub enum FrontError {
@@ -27,10 +27,11 @@ pub struct Combination {
 /// The combinations worth optimising: per loop the sensor and the loop come together (one
 /// without the other is the cheaper "neither"), no loop without an actuator and no actuator
 /// without a loop (both are the passive rig at a higher cost).
-pub fn combinations() -> Vec<Combination> {
+pub fn combinations(cat: &Catalogue) -> Vec<Combination> {
+    let n = cat.classes() as u8;
     let mut out = vec![Combination { classes: [0, 0], loops: [false, false] }];
-    for f in 0..4u8 {
-        for r in 0..4u8 {
+    for f in 0..=n {
+        for r in 0..=n {
             if f == 0 && r == 0 {
                 continue;
             }
@@ -43,8 +44,8 @@ pub fn combinations() -> Vec<Combination> {
 }
 
 /// The GA's genes with everything but the combination's active gains pinned (lo = hi).
-pub fn restricted_genes(c: Combination) -> Vec<Gene> {
-    let mut g = genes();
+pub fn restricted_genes(c: Combination, cat: &Catalogue) -> Vec<Gene> {
+    let mut g = genes(cat);
     let pin = |g: &mut Gene, v: f64| {
         g.lo = v;
         g.hi = v;
@@ -75,13 +76,14 @@ pub fn exact(
     ga_s: &GaSettings,
     seed: u64,
     ev: &mut Evaluator,
+    cat: &Catalogue,
     progress: &mut dyn FnMut(usize, usize, Combination, f64),
 ) -> Result<Vec<Point>, FrontError> {
     ga_s.validate()?;
     let mut points = vec![];
-    let combos = combinations();
+    let combos = combinations(cat);
     for (k, c) in combos.iter().enumerate() {
-        let genes = restricted_genes(*c);
+        let genes = restricted_genes(*c, cat);
         let s = seed.wrapping_mul(7_919).wrapping_add(k as u64);
         let st = ga::fresh(ga::initial(ga_s, &genes, &[], s));
         let mut failure = None;
@@ -105,7 +107,7 @@ pub fn exact(
             // no stable design of this architecture found: no point, rather than a penalty
             continue;
         }
-        let cost = design.cost_percent();
+        let cost = cat.cost_percent(&design);
         points.push(Point {
             point: k + 1,
             cap_percent: cost,
@@ -124,8 +126,8 @@ pub fn exact(
 }
 
 /// `--nsga2`: the whole front from one bi-objective run (cost, FV).
-pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<Vec<Point>, FrontError> {
-    let genes = genes();
+pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator, cat: &Catalogue) -> Result<Vec<Point>, FrontError> {
+    let genes = genes(cat);
     let mut failure = None;
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<nsga2::Eval> {
         let f = ev.fv(xs).unwrap_or_else(|e| {
@@ -133,7 +135,7 @@ pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator) -> Result<V
             vec![UNSTABLE_FV; xs.len()]
         });
         // the cost of what the design really buys (its canonical form)
-        xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [canonical(&design_of(x)).cost_percent(), f], violation: 0.0 }).collect()
+        xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [cat.cost_percent(&canonical(&design_of(x))), f], violation: 0.0 }).collect()
     };
     let passive = vec![Design::default().to_vec().to_vec()];
     let (pop, evs) = nsga2::run(s, &genes, seed, &passive, &mut evaluate);
@@ -166,14 +168,14 @@ mod tests {
 
     #[test]
     fn combinations_are_the_46_distinct_architectures() {
-        let c = combinations();
+        let c = combinations(Catalogue::paper());
         assert_eq!(c.len(), 1 + 15 * 3);
         let mut all: Vec<String> = c.iter().map(|k| format!("{k:?}")).collect();
         all.sort();
         all.dedup();
         assert_eq!(all.len(), 46);
         // a combination with the acceleration loop on the front axle only frees those gains
-        let g = restricted_genes(Combination { classes: [2, 0], loops: [false, true] });
+        let g = restricted_genes(Combination { classes: [2, 0], loops: [false, true] }, Catalogue::paper());
         let free: Vec<usize> = (0..18).filter(|&i| g[i].hi > g[i].lo).collect();
         assert_eq!(free, vec![12, 13, 14]);
         assert_eq!(free[0], gain_index(Loop::Zdd, Axle::Front));

@@ -15,7 +15,7 @@ use ga::Gene;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
-use suspension_models::{design_bounds, Design, AXLES, LOOPS};
+use suspension_models::{Catalogue, Design, AXLES, LOOPS};
 
 /// FV given to unstable designs [um/s^2]: worse than any stable one, still ordered.
 pub const UNSTABLE_FV: f64 = 1e12;
@@ -32,9 +32,9 @@ pub struct Point {
     pub generations: usize,
 }
 
-/// The GA's genes: the design's 18 values with their bounds.
-pub fn genes() -> Vec<Gene> {
-    design_bounds().iter().map(|&(lo, hi, int)| Gene { lo, hi, int }).collect()
+/// The GA's genes: the design's 18 values with the catalogue's bounds.
+pub fn genes(cat: &Catalogue) -> Vec<Gene> {
+    cat.design_bounds().iter().map(|&(lo, hi, int)| Gene { lo, hi, int }).collect()
 }
 
 /// A gene vector as a design (the GA keeps every individual at 18 genes).
@@ -51,7 +51,13 @@ fn key(x: &[f64]) -> [u64; 18] {
     k
 }
 
-/// Evaluates batches through the pool, each distinct design once per sweep. A design whose
+/// Designs that are the same closed loop share one key: their canonical form's (the loop
+/// computes exactly the same, bit for bit, so one evaluation serves them all).
+fn canonical_key(x: &[f64]) -> [u64; 18] {
+    key(&canonical(&design_of(x)).to_vec())
+}
+
+/// Evaluates batches through the pool, each distinct closed loop once per sweep. A design whose
 /// evaluation fails (its FMU crashed, returned an error, hung) scores as unstable and is
 /// listed in `failures`; only when no evaluation has succeeded yet is a failure an error (the
 /// setup is broken, not the design).
@@ -76,10 +82,10 @@ impl Evaluator {
         let mut todo: Vec<Design> = vec![];
         let mut keys = vec![];
         for x in xs {
-            let k = key(x);
+            let k = canonical_key(x);
             if !self.cache.contains_key(&k) && !keys.contains(&k) {
                 keys.push(k);
-                todo.push(design_of(x));
+                todo.push(canonical(&design_of(x)));
             }
         }
         let mut first = None;
@@ -100,7 +106,7 @@ impl Evaluator {
             return Err(e);
         }
         self.evaluations += todo.len();
-        let fv = |x: &Vec<f64>| match self.cache[&key(x)] {
+        let fv = |x: &Vec<f64>| match self.cache[&canonical_key(x)] {
             Some(m) if !m.unstable && m.fv.is_finite() => m.fv,
             _ => UNSTABLE_FV,
         };
@@ -153,6 +159,17 @@ pub fn reference(passive_fv: f64) -> [f64; 2] {
 pub fn hypervolume(points: &[Point], reference: [f64; 2]) -> f64 {
     let pts: Vec<[f64; 2]> = points.iter().filter(|p| p.fv < UNSTABLE_FV).map(|p| [p.cost_percent, p.fv]).collect();
     nsga2::hypervolume(&pts, reference)
+}
+
+/// The active gains of `d` at their catalogue bound (within 1e-9 of it), by key.
+pub fn at_bounds(d: &Design, cat: &Catalogue) -> Vec<&'static str> {
+    let (v, b) = (d.to_vec(), cat.design_bounds());
+    let c = canonical(d);
+    let active = c.to_vec();
+    (6..18)
+        .filter(|&i| active[i] != 0.0 && b[i].1 > 0.0 && v[i] >= b[i].1 * (1.0 - 1e-9))
+        .map(|i| suspension_models::DESIGN_KEYS[i])
+        .collect()
 }
 
 /// Best FV among `front` points that cost at most `cap`.

@@ -10,13 +10,21 @@ use crate::evaluate::EvalError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use suspension_models::{Design, LOOPS};
+use suspension_models::{Catalogue, Design, LOOPS};
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepSettings {
     pub caps: usize,
     pub seed: u64,
     pub ga: GaSettings,
+    /// the hardware catalogue and search space (a checkpoint records it; older ones, without
+    /// it, were the paper's)
+    #[serde(default = "paper_catalogue")]
+    pub catalogue: Catalogue,
+}
+
+fn paper_catalogue() -> Catalogue {
+    Catalogue::paper().clone()
 }
 
 #[derive(Serialize, Deserialize)]
@@ -51,7 +59,7 @@ pub enum SweepError {
 /// The previous cap's best and its architectural neighbours (each loop toggled with its
 /// sensor, each axle's class one up or down), as seeds for the next cap's GA: the GA's
 /// integer moves alone rarely add a loop whose gains all start at zero.
-fn neighbours(d: &Design) -> Vec<Vec<f64>> {
+fn neighbours(d: &Design, classes: usize) -> Vec<Vec<f64>> {
     let mut out = vec![d.to_vec().to_vec()];
     let mut push = |x: Design| {
         let v = x.to_vec().to_vec();
@@ -66,7 +74,8 @@ fn neighbours(d: &Design) -> Vec<Vec<f64>> {
     }
     for (f, r) in [(1i8, 0i8), (-1, 0), (0, 1), (0, -1)] {
         let (nf, nr) = (d.i_act_f as i8 + f, d.i_act_r as i8 + r);
-        if (0..4).contains(&nf) && (0..4).contains(&nr) {
+        let n = classes as i8;
+        if (0..=n).contains(&nf) && (0..=n).contains(&nr) {
             push(Design { i_act_f: nf as u8, i_act_r: nr as u8, ..*d });
         }
     }
@@ -149,12 +158,13 @@ fn one_cap(
     ev: &mut Evaluator,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Point, SweepError> {
-    let genes = genes();
+    let cat = &s.catalogue;
+    let genes = genes(cat);
     let seed = s.seed.wrapping_mul(1_000_003).wrapping_add(ci as u64);
     let start = match cp.current.take() {
         Some(st) => st,
         None => {
-            let seeds: Vec<Vec<f64>> = cp.done.last().map(|p| neighbours(&p.design)).unwrap_or_default();
+            let seeds: Vec<Vec<f64>> = cp.done.last().map(|p| neighbours(&p.design, cat.classes())).unwrap_or_default();
             ga::fresh(ga::initial(&s.ga, &genes, &seeds, seed))
         }
     };
@@ -167,7 +177,7 @@ fn one_cap(
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
         // a design costs what its canonical form costs: sensors without loops, actuators
         // without loops do nothing and are not bought (the closed loop is the same)
-        let viol: Vec<f64> = xs.iter().map(|x| (canonical(&design_of(x)).cost_percent() - cap).max(0.0)).collect();
+        let viol: Vec<f64> = xs.iter().map(|x| (cat.cost_percent(&canonical(&design_of(x))) - cap).max(0.0)).collect();
         let feasible: Vec<Vec<f64>> = xs.iter().zip(&viol).filter(|(_, v)| **v <= 0.0).map(|(x, _)| x.clone()).collect();
         let mut fv = match ev.fv(&feasible) {
             Ok(f) => f.into_iter(),
@@ -198,7 +208,7 @@ fn one_cap(
     Ok(Point {
         point: ci + 1,
         cap_percent: cap,
-        cost_percent: design.cost_percent(),
+        cost_percent: cat.cost_percent(&design),
         fv,
         nondominated: false,
         design,

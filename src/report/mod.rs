@@ -2,6 +2,7 @@
 //! ([`trace`]), of a front ([`front`]), of a frequency response ([`bode`]) and of the
 //! comparison with the baselines ([`compare`]); the plots themselves in [`plot`].
 
+pub mod axis;
 pub mod bode;
 pub mod compare;
 pub mod front;

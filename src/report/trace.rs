@@ -8,6 +8,15 @@ use std::path::{Path, PathBuf};
 use suspension_models::RoadParams;
 
 /// Writes `dir/simulation.csv` and `dir/simulation.svg`; returns the paths.
+/// A JSON number, or null for infinity and NaN (JSON has neither).
+fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:?}")
+    } else {
+        "null".into()
+    }
+}
+
 pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, ReportError> {
     let n = tr.zddot.len();
     let t: Vec<f64> = (0..n).map(|k| k as f64 * tr.ts).collect();
@@ -26,6 +35,17 @@ pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, 
         ("d_rr", &tr.d[2]),
         ("d_rl", &tr.d[3]),
     ];
+    // the metrics at full precision, for tools that compare them (the CLI prints 3 decimals)
+    let m = &tr.metrics;
+    let metrics = format!(
+        "{{\n  \"fv_um_s2\": {},\n  \"peak_zddot_mm_s2\": {},\n  \"rms_effort_nm\": {},\n  \"unstable\": {}\n}}\n",
+        json_number(m.fv),
+        json_number(m.peak_zddot),
+        json_number(m.rms_effort),
+        m.unstable
+    );
+    let metrics_path = dir.join("metrics.json");
+    write(&metrics_path, &metrics)?;
     let csv_path = dir.join("simulation.csv");
     write(&csv_path, &csv(&cols))?;
     let svg = panels(
@@ -40,7 +60,7 @@ pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, 
     );
     let svg_path = dir.join("simulation.svg");
     write(&svg_path, &svg)?;
-    Ok(vec![csv_path, svg_path])
+    Ok(vec![csv_path, svg_path, metrics_path])
 }
 
 /// Writes `dir/road.csv` and `dir/road.svg` for the road of `p`.
