@@ -127,6 +127,41 @@ pub struct Controller {
     hist: usize,
 }
 
+/// The 18 design parameters, in design-key order.
+fn design_vars(info: &mut ModelInfo) -> [VarId; 18] {
+    let mut design = Vec::new();
+    for (name, what) in [("i_act_f", "front"), ("i_act_r", "rear")] {
+        design.push(
+            info.add(
+                Var::integer(name)
+                    .tunable(0.0)
+                    .range(0.0, MAX_CLASSES as f64)
+                    .desc(&format!("actuator class on the {what} axle: 0 none, else 1..n_classes with output limit class_limit_k")),
+            ),
+        );
+    }
+    for (name, what) in [
+        ("b_sen_z", "position sensor present"),
+        ("b_sen_zdd", "acceleration sensor present"),
+        ("b_cl_z", "position PID loop present (needs b_sen_z)"),
+        ("b_cl_zdd", "acceleration PID loop present (needs b_sen_zdd)"),
+    ] {
+        design.push(info.add(Var::boolean(name).tunable(0.0).desc(what)));
+    }
+    let bounds = crate::catalogue::Catalogue::paper().design_bounds();
+    for (i, (name, paper, unit)) in GAINS.into_iter().enumerate() {
+        let kind = match &name[..2] {
+            "kp" => "proportional gain",
+            "ki" => "integral gain of the parallel PID Kp + Ki/s + Kd s",
+            _ => "derivative gain of the parallel PID Kp + Ki/s + Kd s",
+        };
+        let hi = bounds[6 + i].1;
+        let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..{hi}");
+        design.push(info.add(Var::real(name).tunable(0.0).min(0.0).unit(unit).desc(&desc)));
+    }
+    design.try_into().expect("18 design parameters")
+}
+
 impl Controller {
     pub fn build() -> Controller {
         let mut info = ModelInfo::new(
@@ -144,36 +179,7 @@ impl Controller {
                     .desc(&format!("road disturbance at actuator {c}, added after saturation")),
             )
         });
-        let mut design = Vec::new();
-        for (name, what) in [("i_act_f", "front"), ("i_act_r", "rear")] {
-            design.push(
-                info.add(
-                    Var::integer(name)
-                        .tunable(0.0)
-                        .range(0.0, MAX_CLASSES as f64)
-                        .desc(&format!("actuator class on the {what} axle: 0 none, else 1..n_classes with output limit class_limit_k")),
-                ),
-            );
-        }
-        for (name, what) in [
-            ("b_sen_z", "position sensor present"),
-            ("b_sen_zdd", "acceleration sensor present"),
-            ("b_cl_z", "position PID loop present (needs b_sen_z)"),
-            ("b_cl_zdd", "acceleration PID loop present (needs b_sen_zdd)"),
-        ] {
-            design.push(info.add(Var::boolean(name).tunable(0.0).desc(what)));
-        }
-        let bounds = crate::catalogue::Catalogue::paper().design_bounds();
-        for (i, (name, paper, unit)) in GAINS.into_iter().enumerate() {
-            let kind = match &name[..2] {
-                "kp" => "proportional gain",
-                "ki" => "integral gain of the parallel PID Kp + Ki/s + Kd s",
-                _ => "derivative gain of the parallel PID Kp + Ki/s + Kd s",
-            };
-            let hi = bounds[6 + i].1;
-            let desc = format!("{kind}; the paper's {paper} column (its Ti/Td act as parallel Ki/Kd); the paper's search space 0..{hi}");
-            design.push(info.add(Var::real(name).tunable(0.0).min(0.0).unit(unit).desc(&desc)));
-        }
+        let design = design_vars(&mut info);
         let paper = Catalogue::paper();
         let ts = info.add(Var::real("sample_period").fixed(paper.sample_period).min(1e-6).unit("s").desc("controller sample period"));
         let delay = info.add(
@@ -208,23 +214,7 @@ impl Controller {
         let hist = info.add_internal(2 * (MAX_DELAY + 1));
         info.time_events = true;
         info.documentation = DOC.to_string();
-        Controller {
-            info,
-            z,
-            zddot,
-            d,
-            design: design.try_into().unwrap(),
-            ts,
-            delay,
-            u,
-            f_sat,
-            cost,
-            catalogue,
-            cached: None,
-            k_next,
-            pid,
-            hist,
-        }
+        Controller { info, z, zddot, d, design, ts, delay, u, f_sat, cost, catalogue, cached: None, k_next, pid, hist }
     }
 
     /// The parameters in force: cached between parameter changes (the template prepares after
