@@ -207,7 +207,7 @@ def design_files():
         case(name, ["simulate", "--native", "--design", f, "--out", path(f"dout{len(results)}")], expect)
 
     fv = lambda want: ok(lambda out, e: abs(float(out.strip().splitlines()[-1].split()[2]) - want) < 1.0)
-    design("an actuator class of 7", "i_act_f = 7\n", err("actuator classes are 0..3"))
+    design("an actuator class of 7", "i_act_f = 7\n", err("i_act_f = 7", "the catalogue has 3 actuator classes"))
     design("a negative gain", "kp_zdd_f = -0.01\n", err("kp_zdd_f = -0.01", ">= 0"))
     design("an unknown key", "kp_zdd_x = 0.01\n", err("kp_zdd_x"))
     design("switches as 1/0 (the passive rig, no gains)", "b_sen_zdd = 1\nb_cl_zdd = 1\ni_act_f = 2\n", fv(85526.0))
@@ -272,7 +272,7 @@ def run_misuse():
 
 
 def bode_misuse():
-    case("bode: two channels on one input", ["bode", "--map", "u_fl=u_fr", "--out", path("b1")], err("both drive 'u_fr'"))
+    case("bode: two channels on one input", ["bode", "--map", "u_fl=u_fr", "--out", path("b1")], err("plant.u_fr", "connected twice"))
     case("bode: an output in other units", ["bode", "--map", "zddot=zdot", "--out", path("b2")], err("is in mm/s", "works in mm/s^2"))
     unstable = json.dumps({"A": [[0.5]], "B": [[1.0, 1.0, 1.0, 1.0]], "C": [[1.0], [1.0], [1.0], [1.0]], "D": [[0.0] * 4] * 4, "input_names": ["u_fr", "u_fl", "u_rr", "u_rl"], "input_units": ["Nm"] * 4, "output_names": ["z", "zdot", "zddot", "theta"], "output_units": ["mm", "mm/s", "mm/s^2", "mrad"]})
     f = write("unstable.json", unstable)
