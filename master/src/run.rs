@@ -287,16 +287,10 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
 
 /// `--start NAME=VALUE`: "component.variable", or "variable" in a one-component system.
 fn apply_starts(spec: &mut SystemSpec, start: &[(String, String)]) -> Result<(), RunError> {
-    let single = spec.components.len() == 1;
+    let single = (spec.components.len() == 1).then(|| spec.components[0].name.clone());
     for (name, v) in start {
-        let (comp, var) = match crate::system::split(name) {
-            Ok((c, v)) if spec.components.iter().any(|x| x.name == c) => (c.to_string(), v.to_string()),
-            _ if single => (spec.components[0].name.clone(), name.clone()),
-            _ => return Err(RunError::Start { name: name.clone(), why: "expected component.variable".into() }),
-        };
-        let value = start_value(v);
-        let c = spec.components.iter_mut().find(|c| c.name == comp).expect("found above");
-        c.start.insert(var, value);
+        spec.set_start(name, start_value(v), single.as_deref())
+            .map_err(|_| RunError::Start { name: name.clone(), why: "expected component.variable".into() })?;
     }
     Ok(())
 }

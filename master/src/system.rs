@@ -228,6 +228,8 @@ pub enum Problem {
     ConnectedTwice(String),
     #[error("the system has no component '{0}' to swap")]
     NoSuchComponent(String),
+    #[error("start value '{0}': expected component.variable")]
+    StartName(String),
     #[error("{0}")]
     Name(#[from] NameError),
 }
@@ -270,6 +272,21 @@ impl SystemSpec {
         let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read { path: path.into(), source })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         SystemSpec::parse(&text, &path.display().to_string(), &base)
+    }
+
+    /// Sets a start value by name: "component.variable", or a variable of `default` (a
+    /// component name) when the name does not start with one of the system's components.
+    pub fn set_start(&mut self, name: &str, value: toml::Value, default: Option<&str>) -> Result<(), Problem> {
+        let (comp, var) = match split(name) {
+            Ok((c, v)) if self.components.iter().any(|x| x.name == c) => (c.to_string(), v.to_string()),
+            _ => match default {
+                Some(d) => (d.to_string(), name.to_string()),
+                None => return Err(Problem::StartName(name.into())),
+            },
+        };
+        let c = self.components.iter_mut().find(|c| c.name == comp).ok_or(Problem::NoSuchComponent(comp))?;
+        c.start.insert(var, value);
+        Ok(())
     }
 
     /// Puts another FMU in place of component `name` (its start values dropped); `map`

@@ -90,12 +90,7 @@ impl SystemOptions {
             spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
         }
         for (name, value) in &self.starts {
-            let (comp, var) = match fmi_master::system::split(name) {
-                Ok((c, v)) if spec.components.iter().any(|x| x.name == c) => (c.to_string(), v.to_string()),
-                _ => (PLANT_COMPONENT.to_string(), name.clone()),
-            };
-            let c = spec.components.iter_mut().find(|c| c.name == comp).ok_or_else(|| Problem::NoSuchComponent(comp.clone()))?;
-            c.start.insert(var, fmi_master::run::start_value(value));
+            spec.set_start(name, fmi_master::run::start_value(value), Some(PLANT_COMPONENT))?;
         }
         if let Some(cat) = &self.catalogue {
             crate::evaluate::fmu::apply_catalogue(&mut spec, cat);
