@@ -13,6 +13,19 @@ if ! ls /usr/lib/llvm-*/lib/libclang.so* >/dev/null 2>&1 && ! ldconfig -p 2>/dev
   fi
 fi
 
+# need_mpi: Open MPI for `--features mpi` and the MPI checks (Debian's openmpi-bin, libopenmpi-dev)
+need_mpi() {
+  if ! command -v mpirun >/dev/null || ! command -v mpicc >/dev/null; then
+    step "installing Open MPI (openmpi-bin, libopenmpi-dev) for the sweep over MPI"
+    if [ "$(id -u)" -eq 0 ]; then
+      apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq openmpi-bin libopenmpi-dev >/dev/null
+    else
+      echo "Open MPI is missing: run 'sudo apt-get install openmpi-bin libopenmpi-dev' and try again" >&2
+      exit 1
+    fi
+  fi
+}
+
 for tool in rustfmt cargo-clippy; do
   command -v "$tool" >/dev/null || { echo "$tool is missing: run 'rustup component add rustfmt clippy' and try again" >&2; exit 1; }
 done

@@ -9,6 +9,9 @@ cd "$(dirname "$0")/.."
 
 . scripts/setup.sh
 need_venv
+need_mpi
+# every cargo step builds with MPI, so the tests and the checks below share one binary
+MPI=(--features suspension-codesign/mpi)
 
 PASSED=0
 FAILED=0
@@ -34,11 +37,12 @@ run() {
 
 run "format (cargo fmt --check)" cargo fmt --all --check
 # one workspace build: features unify, so the tests below reuse every compiled crate
-run "build the workspace (release)" cargo build --release --workspace
+run "build the workspace (release, with MPI)" cargo build --release --workspace "${MPI[@]}"
 run "build the FMUs" ./target/release/codesign fmu build --out target/fmu --lib-dir target/release
-run "lints (clippy -D warnings)" cargo clippy --release --workspace --all-targets -- -D warnings
+run "lints (clippy -D warnings), with MPI" cargo clippy --release --workspace --all-targets "${MPI[@]}" -- -D warnings
+run "lints (clippy -D warnings), without MPI (the README's build)" cargo clippy --release --workspace --all-targets -- -D warnings
 run "no function over 80 lines" python3 scripts/check_fn_length.py 80
-run "Rust tests" cargo test --release --workspace
+run "Rust tests" cargo test --release --workspace "${MPI[@]}"
 run "FMPy cross-checks" "$VENV/bin/python" python/fmpy_checks.py target/fmu
 run "the closed loop in FMPy, in the master's step order, against codesign simulate" \
   "$VENV/bin/python" python/fmpy_closed_loop.py target/fmu target/release/codesign
@@ -76,6 +80,8 @@ isolation() {
 run "process isolation: sweeps over a plant FMU that segfaults, aborts or hangs on some designs" isolation
 run "your rig: a sweep on a pythonfmu plant FMU, on a plant file, on a catalogue of one's own; validate" \
   "$VENV/bin/python" python/rig_checks.py target/release/codesign target/pyfmu/NonlinearPlant.fmu
+run "the sweep over MPI (mpirun -n 3): the same tables as one process, a killed rank and --resume" \
+  "$VENV/bin/python" python/mpi_checks.py target/release/codesign target/fmu
 fourstate() {
   ./target/release/codesign fmu build --plant examples/plant_4state.json --out target/fmu4 --lib-dir target/release >/dev/null || return 1
   local native4

@@ -6,6 +6,7 @@
 use crate::evaluate::fmu::FmuLoop;
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::pool::{Factory, Pool, PoolError};
+use crate::evaluate::Batch as _;
 use crate::evaluate::{EvalError, Evaluate, LoopError};
 use std::path::Path;
 use std::sync::Arc;

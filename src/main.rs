@@ -23,12 +23,47 @@ fn main() -> ExitCode {
         }
     };
     clean_up_on_signals();
-    match cli::run(args) {
+    // rank 0's MPI ends last: its drop tells the other ranks to stop
+    let (_mpi, outcome) = match mpi(&args.command) {
+        Ok(m) => (m, cli::run(args)),
+        Err(e) => (None, Err(e)),
+    };
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", chain(&e));
+            use codesign::evaluate::ranks::{launched, RanksError};
+            let rank = launched().filter(|&(_, size)| size > 1).map(|(r, _)| r);
+            // every rank refuses a command that does not run over MPI: rank 0 says so once
+            let said = matches!(e.downcast_ref::<RanksError>(), Some(RanksError::Command(_) | RanksError::NotBuilt { .. }));
+            if !(said && rank.is_some_and(|r| r > 0)) {
+                let who = rank.filter(|&r| r > 0).map(|r| format!("MPI rank {r}: ")).unwrap_or_default();
+                eprintln!("{who}error: {}", chain(&e));
+            }
             ExitCode::from(2)
         }
+    }
+}
+
+/// MPI when an MPI launcher started this process with more than one rank: for the commands
+/// that run over it; any other command refuses (each rank would run it whole).
+#[cfg(feature = "mpi")]
+type Mpi = Option<codesign::evaluate::ranks::Cluster>;
+#[cfg(not(feature = "mpi"))]
+type Mpi = Option<()>;
+
+fn mpi(command: &cli::args::Command) -> anyhow::Result<Mpi> {
+    use cli::args::Command;
+    use codesign::evaluate::ranks::{launched, RanksError};
+    match command {
+        // a worker process of an isolated evaluation inherits its rank's environment: it is
+        // not a rank
+        Command::Worker => Ok(None),
+        Command::Pareto(_) | Command::Validate(_) => Ok(codesign::evaluate::ranks::init()?),
+        other if launched().is_some_and(|(_, size)| size > 1) => {
+            let name = format!("{other:?}");
+            Err(RanksError::Command(name.split(['(', ' ', '{']).next().unwrap_or("").to_lowercase()).into())
+        }
+        _ => Ok(None),
     }
 }
 
@@ -79,6 +114,13 @@ fn clean_up_on_signals() {
         // SAFETY: set holds the blocked signals; sig is a valid place for the one received
         if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
             codesign::master::import::archive::remove_own();
+            if codesign::evaluate::ranks::rank() == Some(0) {
+                // mpirun ends every rank this way when one of them dies or the job is cancelled
+                eprintln!(
+                    "MPI rank 0: stopped by signal {sig} (another rank failed, or the job was cancelled); \
+                     `codesign pareto --resume` with the same flags, with or without mpirun, continues from the last checkpoint"
+                );
+            }
             std::process::exit(128 + sig);
         }
     });

@@ -5,6 +5,7 @@ mod common;
 use codesign::evaluate::fmu::{default_spec, FmuLoop};
 use codesign::evaluate::native::NativeLoop;
 use codesign::evaluate::pool::{Factory, Pool};
+use codesign::evaluate::Batch as _;
 use codesign::evaluate::Evaluate;
 use codesign::master::system::{Interface, Order, Solver, SystemSpec};
 use codesign::master::Fmu;

@@ -167,7 +167,7 @@ pub struct ParetoArgs {
     /// max_stall_generations, function_tolerance, max_generations, max_time (flags override it)
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
-    /// Evaluation threads [default: all cores]
+    /// Evaluation threads [default: all cores; per evaluating rank under mpirun]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,
     /// Evaluate through the FMUs (the default system's, FMI --fmi) instead of natively; implied
@@ -375,6 +375,9 @@ pub struct ValidateArgs {
     /// Evaluate the other plant natively (implied by --plant-file)
     #[arg(long)]
     pub native: bool,
+    /// Evaluation threads [default: all cores; per rank under mpirun]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: Option<u64>,
     /// Where validate.csv, validate.md and validate.svg go
     #[arg(long, default_value = "out/validate")]
     pub out: PathBuf,

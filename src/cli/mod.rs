@@ -18,7 +18,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     // what a killed run could not clean up
     master::import::archive::remove_stale();
     match cli.command {
-        Command::Pareto(a) => sweep::pareto(&a, quiet).map(|_| ()),
+        Command::Pareto(a) => sweep::pareto(&a, quiet),
         Command::Run(a) => run_fmu(a),
         Command::Simulate(a) => simulate(a),
         Command::Bode(a) => bode(a),

@@ -159,10 +159,34 @@ fn verify_paths(a: &ParetoArgs, path: &EvalPath) -> anyhow::Result<Vec<EvalPath>
         .into())
 }
 
-pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
-    let settings = settings(a)?;
-    let threads = a.threads.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1));
-    let path = eval_path(a)?;
+/// `--threads`, or every core.
+fn threads(t: Option<u64>) -> usize {
+    t.map(|t| t as usize).unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))
+}
+
+/// On an evaluating MPI rank, serves `path`'s evaluations to rank 0 instead of running the job
+/// (true when it did). A rank that cannot build the path says why to rank 0, which reports it.
+fn served(path: &anyhow::Result<EvalPath>, threads: usize) -> anyhow::Result<bool> {
+    #[cfg(feature = "mpi")]
+    if codesign::evaluate::ranks::rank().is_some_and(|r| r > 0) {
+        let pool = match path {
+            Ok(p) => p.pool(threads).map_err(anyhow::Error::from),
+            Err(e) => Err(anyhow::anyhow!("{e:#}")),
+        };
+        codesign::evaluate::ranks::serve(pool.map_err(|e| format!("{e:#}")), threads)?;
+        return Ok(true);
+    }
+    let _ = (path, threads);
+    Ok(false)
+}
+
+pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<()> {
+    let threads = threads(a.threads);
+    let path = eval_path(a);
+    if served(&path, threads)? {
+        return Ok(());
+    }
+    let (settings, path) = (settings(a)?, path?);
     let verify = verify_paths(a, &path)?;
     let job = ParetoJob {
         verify,
@@ -176,7 +200,7 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<ParetoReport> {
     };
     let r = pareto::run(&job, &mut progress(quiet)).with_context(|| format!("the sweep into {}", a.out.display()))?;
     print_report(&job, &r);
-    Ok(r)
+    Ok(())
 }
 
 fn print_report(job: &ParetoJob, r: &ParetoReport) {
@@ -215,16 +239,26 @@ fn print_report(job: &ParetoJob, r: &ParetoReport) {
     for (name, hv, n) in &r.hypervolumes {
         println!("  {name:<9} {hv:>14.1}  ({n} points)");
     }
+    if let Some(t) = &r.traffic {
+        println!("{t}");
+    }
     let rate = r.evaluations as f64 / r.seconds.max(1e-9);
     let caps = job.settings.caps;
     println!(
-        "pareto: {caps} caps in {:.1} s, {} designs evaluated ({rate:.0} /s, {} thread(s), {} path){}",
+        "pareto: {caps} caps in {:.1} s, {} designs evaluated ({} /s, {}, {} path){}",
         r.seconds,
         r.evaluations,
-        r.threads,
+        per_second(rate),
+        r.backend,
         r.path,
         against_paper(&job.settings, r.seconds)
     );
+}
+
+/// A rate to three significant figures: a slow plant's 0.709 designs/s is not "0 /s".
+fn per_second(rate: f64) -> String {
+    let decimals = (2 - rate.abs().max(1e-3).log10().floor() as i32).clamp(0, 5) as usize;
+    format!("{rate:.decimals$}")
 }
 
 /// The speed-up against the paper's 8 h 18 min, claimed only for the paper's own settings.
@@ -286,23 +320,13 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
 
 /// `codesign validate`: the front on another plant (its FMU path, or natively on a plant file).
 pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
-    let s = &a.system;
-    let other = if a.native || s.plant_file.is_some() {
-        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
-        EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) }
-    } else {
-        let opts = super::system_options(s)?;
-        let mut name = match (&s.system, &s.plant) {
-            (Some(f), _) => format!("the FMUs of {}", f.display()),
-            (None, Some(p)) => format!("plant FMU {}", p.display()),
-            (None, None) => format!("the default FMUs (FMI {})", opts.fmi),
-        };
-        for (k, v) in &s.start {
-            name.push_str(&format!(", {k} = {v}"));
-        }
-        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None }
-    };
-    let r = codesign::jobs::validate::run(&a.front, &other, &a.out).with_context(|| format!("validating {}", a.front.display()))?;
+    let threads = threads(a.threads);
+    let other = validation_path(&a);
+    if served(&other, threads)? {
+        return Ok(());
+    }
+    let r =
+        codesign::jobs::validate::run(&a.front, &other?, &a.out, threads).with_context(|| format!("validating {}", a.front.display()))?;
     for f in &r.files {
         println!("wrote {}", f.display());
     }
@@ -322,4 +346,24 @@ pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
     let worst = r.rows.iter().map(|x| (x.ratio() - 1.0).abs()).fold(0.0, f64::max);
     println!("validate: {} front points on {}; largest FV change {:.1} %", r.rows.len(), r.path, 100.0 * worst);
     Ok(())
+}
+
+/// The plant a front is validated on: natively on a plant file, or the system's FMUs.
+fn validation_path(a: &super::args::ValidateArgs) -> anyhow::Result<EvalPath> {
+    let s = &a.system;
+    Ok(if a.native || s.plant_file.is_some() {
+        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
+        EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) }
+    } else {
+        let opts = super::system_options(s)?;
+        let mut name = match (&s.system, &s.plant) {
+            (Some(f), _) => format!("the FMUs of {}", f.display()),
+            (None, Some(p)) => format!("plant FMU {}", p.display()),
+            (None, None) => format!("the default FMUs (FMI {})", opts.fmi),
+        };
+        for (k, v) in &s.start {
+            name.push_str(&format!(", {k} = {v}"));
+        }
+        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None }
+    })
 }

@@ -47,11 +47,11 @@ pub struct Isolated {
     worker: Option<Worker>,
 }
 
-fn hex(x: f64) -> String {
+pub(crate) fn hex(x: f64) -> String {
     format!("{:x}", x.to_bits())
 }
 
-fn unhex(s: &str) -> Option<f64> {
+pub(crate) fn unhex(s: &str) -> Option<f64> {
     u64::from_str_radix(s, 16).ok().map(f64::from_bits)
 }
 
@@ -183,7 +183,15 @@ impl Drop for Isolated {
     }
 }
 
-fn parse_answer(l: &str) -> Result<Metrics, EvalError> {
+/// One evaluation's answer as a line of the protocol (also the MPI ranks' result format).
+pub(crate) fn answer_line(r: &Result<Metrics, EvalError>) -> String {
+    match r {
+        Ok(m) => format!("ok {} {} {} {}", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort), m.unstable as u8),
+        Err(e) => format!("error {}", e.to_string().replace('\n', " ")),
+    }
+}
+
+pub(crate) fn parse_answer(l: &str) -> Result<Metrics, EvalError> {
     if let Some(msg) = l.strip_prefix("error ") {
         return Err(EvalError::Remote(msg.into()));
     }
@@ -215,10 +223,7 @@ pub fn serve(input: impl BufRead, mut out: impl Write) -> std::io::Result<()> {
         let l = l?;
         let v: Option<Vec<f64>> = l.split_whitespace().map(unhex).collect();
         let answer = match v.as_deref().map(<&[f64; 18]>::try_from) {
-            Some(Ok(x)) => match lp.evaluate(&Design::from_vec(x)) {
-                Ok(m) => format!("ok {} {} {} {}", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort), m.unstable as u8),
-                Err(e) => format!("error {}", e.to_string().replace('\n', " ")),
-            },
+            Some(Ok(x)) => answer_line(&lp.evaluate(&Design::from_vec(x))),
             _ => format!("error not a design: '{l}'"),
         };
         writeln!(out, "{answer}")?;
@@ -236,6 +241,7 @@ mod tests {
         let m = Metrics { fv: 85_526.000_123, peak_zddot: f64::INFINITY, rms_effort: 0.1 + 0.2, unstable: true };
         let l = format!("ok {} {} {} 1", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort));
         assert_eq!(parse_answer(&l).unwrap(), m);
+        assert_eq!(answer_line(&Ok(m)), l);
         assert!(matches!(parse_answer("error FMU said no"), Err(EvalError::Remote(m)) if m == "FMU said no"));
         assert!(matches!(parse_answer("garbage"), Err(EvalError::Crashed(_))));
     }

@@ -2,12 +2,14 @@
 //! ([`native`], the reference equations in plain Rust: the test oracle and speed baseline),
 //! on the FMU path ([`fmu`], the FMUs stepped by the generic master), and many at once on
 //! worker threads ([`pool`]), optionally each with its FMUs in a worker process
-//! ([`isolated`]).
+//! ([`isolated`]), or on MPI ranks ([`ranks`]); the last three are backends of one
+//! [`Batch`] interface.
 
 pub mod fmu;
 pub mod isolated;
 pub mod native;
 pub mod pool;
+pub mod ranks;
 
 use suspension_models::Design;
 
@@ -107,6 +109,21 @@ pub fn diverged(zddot: f64) -> bool {
 /// One closed-loop evaluator (native or FMU path), owned by one worker.
 pub trait Evaluate: Send {
     fn evaluate(&mut self, design: &Design) -> Result<Metrics, EvalError>;
+}
+
+/// Many evaluations at once, results by index (`out[i]` belongs to `designs[i]`), so the same
+/// designs give the same answers on every backend: threads in this process ([`pool::Pool`],
+/// each thread's FMUs in process or in a worker process), or MPI ranks ([`ranks`]).
+pub trait Batch {
+    fn map(&self, designs: &[Design]) -> Vec<Result<Metrics, EvalError>>;
+
+    /// What the backend measured of its messages (MPI ranks), for the run's outputs.
+    fn traffic(&self) -> Option<ranks::Traffic> {
+        None
+    }
+
+    /// The backend in a few words, for summaries: "2 thread(s)", "2 MPI ranks x 1 thread".
+    fn describe(&self) -> String;
 }
 
 /// Why an evaluation produced no metrics.

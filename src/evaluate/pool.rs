@@ -47,9 +47,10 @@ impl Pool {
         }
         Ok(Pool { jobs: Some(tx), workers, threads })
     }
+}
 
-    /// Evaluates every design; `out[i]` belongs to `designs[i]`.
-    pub fn map(&self, designs: &[Design]) -> Vec<Result<Metrics, EvalError>> {
+impl super::Batch for Pool {
+    fn map(&self, designs: &[Design]) -> Vec<Result<Metrics, EvalError>> {
         let (tx, rx) = channel();
         let mut out: Vec<Result<Metrics, EvalError>> = (0..designs.len()).map(|_| Err(EvalError::WorkerDied(0))).collect();
         let Some(jobs) = self.jobs.as_ref() else { return out };
@@ -63,6 +64,10 @@ impl Pool {
             out[i] = r;
         }
         out
+    }
+
+    fn describe(&self) -> String {
+        format!("{} thread(s)", self.threads)
     }
 }
 

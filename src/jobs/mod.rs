@@ -22,6 +22,8 @@ pub enum JobError {
     #[error(transparent)]
     Pool(#[from] crate::evaluate::pool::PoolError),
     #[error(transparent)]
+    Ranks(#[from] crate::evaluate::ranks::RanksError),
+    #[error(transparent)]
     Sweep(#[from] crate::optimise::sweep::SweepError),
     #[error(transparent)]
     Front(#[from] crate::optimise::fronts::FrontError),

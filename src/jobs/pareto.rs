@@ -6,7 +6,7 @@ use crate::evaluate::fmu::{default_spec, FmuLoop};
 use crate::evaluate::isolated::{Isolated, Isolation};
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::pool::{Factory, Pool};
-use crate::evaluate::Evaluate;
+use crate::evaluate::{Batch, Evaluate};
 use crate::optimise::fronts::{self, Combination};
 use crate::optimise::ga::GaSettings;
 use crate::optimise::nsga2::Nsga2Settings;
@@ -81,6 +81,21 @@ impl EvalPath {
         }
     }
 
+    /// `threads` evaluator threads on this path in this process.
+    pub fn pool(&self, threads: usize) -> Result<Pool, crate::evaluate::pool::PoolError> {
+        Pool::new(threads, self.factory())
+    }
+
+    /// Where a job's batches go: the other MPI ranks when this is rank 0 of a run over MPI,
+    /// else `threads` threads here.
+    pub fn backend(&self, threads: usize) -> Result<Box<dyn Batch>, JobError> {
+        #[cfg(feature = "mpi")]
+        if crate::evaluate::ranks::rank() == Some(0) {
+            return Ok(Box::new(crate::evaluate::ranks::connect()?));
+        }
+        Ok(Box::new(self.pool(threads)?))
+    }
+
     fn factory(&self) -> Factory {
         match self.clone() {
             EvalPath::Native { plant, catalogue } => {
@@ -148,15 +163,17 @@ pub struct ParetoReport {
     /// (front, hypervolume, points)
     pub hypervolumes: Vec<(&'static str, f64, usize)>,
     pub path: String,
-    pub threads: usize,
+    /// where the evaluations ran: "2 thread(s)", or the MPI ranks
+    pub backend: String,
+    /// over MPI: the summary of its messages (also in OUT/mpi_batches.csv, mpi_maps.csv)
+    pub traffic: Option<String>,
 }
 
 pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
-    let pool = Pool::new(job.threads, job.path.factory())?;
-    let mut ev = Evaluator::new(pool, &job.path.name());
+    let mut ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
     let mut cap = None;
     let sum = sweep::sweep(&job.settings, &job.out, job.resume, &mut ev, &mut |p| {
         if cap.is_some_and(|c| c != p.cap_index) {
@@ -190,6 +207,14 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     };
     let hypervolumes = fronts.iter().map(|(n, f)| (*n, hypervolume(f, refp), f.len())).collect();
     let verified = verify(job, &sum.points)?;
+    let traffic = ev.traffic();
+    if let Some(t) = &traffic {
+        for (name, text) in [("mpi_batches.csv", t.batches_csv()), ("mpi_maps.csv", t.maps_csv())] {
+            let f = job.out.join(name);
+            crate::report::write(&f, &text).map_err(crate::report::ReportError::from)?;
+            files.push(f);
+        }
+    }
     Ok(ParetoReport {
         verified,
         points: sum.points,
@@ -201,7 +226,8 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
         reference: refp,
         hypervolumes,
         path: job.path.name(),
-        threads: job.threads,
+        backend: ev.backend(),
+        traffic: traffic.map(|t| t.summary()),
     })
 }
 

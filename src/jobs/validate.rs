@@ -35,19 +35,21 @@ pub struct Validated {
     pub path: String,
 }
 
-/// Every non-dominated point of `front_file` on `other`; files into `out`.
-pub fn run(front_file: &Path, other: &EvalPath, out: &Path) -> Result<Validated, JobError> {
+/// Every non-dominated point of `front_file` on `other` (on `threads` threads, or the MPI
+/// ranks); files into `out`.
+pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> Result<Validated, JobError> {
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let front: Vec<Point> = read_front(front_file)?.into_iter().filter(|p| p.nondominated).collect();
+    let designs: Vec<_> = front.iter().map(|p| p.design).collect();
     let mut rows = vec![];
-    for p in &front {
-        let tr = other.trace(&p.design)?;
-        let stable_other = !tr.metrics.unstable && tr.fv().is_finite();
+    for (p, m) in front.iter().zip(other.backend(threads)?.map(&designs)) {
+        let m = m?;
+        let stable_other = !m.unstable && m.fv.is_finite();
         rows.push(Row {
             point: p.point,
             cost_percent: p.cost_percent,
             model_fv: p.fv,
-            other_fv: if stable_other { tr.fv() } else { f64::INFINITY },
+            other_fv: if stable_other { m.fv } else { f64::INFINITY },
             stable_model: p.fv < UNSTABLE_FV,
             stable_other,
         });

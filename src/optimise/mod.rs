@@ -9,8 +9,7 @@ pub mod ga;
 pub mod nsga2;
 pub mod sweep;
 
-use crate::evaluate::pool::Pool;
-use crate::evaluate::{EvalError, Metrics};
+use crate::evaluate::{Batch, EvalError, Metrics};
 use ga::Gene;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -57,12 +56,12 @@ fn canonical_key(x: &[f64]) -> [u64; 18] {
     key(&canonical(&design_of(x)).to_vec())
 }
 
-/// Evaluates batches through the pool, each distinct closed loop once per sweep. A design whose
+/// Evaluates batches through a backend (threads, worker processes, MPI ranks), each distinct closed loop once per sweep. A design whose
 /// evaluation fails (its FMU crashed, returned an error, hung) scores as unstable and is
 /// listed in `failures`; only when no evaluation has succeeded yet is a failure an error (the
 /// setup is broken, not the design).
 pub struct Evaluator {
-    pool: Pool,
+    backend: Box<dyn Batch>,
     cache: HashMap<[u64; 18], Option<Metrics>>,
     pub evaluations: usize,
     succeeded: usize,
@@ -73,8 +72,8 @@ pub struct Evaluator {
 }
 
 impl Evaluator {
-    pub fn new(pool: Pool, name: &str) -> Evaluator {
-        Evaluator { pool, cache: HashMap::new(), evaluations: 0, succeeded: 0, name: name.into(), failures: Default::default() }
+    pub fn new(backend: Box<dyn Batch>, name: &str) -> Evaluator {
+        Evaluator { backend, cache: HashMap::new(), evaluations: 0, succeeded: 0, name: name.into(), failures: Default::default() }
     }
 
     /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one).
@@ -89,7 +88,7 @@ impl Evaluator {
             }
         }
         let mut first = None;
-        for ((k, d), r) in keys.into_iter().zip(&todo).zip(self.pool.map(&todo)) {
+        for ((k, d), r) in keys.into_iter().zip(&todo).zip(self.backend.map(&todo)) {
             match r {
                 Ok(m) => {
                     self.succeeded += 1;
@@ -111,6 +110,16 @@ impl Evaluator {
             _ => UNSTABLE_FV,
         };
         Ok(xs.iter().map(fv).collect())
+    }
+
+    /// The backend's messages, when it is MPI ranks.
+    pub fn traffic(&self) -> Option<crate::evaluate::ranks::Traffic> {
+        self.backend.traffic()
+    }
+
+    /// The backend in a few words.
+    pub fn backend(&self) -> String {
+        self.backend.describe()
     }
 }
 
