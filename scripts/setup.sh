@@ -26,6 +26,19 @@ need_mpi() {
   fi
 }
 
+# need_chromium: Debian's Chromium, to render the report as a person would see it
+need_chromium() {
+  if ! command -v chromium >/dev/null; then
+    step "installing Chromium (headless, for the report check)"
+    if [ "$(id -u)" -eq 0 ]; then
+      apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+    else
+      echo "Chromium is missing: run 'sudo apt-get install chromium' and try again" >&2
+      exit 1
+    fi
+  fi
+}
+
 for tool in rustfmt cargo-clippy; do
   command -v "$tool" >/dev/null || { echo "$tool is missing: run 'rustup component add rustfmt clippy' and try again" >&2; exit 1; }
 done

@@ -10,6 +10,7 @@ cd "$(dirname "$0")/.."
 . scripts/setup.sh
 need_venv
 need_mpi
+need_chromium
 # every cargo step builds with MPI, so the tests and the checks below share one binary
 MPI=(--features suspension-codesign/mpi)
 
@@ -113,6 +114,16 @@ compare() {
   done
 }
 run "baselines against the co-design front (codesign compare; runs the default sweep when out/pareto has no front)" compare
+
+report() {
+  ./target/release/codesign road --out target/out/road >/dev/null &&
+    ./target/release/codesign validate --front out/pareto/pareto.json --plant-file examples/plant_4state.json --out target/out/validate >/dev/null &&
+    ./target/release/codesign report --sweep out/pareto --compare out/compare --bode target/out/bode --validate target/out/validate &&
+    mkdir -p target/ci-artifacts &&
+    "$VENV/bin/python" python/report_check.py target/release/codesign out/pareto/report/index.html target/ci-artifacts/report.png \
+      out/pareto out/compare target/out
+}
+run "what a person looks at: every SVG's ticks read back, the report in headless Chromium (screenshot: target/ci-artifacts/report.png)" report
 
 rm -f "$LOG"
 if [ ${#FAILURES[@]} -gt 0 ]; then

@@ -237,6 +237,14 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
     let md = std::fs::read_to_string(dir.path().join("compare.md")).unwrap();
     assert_eq!(md.lines().filter(|l| l.starts_with("| P ") || l.starts_with("| PI ") || l.starts_with("| LQR")).count(), all.len());
     let svg = std::fs::read_to_string(dir.path().join("compare.svg")).unwrap();
-    assert_eq!(svg.matches("<title>").count(), front.len() + all.len());
-    assert!(svg.ends_with("</svg>\n"));
+    // a marker per baseline: filled polygons for stable ones (and the front's points), outlines
+    // for the others; each method in the legend; round ticks read back
+    let stable = all.iter().filter(|b| b.stable()).count();
+    assert!(svg.matches("<polygon").count() >= stable + front.len(), "{stable} stable baselines");
+    for b in &all {
+        assert!(svg.contains(&format!(">\n{}", b.method)) || svg.contains(&format!(">{}", b.method)), "{} not in the legend", b.method);
+    }
+    let (ys, xs) = codesign::report::plot::read_ticks(&svg);
+    assert!(codesign::report::axis::is_round(&ys[0]) && codesign::report::axis::is_round(&xs), "{ys:?} {xs:?}");
+    assert!(svg.trim_end().ends_with("</svg>"));
 }

@@ -66,7 +66,9 @@ fn bode_writes_the_table_and_the_figure() {
     assert_eq!(csv.lines().count(), 1 + CHANNELS.len() * 2 * r.simulated.f_hz.len());
     assert!(csv.lines().nth(1).unwrap().split(',').all(|x| !x.is_empty()));
     let svg = std::fs::read_to_string(dir.path().join("bode.svg")).unwrap();
-    assert_eq!(svg.matches("<circle").count(), 2 * codesign::analysis::bode::PUBLISHED.len());
+    // the published points, hollow markers in grey on the gain and phase panels, and their
+    // legend entry
+    assert_eq!(svg.matches(r##"stroke="#7F7F7F""##).count(), 2 * codesign::analysis::bode::PUBLISHED.len() + 1);
     assert_eq!(r.tuned.len(), 6);
 }
 

@@ -42,6 +42,8 @@ pub enum Command {
     Compare(CompareArgs),
     /// The road profile and its actuator disturbances, CSV + SVG
     Road(RoadArgs),
+    /// One self-contained HTML page of a sweep: SWEEP/report/index.html (also written by pareto)
+    Report(ReportArgs),
     /// Build the FMUs, or write their model descriptions
     #[command(subcommand)]
     Fmu(FmuCommand),
@@ -381,6 +383,22 @@ pub struct ValidateArgs {
     /// Where validate.csv, validate.md and validate.svg go
     #[arg(long, default_value = "out/validate")]
     pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// The sweep's folder (pareto.json, run.json, points/)
+    #[arg(long, default_value = "out/pareto")]
+    pub sweep: PathBuf,
+    /// `codesign compare`'s folder: the baselines, marked on the front (left out when missing)
+    #[arg(long, default_value = "out/compare")]
+    pub compare: PathBuf,
+    /// `codesign bode`'s folder: the frequency response (left out when missing)
+    #[arg(long, default_value = "out/bode")]
+    pub bode: PathBuf,
+    /// `codesign validate`'s folder: the validation table (left out when missing)
+    #[arg(long, default_value = "out/validate")]
+    pub validate: PathBuf,
 }
 
 #[derive(Args, Debug)]

@@ -24,6 +24,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bode(a) => bode(a),
         Command::Compare(a) => sweep::compare(a, quiet),
         Command::Road(a) => road(a),
+        Command::Report(a) => {
+            sweep::report(codesign::report::html::Sources { sweep: a.sweep, compare: a.compare, bode: a.bode, validate: a.validate })
+        }
         Command::Fmu(c) => fmu(c),
         Command::Ssp(SspCommand::Export { file, fmi }) => {
             let dir = fmus::ensure_default_fmus()?;

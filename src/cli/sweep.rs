@@ -6,7 +6,7 @@ use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
 use codesign::optimise::ga::GaSettings;
 use codesign::optimise::sweep::{describe, SweepSettings};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use suspension_models::Catalogue;
 
@@ -45,10 +45,22 @@ fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
     Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga, catalogue })
 }
 
-/// Progress on stderr: a line redrawn in place on a terminal, one line per cap in a log.
-fn progress(quiet: bool) -> impl FnMut(Event) {
-    let tty = std::io::stderr().is_terminal();
-    let mut last = String::new();
+/// Progress on stderr: on a terminal an indicatif bar over the caps (generation, best FV,
+/// designs/s, ETA); in a log plain lines, one per cap and one every 30 s in between; nothing
+/// with --quiet.
+fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
+    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(caps as u64);
+        let style = indicatif::ProgressStyle::with_template("{bar:20.cyan/blue} {wide_msg} ETA {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+        b.set_style(style);
+        b
+    });
+    let (mut last, mut logged) = (String::new(), std::time::Instant::now());
+    let say = move |bar: &Option<indicatif::ProgressBar>, line: &str| match bar {
+        Some(b) => b.println(line),
+        None => eprintln!("{line}"),
+    };
     move |e: Event| {
         if quiet {
             return;
@@ -56,19 +68,28 @@ fn progress(quiet: bool) -> impl FnMut(Event) {
         match e {
             Event::Generation(p) => {
                 for (d, cause) in p.failed {
-                    if tty {
-                        eprintln!();
-                    }
-                    eprintln!("failed: design with {} (all values in failed.csv): {cause}", compact(d));
+                    say(&bar, &format!("failed: design with {} (all values in failed.csv): {cause}", compact(d)));
                 }
                 last = describe(p);
-                if tty {
-                    eprint!("\r{last}   ");
-                    let _ = std::io::stderr().flush();
+                match &bar {
+                    Some(b) => b.set_message(last.clone()),
+                    None if logged.elapsed().as_secs() >= 30 => {
+                        eprintln!("{last}");
+                        logged = std::time::Instant::now();
+                    }
+                    None => {}
                 }
             }
-            Event::CapDone if tty => eprintln!(),
-            Event::CapDone => eprintln!("{last}"),
+            Event::CapDone => {
+                say(&bar, &last);
+                logged = std::time::Instant::now();
+                if let Some(b) = &bar {
+                    b.inc(1);
+                    if b.position() >= b.length().unwrap_or(0) {
+                        b.finish_and_clear();
+                    }
+                }
+            }
             Event::Combination { index, count, combination: c, fv } => {
                 let line = format!(
                     "exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}",
@@ -78,13 +99,10 @@ fn progress(quiet: bool) -> impl FnMut(Event) {
                     c.loops[0] as u8,
                     c.loops[1] as u8
                 );
-                if tty {
-                    eprint!("\r{line}   ");
-                    if index + 1 == count {
-                        eprintln!();
-                    }
-                } else if (index + 1) % 10 == 0 || index + 1 == count {
-                    eprintln!("{line}");
+                match &bar {
+                    Some(b) => b.set_message(line),
+                    None if (index + 1) % 10 == 0 || index + 1 == count => eprintln!("{line}"),
+                    None => {}
                 }
             }
         }
@@ -198,8 +216,26 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<()> {
         exact: a.exact,
         nsga2: a.nsga2.then_some(a.nsga2_generations as usize),
     };
-    let r = pareto::run(&job, &mut progress(quiet)).with_context(|| format!("the sweep into {}", a.out.display()))?;
+    let r = pareto::run(&job, &mut progress(quiet, job.settings.caps)).with_context(|| format!("the sweep into {}", a.out.display()))?;
     print_report(&job, &r);
+    report(sources(&a.out, None))
+}
+
+/// The report's sources for `sweep`: the default folders of compare, bode and validate (or
+/// `compare`'s own).
+fn sources(sweep: &std::path::Path, compare: Option<&std::path::Path>) -> codesign::report::html::Sources {
+    codesign::report::html::Sources {
+        sweep: sweep.into(),
+        compare: compare.map(Into::into).unwrap_or_else(|| "out/compare".into()),
+        bode: "out/bode".into(),
+        validate: "out/validate".into(),
+    }
+}
+
+/// Writes SWEEP/report/index.html.
+pub fn report(src: codesign::report::html::Sources) -> anyhow::Result<()> {
+    let f = codesign::report::html::write_report(&src).with_context(|| format!("the report of {}", src.sweep.display()))?;
+    println!("wrote {}", f.display());
     Ok(())
 }
 
@@ -282,7 +318,7 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
         let dir = super::fmus::ensure_default_fmus()?;
         let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();
         let job = ParetoJob { out, settings, threads, path: EvalPath::native(), verify, resume: false, exact: false, nsga2: None };
-        let r = pareto::run(&job, &mut progress(quiet)).context("the default sweep")?;
+        let r = pareto::run(&job, &mut progress(quiet, job.settings.caps)).context("the default sweep")?;
         print_report(&job, &r);
     }
     Ok(f)
@@ -315,7 +351,10 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
         println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {settles}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear);
     }
     println!("compare: {}", r.summary);
-    Ok(())
+    match front.parent() {
+        Some(sweep) if sweep.join("pareto.json") == front => report(sources(sweep, Some(&a.out))),
+        _ => Ok(()),
+    }
 }
 
 /// `codesign validate`: the front on another plant (its FMU path, or natively on a plant file).

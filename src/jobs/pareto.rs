@@ -207,6 +207,7 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     };
     let hypervolumes = fronts.iter().map(|(n, f)| (*n, hypervolume(f, refp), f.len())).collect();
     let verified = verify(job, &sum.points)?;
+    files.push(write_run(job, &sum, &ev)?);
     let traffic = ev.traffic();
     if let Some(t) = &traffic {
         for (name, text) in [("mpi_batches.csv", t.batches_csv()), ("mpi_maps.csv", t.maps_csv())] {
@@ -229,6 +230,27 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
         backend: ev.backend(),
         traffic: traffic.map(|t| t.summary()),
     })
+}
+
+/// OUT/run.json: what the report's metadata table shows.
+fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<PathBuf, JobError> {
+    let s = &job.settings;
+    let run = serde_json::json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "seed": s.seed,
+        "caps": s.caps,
+        "ga": s.ga,
+        "catalogue": s.catalogue.name,
+        "evaluation path": job.path.name(),
+        "evaluations on": ev.backend(),
+        "designs evaluated": sum.evaluations,
+        "sweep wall time [s]": (sum.seconds * 10.0).round() / 10.0,
+        "resumed": job.resume,
+        "finished (unix time)": std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
+    });
+    let f = job.out.join("run.json");
+    crate::report::write(&f, &serde_json::to_string_pretty(&run).expect("json serialises")).map_err(crate::report::ReportError::from)?;
+    Ok(f)
 }
 
 /// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path.

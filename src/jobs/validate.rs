@@ -6,7 +6,7 @@ use super::pareto::EvalPath;
 use super::JobError;
 use crate::analysis::compare::read_front;
 use crate::optimise::{Point, UNSTABLE_FV};
-use crate::report::axis;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -98,60 +98,23 @@ fn write(out: &Path, rows: &[Row], other: &str) -> Result<Vec<PathBuf>, JobError
     Ok(paths.to_vec())
 }
 
-/// FV against cost on both plants, round ticks.
+/// FV against cost on both plants.
 fn svg(rows: &[Row], other: &str) -> String {
-    let (w, h, l, t, pw, ph) = (800.0, 520.0, 90.0, 50.0, 670.0, 400.0);
-    let fvs: Vec<f64> = rows.iter().flat_map(|r| [r.model_fv, r.other_fv]).filter(|f| f.is_finite()).collect();
-    let yt = axis::ticks(fvs.iter().copied().fold(f64::INFINITY, f64::min), fvs.iter().copied().fold(0.0, f64::max), 6);
-    let xt = axis::ticks(0.0, 100.0, 5);
-    let (y0, y1) = (yt[0], *yt.last().expect("ticks"));
-    let sx = |c: f64| l + c / 100.0 * pw;
-    let sy = |f: f64| t + ph - (f - y0) / (y1 - y0) * ph;
-    let mut s = format!(
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/><text x="{}" y="24" font-size="15" text-anchor="middle">front on its model and on another plant</text><rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##,
-        w / 2.0
+    use crate::report::plot::{self, Axes, Figure, Layer, Mark, Shape};
+    let pts = |get: fn(&Row) -> f64| rows.iter().filter(|r| get(r).is_finite()).map(|r| (r.cost_percent, get(r))).collect::<Vec<_>>();
+    let dots = Mark::Dots { shape: Shape::Circle, hollow: false };
+    let layers = vec![
+        Layer::new("model (the sweep's plant)", 0, pts(|r| r.model_fv), Mark::Line),
+        Layer::new("", 0, pts(|r| r.model_fv), dots),
+        Layer::new(other, 1, pts(|r| r.other_fv), Mark::Line),
+        Layer::new("", 1, pts(|r| r.other_fv), dots),
+    ];
+    let mut f = Figure::new(
+        "front on its model and on another plant",
+        "cost [% of the most expensive design]",
+        vec![Axes { ylabel: "FV [um/s^2]".into(), layers }],
     );
-    for (v, lab) in xt.iter().zip(axis::labels(&xt)) {
-        write!(s, r#"<text x="{}" y="{}" text-anchor="middle">{lab}</text>"#, sx(*v), t + ph + 16.0).expect("a String takes writes");
-    }
-    for (v, lab) in yt.iter().zip(axis::labels(&yt)) {
-        write!(s, r#"<text x="{}" y="{}" text-anchor="end">{lab}</text>"#, l - 5.0, sy(*v) + 4.0).expect("a String takes writes");
-    }
-    write!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">cost [%]</text><text transform="translate(22,{}) rotate(-90)" text-anchor="middle">FV [um/s^2]</text>"#,
-        l + pw / 2.0,
-        t + ph + 36.0,
-        t + ph / 2.0
-    )
-    .expect("a String takes writes");
-    let model: fn(&Row) -> f64 = |r| r.model_fv;
-    let other_fv: fn(&Row) -> f64 = |r| r.other_fv;
-    for (get, color, name) in [(model, "#1f77b4", "model (the sweep's plant)"), (other_fv, "#d62728", other)] {
-        let pts: Vec<String> =
-            rows.iter().filter(|r| get(r).is_finite()).map(|r| format!("{:.1},{:.1}", sx(r.cost_percent), sy(get(r)))).collect();
-        write!(s, r#"<polyline fill="none" stroke="{color}" stroke-width="1.5" points="{}"/>"#, pts.join(" "))
-            .expect("a String takes writes");
-        for r in rows.iter().filter(|r| get(r).is_finite()) {
-            write!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{color}"/>"#, sx(r.cost_percent), sy(get(r)))
-                .expect("a String takes writes");
-        }
-        let y = if color == "#1f77b4" { t + 16.0 } else { t + 34.0 };
-        write!(
-            s,
-            r#"<circle cx="{}" cy="{}" r="4" fill="{color}"/><text x="{}" y="{}">{}</text>"#,
-            l + pw - 300.0,
-            y - 4.0,
-            l + pw - 290.0,
-            y,
-            xml_escape(name)
-        )
-        .expect("a String takes writes");
-    }
-    s.push_str("</svg>\n");
-    s
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    f.x_range = Some((0.0, 100.0));
+    f.panel_height = 440;
+    plot::svg(&f)
 }

@@ -80,11 +80,25 @@ fn figure(title: &str, sim: &Response, analytic: Option<&(Response, Response)>) 
     let mut panels = vec![];
     for (oi, (lg, lp)) in labels.iter().enumerate() {
         let mine: Vec<&BodeCurve> = curves.iter().filter(|c| c.output == oi).collect();
-        let mk = |pts: &Vec<(f64, f64)>| if oi == 0 { vec![("published (docs/method.md §2)", pts.clone())] } else { vec![] };
-        let of =
-            |y: fn(&BodeCurve) -> &Vec<f64>| mine.iter().map(|c| plot::Curve { label: &c.label, x: f, y: y(c), dash: c.dashed }).collect();
-        panels.push(plot::XyPanel { ylabel: lg, curves: of(|c| &c.db), markers: mk(&published_db) });
-        panels.push(plot::XyPanel { ylabel: lp, curves: of(|c| &c.deg), markers: mk(&published_deg) });
+        let of = |y: fn(&BodeCurve) -> &Vec<f64>, published: &Vec<(f64, f64)>| {
+            let mut l: Vec<plot::Layer> = mine
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let pts = f.iter().copied().zip(y(c).iter().copied()).filter(|q| q.0 > 0.0).collect();
+                    plot::Layer::new(&c.label, i, pts, if c.dashed { plot::Mark::Dashed } else { plot::Mark::Line })
+                })
+                .collect();
+            if oi == 0 {
+                let dots = plot::Mark::Dots { shape: plot::Shape::Circle, hollow: true };
+                l.push(plot::Layer::new("published (docs/method.md §2)", 6, published.clone(), dots));
+            }
+            l
+        };
+        panels.push(plot::Axes { ylabel: lg.clone(), layers: of(|c| &c.db, &published_db) });
+        panels.push(plot::Axes { ylabel: lp.clone(), layers: of(|c| &c.deg, &published_deg) });
     }
-    plot::logx(title, "f [Hz]", &panels)
+    let mut fig = plot::Figure::new(title, "f [Hz]", panels);
+    fig.xlog = true;
+    plot::svg(&fig)
 }

@@ -1,10 +1,11 @@
 //! A front as pareto.csv / pareto.json (the paper's Table 5 layout: point, cap, cost, FV,
 //! the non-dominated mark and the 18 design values) and pareto.svg (cost vs FV).
 
+use super::plot::{self, Axes, Figure, Layer, Mark, Shape};
 use super::{write, ReportError};
 use crate::optimise::{Point, UNSTABLE_FV};
 use std::path::{Path, PathBuf};
-use suspension_models::DESIGN_KEYS;
+use suspension_models::{Design, DESIGN_KEYS};
 
 /// pareto.csv, pareto.json and pareto.svg (cost vs FV).
 pub fn write_outputs(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, ReportError> {
@@ -35,47 +36,75 @@ pub fn write_named(out: &Path, name: &str, points: &[Point]) -> Result<Vec<PathB
 }
 
 fn front_svg(points: &[Point]) -> String {
-    let (w, h, l, t, pw, ph) = (800.0, 520.0, 90.0, 40.0, 670.0, 420.0);
-    let fv: Vec<f64> = points.iter().map(|p| p.fv).filter(|f| *f < UNSTABLE_FV).collect();
-    let (lo, hi) = (fv.iter().copied().fold(f64::INFINITY, f64::min), fv.iter().copied().fold(0.0, f64::max));
-    let (lo, hi) = if hi > lo { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) } else { (lo - 1.0, hi + 1.0) };
-    let sx = |c: f64| l + c / 100.0 * pw;
-    let sy = |f: f64| t + ph - (f - lo) / (hi - lo) * ph;
-    let mut s = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/>"#
-    );
-    s.push_str(&format!(r##"<text x="{}" y="22" font-size="15" text-anchor="middle">cost / performance front (surrogate rig, default road)</text><rect x="{l}" y="{t}" width="{pw}" height="{ph}" fill="none" stroke="#444"/>"##, w / 2.0));
-    for k in 0..=5 {
-        let c = 20.0 * k as f64;
-        let f = lo + (hi - lo) * k as f64 / 5.0;
-        s.push_str(&format!(
-            r#"<text x="{}" y="{}" text-anchor="middle">{c}</text><text x="{}" y="{}" text-anchor="end">{:.0}</text>"#,
-            sx(c),
-            t + ph + 16.0,
-            l - 5.0,
-            sy(f) + 4.0,
-            f
-        ));
+    plot::svg(&front_figure("cost / performance front (surrogate rig, default road)", points, &[], false))
+}
+
+/// A design's architecture in a few characters: actuator classes front/rear and the closed
+/// loops ("2/1 z+zdd"; "passive" without loops), as the paper's Table 5 lists it.
+pub fn architecture(d: &Design) -> String {
+    let c = crate::optimise::canonical(d);
+    let loops: Vec<&str> = [(c.b_cl_z, "z"), (c.b_cl_zdd, "zdd")].iter().filter(|x| x.0).map(|x| x.1).collect();
+    if loops.is_empty() {
+        "passive".into()
+    } else {
+        format!("{}/{} {}", c.i_act_f, c.i_act_r, loops.join("+"))
     }
-    s.push_str(&format!(r#"<text x="{}" y="{}" text-anchor="middle">cost [%]</text><text transform="translate(20,{}) rotate(-90)" text-anchor="middle">FV [um/s^2]</text>"#, l + pw / 2.0, t + ph + 34.0, t + ph / 2.0));
-    let front: Vec<String> = points
-        .iter()
-        .filter(|p| p.nondominated && p.fv < UNSTABLE_FV)
-        .map(|p| format!("{:.1},{:.1}", sx(p.cost_percent), sy(p.fv)))
-        .collect();
-    s.push_str(&format!(r##"<polyline fill="none" stroke="#1f77b4" points="{}"/>"##, front.join(" ")));
-    for p in points.iter().filter(|p| p.fv < UNSTABLE_FV) {
-        let c = if p.nondominated { "#1f77b4" } else { "#aaa" };
-        s.push_str(&format!(
-            r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{c}"><title>point {}: cap {:.1} %, cost {:.1} %, FV {:.0}</title></circle>"#,
-            sx(p.cost_percent),
-            sy(p.fv),
-            p.point,
-            p.cap_percent,
-            p.cost_percent,
-            p.fv
-        ));
+}
+
+/// A classical baseline as the front figure marks it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marked {
+    /// "P", "PI", "LQR full state", "LQR estimator": one marker shape and colour each
+    pub method: String,
+    pub label: String,
+    pub cost_percent: f64,
+    /// infinite when unstable (drawn at the top of the axis)
+    pub fv: f64,
+    pub stable: bool,
+}
+
+const METHODS: [(&str, usize, Shape); 4] =
+    [("P", 1, Shape::Triangle), ("PI", 2, Shape::Square), ("LQR full state", 4, Shape::Circle), ("LQR estimator", 3, Shape::Cross)];
+
+/// Cost against FV: the front as a staircase (a design of cost c serves every cap >= c), its
+/// points labelled with their architecture (and linked to `#point-NN` when `links`), the other
+/// sweep points in grey, and each baseline as its method's marker, hollow when unstable.
+pub fn front_figure(title: &str, points: &[Point], baselines: &[Marked], links: bool) -> Figure {
+    let stable = |p: &&Point| p.fv < UNSTABLE_FV;
+    let front: Vec<&Point> = points.iter().filter(stable).filter(|p| p.nondominated).collect();
+    let mut stairs: Vec<(f64, f64)> = front.iter().map(|p| (p.cost_percent, p.fv)).collect();
+    if let Some(&(_, f)) = stairs.last() {
+        stairs.push((100.0, f));
     }
-    s.push_str("</svg>\n");
-    s
+    let dots = |hollow| Mark::Dots { shape: Shape::Circle, hollow };
+    let mut layers = vec![Layer::new("co-design front", 0, stairs, Mark::Steps)];
+    let others: Vec<(f64, f64)> = points.iter().filter(stable).filter(|p| !p.nondominated).map(|p| (p.cost_percent, p.fv)).collect();
+    if !others.is_empty() {
+        layers.push(Layer::new("dominated sweep points", 6, others, dots(false)));
+    }
+    let mut marked = Layer::new("", 0, front.iter().map(|p| (p.cost_percent, p.fv)).collect(), dots(false));
+    marked.notes = front.iter().map(|p| format!("{}: {}", p.point, architecture(&p.design))).collect();
+    if links {
+        marked.links = front.iter().map(|p| format!("#point-{:02}", p.point)).collect();
+    }
+    layers.push(marked);
+    let top =
+        points.iter().filter(stable).map(|p| p.fv).chain(baselines.iter().map(|b| b.fv)).filter(|f| f.is_finite()).fold(0.0, f64::max);
+    for (method, color, shape) in METHODS {
+        for hollow in [false, true] {
+            let pts: Vec<(f64, f64)> = baselines
+                .iter()
+                .filter(|b| b.method == method && b.stable != hollow)
+                .map(|b| (b.cost_percent, if b.fv.is_finite() { b.fv } else { top }))
+                .collect();
+            if !pts.is_empty() {
+                let label = format!("{method}{}", if hollow { " (unstable: hollow)" } else { "" });
+                layers.push(Layer::new(&label, color, pts, Mark::Dots { shape, hollow }));
+            }
+        }
+    }
+    let mut f = Figure::new(title, "cost [% of the most expensive design]", vec![Axes { ylabel: "FV [um/s^2]".into(), layers }]);
+    f.x_range = Some((0.0, 100.0));
+    f.panel_height = 520;
+    f
 }

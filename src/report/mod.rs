@@ -6,6 +6,7 @@ pub mod axis;
 pub mod bode;
 pub mod compare;
 pub mod front;
+pub mod html;
 pub mod plot;
 pub mod trace;
 
@@ -18,4 +19,8 @@ pub enum ReportError {
     Write(#[from] WriteError),
     #[error(transparent)]
     Road(#[from] suspension_models::road::RoadError),
+    #[error("cannot read {path}: {source}")]
+    Read { path: std::path::PathBuf, source: std::io::Error },
+    #[error("{path}: {why}")]
+    Parse { path: std::path::PathBuf, why: String },
 }

@@ -1,18 +1,101 @@
-//! Small SVG line plots: stacked panels sharing the time axis, and log-f Bode panels.
+//! Every figure the tool writes, drawn by `plotters` (SVG backend) from one description: a
+//! [`Figure`] of stacked [`Axes`] sharing the x axis (linear or logarithmic), each with
+//! [`Layer`]s of lines, staircases or markers. Ticks are round (1-2-5 steps, or powers of ten
+//! on a log axis) and labelled without float noise; every axis names its quantity and unit;
+//! layers with a label get an entry in the first panel's legend; markers may carry a note (drawn beside them) and a
+//! link (an `<a href>` over the marker, for the HTML report).
 
-use std::fmt::Write;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::fmt::Write as _;
 
-pub struct Series<'a> {
-    pub label: &'a str,
-    pub y: &'a [f64],
+/// How a layer's points are drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mark {
+    Line,
+    Dashed,
+    /// a staircase: each point's y holds until the next point's x (a front over cost caps)
+    Steps,
+    /// one marker per point; hollow ones are drawn as outlines
+    Dots {
+        shape: Shape,
+        hollow: bool,
+    },
 }
 
-pub struct Panel<'a> {
-    pub ylabel: &'a str,
-    pub series: Vec<Series<'a>>,
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    Circle,
+    Triangle,
+    Square,
+    Cross,
 }
 
-const COLORS: [&str; 6] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"];
+#[derive(Clone, Debug)]
+pub struct Layer {
+    /// legend text (empty: no legend entry)
+    pub label: String,
+    /// a colour index into the palette
+    pub color: usize,
+    pub points: Vec<(f64, f64)>,
+    pub mark: Mark,
+    /// per point, drawn beside its marker (empty: none)
+    pub notes: Vec<String>,
+    /// per point, a link target for the marker (empty: none)
+    pub links: Vec<String>,
+}
+
+impl Layer {
+    pub fn new(label: &str, color: usize, points: Vec<(f64, f64)>, mark: Mark) -> Layer {
+        Layer { label: label.into(), color, points, mark, notes: vec![], links: vec![] }
+    }
+
+    /// A line over `x`, `y` (thinned to at most ~2400 points, keeping each bucket's extremes).
+    pub fn series(label: &str, color: usize, x: &[f64], y: &[f64], mark: Mark) -> Layer {
+        Layer::new(label, color, decimate(x, y, 2400), mark)
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Axes {
+    /// the quantity and its unit, e.g. "FV [um/s^2]"
+    pub ylabel: String,
+    pub layers: Vec<Layer>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Figure {
+    pub title: String,
+    pub xlabel: String,
+    pub xlog: bool,
+    /// the x range (default: the data's, widened to round ticks)
+    pub x_range: Option<(f64, f64)>,
+    pub width: u32,
+    pub panel_height: u32,
+    pub panels: Vec<Axes>,
+}
+
+impl Figure {
+    pub fn new(title: &str, xlabel: &str, panels: Vec<Axes>) -> Figure {
+        Figure { title: title.into(), xlabel: xlabel.into(), xlog: false, x_range: None, width: 900, panel_height: 260, panels }
+    }
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(0x1f, 0x77, 0xb4),
+    RGBColor(0xd6, 0x27, 0x28),
+    RGBColor(0x2c, 0xa0, 0x2c),
+    RGBColor(0xff, 0x7f, 0x0e),
+    RGBColor(0x94, 0x67, 0xbd),
+    RGBColor(0x8c, 0x56, 0x4b),
+    RGBColor(0x7f, 0x7f, 0x7f),
+    RGBColor(0x17, 0xbe, 0xcf),
+];
+
+/// The colour of palette index `i`.
+pub fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
 
 /// Keeps the min and max of each bucket so spikes survive the thinning to ~`n` points.
 fn decimate(t: &[f64], y: &[f64], n: usize) -> Vec<(f64, f64)> {
@@ -42,170 +125,242 @@ fn decimate(t: &[f64], y: &[f64], n: usize) -> Vec<(f64, f64)> {
     out
 }
 
-fn nice(x: f64) -> String {
-    if x == 0.0 {
+/// A tick label: the value rounded to 1e-9 of itself, without trailing zeros ("0.3", "85000").
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || v.abs() < 1e-12 {
+        return "0".into();
+    }
+    let digits = (9 - v.abs().log10().floor() as i32).clamp(0, 15) as usize;
+    let s = format!("{v:.digits$}");
+    let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+    if s == "-0" {
         "0".into()
-    } else if x.abs() >= 1e4 || x.abs() < 1e-2 {
-        format!("{x:.1e}")
     } else {
-        format!("{}", (x * 1000.0).round() / 1000.0)
+        s
     }
 }
 
-fn header(s: &mut String, w: f64, h: f64, title: &str) {
-    writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#).unwrap();
-    writeln!(
-        s,
-        r#"<rect width="100%" height="100%" fill="white"/><text x="{}" y="22" font-size="15" text-anchor="middle">{}</text>"#,
-        w / 2.0,
-        xml(title)
-    )
-    .unwrap();
-}
-
-/// The y range of a panel's finite values; a unit margin around a constant or empty series.
-fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (mut lo, mut hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+/// The finite extent of `values`, widened to round ticks (a unit around a constant).
+fn round_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (lo, hi) =
+        values.filter(|v| v.is_finite() && (!log || *v > 0.0)).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
-        (lo, hi) = (-1.0, 1.0);
+        return if log { (1.0, 10.0) } else { (0.0, 1.0) };
     }
-    if hi - lo < 1e-12 {
-        (lo, hi) = (lo - 1.0, hi + 1.0);
+    if log {
+        return (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil().max(lo.log10().floor() + 1.0)));
     }
-    (lo, hi)
+    let t = super::axis::ticks(lo, hi, 5);
+    (t[0], t[t.len() - 1])
 }
 
-/// A panel's frame, five y ticks with grid lines, and its y label.
-fn y_axis(s: &mut String, left: f64, y0: f64, pw: f64, inner: f64, (lo, hi): (f64, f64), ylabel: &str) {
-    let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
-    writeln!(s, r##"<rect x="{left}" y="{y0}" width="{pw}" height="{inner}" fill="none" stroke="#444"/>"##).unwrap();
-    for k in 0..=4 {
-        let v = lo + (hi - lo) * k as f64 / 4.0;
-        writeln!(
-            s,
-            r##"<text x="{}" y="{}" text-anchor="end">{}</text><line x1="{left}" x2="{}" y1="{2}" y2="{2}" stroke="#ddd"/>"##,
-            left - 5.0,
-            sy(v) + 4.0,
-            nice(v),
-            left + pw
-        )
-        .unwrap();
+/// The figure as an SVG document.
+pub fn svg(f: &Figure) -> String {
+    let n = f.panels.len().max(1) as u32;
+    let height = 50 + f.panel_height * n + 10;
+    let mut out = String::new();
+    let mut links = vec![];
+    {
+        let root = SVGBackend::with_string(&mut out, (f.width, height)).into_drawing_area();
+        // drawing into a String cannot fail; a failed draw leaves a figure without that part
+        let _ = draw(&root, f, &mut links);
+        let _ = root.present();
     }
-    writeln!(s, r#"<text transform="translate(18,{}) rotate(-90)" text-anchor="middle">{}</text>"#, y0 + inner / 2.0, xml(ylabel)).unwrap();
-}
-
-/// Stacked panels over a shared x axis.
-pub fn panels(title: &str, xlabel: &str, t: &[f64], panels: &[Panel]) -> String {
-    let (w, ph, left, top) = (900.0, 220.0, 90.0, 40.0);
-    let h = top + ph * panels.len() as f64 + 50.0;
-    let mut s = String::new();
-    header(&mut s, w, h, title);
-    let (t0, t1) = (t.first().copied().unwrap_or(0.0), t.last().copied().unwrap_or(1.0).max(1e-12));
-    let pw = w - left - 30.0;
-    for (pi, p) in panels.iter().enumerate() {
-        let y0 = top + ph * pi as f64;
-        let inner = ph - 40.0;
-        let (lo, hi) = y_range(p.series.iter().flat_map(|se| se.y.iter().copied()));
-        let sx = |x: f64| left + (x - t0) / (t1 - t0) * pw;
-        let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
-        y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
-        for (si, se) in p.series.iter().enumerate() {
-            let pts: String = decimate(t, se.y, 2400)
-                .iter()
-                .filter(|(_, y)| y.is_finite())
-                .map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y)))
-                .collect();
-            let c = COLORS[si % COLORS.len()];
-            writeln!(s, r#"<polyline fill="none" stroke="{c}" stroke-width="1" points="{pts}"/>"#).unwrap();
-            writeln!(s, r#"<text x="{}" y="{}" fill="{c}">{}</text>"#, left + 10.0 + 150.0 * si as f64, y0 + 14.0, xml(se.label)).unwrap();
+    if !links.is_empty() {
+        let mut a = String::new();
+        for (x, y, href, title) in links {
+            let _ = write!(
+                a,
+                r#"<a href="{}"><circle cx="{x}" cy="{y}" r="7" fill="white" fill-opacity="0" stroke="none"><title>{}</title></circle></a>"#,
+                xml(&href),
+                xml(&title)
+            );
         }
-        if pi == panels.len() - 1 {
-            for k in 0..=6 {
-                let x = t0 + (t1 - t0) * k as f64 / 6.0;
-                writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, sx(x), y0 + inner + 16.0, nice(x)).unwrap();
+        if let Some(end) = out.rfind("</svg>") {
+            out.insert_str(end, &a);
+        }
+    }
+    out
+}
+
+type Links = Vec<(i32, i32, String, String)>;
+
+fn draw<'a>(root: &DrawingArea<SVGBackend<'a>, Shift>, f: &Figure, links: &mut Links) -> Result<(), Box<dyn std::error::Error + 'a>> {
+    root.fill(&WHITE)?;
+    let (title, body) = root.split_vertically(40);
+    title.titled(&f.title, ("sans-serif", 17))?;
+    let xs = f.panels.iter().flat_map(|p| p.layers.iter().flat_map(|l| l.points.iter().map(|q| q.0)));
+    let (x0, x1) = f.x_range.unwrap_or_else(|| round_range(xs, f.xlog));
+    let areas = body.split_evenly((f.panels.len().max(1), 1));
+    for (i, (p, area)) in f.panels.iter().zip(&areas).enumerate() {
+        let last = i + 1 == f.panels.len();
+        let (y0, y1) = round_range(p.layers.iter().flat_map(|l| l.points.iter().map(|q| q.1)), false);
+        let mut b = ChartBuilder::on(area);
+        b.margin_right(20).margin_top(8).y_label_area_size(80).x_label_area_size(if last { 45 } else { 8 });
+        if f.xlog {
+            let mut c = b.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
+            let decades = (x1 / x0).log10().round().max(1.0) as usize;
+            mesh(&mut c.configure_mesh(), p, &f.xlabel, last).x_labels(decades + 1).draw()?;
+            layers(&mut c, p, links, i == 0)?;
+        } else {
+            let mut c = b.build_cartesian_2d(x0..x1, y0..y1)?;
+            mesh(&mut c.configure_mesh(), p, &f.xlabel, last).x_labels(11).draw()?;
+            layers(&mut c, p, links, i == 0)?;
+        }
+    }
+    Ok(())
+}
+
+/// The grid, tick labels and axis names of one panel (x labels on the last panel only).
+fn mesh<'a, 'b, X, Y>(
+    m: &'b mut plotters::chart::MeshStyle<'a, 'b, X, Y, SVGBackend<'a>>,
+    p: &Axes,
+    xlabel: &str,
+    last: bool,
+) -> &'b mut plotters::chart::MeshStyle<'a, 'b, X, Y, SVGBackend<'a>>
+where
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let m = m
+        .y_desc(p.ylabel.clone())
+        .y_labels(6)
+        .y_label_formatter(&|v| tick_label(*v))
+        .x_label_formatter(&|v| tick_label(*v))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(0xdd, 0xdd, 0xdd))
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14));
+    if last {
+        m.x_desc(xlabel.to_string())
+    } else {
+        m.x_label_formatter(&|_| String::new())
+    }
+}
+
+fn layers<'a, X, Y>(
+    c: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>,
+    p: &Axes,
+    links: &mut Links,
+    with_legend: bool,
+) -> Result<(), Box<dyn std::error::Error + 'a>>
+where
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+{
+    let mut legend = false;
+    for l in &p.layers {
+        let col = color(l.color);
+        let pts: Vec<(f64, f64)> = l.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
+        let drawn = match l.mark {
+            Mark::Line => c.draw_series(LineSeries::new(pts.clone(), col.stroke_width(1)))?,
+            Mark::Dashed => c.draw_series(DashedLineSeries::new(pts.clone(), 6, 4, col.stroke_width(1)))?,
+            Mark::Steps => {
+                let mut st = vec![];
+                for (i, q) in pts.iter().enumerate() {
+                    if i > 0 {
+                        st.push((q.0, pts[i - 1].1));
+                    }
+                    st.push(*q);
+                }
+                c.draw_series(LineSeries::new(st, col.stroke_width(2)))?
             }
-            writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, left + pw / 2.0, y0 + inner + 34.0, xml(xlabel)).unwrap();
+            Mark::Dots { .. } => {
+                let (poly, path, fill, stroke) = glyph(l.mark, col, 0);
+                c.draw_series(
+                    pts.iter().map(|&q| EmptyElement::at(q) + Polygon::new(poly.clone(), fill) + PathElement::new(path.clone(), stroke)),
+                )?
+            }
+        };
+        if !l.label.is_empty() {
+            legend = true;
+            let (poly, path, fill, stroke) = glyph(l.mark, col, 10);
+            drawn
+                .label(l.label.clone())
+                .legend(move |(x, y)| EmptyElement::at((x, y)) + Polygon::new(poly.clone(), fill) + PathElement::new(path.clone(), stroke));
+        }
+        let notes = l.points.iter().zip(&l.notes).filter(|(q, n)| q.0.is_finite() && q.1.is_finite() && !n.is_empty());
+        c.draw_series(
+            notes.map(|(&q, n)| EmptyElement::at(q) + Text::new(n.clone(), (7, -14), ("sans-serif", 11).into_font().color(&col))),
+        )?;
+        for (q, href) in l.points.iter().zip(&l.links) {
+            if q.0.is_finite() && q.1.is_finite() {
+                let (x, y) = c.backend_coord(q);
+                let title = l.notes.get(links.len()).cloned().unwrap_or_default();
+                links.push((x, y, href.clone(), title));
+            }
         }
     }
-    s.push_str("</svg>\n");
-    s
-}
-
-/// A curve on an x-y panel; `dash` draws it dashed.
-pub struct Curve<'a> {
-    pub label: &'a str,
-    pub x: &'a [f64],
-    pub y: &'a [f64],
-    pub dash: bool,
-}
-
-/// A panel of [`xy`]: curves and labelled markers (circles).
-pub struct XyPanel<'a> {
-    pub ylabel: &'a str,
-    pub curves: Vec<Curve<'a>>,
-    pub markers: Vec<(&'a str, Vec<(f64, f64)>)>,
-}
-
-/// Stacked panels over a shared logarithmic x axis (a Bode plot).
-pub fn logx(title: &str, xlabel: &str, panels: &[XyPanel]) -> String {
-    let (w, ph, left, top) = (900.0, 260.0, 90.0, 40.0);
-    let h = top + ph * panels.len() as f64 + 50.0;
-    let pw = w - left - 30.0;
-    let xs = panels
-        .iter()
-        .flat_map(|p| p.curves.iter().flat_map(|c| c.x.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.0))))
-        .filter(|x| *x > 0.0);
-    let (x0, x1) = xs.fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
-    let (l0, l1) = (x0.log10().floor(), x1.log10().ceil().max(x0.log10().floor() + 1.0));
-    let mut s = String::new();
-    header(&mut s, w, h, title);
-    let sx = |x: f64| left + (x.log10() - l0) / (l1 - l0) * pw;
-    for (pi, p) in panels.iter().enumerate() {
-        let y0 = top + ph * pi as f64;
-        let inner = ph - 40.0;
-        let (lo, hi) =
-            y_range(p.curves.iter().flat_map(|c| c.y.iter().copied()).chain(p.markers.iter().flat_map(|m| m.1.iter().map(|q| q.1))));
-        let sy = |y: f64| y0 + inner - (y - lo) / (hi - lo) * inner;
-        y_axis(&mut s, left, y0, pw, inner, (lo, hi), p.ylabel);
-        let mut d = l0;
-        while d <= l1 + 1e-9 {
-            let x = sx(10f64.powf(d));
-            writeln!(s, r##"<line x1="{x}" x2="{x}" y1="{y0}" y2="{}" stroke="#ddd"/>"##, y0 + inner).unwrap();
-            if pi == panels.len() - 1 {
-                writeln!(s, r#"<text x="{x}" y="{}" text-anchor="middle">{}</text>"#, y0 + inner + 16.0, nice(10f64.powf(d))).unwrap();
-            }
-            d += 1.0;
-        }
-        let mut legend = 0.0;
-        for (ci, c) in p.curves.iter().enumerate() {
-            let pts: String =
-                c.x.iter()
-                    .zip(c.y)
-                    .filter(|(x, y)| **x > 0.0 && y.is_finite())
-                    .map(|(x, y)| format!("{:.1},{:.1} ", sx(*x), sy(*y)))
-                    .collect();
-            let col = COLORS[ci % COLORS.len()];
-            let dash = if c.dash { r#" stroke-dasharray="6,3""# } else { "" };
-            writeln!(s, r#"<polyline fill="none" stroke="{col}" stroke-width="1.2"{dash} points="{pts}"/>"#).unwrap();
-            writeln!(s, r#"<text x="{}" y="{}" fill="{col}">{}</text>"#, left + 10.0 + legend, y0 + 14.0, xml(c.label)).unwrap();
-            legend += 7.0 * c.label.len() as f64 + 20.0;
-        }
-        for (label, pts) in &p.markers {
-            for (x, y) in pts {
-                writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="none" stroke="black"/>"#, sx(*x), sy(*y)).unwrap();
-            }
-            writeln!(s, r#"<text x="{}" y="{}">o {}</text>"#, left + 10.0 + legend, y0 + 14.0, xml(label)).unwrap();
-        }
-        if pi == panels.len() - 1 {
-            writeln!(s, r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#, left + pw / 2.0, y0 + inner + 34.0, xml(xlabel)).unwrap();
-        }
+    if legend && with_legend {
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(0xaa, 0xaa, 0xaa))
+            .label_font(("sans-serif", 12))
+            .draw()?;
     }
-    s.push_str("</svg>\n");
-    s
+    Ok(())
+}
+
+/// A mark's drawing centred `dx` pixels right of its anchor, as one element type for every
+/// mark (plotters' boxed elements cannot outlive its SVG backend's borrow here): a filled
+/// polygon (empty for lines and hollow markers) and a path (the line, or the outline).
+#[allow(clippy::type_complexity)]
+fn glyph(mark: Mark, col: RGBColor, dx: i32) -> (Vec<(i32, i32)>, Vec<(i32, i32)>, ShapeStyle, ShapeStyle) {
+    let none = WHITE.mix(0.0).filled();
+    let outline = |shape: Shape| -> Vec<(i32, i32)> {
+        let ring = |n: usize, r: f64, phase: f64| -> Vec<(i32, i32)> {
+            (0..=n)
+                .map(|k| {
+                    let a = phase + std::f64::consts::TAU * k as f64 / n as f64;
+                    (dx + (r * a.cos()).round() as i32, (r * a.sin()).round() as i32)
+                })
+                .collect()
+        };
+        match shape {
+            Shape::Circle => ring(12, 4.0, 0.0),
+            Shape::Triangle => ring(3, 6.0, -std::f64::consts::FRAC_PI_2),
+            Shape::Square => vec![(dx - 4, -4), (dx + 4, -4), (dx + 4, 4), (dx - 4, 4), (dx - 4, -4)],
+            Shape::Cross => vec![(dx - 4, -4), (dx + 4, 4), (dx, 0), (dx + 4, -4), (dx - 4, 4)],
+        }
+    };
+    match mark {
+        Mark::Dots { shape, hollow } => {
+            let o = outline(shape);
+            let fill = if hollow || shape == Shape::Cross { none } else { col.filled() };
+            (o.clone(), o, fill, col.stroke_width(2))
+        }
+        _ => (vec![(0, 0); 3], vec![(0, 0), (20, 0)], none, col.stroke_width(2)),
+    }
 }
 
 fn xml(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// The tick labels of an SVG this module wrote, per axis: (y labels of every panel, x labels),
+/// read back from its text elements (y ticks are end-anchored, x ticks centred below).
+pub fn read_ticks(svg: &str) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let (mut ys, mut xs) = (vec![], vec![]);
+    let mut last_y: Option<f64> = None;
+    for el in svg.split("<text").skip(1) {
+        let (attrs, rest) = el.split_once('>').unwrap_or((el, ""));
+        let text = rest.split("</text>").next().unwrap_or("").trim();
+        let Ok(v) = text.parse::<f64>() else { continue };
+        let attr = |k: &str| attrs.split(&format!(" {k}=\"")).nth(1).and_then(|s| s.split('"').next()).unwrap_or("");
+        if attr("text-anchor") == "end" {
+            let y: f64 = attr("y").parse().unwrap_or(0.0);
+            // a panel's labels run upwards; a label below the previous one starts a new panel
+            if last_y.is_none_or(|p| y > p) {
+                ys.push(vec![]);
+            }
+            last_y = Some(y);
+            ys.last_mut().expect("pushed above").push(v);
+        } else if attr("text-anchor") == "middle" && attr("dy") == "0.76em" {
+            xs.push(v);
+        }
+    }
+    (ys, xs)
 }
 
 #[cfg(test)]
@@ -221,5 +376,32 @@ mod tests {
         let d = decimate(&t, &y, 100);
         assert!(d.len() <= 102);
         assert!(d.contains(&(4321.0, 7.0)) && d.contains(&(8000.0, -3.0)));
+    }
+
+    #[test]
+    fn tick_labels_carry_no_float_noise() {
+        assert_eq!(tick_label(0.30000000000000004), "0.3");
+        assert_eq!(tick_label(85000.0), "85000");
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(2e-5), "0.00002");
+        assert_eq!(tick_label(-2.5), "-2.5");
+    }
+
+    #[test]
+    fn awkward_data_gets_round_ticks_read_back_from_the_svg() {
+        // the ranges issue #17 found: 19.999..29.999, -0.202..4.542, 58126..89039
+        let panel = |lo: f64, hi: f64| Axes {
+            ylabel: "y [unit]".into(),
+            layers: vec![Layer::new("data", 0, (0..50).map(|i| (i as f64 * 0.3, lo + (hi - lo) * i as f64 / 49.0)).collect(), Mark::Line)],
+        };
+        let f = Figure::new("t", "t [s]", vec![panel(19.999, 29.999), panel(-0.202, 4.542), panel(58126.0, 89039.0)]);
+        let s = svg(&f);
+        let (ys, xs) = read_ticks(&s);
+        assert_eq!(ys.len(), 3, "{ys:?}");
+        for y in &ys {
+            assert!(y.len() >= 3 && super::super::axis::is_round(y), "{y:?}");
+        }
+        assert!(xs.len() >= 3 && super::super::axis::is_round(&xs), "{xs:?}");
+        assert!(s.contains("t [s]") && s.contains("y [unit]"));
     }
 }

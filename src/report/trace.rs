@@ -1,7 +1,7 @@
 //! Files the commands write: a closed-loop run (CSV + the paper's Figure 12 layout as SVG) and
 //! a road profile (CSV + SVG).
 
-use super::plot::{panels, Panel, Series};
+use super::plot::{svg as render, Axes, Figure, Layer, Mark};
 use super::{csv, write, ReportError};
 use crate::evaluate::Trace;
 use std::path::{Path, PathBuf};
@@ -48,16 +48,19 @@ pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, 
     write(&metrics_path, &metrics)?;
     let csv_path = dir.join("simulation.csv");
     write(&csv_path, &csv(&cols))?;
-    let svg = panels(
+    let panel = |ylabel: &str, label: &str, color: usize, y: &[f64]| Axes {
+        ylabel: ylabel.into(),
+        layers: vec![Layer::series(label, color, &t, y, Mark::Line)],
+    };
+    let svg = render(&Figure::new(
         title,
         "time [s]",
-        &t,
-        &[
-            Panel { ylabel: "front actuator effort [Nm]", series: vec![Series { label: "f_front_sat", y: &tr.f_sat[0] }] },
-            Panel { ylabel: "rear actuator effort [Nm]", series: vec![Series { label: "f_rear_sat", y: &tr.f_sat[1] }] },
-            Panel { ylabel: "platform acceleration [mm/s^2]", series: vec![Series { label: "zddot", y: &tr.zddot }] },
+        vec![
+            panel("front actuator effort [Nm]", "f_front_sat", 0, &tr.f_sat[0]),
+            panel("rear actuator effort [Nm]", "f_rear_sat", 1, &tr.f_sat[1]),
+            panel("platform acceleration [mm/s^2]", "zddot", 2, &tr.zddot),
         ],
-    );
+    ));
     let svg_path = dir.join("simulation.svg");
     write(&svg_path, &svg)?;
     Ok(vec![csv_path, svg_path, metrics_path])
@@ -82,21 +85,21 @@ pub fn write_road(dir: &Path, p: &RoadParams) -> Result<Vec<PathBuf>, ReportErro
     let csv_path = dir.join("road.csv");
     write(&csv_path, &csv(&cols))?;
     let title = format!("ISO 8608 road: k = {}, v = {} m/s, L = {} m, seed = {}", p.k, p.v, p.length, p.seed);
-    let svg = panels(
+    let line = |label: &str, color: usize, y: &[f64]| Layer::series(label, color, &t, y, Mark::Line);
+    let svg = render(&Figure::new(
         &title,
         "time [s]",
-        &t,
-        &[
-            Panel {
-                ylabel: "road height [mm]",
-                series: vec![Series { label: "right track (fr)", y: &mm[0] }, Series { label: "left track (fl)", y: &mm[1] }],
+        vec![
+            Axes {
+                ylabel: "road height [mm]".into(),
+                layers: vec![line("right track (fr)", 0, &mm[0]), line("left track (fl)", 1, &mm[1])],
             },
-            Panel {
-                ylabel: "disturbance [Nm]",
-                series: vec![Series { label: "d_fr", y: &d[0] }, Series { label: "d_fl", y: &d[1] }, Series { label: "d_rr", y: &d[2] }],
+            Axes {
+                ylabel: "disturbance [Nm]".into(),
+                layers: vec![line("d_fr", 0, &d[0]), line("d_fl", 1, &d[1]), line("d_rr", 2, &d[2])],
             },
         ],
-    );
+    ));
     let svg_path = dir.join("road.svg");
     write(&svg_path, &svg)?;
     Ok(vec![csv_path, svg_path])

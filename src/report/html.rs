@@ -1,0 +1,223 @@
+//! `codesign report`: one self-contained, offline HTML page of a sweep (OUT/report/index.html):
+//! the run's metadata, the front (each point linked to its time series, the baselines marked
+//! when `compare` has run), the paper's Table 5 layout of the front, the baselines, the Bode
+//! plot with the published points and the validation table, when their folders hold results.
+//! Every figure is inlined as SVG and every link is an anchor of the page.
+
+use super::front::{architecture, front_figure, Marked};
+use super::{plot, write, ReportError};
+use crate::optimise::Point;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Where the report's parts are read from.
+#[derive(Clone, Debug)]
+pub struct Sources {
+    /// the sweep's folder (pareto.json, run.json, points/)
+    pub sweep: PathBuf,
+    /// `codesign compare`'s folder (compare.csv), `bode`'s (bode.svg), `validate`'s
+    /// (validate.csv): each part is left out, with the command that makes it, when missing
+    pub compare: PathBuf,
+    pub bode: PathBuf,
+    pub validate: PathBuf,
+}
+
+fn read(path: &Path) -> Result<String, ReportError> {
+    std::fs::read_to_string(path).map_err(|source| ReportError::Read { path: path.into(), source })
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// A CSV file as rows of fields (quoted fields may hold commas).
+fn csv_rows(text: &str) -> Vec<Vec<String>> {
+    text.lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let (mut out, mut cur, mut quoted) = (vec![], String::new(), false);
+            for ch in l.chars() {
+                match ch {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => out.push(std::mem::take(&mut cur)),
+                    c => cur.push(c),
+                }
+            }
+            out.push(cur);
+            out
+        })
+        .collect()
+}
+
+/// An SVG file to inline, without its XML declaration.
+fn inline_svg(path: &Path) -> Option<String> {
+    let s = std::fs::read_to_string(path).ok()?;
+    Some(s.find("<svg").map(|i| s[i..].to_string()).unwrap_or(s))
+}
+
+/// The baselines of a compare.csv.
+fn baselines(rows: &[Vec<String>]) -> Vec<Marked> {
+    let num = |s: &str| if s == "inf" { f64::INFINITY } else { s.parse().unwrap_or(f64::NAN) };
+    rows.iter()
+        .skip(1)
+        .filter(|r| r.len() > 4 && r[0] != "co-design front")
+        .map(|r| Marked {
+            method: r[0].clone(),
+            label: r[1].clone(),
+            cost_percent: num(&r[2]),
+            fv: num(&r[3]),
+            stable: r[4].starts_with("stable"),
+        })
+        .collect()
+}
+
+fn table(s: &mut String, head: &[&str], rows: impl Iterator<Item = Vec<String>>) {
+    s.push_str("<table><tr>");
+    for h in head {
+        let _ = write!(s, "<th>{}</th>", esc(h));
+    }
+    s.push_str("</tr>\n");
+    for r in rows {
+        s.push_str("<tr>");
+        for c in r {
+            let _ = write!(s, "<td>{c}</td>");
+        }
+        s.push_str("</tr>\n");
+    }
+    s.push_str("</table>\n");
+}
+
+fn metadata(s: &mut String, src: &Sources) {
+    s.push_str("<h2 id=\"run\">The run</h2>\n");
+    let Ok(text) = read(&src.sweep.join("run.json")) else {
+        s.push_str("<p>No run.json in the sweep's folder (a sweep of an older version).</p>\n");
+        return;
+    };
+    let Ok(serde_json::Value::Object(m)) = serde_json::from_str::<serde_json::Value>(&text) else { return };
+    let rows = m.iter().map(|(k, v)| vec![esc(k), esc(&v.to_string().trim_matches('"').replace("\\\"", "\""))]);
+    table(s, &["setting", "value"], rows);
+}
+
+fn front_section(s: &mut String, points: &[Point], marks: &[Marked]) {
+    let title = if marks.is_empty() { "cost / performance front" } else { "cost / performance front and the classical baselines" };
+    let _ =
+        write!(s, "<h2 id=\"front\">The front</h2>\n<div class=\"fig\">{}</div>\n", plot::svg(&front_figure(title, points, marks, true)));
+    s.push_str("<p>Each front point links to its time series; the paper's Table 5 layout:</p>\n");
+    let rows = points.iter().filter(|p| p.nondominated).map(|p| {
+        let d = crate::optimise::canonical(&p.design);
+        let gains: Vec<String> = suspension_models::DESIGN_KEYS
+            .iter()
+            .zip(d.to_vec())
+            .skip(6)
+            .filter(|(_, v)| *v != 0.0)
+            .map(|(k, v)| format!("{k} = {}", plot::tick_label(v)))
+            .collect();
+        vec![
+            format!("<a href=\"#point-{:02}\">{}</a>", p.point, p.point),
+            format!("{:.1}", p.cap_percent),
+            format!("{:.1}", p.cost_percent),
+            format!("{:.0}", p.fv),
+            esc(&architecture(&p.design)),
+            format!("{}/{}", d.i_act_f, d.i_act_r),
+            format!("z {} / zdd {}", d.b_sen_z as u8, d.b_sen_zdd as u8),
+            esc(&gains.join(", ")),
+        ]
+    });
+    table(s, &["point", "cap [%]", "cost [%]", "FV [um/s^2]", "architecture", "actuator classes f/r", "sensors", "gains"], rows);
+}
+
+fn points_section(s: &mut String, src: &Sources, points: &[Point]) {
+    s.push_str("<h2 id=\"points\">Time series of the front points</h2>\n");
+    for p in points.iter().filter(|p| p.nondominated) {
+        let _ = writeln!(s, "<h3 id=\"point-{:02}\">Point {}: {}</h3>", p.point, p.point, esc(&architecture(&p.design)));
+        let f = src.sweep.join("points").join(format!("point_{:02}", p.point)).join("simulation.svg");
+        match inline_svg(&f) {
+            Some(svg) => {
+                let _ = writeln!(s, "<div class=\"fig\">{svg}</div>");
+            }
+            None => {
+                let _ = writeln!(s, "<p>missing: {}</p>", esc(&f.display().to_string()));
+            }
+        }
+        s.push_str("<p><a href=\"#front\">back to the front</a></p>\n");
+    }
+}
+
+fn compare_section(s: &mut String, src: &Sources, rows: &Option<Vec<Vec<String>>>) {
+    s.push_str("<h2 id=\"baselines\">The classical baselines</h2>\n");
+    let Some(rows) = rows else {
+        let _ = writeln!(
+            s,
+            "<p>Not run yet: <code>codesign compare --front {}</code>.</p>",
+            esc(&src.sweep.join("pareto.json").display().to_string())
+        );
+        return;
+    };
+    let body = rows.iter().skip(1).filter(|r| r.len() > 13 && r[0] != "co-design front").map(|r| {
+        let fv =
+            r[3].parse::<f64>().map(|f| if f.is_finite() { format!("{f:.0}") } else { "diverges".into() }).unwrap_or_else(|_| r[3].clone());
+        let gap = r[13].parse::<f64>().map(|g| format!("{g:+.1}")).unwrap_or_default();
+        let cost = r[2].parse::<f64>().map(|c| format!("{c:.1}")).unwrap_or_default();
+        vec![esc(&r[1]), cost, fv, esc(&r[4]), gap]
+    });
+    table(s, &["baseline", "cost [%]", "FV [um/s^2]", "verdict", "FV against the front at that cost [%]"], body);
+}
+
+fn bode_section(s: &mut String, src: &Sources) {
+    s.push_str("<h2 id=\"bode\">Frequency response</h2>\n");
+    match inline_svg(&src.bode.join("bode.svg")) {
+        Some(svg) => {
+            let _ = writeln!(s, "<div class=\"fig\">{svg}</div>");
+        }
+        None => {
+            let _ = writeln!(s, "<p>Not run yet: <code>codesign bode --out {}</code>.</p>", esc(&src.bode.display().to_string()));
+        }
+    }
+}
+
+fn validate_section(s: &mut String, src: &Sources) {
+    s.push_str("<h2 id=\"validation\">Validation on a second model</h2>\n");
+    let Ok(text) = read(&src.validate.join("validate.csv")) else {
+        let _ = writeln!(
+            s,
+            "<p>Not run yet: <code>codesign validate --front {} --plant OTHER.fmu</code>.</p>",
+            esc(&src.sweep.join("pareto.json").display().to_string())
+        );
+        return;
+    };
+    let rows = csv_rows(&text);
+    let head: Vec<&str> = rows.first().map(|h| h.iter().map(String::as_str).collect()).unwrap_or_default();
+    table(s, &head, rows.iter().skip(1).map(|r| r.iter().map(|c| esc(c)).collect()));
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:960px;margin:24px auto;color:#222}\
+table{border-collapse:collapse;margin:8px 0 16px}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:left}\
+th{background:#f3f3f3}.fig svg{max-width:100%;height:auto}nav a{margin-right:12px}";
+
+/// Writes `sweep/report/index.html`; returns its path.
+pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
+    let front_file = src.sweep.join("pareto.json");
+    let text = read(&front_file)?;
+    let points: Vec<Point> =
+        serde_json::from_str(&text).map_err(|e| ReportError::Parse { path: front_file.clone(), why: e.to_string() })?;
+    let compare = read(&src.compare.join("compare.csv")).ok().map(|t| csv_rows(&t));
+    let marks = compare.as_deref().map(baselines).unwrap_or_default();
+    let mut s = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>co-design sweep: {}</title><style>{STYLE}</style></head><body>\n",
+        esc(&src.sweep.display().to_string())
+    );
+    let _ = writeln!(s, "<h1>Hardware and control co-design: {}</h1>", esc(&src.sweep.display().to_string()));
+    s.push_str("<nav><a href=\"#run\">run</a><a href=\"#front\">front</a><a href=\"#points\">time series</a><a href=\"#baselines\">baselines</a><a href=\"#bode\">Bode</a><a href=\"#validation\">validation</a></nav>\n");
+    s.push_str("<p>The default plant is a surrogate of the paper's rig built from its published parameters and frequency-response points, not the paper's identified model.</p>\n");
+    metadata(&mut s, src);
+    front_section(&mut s, &points, &marks);
+    points_section(&mut s, src, &points);
+    compare_section(&mut s, src, &compare);
+    bode_section(&mut s, src);
+    validate_section(&mut s, src);
+    s.push_str("</body></html>\n");
+    let out = src.sweep.join("report").join("index.html");
+    std::fs::create_dir_all(src.sweep.join("report")).map_err(|source| ReportError::Read { path: src.sweep.join("report"), source })?;
+    write(&out, &s)?;
+    Ok(out)
+}
