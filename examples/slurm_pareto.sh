@@ -16,8 +16,9 @@
 set -euo pipefail
 PLANT=${1:?usage: sbatch examples/slurm_pareto.sh PLANT.fmu}
 OUT=${OUT:-out/pareto-$SLURM_JOB_ID}
-# srun starts every rank with the same command line (Slurm's PMI gives each its rank); with
-# Open MPI's mpirun instead: mpirun -n "$SLURM_NTASKS" ./target/release/codesign ...
-srun ./target/release/codesign pareto --plant "$PLANT" --threads 1 --out "$OUT" "${@:2}"
+# Open MPI's mpirun reads the allocation from Slurm and starts every rank with the same command
+# line. (With `srun`, codesign must see its rank before MPI starts: it reads Open MPI's
+# OMPI_COMM_WORLD_* or PMI_RANK/PMI_SIZE, so use `srun --mpi=pmi2`.)
+mpirun -n "$SLURM_NTASKS" ./target/release/codesign pareto --plant "$PLANT" --threads 1 --out "$OUT" "${@:2}"
 # A job that hit its time limit or lost a node continues from its last checkpoint:
 #   OUT=out/pareto-<old job id> sbatch examples/slurm_pareto.sh PLANT.fmu --resume

@@ -73,12 +73,14 @@ fn cargo_build_release() -> anyhow::Result<()> {
         );
     }
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = std::process::Command::new(cargo)
-        // the whole workspace, so that features unify with the binary's own build
-        .args(["build", "--release", "--quiet", "--workspace", "--manifest-path"])
-        .arg(ws.join("Cargo.toml"))
-        .status()
-        .context("cannot run cargo to build the FMU libraries")?;
+    let mut cmd = std::process::Command::new(cargo);
+    // the whole workspace with this binary's features: features unify, and the build replaces
+    // this very binary, which must keep what it was built with (MPI)
+    cmd.args(["build", "--release", "--quiet", "--workspace", "--manifest-path"]).arg(ws.join("Cargo.toml"));
+    if cfg!(feature = "mpi") {
+        cmd.args(["--features", "suspension-codesign/mpi"]);
+    }
+    let status = cmd.status().context("cannot run cargo to build the FMU libraries")?;
     if !status.success() {
         bail!("cargo build of the FMU libraries failed ({status})");
     }
