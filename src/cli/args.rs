@@ -377,9 +377,11 @@ pub struct ValidateArgs {
     /// Evaluate the other plant natively (implied by --plant-file)
     #[arg(long)]
     pub native: bool,
-    /// Evaluation threads [default: all cores; per rank under mpirun]
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
-    pub threads: Option<u64>,
+    /// Evaluation threads, each with its own instances of the other plant's FMUs (one by
+    /// default: an FMU from another tool, e.g. pythonfmu's, may not take two in one process;
+    /// under mpirun, per rank)
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
+    pub threads: u64,
     /// Where validate.csv, validate.md and validate.svg go
     #[arg(long, default_value = "out/validate")]
     pub out: PathBuf,

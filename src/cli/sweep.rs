@@ -359,7 +359,7 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
 
 /// `codesign validate`: the front on another plant (its FMU path, or natively on a plant file).
 pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
-    let threads = threads(a.threads);
+    let threads = a.threads as usize;
     let other = validation_path(&a);
     if served(&other, threads)? {
         return Ok(());
