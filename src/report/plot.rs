@@ -283,10 +283,10 @@ where
         c.draw_series(
             notes.map(|(&q, n)| EmptyElement::at(q) + Text::new(n.clone(), (7, -14), ("sans-serif", 11).into_font().color(&col))),
         )?;
-        for (q, href) in l.points.iter().zip(&l.links) {
+        for (i, (q, href)) in l.points.iter().zip(&l.links).enumerate() {
             if q.0.is_finite() && q.1.is_finite() {
                 let (x, y) = c.backend_coord(q);
-                let title = l.notes.get(links.len()).cloned().unwrap_or_default();
+                let title = l.notes.get(i).cloned().unwrap_or_default();
                 links.push((x, y, href.clone(), title));
             }
         }
