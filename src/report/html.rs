@@ -7,6 +7,7 @@
 use super::front::{architecture, front_figure, Marked};
 use super::{plot, write, ReportError};
 use crate::optimise::Point;
+use fmu_template::xml::escape as esc;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -24,10 +25,6 @@ pub struct Sources {
 
 fn read(path: &Path) -> Result<String, ReportError> {
     std::fs::read_to_string(path).map_err(|source| ReportError::Read { path: path.into(), source })
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// A CSV file as rows of fields (quoted fields may hold commas).

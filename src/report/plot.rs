@@ -5,6 +5,7 @@
 //! layers with a label get an entry in the first panel's legend; markers may carry a note (drawn beside them) and a
 //! link (an `<a href>` over the marker, for the HTML report).
 
+use fmu_template::xml::escape as xml;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -332,10 +333,6 @@ fn glyph(mark: Mark, col: RGBColor, dx: i32) -> (Vec<(i32, i32)>, Vec<(i32, i32)
         }
         _ => (vec![(0, 0); 3], vec![(0, 0), (20, 0)], none, col.stroke_width(2)),
     }
-}
-
-fn xml(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// The tick labels of an SVG this module wrote, per axis: (y labels of every panel, x labels),
