@@ -73,9 +73,11 @@ pub enum BenchError {
     Fmi(#[from] fmi_master::FmiError),
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
+/// The middle value (the upper of the two middle ones); NaN for none.
+pub(crate) fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    s.get(s.len() / 2).copied().unwrap_or(f64::NAN)
 }
 
 /// Evaluations of one path in a row per round: the first warms the caches and branch
@@ -142,13 +144,13 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<Singl
         tf.push(t.elapsed().as_secs_f64() * 1e6);
     }
     let replayed = c2.system().replayed().into_iter().map(String::from).collect();
-    let other = other.map(|_| median(to));
+    let other = other.map(|_| median(&to));
     Ok(Single {
-        native: median(tn),
-        fmi2: median(t2),
-        fmi3: median(t3),
+        native: median(&tn),
+        fmi2: median(&t2),
+        fmi3: median(&t3),
         other,
-        calls_alone: median(tf),
+        calls_alone: median(&tf),
         calls_per_step: calls,
         samples,
         replayed,
@@ -180,7 +182,7 @@ fn pools(fmu_dir: &Path, rounds: usize) -> Result<([f64; 2], usize), BenchError>
         }
     }
     let [a, b] = per_s;
-    Ok(([median(a), median(b)], batch.len()))
+    Ok(([median(&a), median(&b)], batch.len()))
 }
 
 /// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.

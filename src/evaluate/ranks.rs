@@ -79,7 +79,7 @@ impl Traffic {
         let compute: f64 = self.batches.iter().map(|b| b.compute_s).sum();
         let handling: f64 = self.batches.iter().map(|b| b.handling_s).sum();
         let bytes: usize = self.batches.iter().map(|b| b.bytes_out + b.bytes_in).sum();
-        let ping = median(&self.ping_s);
+        let ping = crate::bench::median(&self.ping_s);
         format!(
             "MPI: {} evaluating rank(s) ({} thread(s) in all), {} batches: {:.3} ms compute per design, \
              {:.1} us handling and {:.0} bytes per batch on rank 0, {:.1} us round trip of a one-design message",
@@ -91,16 +91,6 @@ impl Traffic {
             bytes as f64 / n,
             1e6 * ping
         )
-    }
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    if s.is_empty() {
-        0.0
-    } else {
-        s[s.len() / 2]
     }
 }
 
