@@ -14,18 +14,9 @@ use std::io::Write;
 use std::sync::Arc;
 use suspension_models::{Design, PlantSpec, RoadParams};
 
+/// The acceleration loop on both axles, the bench's active design.
 fn active() -> Design {
-    Design {
-        i_act_f: 1,
-        i_act_r: 1,
-        b_sen_zdd: true,
-        b_cl_zdd: true,
-        kp_zdd_f: 0.02,
-        kp_zdd_r: 0.02,
-        ki_zdd_f: 0.001,
-        ki_zdd_r: 0.001,
-        ..Default::default()
-    }
+    codesign::bench::designs()[1]
 }
 
 fn with_interfaces(v: u8, f: impl Fn(&mut SystemSpec)) -> FmuLoop {
