@@ -91,7 +91,8 @@ fn metadata(s: &mut String, src: &Sources) {
         return;
     };
     let Ok(serde_json::Value::Object(m)) = serde_json::from_str::<serde_json::Value>(&text) else { return };
-    let rows = m.iter().map(|(k, v)| vec![esc(k), esc(&v.to_string().trim_matches('"').replace("\\\"", "\""))]);
+    let text = |v: &serde_json::Value| v.as_str().map(str::to_string).unwrap_or_else(|| v.to_string());
+    let rows = m.iter().map(|(k, v)| vec![esc(k), esc(&text(v))]);
     table(s, &["setting", "value"], rows);
 }
 
