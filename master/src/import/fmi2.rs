@@ -63,7 +63,9 @@ impl Inst {
             Kind::ModelExchange => b::fmi2Type_fmi2ModelExchange,
         };
         // SAFETY: every pointer is valid for the call; callbacks and sink outlive the instance.
-        let c = unsafe { lib.fmi2Instantiate(cname.as_ptr(), ty, guid.as_ptr(), res.as_ptr(), &*callbacks, 0, logging as b::fmi2Boolean) };
+        let c = super::one_at_a_time(|| unsafe {
+            lib.fmi2Instantiate(cname.as_ptr(), ty, guid.as_ptr(), res.as_ptr(), &*callbacks, 0, logging as b::fmi2Boolean)
+        });
         if c.is_null() {
             return Err(LoadError::Instantiate { path: path.clone(), call: "fmi2Instantiate", messages: sink.all() });
         }

@@ -54,14 +54,14 @@ impl Inst {
         let res = c_string(&res, path, "the resource path")?;
         let (n, t, r) = (cname.as_ptr(), token.as_ptr(), res.as_ptr());
         // SAFETY: every pointer is valid for the call; the sink outlives the instance.
-        let c = unsafe {
+        let c = super::one_at_a_time(|| unsafe {
             match kind {
                 Kind::CoSimulation => {
                     lib.fmi3InstantiateCoSimulation(n, t, r, false, logging, false, false, std::ptr::null(), 0, env, FMI3_LOGGER, None)
                 }
                 Kind::ModelExchange => lib.fmi3InstantiateModelExchange(n, t, r, false, logging, env, FMI3_LOGGER),
             }
-        };
+        });
         if c.is_null() {
             let call = match kind {
                 Kind::CoSimulation => "fmi3InstantiateCoSimulation",

@@ -313,6 +313,18 @@ pub(crate) fn file_uri(p: &Path) -> String {
     s
 }
 
+/// Runs an fmiInstantiate call while no other thread of this process instantiates.
+/// FMUs that start an embedded runtime on their first instantiation are not safe when two
+/// threads do it at once: pythonfmu's Py_Initialize raced into "Fatal Python error:
+/// pyinit_core_reconfigure" or heap corruption in about 1 of 6 sweeps with two threads.
+/// Instantiation happens once per instance, so the lock costs nothing measurable.
+pub(crate) fn one_at_a_time<T>(instantiate: impl FnOnce() -> T) -> T {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    // a thread that panicked while holding it left nothing half-done that the lock guards
+    let _held = LOCK.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    instantiate()
+}
+
 /// A process-wide counter so that instance names are unique (messages name the instance).
 pub(crate) fn unique_name(base: &str) -> String {
     use std::sync::atomic::{AtomicU64, Ordering};
