@@ -23,6 +23,7 @@ fn main() -> ExitCode {
         }
     };
     clean_up_on_signals();
+    quiet_on_closed_pipe(&args.command);
     // rank 0's MPI ends last: its drop tells the other ranks to stop
     let (_mpi, outcome) = match mpi(&args.command) {
         Ok(m) => (m, cli::run(args)),
@@ -40,6 +41,28 @@ fn main() -> ExitCode {
                 eprintln!("{who}error: {}", chain(&e));
             }
             ExitCode::from(2)
+        }
+    }
+}
+
+/// A command that only prints (`codesign identify ... | head`) ends quietly when its reader
+/// closes the pipe, as Unix tools do, instead of panicking in `println!`. Not for the commands
+/// that talk to worker processes over pipes: there a dead worker's pipe is an error to
+/// report, not a reason to die.
+fn quiet_on_closed_pipe(command: &cli::args::Command) {
+    use cli::args::Command;
+    if matches!(
+        command,
+        Command::Identify(_)
+            | Command::Excite(_)
+            | Command::Catalogue { .. }
+            | Command::Completions { .. }
+            | Command::Run(_)
+            | Command::Road(_)
+    ) {
+        // SAFETY: sets the process-wide action of one signal that no other code here handles
+        unsafe {
+            libc::signal(libc::SIGPIPE, libc::SIG_DFL);
         }
     }
 }

@@ -208,7 +208,7 @@ fn check_units<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a Str
 }
 
 /// Checks that `names` are variables of causality `want` in the one-FMU system.
-fn check_causality(sys: &System, fmu: &Path, names: &[String], want: Causality) -> Result<(), AnalysisError> {
+pub(super) fn check_causality(sys: &System, fmu: &Path, names: &[String], want: Causality) -> Result<(), AnalysisError> {
     for n in names {
         let bad = |why: String| AnalysisError::Fmu { fmu: fmu.into(), why };
         let (_, v) = sys.variable(n).map_err(|e| bad(format!("{e}; name the plant's variable with --map {n}=NAME")))?;

@@ -7,6 +7,7 @@
 pub mod baseline;
 pub mod bode;
 pub mod compare;
+pub mod experiment;
 pub mod frf;
 pub mod linear;
 pub mod lqr;

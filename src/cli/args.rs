@@ -70,6 +70,10 @@ pub enum Command {
     },
     /// Re-evaluate a front on another plant: the model-versus-rig table
     Validate(ValidateArgs),
+    /// A multisine experiment to play on a rig (CSV), or recorded through a plant FMU
+    Excite(ExciteArgs),
+    /// A plant model from a periodic experiment's CSV: plant file, report, Figure 4
+    Identify(IdentifyArgs),
 }
 
 /// An FMI version of our FMUs.
@@ -490,6 +494,112 @@ pub struct BenchArgs {
     /// Also time the FMUs of DIR (another build) in the same rounds
     #[arg(long, value_name = "DIR")]
     pub against: Option<PathBuf>,
+}
+
+/// How the inputs of `excite` share the frequency lines.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Layout {
+    /// each line excites one input (lines dealt round-robin): a non-parametric FRF per input
+    Disjoint,
+    /// every input on every line, independent random phases (only the model separates them)
+    Random,
+    /// the same signal on every input: the response to all of them together
+    Same,
+}
+
+#[derive(Args, Debug)]
+pub struct ExciteArgs {
+    /// The CSV written: time [s], the inputs, then the outputs when --plant records them
+    #[arg(long, value_name = "FILE", default_value = "out/excite/experiment.csv")]
+    pub out: PathBuf,
+    /// The input channels (the plant FMU's input variables)
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "u_fr,u_fl,u_rr,u_rl")]
+    pub inputs: Vec<String>,
+    /// Lowest excited frequency [Hz] (rounded up to the period's grid, 1/--period)
+    #[arg(long, default_value_t = 0.1, value_parser = positive, allow_negative_numbers = true)]
+    pub fmin: f64,
+    /// Highest excited frequency [Hz] (below the Nyquist frequency, 0.5/--ts)
+    #[arg(long, default_value_t = 200.0, value_parser = positive, allow_negative_numbers = true)]
+    pub fmax: f64,
+    /// Period of the multisine [s]: the frequency resolution is 1/period
+    #[arg(long, default_value_t = 10.0, value_parser = positive, allow_negative_numbers = true)]
+    pub period: f64,
+    /// Periods in the record (identify leaves out the first as the transient)
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub periods: u64,
+    /// Peak of each input [input unit, Nm for our actuators]
+    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
+    pub amplitude: f64,
+    /// Sample time [s]
+    #[arg(long, default_value_t = 0.001, value_parser = positive, allow_negative_numbers = true)]
+    pub ts: f64,
+    /// Seed of the random phases (and of the measurement noise)
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// How the inputs share the lines
+    #[arg(long, value_enum, default_value = "disjoint")]
+    pub layout: Layout,
+    /// Record the outputs through this plant FMU (any tool's), as a rig's log would have them
+    #[arg(long, value_name = "FMU")]
+    pub plant: Option<PathBuf>,
+    /// The outputs recorded (with --plant)
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "z,zddot", requires = "plant")]
+    pub outputs: Vec<String>,
+    /// Measurement noise added to each output, in dB below its rms (with --plant) [default: none]
+    #[arg(long, value_name = "DB", value_parser = number, allow_negative_numbers = true, requires = "plant")]
+    pub snr_db: Option<f64>,
+    /// A start value of the plant FMU (repeat)
+    #[arg(long, value_name = "NAME=VALUE", value_parser = pair, requires = "plant")]
+    pub start: Vec<(String, String)>,
+    /// Run the plant as Co-Simulation or Model Exchange [default: cs when it has it]
+    #[arg(long, value_enum, requires = "plant")]
+    pub interface: Option<Interface>,
+    /// Model Exchange integrator [default: rk4]
+    #[arg(long, value_enum, requires = "plant")]
+    pub solver: Option<Solver>,
+}
+
+#[derive(Args, Debug)]
+pub struct IdentifyArgs {
+    /// The experiment: CSV with a time column and the inputs and outputs (codesign excite's
+    /// format; a header may give units as `name [unit]`)
+    pub data: PathBuf,
+    /// Model order (states); the report's singular values help choose it
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=50))]
+    pub order: u64,
+    /// Where plant.json, identify.md, frf.csv and figure4.svg go
+    #[arg(long, default_value = "out/identify")]
+    pub out: PathBuf,
+    /// The input columns
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "u_fr,u_fl,u_rr,u_rl")]
+    pub inputs: Vec<String>,
+    /// The output columns
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "z,zddot")]
+    pub outputs: Vec<String>,
+    /// The sample time the data must have [s] [default: the time column's]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub ts: Option<f64>,
+    /// The excitation's period [s] [default: found from the inputs]
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub period: Option<f64>,
+    /// Leading periods left out as the transient
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(0..=1000))]
+    pub skip_periods: u64,
+    /// Share of the remaining periods kept (the last ones) for validation
+    #[arg(long, default_value_t = 0.2, value_parser = fraction, allow_negative_numbers = true)]
+    pub validation_fraction: f64,
+    /// Estimate a direct feedthrough D [default: D = 0, as for a sampled physical plant]
+    #[arg(long)]
+    pub feedthrough: bool,
+    /// Block rows of the subspace step [default: 2 order + 2]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..=200))]
+    pub block_rows: Option<u64>,
+    /// Levenberg-Marquardt iterations at most
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(0..=10_000))]
+    pub max_iterations: u64,
+    /// The band of the reported FRF error [Hz]
+    #[arg(long, value_name = "LO,HI", value_delimiter = ',', num_args = 2, default_values_t = [1.0, 100.0])]
+    pub band: Vec<f64>,
 }
 
 fn number(s: &str) -> Result<f64, String> {

@@ -2,6 +2,7 @@
 
 pub mod args;
 mod fmus;
+mod identify;
 mod sweep;
 
 use args::*;
@@ -56,6 +57,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Validate(a) => sweep::validate(a),
+        Command::Excite(a) => identify::excite(a),
+        Command::Identify(a) => identify::identify(a, quiet),
         Command::Completions { shell } => {
             clap_complete::generate(shell, &mut <Cli as clap::CommandFactory>::command(), "codesign", &mut std::io::stdout());
             Ok(())

@@ -3,6 +3,8 @@
 
 pub mod bode;
 pub mod compare;
+pub mod excite;
+pub mod identify;
 pub mod pareto;
 pub mod simulate;
 pub mod validate;
@@ -47,6 +49,10 @@ pub enum JobError {
     Design(String),
     #[error(transparent)]
     Catalogue(#[from] suspension_models::CatalogueError),
+    #[error(transparent)]
+    Data(#[from] sysid::data::DataError),
+    #[error(transparent)]
+    Identify(#[from] sysid::IdError),
 }
 
 /// The system a command runs on: a system file or the embedded default system over the FMUs

@@ -7,6 +7,7 @@ pub mod bode;
 pub mod compare;
 pub mod front;
 pub mod html;
+pub mod identify;
 pub mod plot;
 pub mod trace;
 

@@ -1,0 +1,159 @@
+//! `codesign excite` and `codesign identify`: flags onto the jobs, results printed.
+
+use super::args::{ExciteArgs, IdentifyArgs, Layout};
+use anyhow::Context;
+use codesign::analysis::experiment::Experiment;
+use codesign::jobs::excite::{self, ExciteJob};
+use codesign::jobs::identify::{self as job, IdentifyJob};
+use sysid::multisine::{self, Settings};
+
+pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
+    let layout = match a.layout {
+        Layout::Disjoint => multisine::Layout::Disjoint,
+        Layout::Random => multisine::Layout::Random,
+        Layout::Same => multisine::Layout::Same,
+    };
+    let settings = Settings {
+        inputs: a.inputs.len(),
+        fmin: a.fmin,
+        fmax: a.fmax,
+        period: a.period,
+        ts: a.ts,
+        amplitude: a.amplitude,
+        layout,
+        seed: a.seed,
+    };
+    let plant = a.plant.as_ref().map(|fmu| {
+        let e = Experiment {
+            fmu: fmu.clone(),
+            inputs: a.inputs.clone(),
+            outputs: a.outputs.clone(),
+            ts: a.ts,
+            starts: a.start.clone(),
+            interface: a.interface.map(Into::into),
+            solver: a.solver.map(Into::into),
+        };
+        (e, a.snr_db)
+    });
+    let job = ExciteJob { multisine: settings, inputs: a.inputs.clone(), periods: a.periods as usize, plant, out: a.out.clone() };
+    let r = excite::run(&job).with_context(|| format!("excite {}", a.out.display()))?;
+    let ms = &r.multisine;
+    let lines: usize = ms.lines.iter().map(Vec::len).sum();
+    let (lo, hi) = ms.lines.iter().flatten().fold((usize::MAX, 0), |(l, h), &k| (l.min(k), h.max(k)));
+    let df = 1.0 / (ms.period as f64 * ms.ts);
+    println!(
+        "{} periods of {} s = {} samples every {} s; {} lines from {} to {} Hz ({:?}), crest factor {:.2}",
+        a.periods,
+        a.period,
+        r.samples,
+        a.ts,
+        lines,
+        lo as f64 * df,
+        hi as f64 * df,
+        a.layout,
+        (0..ms.signals.len()).map(|j| ms.crest_factor(j)).fold(0.0, f64::max)
+    );
+    for (name, rms, sd) in &r.outputs {
+        let noise = if *sd > 0.0 { format!(", noise sd {sd:.4e} ({} dB)", a.snr_db.unwrap_or(0.0)) } else { ", no noise".into() };
+        println!("  {name}: rms {rms:.4e}{noise}");
+    }
+    println!("wrote {}", r.file.display());
+    Ok(())
+}
+
+/// The refinement's progress on stderr: a bar on a terminal, a line every 5 s in a log (a
+/// high order takes long), nothing with --quiet.
+struct Steps {
+    bar: Option<indicatif::ProgressBar>,
+    quiet: bool,
+    logged: std::time::Instant,
+}
+
+impl Steps {
+    fn new(quiet: bool, max: u64) -> Steps {
+        use std::io::IsTerminal;
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = indicatif::ProgressBar::new(max);
+            let style = indicatif::ProgressStyle::with_template("{bar:20.cyan/blue} prediction-error fit: iteration {pos}/{len}, {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+            b.set_style(style);
+            b
+        });
+        Steps { bar, quiet, logged: std::time::Instant::now() }
+    }
+
+    fn step(&mut self, iteration: usize, cost: f64) {
+        match &self.bar {
+            Some(b) => {
+                b.set_position(iteration as u64);
+                b.set_message(format!("cost {cost:.4e}"));
+            }
+            None if !self.quiet && self.logged.elapsed().as_secs() >= 5 => {
+                eprintln!("prediction-error fit: iteration {iteration}, cost {cost:.4e}");
+                self.logged = std::time::Instant::now();
+            }
+            None => {}
+        }
+    }
+}
+
+impl Drop for Steps {
+    fn drop(&mut self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
+    let settings = sysid::identify::Settings {
+        order: a.order as usize,
+        period: None,
+        skip_periods: a.skip_periods as usize,
+        validation_fraction: a.validation_fraction,
+        feedthrough: a.feedthrough,
+        block_rows: a.block_rows.map(|q| q as usize),
+        max_iterations: a.max_iterations as usize,
+        band: (a.band[0], a.band[1]),
+    };
+    let j = IdentifyJob {
+        data: a.data.clone(),
+        inputs: a.inputs.clone(),
+        outputs: a.outputs.clone(),
+        ts: a.ts,
+        period: a.period,
+        settings,
+        out: a.out.clone(),
+    };
+    let mut steps = Steps::new(quiet, a.max_iterations);
+    let r = job::run(&j, &mut |i, c| steps.step(i, c)).with_context(|| format!("identify {}", a.data.display()))?;
+    drop(steps);
+    let id = &r.id;
+    let sv: Vec<String> = id.subspace.singular_values.iter().take(2 * a.order as usize + 2).map(|v| format!("{v:.3e}")).collect();
+    println!(
+        "{} samples every {} s, period {} samples, {} excited lines; estimation periods {:?}, validation {:?}",
+        r.data.len(),
+        r.data.ts,
+        id.period,
+        id.spectra.lines(),
+        id.estimation,
+        id.validation
+    );
+    println!("singular values: {}", sv.join(" "));
+    println!(
+        "order {}: {} LM iterations, cost per degree of freedom {:.3} (about 1: only noise left)",
+        a.order, id.refined.iterations, id.refined.cost_per_dof
+    );
+    for (i, o) in a.outputs.iter().enumerate() {
+        let e = &id.frf_error[i];
+        let val = id.fit_validation.as_ref().map_or("-".into(), |v| format!("{:.2} %", v[i]));
+        println!(
+            "  {o}: fit {:.2} % (validation {val}); FRF error {}-{} Hz: rms {:.3} dB, {:.2} deg (largest {:.2} dB, {:.1} deg) on {} lines, normalised {:.2}",
+            id.fit_estimation[i], a.band[0], a.band[1], e.rms_db, e.rms_deg, e.db, e.deg, e.lines, e.normalised
+        );
+    }
+    for f in &r.files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}

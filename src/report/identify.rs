@@ -1,0 +1,248 @@
+//! `codesign identify`'s files: the plant file, identify.md (the report), frf.csv (measured
+//! against model per line) and figure4.svg (the paper's Figure 4: measured FRF and model).
+
+use super::{plot, write as write_file, ReportError};
+use crate::analysis::frf::{db, unwrapped_deg};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use suspension_models::PlantSpec;
+use sysid::data::Data;
+use sysid::identify::Identified;
+use sysid::periodic::{Channel, FrfLine};
+use sysid::C64;
+
+fn channel_name(c: Channel, inputs: &[String]) -> String {
+    match c {
+        Channel::One(j) => inputs[j].clone(),
+        Channel::All => "all".into(),
+    }
+}
+
+/// The model's response on a line's channel.
+fn model_at(id: &Identified, line: &FrfLine, i: usize) -> C64 {
+    let g = id.refined.model.frf(line.f_hz).expect("a stable model has no pole on the unit circle");
+    match line.channel {
+        Channel::One(j) => g[(i, j)],
+        Channel::All => g.row(i).iter().sum(),
+    }
+}
+
+fn write_all(out: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, ReportError> {
+    files
+        .iter()
+        .map(|(name, text)| {
+            let p = out.join(name);
+            write_file(&p, text)?;
+            Ok(p)
+        })
+        .collect()
+}
+
+pub fn write(
+    out: &Path,
+    data: &Data,
+    inputs: &[String],
+    outputs: &[String],
+    id: &Identified,
+    plant: &PlantSpec,
+) -> Result<Vec<PathBuf>, ReportError> {
+    write_all(
+        out,
+        &[
+            ("plant.json", plant.to_json()),
+            ("identify.md", markdown(data, inputs, outputs, id)),
+            ("frf.csv", table(inputs, outputs, id)),
+            ("figure4.svg", figure(data, inputs, outputs, id)),
+        ],
+    )
+}
+
+fn table(inputs: &[String], outputs: &[String], id: &Identified) -> String {
+    let mut s = String::from("\"f_hz\",\"input\",\"output\",\"measured_db\",\"measured_deg\",\"sigma_db\",\"model_db\",\"model_deg\"\n");
+    for line in &id.frf {
+        for (i, o) in outputs.iter().enumerate() {
+            let (g, m) = (line.g[i], model_at(id, line, i));
+            // the measurement's standard deviation as a dB offset from its gain
+            let sigma_db = db(C64::new(g.norm() + line.sigma[i], 0.0)) - db(g);
+            let (gd, md) = (g.arg().to_degrees(), m.arg().to_degrees());
+            let md = md + 360.0 * ((gd - md) / 360.0).round();
+            writeln!(
+                s,
+                "{:?},{},{o},{:?},{:?},{:?},{:?},{:?}",
+                line.f_hz,
+                channel_name(line.channel, inputs),
+                db(g),
+                gd,
+                sigma_db,
+                db(m),
+                md
+            )
+            .unwrap();
+        }
+    }
+    s
+}
+
+fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -> String {
+    let sp = &id.spectra;
+    let mut s = String::new();
+    let unit = |n: &String| {
+        let u = data.unit(n);
+        if u.is_empty() {
+            n.clone()
+        } else {
+            format!("{n} [{u}]")
+        }
+    };
+    writeln!(s, "# Identified plant from {}\n", data.path.display()).unwrap();
+    writeln!(
+        s,
+        "- data: {} samples every {} s ({:.1} s); period {} samples ({} s), found or given",
+        data.len(),
+        data.ts,
+        data.len() as f64 * data.ts,
+        id.period,
+        id.period as f64 * data.ts
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "- periods: {} left out (transient), estimation {}..{}, validation {}..{} (0-based)",
+        id.estimation.start, id.estimation.start, id.estimation.end, id.validation.start, id.validation.end
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "- inputs: {}; outputs: {}",
+        inputs.iter().map(unit).collect::<Vec<_>>().join(", "),
+        outputs.iter().map(unit).collect::<Vec<_>>().join(", ")
+    )
+    .unwrap();
+    let (f0, f1) = (sp.f_hz.first().copied().unwrap_or(0.0), sp.f_hz.last().copied().unwrap_or(0.0));
+    writeln!(
+        s,
+        "- excited lines: {} from {f0} to {f1} Hz; non-parametric FRF on {} of them (lines one input excites alone, or all together)",
+        sp.lines(),
+        id.frf.len()
+    )
+    .unwrap();
+    let n = id.continuous.a.nrows();
+    writeln!(s, "\n## Order\n\nOrder {n}. Singular values of the subspace step ({} block rows), largest first; a gap after the n-th suggests order n:\n", id.subspace.q).unwrap();
+    writeln!(s, "| index | singular value | relative to the first |\n|---|---|---|").unwrap();
+    let first = id.subspace.singular_values.first().copied().unwrap_or(1.0);
+    for (k, v) in id.subspace.singular_values.iter().take(2 * n + 4).enumerate() {
+        let mark = if k + 1 == n { " (order)" } else { "" };
+        writeln!(s, "| {}{mark} | {v:.4e} | {:.2e} |", k + 1, v / first).unwrap();
+    }
+    let r = &id.refined;
+    writeln!(s, "\n## Fit\n\nPrediction-error refinement (output error, weighted by each line's noise): {} Levenberg-Marquardt iterations, cost {:.4e} -> {:.4e}; cost per degree of freedom {:.3} (about 1 when only noise is left).\n", r.iterations, r.cost_start, r.cost, r.cost_per_dof).unwrap();
+    writeln!(s, "| output | fit estimation [%] | fit validation [%] | FRF error rms [dB] | rms [deg] | largest [dB] | largest [deg] | lines used (of the band) | normalised error |\n|---|---|---|---|---|---|---|---|---|").unwrap();
+    for (i, o) in outputs.iter().enumerate() {
+        let e = &id.frf_error[i];
+        let val = id.fit_validation.as_ref().map_or("-".into(), |v| format!("{:.2}", v[i]));
+        writeln!(
+            s,
+            "| {o} | {:.2} | {val} | {:.3} | {:.2} | {:.3} | {:.2} | {} ({}) | {:.2} |",
+            id.fit_estimation[i],
+            e.rms_db,
+            e.rms_deg,
+            e.db,
+            e.deg,
+            e.lines,
+            e.lines + e.noisy,
+            e.normalised
+        )
+        .unwrap();
+    }
+    writeln!(s, "\nFit: 100 (1 - |y - y_model| / |y - mean y|) in the time domain, the model simulated from rest over the whole record. FRF error: the rms and the largest difference from the measured FRF over the band, on the lines measured to better than 20 dB (noise below a tenth of |G|); normalised error: the rms of |model - measured| / the measurement's standard deviation over every line of the band.").unwrap();
+    s.push_str(&poles(id));
+    writeln!(
+        s,
+        "\nFiles: plant.json (the model: `codesign fmu build --plant plant.json`, or `--plant-file plant.json`), frf.csv, figure4.svg."
+    )
+    .unwrap();
+    s
+}
+
+/// The continuous model's poles, one per complex pair, slowest first.
+fn poles(id: &Identified) -> String {
+    let mut s =
+        String::from("\n## Continuous-time poles (zero-order-hold equivalent)\n\n| f [Hz] | damping | real part [1/s] |\n|---|---|---|\n");
+    let mut poles: Vec<C64> = id.continuous.poles().into_iter().filter(|p| p.im >= 0.0).collect();
+    poles.sort_by(|a, b| a.norm().total_cmp(&b.norm()));
+    for p in poles {
+        writeln!(s, "| {:.3} | {:.3} | {:.3} |", p.norm() / std::f64::consts::TAU, -p.re / p.norm().max(1e-300), p.re).unwrap();
+    }
+    s
+}
+
+/// Gain and phase per output: the measured FRF as markers (one colour per input), the model
+/// as lines on a dense grid, over the excited band.
+fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -> String {
+    let sp = &id.spectra;
+    let (lo, hi) = (sp.f_hz.first().copied().unwrap_or(0.1), sp.f_hz.last().copied().unwrap_or(100.0));
+    let dense = crate::analysis::frf::dense(lo, hi);
+    let mut channels: Vec<Channel> = id.frf.iter().map(|l| l.channel).collect();
+    channels.sort_by_key(|c| match c {
+        Channel::One(j) => *j,
+        Channel::All => usize::MAX,
+    });
+    channels.dedup();
+    let model: Vec<nalgebra::DMatrix<C64>> = dense.iter().map(|&f| id.refined.model.frf(f).expect("stable")).collect();
+    let noise = sysid::identify::noise_weights(sp);
+    let mut panels = vec![];
+    for (i, o) in outputs.iter().enumerate() {
+        let unit = data.unit(o);
+        let per = |ch: Channel| -> Vec<C64> {
+            model
+                .iter()
+                .map(|g| match ch {
+                    Channel::One(j) => g[(i, j)],
+                    Channel::All => g.row(i).iter().sum(),
+                })
+                .collect()
+        };
+        let (mut gain, mut phase) = (vec![], vec![]);
+        for (c, &ch) in channels.iter().enumerate() {
+            let name = channel_name(ch, inputs);
+            // lines whose response is not three times their noise show mostly the noise
+            let lines: Vec<&FrfLine> = id.frf.iter().filter(|l| l.channel == ch && l.above_noise(i, &noise[l.line], 3.0)).collect();
+            let m = per(ch);
+            let model_deg = unwrapped_deg(&m);
+            // a measured phase is drawn on the model's branch at its frequency: unwrapping
+            // measured points along frequency would follow their noise
+            let branch = |f: f64| model_deg[dense.partition_point(|x| *x < f).min(dense.len() - 1)];
+            let f: Vec<f64> = lines.iter().map(|l| l.f_hz).collect();
+            let g: Vec<f64> = lines.iter().map(|l| db(l.g[i])).collect();
+            let ph: Vec<f64> = lines
+                .iter()
+                .map(|l| {
+                    let (d, b) = (l.g[i].arg().to_degrees(), branch(l.f_hz));
+                    d + 360.0 * ((b - d) / 360.0).round()
+                })
+                .collect();
+            let dots = plot::Mark::Dots { shape: plot::Shape::Circle, hollow: true };
+            gain.push(plot::Layer::series(&format!("{name} measured"), c, &f, &g, dots));
+            phase.push(plot::Layer::series(&format!("{name} measured"), c, &f, &ph, dots));
+            gain.push(plot::Layer::series(
+                &format!("{name} model"),
+                c,
+                &dense,
+                &m.iter().map(|v| db(*v)).collect::<Vec<_>>(),
+                plot::Mark::Line,
+            ));
+            phase.push(plot::Layer::series(&format!("{name} model"), c, &dense, &model_deg, plot::Mark::Line));
+        }
+        let per_unit = if unit.is_empty() { String::new() } else { format!(" ({unit} per input unit)") };
+        panels.push(plot::Axes { ylabel: format!("|{o}/u| [dB]{per_unit}"), layers: gain });
+        panels.push(plot::Axes { ylabel: format!("phase {o}/u [deg]"), layers: phase });
+    }
+    let title = format!(
+        "measured FRF (lines above the noise) and identified model (order {}), {}",
+        id.continuous.a.nrows(),
+        data.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    );
+    let mut fig = plot::Figure::new(&title, "f [Hz]", panels);
+    fig.xlog = true;
+    plot::svg(&fig)
+}

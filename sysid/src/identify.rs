@@ -1,0 +1,252 @@
+//! The whole chain on one periodic experiment: period, spectra and FRF, subspace estimate,
+//! prediction-error refinement, the continuous model, and how well it fits.
+
+use crate::fit::{refine, Refined};
+use crate::periodic::{detect_period, spectra, Channel, FrfLine, Spectra};
+use crate::subspace::{estimate, Estimate, Problem};
+use crate::{Continuous, IdError, C64};
+use nalgebra::{DMatrix, DVector};
+use std::ops::Range;
+
+#[derive(Clone, Debug)]
+pub struct Settings {
+    pub order: usize,
+    /// samples per period; None: found from the inputs
+    pub period: Option<usize>,
+    /// leading periods left out (the transient)
+    pub skip_periods: usize,
+    /// share of the remaining periods kept for validation (the last ones)
+    pub validation_fraction: f64,
+    pub feedthrough: bool,
+    /// block rows of the subspace step [default: 2 order + 2]
+    pub block_rows: Option<usize>,
+    pub max_iterations: usize,
+    /// the band [Hz] of the FRF error
+    pub band: (f64, f64),
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            order: 4,
+            period: None,
+            skip_periods: 1,
+            validation_fraction: 0.2,
+            feedthrough: false,
+            block_rows: None,
+            max_iterations: 100,
+            band: (1.0, 100.0),
+        }
+    }
+}
+
+/// The largest gain [dB] and phase [deg] difference of the model from the measured FRF on
+/// the lines measured to better than 20 dB (noise standard deviation below a tenth of |G|).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FrfError {
+    pub db: f64,
+    pub deg: f64,
+    /// the rms of the differences over those lines
+    pub rms_db: f64,
+    pub rms_deg: f64,
+    pub lines: usize,
+    /// lines of the band left out as noise
+    pub noisy: usize,
+    /// rms over every line of the band of |model - measured| / its standard deviation: about
+    /// 1 when the model is within the noise (0 when the data have no noise estimate)
+    pub normalised: f64,
+}
+
+/// The identified model and everything that shows how good it is.
+#[derive(Clone, Debug)]
+pub struct Identified {
+    pub period: usize,
+    pub estimation: Range<usize>,
+    pub validation: Range<usize>,
+    /// spectra of the estimation periods
+    pub spectra: Spectra,
+    /// the non-parametric FRF of the estimation periods
+    pub frf: Vec<FrfLine>,
+    pub subspace: Estimate,
+    pub refined: Refined,
+    pub continuous: Continuous,
+    /// fit [%] per output on the estimation and the validation periods (time domain)
+    pub fit_estimation: Vec<f64>,
+    pub fit_validation: Option<Vec<f64>>,
+    /// per output: the model against the non-parametric FRF in the band
+    pub frf_error: Vec<FrfError>,
+    pub frf_lines_in_band: usize,
+}
+
+fn setting(setting: &'static str, value: impl ToString, why: String) -> IdError {
+    IdError::Setting { setting, value: value.to_string(), why }
+}
+
+/// Per line and output: 1 / the noise standard deviation, smoothed over 11 neighbouring
+/// lines (the noise spectrum is smooth; a few periods give a noisy variance per line), and
+/// floored at a tenth of the output's median so that no line dominates.
+pub fn noise_weights(sp: &Spectra) -> Vec<DVector<f64>> {
+    let (lines, p) = (sp.lines(), sp.p());
+    let mut w = vec![DVector::<f64>::zeros(p); lines];
+    for i in 0..p {
+        let var: Vec<f64> = sp.y_var.iter().map(|v| v[i]).collect();
+        let smooth: Vec<f64> = (0..lines)
+            .map(|l| {
+                let (lo, hi) = (l.saturating_sub(5), (l + 6).min(lines));
+                var[lo..hi].iter().sum::<f64>() / (hi - lo) as f64
+            })
+            .collect();
+        let mut sorted: Vec<f64> = smooth.iter().map(|v| v.sqrt()).collect();
+        sorted.sort_by(f64::total_cmp);
+        let peak = sp.y.iter().fold(0.0f64, |a, y| a.max(y[i].norm()));
+        let floor = (0.1 * sorted[lines / 2]).max(1e-12 * peak).max(1e-300);
+        for l in 0..lines {
+            w[l][i] = 1.0 / smooth[l].sqrt().max(floor);
+        }
+    }
+    w
+}
+
+/// Refuses inputs that do not excite m independent directions over the lines.
+fn check_directions(sp: &Spectra, names: &[String]) -> Result<(), IdError> {
+    let m = sp.m();
+    // the Hermitian sum of U U^H as a real symmetric matrix of twice the size
+    let mut h = DMatrix::<f64>::zeros(2 * m, 2 * m);
+    for u in &sp.u {
+        for a in 0..m {
+            for b in 0..m {
+                let v = u[a] * u[b].conj();
+                h[(a, b)] += v.re;
+                h[(a + m, b + m)] += v.re;
+                h[(a, b + m)] -= v.im;
+                h[(a + m, b)] += v.im;
+            }
+        }
+    }
+    let ev = h.symmetric_eigen().eigenvalues;
+    let (lo, hi) = (ev.min(), ev.max());
+    if lo.is_nan() || lo <= 1e-10 * hi {
+        return Err(IdError::Collinear {
+            inputs: names.join(", "),
+            why: format!("the weakest direction has {:.1e} of the strongest's power", lo / hi),
+        });
+    }
+    Ok(())
+}
+
+/// The model's response on a line of the non-parametric FRF.
+fn model_on(frf: &DMatrix<C64>, i: usize, channel: Channel) -> C64 {
+    match channel {
+        Channel::One(j) => frf[(i, j)],
+        Channel::All => frf.row(i).iter().sum(),
+    }
+}
+
+/// The period (given or found) and the estimation and validation periods.
+fn split(inputs: &[&[f64]], s: &Settings) -> Result<(usize, Range<usize>, Range<usize>), IdError> {
+    let len = inputs.first().map_or(0, |c| c.len());
+    let period = match s.period {
+        Some(p) => p,
+        None => detect_period(inputs).ok_or_else(|| {
+            let why = format!("the inputs do not repeat within half the record ({len} samples); give the excitation's period, or a record of two periods or more");
+            setting("--period", "auto", why)
+        })?,
+    };
+    let whole = len / period.max(1);
+    if period < 2 || whole < s.skip_periods + 1 {
+        let why = format!(
+            "{len} samples hold {whole} whole periods of {period} samples; {} are needed ({} left out as the transient, one to estimate on)",
+            s.skip_periods + 1,
+            s.skip_periods
+        );
+        return Err(IdError::TooShort { order: s.order, why });
+    }
+    let usable = whole - s.skip_periods;
+    let n_val = if usable > 1 { ((usable as f64 * s.validation_fraction).round() as usize).min(usable - 1) } else { 0 };
+    Ok((period, s.skip_periods..whole - n_val, whole - n_val..whole))
+}
+
+/// The model against the non-parametric FRF, per output, on the lines in `band`.
+fn frf_errors(model: &crate::Discrete, sp: &Spectra, frf: &[FrfLine], band: (f64, f64)) -> Result<(Vec<FrfError>, usize), IdError> {
+    let in_band: Vec<&FrfLine> = frf.iter().filter(|l| l.f_hz >= band.0 && l.f_hz <= band.1).collect();
+    let mut errors = vec![FrfError::default(); sp.p()];
+    let smooth = noise_weights(sp);
+    for line in &in_band {
+        let g = model.frf(line.f_hz).ok_or(IdError::Numerical { step: "the model's FRF", why: "a pole on the unit circle".into() })?;
+        for (i, e) in errors.iter_mut().enumerate() {
+            let (mdl, meas) = (model_on(&g, i, line.channel), line.g[i]);
+            if line.sigma[i] > 0.0 {
+                e.normalised += ((mdl - meas).norm() / line.sigma[i]).powi(2);
+            }
+            // a line whose measurement is mostly noise says nothing about the model there (the
+            // smoothed noise level: one line's own variance from a few periods is too rough)
+            if !line.above_noise(i, &smooth[line.line], 10.0) {
+                e.noisy += 1;
+                continue;
+            }
+            e.lines += 1;
+            let (ddb, ddeg) = ((20.0 * (mdl.norm() / meas.norm()).log10()).abs(), (mdl / meas).arg().to_degrees().abs());
+            (e.db, e.deg) = (e.db.max(ddb), e.deg.max(ddeg));
+            (e.rms_db, e.rms_deg) = (e.rms_db + ddb * ddb, e.rms_deg + ddeg * ddeg);
+        }
+    }
+    for e in errors.iter_mut() {
+        e.normalised = (e.normalised / (e.lines + e.noisy).max(1) as f64).sqrt();
+        e.rms_db = (e.rms_db / e.lines.max(1) as f64).sqrt();
+        e.rms_deg = (e.rms_deg / e.lines.max(1) as f64).sqrt();
+    }
+    Ok((errors, in_band.len()))
+}
+
+/// Identifies an order-`s.order` model of `outputs` driven by `inputs` (named for messages).
+/// `progress(iteration, cost)` is called after each step of the refinement.
+pub fn identify(
+    inputs: &[&[f64]],
+    outputs: &[&[f64]],
+    names: &[String],
+    ts: f64,
+    s: &Settings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<Identified, IdError> {
+    if s.order == 0 {
+        return Err(setting("--order", 0, "must be at least 1".into()));
+    }
+    if !(0.0..1.0).contains(&s.validation_fraction) {
+        return Err(setting("--validation-fraction", s.validation_fraction, "must be in [0, 1)".into()));
+    }
+    let (period, estimation, validation) = split(inputs, s)?;
+    let sp = spectra(inputs, outputs, ts, period, estimation.clone())?;
+    check_directions(&sp, names)?;
+    let weights = noise_weights(&sp);
+    let pb = Problem { spectra: &sp, lines: (0..sp.lines()).collect(), weights, feedthrough: s.feedthrough };
+    let params = s.order * (sp.m() + sp.p()) + if s.feedthrough { sp.m() * sp.p() } else { 0 };
+    if 2 * sp.lines() * sp.p() <= params {
+        let why = format!("{} excited lines give {} equations for {params} parameters", sp.lines(), 2 * sp.lines() * sp.p());
+        return Err(IdError::TooShort { order: s.order, why });
+    }
+    let q = s.block_rows.unwrap_or(2 * s.order + 2);
+    let sub = estimate(&pb, s.order, q)?;
+    let refined = refine(&pb, &sub.model, s.max_iterations, progress)?;
+    let continuous = crate::d2c::d2c(&refined.model)?;
+    let sim = refined.model.simulate(inputs);
+    let fit_on = |r: &Range<usize>| -> Vec<f64> {
+        let span = r.start * period..r.end * period;
+        outputs.iter().zip(&sim).map(|(y, yh)| crate::model::fit_percent(&y[span.clone()], &yh[span.clone()])).collect()
+    };
+    let frf = sp.frf();
+    let (frf_error, frf_lines_in_band) = frf_errors(&refined.model, &sp, &frf, s.band)?;
+    Ok(Identified {
+        period,
+        fit_estimation: fit_on(&estimation),
+        fit_validation: (!validation.is_empty()).then(|| fit_on(&validation)),
+        estimation,
+        validation,
+        frf_lines_in_band,
+        frf,
+        spectra: sp,
+        subspace: sub,
+        refined,
+        continuous,
+        frf_error,
+    })
+}

@@ -1,0 +1,84 @@
+//! The identification against a known plant: the project's surrogate (its z and zddot
+//! outputs), sampled exactly, driven by a disjoint multisine, with 40 dB of output noise.
+
+use nalgebra::DMatrix;
+use rand::SeedableRng;
+use sysid::identify::{identify, Settings};
+use sysid::multisine::{design, Layout, Settings as Excitation};
+use sysid::{Discrete, C64};
+
+/// The surrogate's outputs z [mm] and zddot [mm/s^2], sampled with a zero-order hold.
+fn surrogate(ts: f64) -> Discrete {
+    let p = suspension_models::PlantSpec::surrogate();
+    let flat = |x: &[Vec<f64>]| x.iter().flatten().copied().collect::<Vec<f64>>();
+    let (n, m) = (p.n(), p.m());
+    let (ad, bd) = suspension_models::linalg::zoh(&flat(&p.a), &flat(&p.b), n, m, ts);
+    let rows = [0, 2];
+    Discrete {
+        a: DMatrix::from_row_slice(n, n, &ad),
+        b: DMatrix::from_row_slice(n, m, &bd),
+        c: DMatrix::from_fn(2, n, |i, j| p.c[rows[i]][j]),
+        d: DMatrix::zeros(2, m),
+        ts,
+    }
+}
+
+#[test]
+fn the_surrogate_is_recovered_within_half_a_db_and_5_degrees_over_1_to_100_hz() {
+    let ts = 1e-3;
+    let ex = Excitation { inputs: 4, fmin: 0.1, fmax: 200.0, period: 10.0, ts, amplitude: 0.5, layout: Layout::Disjoint, seed: 1 };
+    let ms = design(&ex).unwrap();
+    let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
+    let uref: Vec<&[f64]> = u.iter().map(Vec::as_slice).collect();
+    let truth = surrogate(ts);
+    let mut y = truth.simulate(&uref);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    for yi in y.iter_mut() {
+        sysid::data::add_noise(yi, 40.0, &mut rng);
+    }
+    let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
+    let names: Vec<String> = ["u_fr", "u_fl", "u_rr", "u_rl"].map(String::from).to_vec();
+    let t = std::time::Instant::now();
+    let id = identify(&uref, &yref, &names, ts, &Settings::default(), &mut |_, _| {}).unwrap();
+    eprintln!("identified in {:.2} s", t.elapsed().as_secs_f64());
+    eprintln!("singular values {:?}", &id.subspace.singular_values[..8]);
+    eprintln!(
+        "LM {} iterations, cost {:.3e} -> {:.3e}, per dof {:.3}",
+        id.refined.iterations, id.refined.cost_start, id.refined.cost, id.refined.cost_per_dof
+    );
+    eprintln!("fit est {:?} val {:?}, FRF error vs measured {:?}", id.fit_estimation, id.fit_validation, id.frf_error);
+    assert_eq!(id.period, 10_000);
+    // zddot (the paper's Figure 4 output): every input, 1-100 Hz
+    let ratio = |i: usize, j: usize, f: f64| -> C64 { id.refined.model.frf(f).unwrap()[(i, j)] / truth.frf(f).unwrap()[(i, j)] };
+    let worst = |i: usize, hi: f64| {
+        let mut w = (0.0f64, 0.0f64);
+        for k in 10..=(hi * 10.0) as usize {
+            for j in 0..4 {
+                let r = ratio(i, j, k as f64 * 0.1);
+                w = (w.0.max((20.0 * r.norm().log10()).abs()), w.1.max(r.arg().to_degrees().abs()));
+            }
+        }
+        w
+    };
+    let (zdd_db, zdd_deg) = worst(1, 100.0);
+    eprintln!("zddot against the true plant over 1-100 Hz: {zdd_db:.3} dB, {zdd_deg:.3} deg");
+    assert!(zdd_db < 0.5 && zdd_deg < 5.0, "zddot: {zdd_db} dB, {zdd_deg} deg");
+    // z falls as 1/f^4: above ~20 Hz its lines are below the noise, so there the model's z is
+    // judged against the size of its response, not line by line
+    let (z_db, z_deg) = worst(0, 20.0);
+    eprintln!("z over 1-20 Hz: {z_db:.3} dB, {z_deg:.3} deg");
+    assert!(z_db < 0.5 && z_deg < 5.0, "z: {z_db} dB, {z_deg} deg");
+    let peak = (1..=1000).map(|k| truth.frf(k as f64 * 0.1).unwrap()[(0, 0)].norm()).fold(0.0, f64::max);
+    let abs = (10..=1000)
+        .map(|k| {
+            let f = k as f64 * 0.1;
+            (id.refined.model.frf(f).unwrap()[(0, 0)] - truth.frf(f).unwrap()[(0, 0)]).norm() / peak
+        })
+        .fold(0.0, f64::max);
+    eprintln!("z over 1-100 Hz: largest error {abs:.2e} of its peak response");
+    assert!(abs < 1e-3);
+    // the continuous model is the surrogate's heave part: its poles
+    let mut poles: Vec<f64> = id.continuous.poles().iter().map(|p| p.norm()).collect();
+    poles.sort_by(f64::total_cmp);
+    eprintln!("continuous pole magnitudes {poles:?}");
+}
