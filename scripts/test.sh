@@ -74,6 +74,8 @@ pyfmu() {
     check_fv 85526 1 ./target/release/codesign simulate --plant target/pyfmu/NonlinearPlant.fmu --out target/out/pyfmu
 }
 run "plant swap: a pythonfmu plant through codesign simulate" pyfmu
+run "identification: excite, identify, fmu build --plant, against the true plant, numpy and nfoursid" \
+  "$VENV/bin/python" python/identify_checks.py target/release/codesign target/fmu target/pyfmu/NonlinearPlant.fmu
 isolation() {
   "$VENV/bin/pythonfmu" build -f python/crash_plant.py -d target/pyfmu >/dev/null &&
     "$VENV/bin/python" python/isolation_checks.py target/release/codesign target/pyfmu/CrashPlant.fmu

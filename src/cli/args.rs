@@ -598,8 +598,8 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(0..=10_000))]
     pub max_iterations: u64,
     /// The band of the reported FRF error [Hz]
-    #[arg(long, value_name = "LO,HI", value_delimiter = ',', num_args = 2, default_values_t = [1.0, 100.0])]
-    pub band: Vec<f64>,
+    #[arg(long, value_name = "LO,HI", value_parser = band, default_value = "1,100")]
+    pub band: (f64, f64),
 }
 
 fn number(s: &str) -> Result<f64, String> {
@@ -625,6 +625,16 @@ fn fraction(s: &str) -> Result<f64, String> {
 
 fn roughness(s: &str) -> Result<f64, String> {
     number(s).and_then(|x| if (3.0..=9.0).contains(&x) { Ok(x) } else { Err(format!("{x}: the ISO 8608 roughness factor is 3..9")) })
+}
+
+fn band(s: &str) -> Result<(f64, f64), String> {
+    let (lo, hi) = s.split_once(',').ok_or_else(|| format!("'{s}' is not of the form LO,HI"))?;
+    let (lo, hi) = (positive(lo.trim())?, positive(hi.trim())?);
+    if lo < hi {
+        Ok((lo, hi))
+    } else {
+        Err(format!("'{s}': LO must be below HI"))
+    }
 }
 
 fn pair(s: &str) -> Result<(String, String), String> {

@@ -114,7 +114,7 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         feedthrough: a.feedthrough,
         block_rows: a.block_rows.map(|q| q as usize),
         max_iterations: a.max_iterations as usize,
-        band: (a.band[0], a.band[1]),
+        band: a.band,
     };
     let j = IdentifyJob {
         data: a.data.clone(),
@@ -126,7 +126,8 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         out: a.out.clone(),
     };
     let mut steps = Steps::new(quiet, a.max_iterations);
-    let r = job::run(&j, &mut |i, c| steps.step(i, c)).with_context(|| format!("identify {}", a.data.display()))?;
+    // every error names the data file or the flag already
+    let r = job::run(&j, &mut |i, c| steps.step(i, c))?;
     drop(steps);
     let id = &r.id;
     let sv: Vec<String> = id.subspace.singular_values.iter().take(2 * a.order as usize + 2).map(|v| format!("{v:.3e}")).collect();
@@ -149,7 +150,7 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         let val = id.fit_validation.as_ref().map_or("-".into(), |v| format!("{:.2} %", v[i]));
         println!(
             "  {o}: fit {:.2} % (validation {val}); FRF error {}-{} Hz: rms {:.3} dB, {:.2} deg (largest {:.2} dB, {:.1} deg) on {} lines, normalised {:.2}",
-            id.fit_estimation[i], a.band[0], a.band[1], e.rms_db, e.rms_deg, e.db, e.deg, e.lines, e.normalised
+            id.fit_estimation[i], a.band.0, a.band.1, e.rms_db, e.rms_deg, e.db, e.deg, e.lines, e.normalised
         );
     }
     for f in &r.files {

@@ -65,6 +65,12 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
         let why = format!("the time column of {} has a sample time of {} s", job.data.display(), data.ts);
         return Err(IdError::Setting { setting: "--ts", value: ts.to_string(), why }.into());
     }
+    let columns: Vec<&String> = job.inputs.iter().chain(&job.outputs).collect();
+    if let Some((i, c)) = columns.iter().enumerate().find(|(i, c)| columns[..*i].contains(c)) {
+        let flag = if i < job.inputs.len() { "--inputs" } else { "--outputs" };
+        let why = format!("column '{c}' is named twice among the inputs and outputs");
+        return Err(IdError::Setting { setting: flag, value: columns.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(","), why }.into());
+    }
     let inputs = data.select(&job.inputs)?;
     let outputs = data.select(&job.outputs)?;
     let mut settings = job.settings.clone();
@@ -76,7 +82,8 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
         }
         settings.period = Some(samples as usize);
     }
-    let id = identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress)?;
+    let id = identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress)
+        .map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
     let plant = plant_spec(&data, job, &id);
     plant.validate().map_err(|problem| suspension_models::plant::PlantError::Invalid { origin: "the identified plant".into(), problem })?;
     let files = crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &plant)?;

@@ -53,6 +53,8 @@ pub enum JobError {
     Data(#[from] sysid::data::DataError),
     #[error(transparent)]
     Identify(#[from] sysid::IdError),
+    #[error("{path}: {source}")]
+    IdentifyData { path: PathBuf, source: sysid::IdError },
 }
 
 /// The system a command runs on: a system file or the embedded default system over the FMUs

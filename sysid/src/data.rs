@@ -43,6 +43,11 @@ pub enum DataError {
     TooShort { path: PathBuf, samples: usize, needed: usize, why: String },
 }
 
+/// `v` to 7 significant digits: a time step without the float noise of its subtraction.
+fn short(v: f64) -> f64 {
+    format!("{v:.6e}").parse().unwrap_or(v)
+}
+
 /// `name [unit]` -> (name, unit); a bare name has unit "".
 fn name_unit(field: &str) -> (String, String) {
     let f = field.trim().trim_matches('"').trim();
@@ -106,7 +111,7 @@ impl Data {
             let step = t[k] - t[k - 1];
             // times printed with a few digits are off by their rounding, not by a sample
             if ts.is_nan() || ts <= 0.0 || (step - ts).abs() > 0.01 * ts {
-                return Err(DataError::NonUniform { path: p(), line: data_lines[k], step, ts });
+                return Err(DataError::NonUniform { path: p(), line: data_lines[k], step: short(step), ts: short(ts) });
             }
         }
         // on a grid found uniform, the end points give the sample time to full precision
