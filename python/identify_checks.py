@@ -14,6 +14,8 @@
    threshold; reported).
 4. The pythonfmu plant with its cubic spring on (k3 = 1e6) and off, driven hard: a stable model
    each time, the fit reported, and the nonlinearity visible in it (cost above the noise).
+   `--criterion pem` (time-domain prediction error) on the same data: as good, and its
+   one-step prediction error equal to the noise excite added.
 5. Bad data files: one clear error line each, naming the file and what is wrong.
 
 Usage: python python/identify_checks.py CODESIGN FMU_DIR PYFMU_PLANT
@@ -120,7 +122,30 @@ def round_trip(codesign, fmu_dir, tmp):
             fv.append(float(line.split()[2]))
         rel = abs(fv[1] / fv[0] - 1)
         check(f"FV of the {name} design on the identified FMU within 1 % of the true plant's", rel < 0.01, f"{fv[1]:.1f} vs {fv[0]:.1f} um/s^2 ({100 * rel:.3f} %)")
+    pem_check(codesign, exp, tmp)
     return exp, json.load(open(plant_json))
+
+
+def pem_check(codesign, exp, tmp):
+    """--criterion pem on the same data: the model as good, and its one-step prediction error
+    the white noise excite added (K ~ 0 for white noise; sd from excite's own line)."""
+    out = run(codesign, "identify", exp, "--order", 4, "--criterion", "pem", "--out", os.path.join(tmp, "pem")).stdout
+    line = [l for l in out.splitlines() if l.startswith("prediction error")][0]
+    rms = {kv.split()[0]: float(kv.split()[1]) for kv in line.split("one-step error rms ")[1].split(", ")}
+    ident = json.load(open(os.path.join(tmp, "pem", "plant.json")))
+    a, b, c, d = matrices(ident)
+    ta, tb, tc, td = true_plant()
+    f = np.arange(1.0, 100.5, 0.5)
+    e = worst([g[1] for g in sampled(a, b, c, d, f)], [g[1] for g in sampled(ta, tb, tc, td, f)])
+    check("--criterion pem: u -> zddot within 0.5 dB / 5 deg of the true plant over 1-100 Hz", e[0] < 0.5 and e[1] < 5.0, f"{e[0]:.3f} dB, {e[1]:.3f} deg")
+    sd = {}
+    for l in run(codesign, "excite", "--plant", os.path.join(ROOT, "target", "fmu", "fmi2", "SuspensionPlant.fmu"), "--snr-db", 40,
+                 "--out", os.path.join(tmp, "again.csv")).stdout.splitlines():
+        if "noise sd" in l:
+            sd[l.split(":")[0].strip()] = float(l.split("noise sd ")[1].split()[0])
+    ratio = max(abs(rms[o] / sd[o] - 1) for o in sd)
+    check("--criterion pem: the one-step prediction error is the added white noise (within 5 %)", ratio < 0.05,
+          ", ".join(f"{o} {rms[o]:.4e} vs {sd[o]:.4e}" for o in sd))
 
 
 def cross_check(codesign, fmu_dir, tmp, ident):

@@ -496,6 +496,17 @@ pub struct BenchArgs {
     pub against: Option<PathBuf>,
 }
 
+/// The refinement's criterion (`identify --criterion`).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Criterion {
+    /// output error on the periodic spectra, each line weighted by its measured noise (the
+    /// maximum-likelihood fit for periodic data with white noise per line)
+    Oe,
+    /// then the one-step prediction error of the innovations form in the time domain (adds
+    /// a Kalman gain: for coloured noise)
+    Pem,
+}
+
 /// How the inputs of `excite` share the frequency lines.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Layout {
@@ -567,6 +578,9 @@ pub struct IdentifyArgs {
     /// Model order (states); the report's singular values help choose it
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=50))]
     pub order: u64,
+    /// What the model is refined on after the subspace step
+    #[arg(long, value_enum, default_value = "oe")]
+    pub criterion: Criterion,
     /// Where plant.json, identify.md, frf.csv and figure4.svg go
     #[arg(long, default_value = "out/identify")]
     pub out: PathBuf,

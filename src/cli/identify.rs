@@ -1,6 +1,6 @@
 //! `codesign excite` and `codesign identify`: flags onto the jobs, results printed.
 
-use super::args::{ExciteArgs, IdentifyArgs, Layout};
+use super::args::{Criterion, ExciteArgs, IdentifyArgs, Layout};
 use anyhow::Context;
 use codesign::analysis::experiment::Experiment;
 use codesign::jobs::excite::{self, ExciteJob};
@@ -108,6 +108,10 @@ impl Drop for Steps {
 pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     let settings = sysid::identify::Settings {
         order: a.order as usize,
+        criterion: match a.criterion {
+            Criterion::Oe => sysid::identify::Criterion::OutputError,
+            Criterion::Pem => sysid::identify::Criterion::Prediction,
+        },
         period: None,
         skip_periods: a.skip_periods as usize,
         validation_fraction: a.validation_fraction,
@@ -145,6 +149,16 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         "order {}: {} LM iterations, cost per degree of freedom {:.3} (about 1: only noise left)",
         a.order, id.refined.iterations, id.refined.cost_per_dof
     );
+    if let Some(p) = &id.predictor {
+        let rms: Vec<String> = a.outputs.iter().zip(&p.rms_error).map(|(o, e)| format!("{o} {e:.4e}")).collect();
+        println!(
+            "prediction error (innovations form): {} iterations, cost {:.4e} -> {:.4e}; one-step error rms {}",
+            p.iterations,
+            p.cost_start,
+            p.cost,
+            rms.join(", ")
+        );
+    }
     for (i, o) in a.outputs.iter().enumerate() {
         let e = &id.frf_error[i];
         let val = id.fit_validation.as_ref().map_or("-".into(), |v| format!("{:.2} %", v[i]));

@@ -20,7 +20,7 @@ fn channel_name(c: Channel, inputs: &[String]) -> String {
 
 /// The model's response on a line's channel.
 fn model_at(id: &Identified, line: &FrfLine, i: usize) -> C64 {
-    let g = id.refined.model.frf(line.f_hz).expect("a stable model has no pole on the unit circle");
+    let g = id.model.frf(line.f_hz).expect("a stable model has no pole on the unit circle");
     match line.channel {
         Channel::One(j) => g[(i, j)],
         Channel::All => g.row(i).iter().sum(),
@@ -136,6 +136,10 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified)
     }
     let r = &id.refined;
     writeln!(s, "\n## Fit\n\nPrediction-error refinement (output error, weighted by each line's noise): {} Levenberg-Marquardt iterations, cost {:.4e} -> {:.4e}; cost per degree of freedom {:.3} (about 1 when only noise is left).\n", r.iterations, r.cost_start, r.cost, r.cost_per_dof).unwrap();
+    if let Some(p) = &id.predictor {
+        let k: Vec<String> = p.k.row_iter().map(|r| r.iter().map(|v| format!("{v:.4e}")).collect::<Vec<_>>().join(" ")).collect();
+        writeln!(s, "Then the time-domain prediction-error fit of the innovations form: {} iterations, weighted cost {:.4e} -> {:.4e}; one-step prediction error rms {}; Kalman gain K (rows) [{}].\n", p.iterations, p.cost_start, p.cost, outputs.iter().zip(&p.rms_error).map(|(o, e)| format!("{o} {e:.4e}")).collect::<Vec<_>>().join(", "), k.join("; ")).unwrap();
+    }
     writeln!(s, "| output | fit estimation [%] | fit validation [%] | FRF error rms [dB] | rms [deg] | largest [dB] | largest [deg] | lines used (of the band) | normalised error |\n|---|---|---|---|---|---|---|---|---|").unwrap();
     for (i, o) in outputs.iter().enumerate() {
         let e = &id.frf_error[i];
@@ -188,7 +192,7 @@ fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -
         Channel::All => usize::MAX,
     });
     channels.dedup();
-    let model: Vec<nalgebra::DMatrix<C64>> = dense.iter().map(|&f| id.refined.model.frf(f).expect("stable")).collect();
+    let model: Vec<nalgebra::DMatrix<C64>> = dense.iter().map(|&f| id.model.frf(f).expect("stable")).collect();
     let noise = sysid::identify::noise_weights(sp);
     let mut panels = vec![];
     for (i, o) in outputs.iter().enumerate() {

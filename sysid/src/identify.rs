@@ -2,15 +2,28 @@
 //! prediction-error refinement, the continuous model, and how well it fits.
 
 use crate::fit::{refine, Refined};
+use crate::pem::Predictor;
 use crate::periodic::{detect_period, spectra, Channel, FrfLine, Spectra};
 use crate::subspace::{estimate, Estimate, Problem};
 use crate::{Continuous, IdError, C64};
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 
+/// The criterion the model is refined on after the subspace step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Criterion {
+    /// output error on the periodic spectra, each line weighted by its noise (white noise
+    /// per line: the maximum-likelihood fit of periodic data)
+    OutputError,
+    /// that, then the one-step prediction error of the innovations form in the time domain
+    /// (a Kalman gain K for coloured noise)
+    Prediction,
+}
+
 #[derive(Clone, Debug)]
 pub struct Settings {
     pub order: usize,
+    pub criterion: Criterion,
     /// samples per period; None: found from the inputs
     pub period: Option<usize>,
     /// leading periods left out (the transient)
@@ -29,6 +42,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             order: 4,
+            criterion: Criterion::OutputError,
             period: None,
             skip_periods: 1,
             validation_fraction: 0.2,
@@ -68,7 +82,12 @@ pub struct Identified {
     /// the non-parametric FRF of the estimation periods
     pub frf: Vec<FrfLine>,
     pub subspace: Estimate,
+    /// the frequency-domain output-error fit
     pub refined: Refined,
+    /// the time-domain prediction-error fit, with `Criterion::Prediction`
+    pub predictor: Option<Predictor>,
+    /// the model identified: the last fit's
+    pub model: crate::Discrete,
     pub continuous: Continuous,
     /// fit [%] per output on the estimation and the validation periods (time domain)
     pub fit_estimation: Vec<f64>,
@@ -227,14 +246,22 @@ pub fn identify(
     let q = s.block_rows.unwrap_or(2 * s.order + 2);
     let sub = estimate(&pb, s.order, q)?;
     let refined = refine(&pb, &sub.model, s.max_iterations, progress)?;
-    let continuous = crate::d2c::d2c(&refined.model)?;
-    let sim = refined.model.simulate(inputs);
+    let predictor = match s.criterion {
+        Criterion::OutputError => None,
+        Criterion::Prediction => {
+            let span = estimation.start * period..estimation.end * period;
+            Some(crate::pem::refine(&refined.model, inputs, outputs, span, s.feedthrough, s.max_iterations, progress)?)
+        }
+    };
+    let model = predictor.as_ref().map_or_else(|| refined.model.clone(), |p| p.model.clone());
+    let continuous = crate::d2c::d2c(&model)?;
+    let sim = model.simulate(inputs);
     let fit_on = |r: &Range<usize>| -> Vec<f64> {
         let span = r.start * period..r.end * period;
         outputs.iter().zip(&sim).map(|(y, yh)| crate::model::fit_percent(&y[span.clone()], &yh[span.clone()])).collect()
     };
     let frf = sp.frf();
-    let (frf_error, frf_lines_in_band) = frf_errors(&refined.model, &sp, &frf, s.band)?;
+    let (frf_error, frf_lines_in_band) = frf_errors(&model, &sp, &frf, s.band)?;
     Ok(Identified {
         period,
         fit_estimation: fit_on(&estimation),
@@ -246,6 +273,8 @@ pub fn identify(
         spectra: sp,
         subspace: sub,
         refined,
+        predictor,
+        model,
         continuous,
         frf_error,
     })

@@ -12,6 +12,8 @@
 //! - [`fit`]: the prediction-error refinement by Levenberg-Marquardt, weighted by the noise
 //!   variance of each line (output error: the maximum-likelihood estimate for periodic data
 //!   with measurement noise);
+//! - [`pem`]: optionally, the time-domain prediction-error method on the innovations form
+//!   (a Kalman gain for coloured noise), started from that fit;
 //! - [`d2c`]: the continuous-time model consistent with the zero-order hold of the samples.
 //!
 //! Knows nothing of suspensions or FMI: numbers in, a model out.
@@ -22,6 +24,7 @@ pub mod fit;
 pub mod identify;
 pub mod model;
 pub mod multisine;
+pub mod pem;
 pub mod periodic;
 pub mod subspace;
 

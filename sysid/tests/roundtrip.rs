@@ -3,7 +3,7 @@
 
 use nalgebra::DMatrix;
 use rand::SeedableRng;
-use sysid::identify::{identify, Settings};
+use sysid::identify::{identify, Criterion, Settings};
 use sysid::multisine::{design, Layout, Settings as Excitation};
 use sysid::{Discrete, C64};
 
@@ -25,6 +25,15 @@ fn surrogate(ts: f64) -> Discrete {
 
 #[test]
 fn the_surrogate_is_recovered_within_half_a_db_and_5_degrees_over_1_to_100_hz() {
+    recovered(Criterion::OutputError);
+}
+
+#[test]
+fn the_time_domain_prediction_error_fit_recovers_it_too() {
+    recovered(Criterion::Prediction);
+}
+
+fn recovered(criterion: Criterion) {
     let ts = 1e-3;
     let ex = Excitation { inputs: 4, fmin: 0.1, fmax: 200.0, period: 10.0, ts, amplitude: 0.5, layout: Layout::Disjoint, seed: 1 };
     let ms = design(&ex).unwrap();
@@ -39,17 +48,27 @@ fn the_surrogate_is_recovered_within_half_a_db_and_5_degrees_over_1_to_100_hz() 
     let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
     let names: Vec<String> = ["u_fr", "u_fl", "u_rr", "u_rl"].map(String::from).to_vec();
     let t = std::time::Instant::now();
-    let id = identify(&uref, &yref, &names, ts, &Settings::default(), &mut |_, _| {}).unwrap();
+    let id = identify(&uref, &yref, &names, ts, &Settings { criterion, ..Settings::default() }, &mut |_, _| {}).unwrap();
     eprintln!("identified in {:.2} s", t.elapsed().as_secs_f64());
     eprintln!("singular values {:?}", &id.subspace.singular_values[..8]);
     eprintln!(
         "LM {} iterations, cost {:.3e} -> {:.3e}, per dof {:.3}",
         id.refined.iterations, id.refined.cost_start, id.refined.cost, id.refined.cost_per_dof
     );
+    if let Some(p) = &id.predictor {
+        eprintln!(
+            "PEM {} iterations, cost {:.4e} -> {:.4e}, rms errors {:?}, K {:?}",
+            p.iterations,
+            p.cost_start,
+            p.cost,
+            p.rms_error,
+            p.k.as_slice()
+        );
+    }
     eprintln!("fit est {:?} val {:?}, FRF error vs measured {:?}", id.fit_estimation, id.fit_validation, id.frf_error);
     assert_eq!(id.period, 10_000);
     // zddot (the paper's Figure 4 output): every input, 1-100 Hz
-    let ratio = |i: usize, j: usize, f: f64| -> C64 { id.refined.model.frf(f).unwrap()[(i, j)] / truth.frf(f).unwrap()[(i, j)] };
+    let ratio = |i: usize, j: usize, f: f64| -> C64 { id.model.frf(f).unwrap()[(i, j)] / truth.frf(f).unwrap()[(i, j)] };
     let worst = |i: usize, hi: f64| {
         let mut w = (0.0f64, 0.0f64);
         for k in 10..=(hi * 10.0) as usize {
@@ -72,7 +91,7 @@ fn the_surrogate_is_recovered_within_half_a_db_and_5_degrees_over_1_to_100_hz() 
     let abs = (10..=1000)
         .map(|k| {
             let f = k as f64 * 0.1;
-            (id.refined.model.frf(f).unwrap()[(0, 0)] - truth.frf(f).unwrap()[(0, 0)]).norm() / peak
+            (id.model.frf(f).unwrap()[(0, 0)] - truth.frf(f).unwrap()[(0, 0)]).norm() / peak
         })
         .fold(0.0, f64::max);
     eprintln!("z over 1-100 Hz: largest error {abs:.2e} of its peak response");

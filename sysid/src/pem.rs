@@ -1,0 +1,320 @@
+//! The prediction-error method in the time domain, on the innovations form
+//! `x[k+1] = A x[k] + B u[k] + K e[k]`, `y[k] = C x[k] + D u[k] + e[k]`: Levenberg-Marquardt
+//! on the one-step prediction errors `e[k]` over A, B, C, K (and D), the Jacobian from the
+//! predictor's sensitivity recursions. K models coloured output noise, which the
+//! frequency-domain output error of [`crate::fit`] takes as white per line; that fit is the
+//! start (with K = 0). Outputs are weighted by the inverse rms of their start residual, so
+//! that outputs in different units count alike.
+
+use crate::{Discrete, IdError};
+use nalgebra::{DMatrix, DVector};
+use std::ops::Range;
+
+/// The refined model, its Kalman gain, and the cost on the way.
+#[derive(Clone, Debug)]
+pub struct Predictor {
+    pub model: Discrete,
+    pub k: DMatrix<f64>,
+    pub iterations: usize,
+    /// weighted sum of squared prediction errors at the start (K = 0) and at the end
+    pub cost_start: f64,
+    pub cost: f64,
+    /// rms of each output's one-step prediction error at the end [output unit]
+    pub rms_error: Vec<f64>,
+}
+
+struct Data<'a> {
+    u: &'a [&'a [f64]],
+    y: &'a [&'a [f64]],
+    /// samples whose errors count (the predictor runs from sample 0)
+    span: Range<usize>,
+    w: Vec<f64>,
+}
+
+/// Parameter vector <-> matrices, in the order A, B, C, K, (D), each row-major.
+#[derive(Clone, Copy)]
+struct Dims {
+    n: usize,
+    m: usize,
+    p: usize,
+    d: bool,
+}
+
+impl Dims {
+    fn len(&self) -> usize {
+        self.n * self.n + self.n * self.m + self.p * self.n + self.n * self.p + if self.d { self.p * self.m } else { 0 }
+    }
+}
+
+struct Params {
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    k: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Params {
+    fn of(m: &Discrete, k: &DMatrix<f64>) -> Params {
+        let rm = |x: &DMatrix<f64>| x.transpose().iter().copied().collect::<Vec<f64>>();
+        Params { a: rm(&m.a), b: rm(&m.b), c: rm(&m.c), k: rm(k), d: rm(&m.d) }
+    }
+    fn vector(&self, dims: Dims) -> DVector<f64> {
+        let mut v: Vec<f64> = [&self.a, &self.b, &self.c, &self.k].iter().flat_map(|x| x.iter().copied()).collect();
+        if dims.d {
+            v.extend(&self.d);
+        }
+        DVector::from_vec(v)
+    }
+    fn from_vector(v: &DVector<f64>, dims: Dims, d_fixed: &[f64]) -> Params {
+        let Dims { n, m, p, d } = dims;
+        let mut at = 0;
+        let mut take = |len: usize| {
+            let s = v.as_slice()[at..at + len].to_vec();
+            at += len;
+            s
+        };
+        let (a, b, c, k) = (take(n * n), take(n * m), take(p * n), take(n * p));
+        let d = if d { take(p * m) } else { d_fixed.to_vec() };
+        Params { a, b, c, k, d }
+    }
+    fn model(&self, dims: Dims, ts: f64) -> (Discrete, DMatrix<f64>) {
+        let Dims { n, m, p, .. } = dims;
+        let mk = |r: usize, c: usize, x: &[f64]| DMatrix::from_row_slice(r, c, x);
+        (Discrete { a: mk(n, n, &self.a), b: mk(n, m, &self.b), c: mk(p, n, &self.c), d: mk(p, m, &self.d), ts }, mk(n, p, &self.k))
+    }
+}
+
+/// Runs the predictor over the data; with `normal`, accumulates `J^T J` and `J^T r` of the
+/// weighted errors. Returns the cost and, per output, the sum of squared errors.
+fn predict(x: &Params, dims: Dims, data: &Data, normal: Option<(&mut DMatrix<f64>, &mut DVector<f64>)>) -> (f64, Vec<f64>) {
+    let Dims { n, m, p, .. } = dims;
+    let np = dims.len();
+    let jac = normal.is_some();
+    let mut xh = vec![0.0; n];
+    let mut next = vec![0.0; n];
+    let mut e = vec![0.0; p];
+    // sensitivities d xhat / d theta_j, one n-vector per parameter
+    let mut xi = if jac { vec![0.0; np * n] } else { vec![] };
+    let mut xi_next = xi.clone();
+    let mut de = if jac { vec![0.0; np * p] } else { vec![] };
+    let (mut cost, mut sse) = (0.0, vec![0.0; p]);
+    let mut normal = normal;
+    let len = data.u.first().map_or(0, |c| c.len()).min(data.span.end);
+    let (ob, oc, ok, od) = (n * n, n * n + n * m, n * n + n * m + p * n, n * n + n * m + p * n + n * p);
+    for t in 0..len {
+        for i in 0..p {
+            let mut v = data.y[i][t];
+            for j in 0..n {
+                v -= x.c[i * n + j] * xh[j];
+            }
+            for j in 0..m {
+                v -= x.d[i * m + j] * data.u[j][t];
+            }
+            e[i] = v;
+        }
+        if jac {
+            // de/dtheta = -C xi - (dC) xhat - (dD) u
+            for q in 0..np {
+                for i in 0..p {
+                    let mut v = 0.0;
+                    for j in 0..n {
+                        v -= x.c[i * n + j] * xi[q * n + j];
+                    }
+                    de[q * p + i] = v;
+                }
+            }
+            for i in 0..p {
+                for j in 0..n {
+                    de[(oc + i * n + j) * p + i] -= xh[j];
+                }
+                if dims.d {
+                    for j in 0..m {
+                        de[(od + i * m + j) * p + i] -= data.u[j][t];
+                    }
+                }
+            }
+        }
+        if data.span.contains(&t) {
+            for i in 0..p {
+                let r = data.w[i] * e[i];
+                cost += r * r;
+                sse[i] += e[i] * e[i];
+            }
+            if let Some((h, g)) = normal.as_mut() {
+                for i in 0..p {
+                    let r = data.w[i] * e[i];
+                    let w2 = data.w[i] * data.w[i];
+                    for a in 0..np {
+                        let ja = de[a * p + i];
+                        if ja == 0.0 {
+                            continue;
+                        }
+                        g[a] += data.w[i] * ja * r;
+                        for b in a..np {
+                            h[(a, b)] += w2 * ja * de[b * p + i];
+                        }
+                    }
+                }
+            }
+        }
+        // x[t+1] = A x + B u + K e
+        for j in 0..n {
+            let mut v = 0.0;
+            for l in 0..n {
+                v += x.a[j * n + l] * xh[l];
+            }
+            for l in 0..m {
+                v += x.b[j * m + l] * data.u[l][t];
+            }
+            for l in 0..p {
+                v += x.k[j * p + l] * e[l];
+            }
+            next[j] = v;
+        }
+        if jac {
+            // xi' = A xi + (dA) xhat + (dB) u + (dK) e + K de
+            for q in 0..np {
+                for j in 0..n {
+                    let mut v = 0.0;
+                    for l in 0..n {
+                        v += x.a[j * n + l] * xi[q * n + l];
+                    }
+                    for l in 0..p {
+                        v += x.k[j * p + l] * de[q * p + l];
+                    }
+                    xi_next[q * n + j] = v;
+                }
+            }
+            for j in 0..n {
+                for l in 0..n {
+                    xi_next[(j * n + l) * n + j] += xh[l];
+                }
+                for l in 0..m {
+                    xi_next[(ob + j * m + l) * n + j] += data.u[l][t];
+                }
+                for l in 0..p {
+                    xi_next[(ok + j * p + l) * n + j] += e[l];
+                }
+            }
+            std::mem::swap(&mut xi, &mut xi_next);
+        }
+        std::mem::swap(&mut xh, &mut next);
+    }
+    (cost, sse)
+}
+
+/// Both the model and its predictor `A - K C` must be stable.
+fn stable(model: &Discrete, k: &DMatrix<f64>) -> bool {
+    let pred = Discrete { a: &model.a - k * &model.c, ..model.clone() };
+    model.spectral_radius() < 1.0 && pred.spectral_radius() < 1.0
+}
+
+/// Refines `start` (an output-error model, K = 0) on the samples `span` of the data.
+pub fn refine(
+    start: &Discrete,
+    inputs: &[&[f64]],
+    outputs: &[&[f64]],
+    span: Range<usize>,
+    feedthrough: bool,
+    max_iterations: usize,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<Predictor, IdError> {
+    let dims = Dims { n: start.n(), m: start.m(), p: start.p(), d: feedthrough };
+    let k0 = DMatrix::<f64>::zeros(dims.n, dims.p);
+    let mut x = Params::of(start, &k0);
+    let residual = start.simulate(inputs);
+    let w: Vec<f64> = (0..dims.p)
+        .map(|i| {
+            let ss: f64 = span.clone().map(|t| (outputs[i][t] - residual[i][t]).powi(2)).sum();
+            1.0 / (ss / span.len().max(1) as f64).sqrt().max(1e-300)
+        })
+        .collect();
+    let data = Data { u: inputs, y: outputs, span: span.clone(), w };
+    let (mut cost, mut sse) = predict(&x, dims, &data, None);
+    let cost_start = cost;
+    let mut theta = x.vector(dims);
+    let (mut lambda, mut iterations) = (1e-3, 0);
+    while iterations < max_iterations {
+        iterations += 1;
+        let np = dims.len();
+        let (mut h, mut g) = (DMatrix::<f64>::zeros(np, np), DVector::<f64>::zeros(np));
+        predict(&x, dims, &data, Some((&mut h, &mut g)));
+        h.fill_lower_triangle_with_upper_triangle();
+        let mut improved = false;
+        while lambda < 1e10 {
+            let mut damped = h.clone();
+            for q in 0..np {
+                damped[(q, q)] += lambda * h[(q, q)].max(1e-12 * h.max());
+            }
+            // r = w e and J = w de/dtheta: the Gauss-Newton step solves (J^T J) s = -J^T r
+            let Some(step) = damped.cholesky().map(|c| c.solve(&-&g)) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let cand = Params::from_vector(&(&theta + &step), dims, &x.d);
+            let (model, k) = cand.model(dims, start.ts);
+            let trial = if stable(&model, &k) { Some(predict(&cand, dims, &data, None)) } else { None };
+            match trial {
+                Some((c, s)) if c < cost => {
+                    let gain = (cost - c) / cost;
+                    (theta, x, cost, sse) = (&theta + &step, cand, c, s);
+                    lambda = (lambda / 10.0).max(1e-12);
+                    improved = gain > 1e-8;
+                    break;
+                }
+                _ => lambda *= 10.0,
+            }
+        }
+        progress(iterations, cost);
+        if !improved {
+            break;
+        }
+    }
+    let (model, k) = x.model(dims, start.ts);
+    let rms_error = sse.iter().map(|s| (s / span.len().max(1) as f64).sqrt()).collect();
+    Ok(Predictor { model, k, iterations, cost_start, cost, rms_error })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// A first-order plant with coloured output noise: `y = G u + H e`, `G = b / (z - a)`,
+    /// `H = (z - a + k) / (z - a)` (the innovations form with gain k). The prediction-error
+    /// fit from K = 0 must find a, b and k.
+    #[test]
+    fn finds_the_plant_and_the_kalman_gain_of_an_innovations_model() {
+        let (a, b, k) = (0.9, 0.5, 0.6);
+        let len = 20_000;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let u: Vec<f64> = (0..len).map(|_| if rand::Rng::gen_bool(&mut rng, 0.5) { 1.0 } else { -1.0 }).collect();
+        // the innovations: white, rms 0.05
+        let normal: Vec<f64> = (0..len)
+            .map(|_| {
+                let (u1, u2): (f64, f64) = (rand::Rng::gen_range(&mut rng, f64::EPSILON..1.0), rand::Rng::gen(&mut rng));
+                0.05 * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+            })
+            .collect();
+        let (mut x, mut y) = (0.0, vec![0.0; len]);
+        for t in 0..len {
+            y[t] = x + normal[t];
+            x = a * x + b * u[t] + k * normal[t];
+        }
+        let start = Discrete {
+            a: DMatrix::from_element(1, 1, 0.85),
+            b: DMatrix::from_element(1, 1, 0.6),
+            c: DMatrix::from_element(1, 1, 1.0),
+            d: DMatrix::zeros(1, 1),
+            ts: 1.0,
+        };
+        let r = refine(&start, &[&u], &[&y], 100..len, false, 50, &mut |_, _| {}).unwrap();
+        // the realisation is free up to a scale s of the state: a, b c and k c are not
+        let (ah, bc, kc) = (r.model.a[(0, 0)], r.model.b[(0, 0)] * r.model.c[(0, 0)], r.k[(0, 0)] * r.model.c[(0, 0)]);
+        assert!((ah - a).abs() < 0.01 && (bc - b).abs() < 0.01 && (kc - k).abs() < 0.03, "a {ah}, bc {bc}, kc {kc}");
+        // the innovations are what is left: rms 0.05
+        assert!((r.rms_error[0] - 0.05).abs() < 0.002, "rms {}", r.rms_error[0]);
+        assert!(r.cost < r.cost_start);
+    }
+}
