@@ -134,6 +134,19 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified)
         let mark = if k + 1 == n { " (order)" } else { "" };
         writeln!(s, "| {}{mark} | {v:.4e} | {:.2e} |", k + 1, v / first).unwrap();
     }
+    s.push_str(&fit(outputs, id));
+    s.push_str(&poles(id));
+    writeln!(
+        s,
+        "\nFiles: plant.json (the model: `codesign fmu build --plant plant.json`, or `--plant-file plant.json`), frf.csv, figure4.svg."
+    )
+    .unwrap();
+    s
+}
+
+/// The refinement and how well the model fits, per output.
+fn fit(outputs: &[String], id: &Identified) -> String {
+    let mut s = String::new();
     let r = &id.refined;
     writeln!(s, "\n## Fit\n\nPrediction-error refinement (output error, weighted by each line's noise): {} Levenberg-Marquardt iterations, cost {:.4e} -> {:.4e}; cost per degree of freedom {:.3} (about 1 when only noise is left).\n", r.iterations, r.cost_start, r.cost, r.cost_per_dof).unwrap();
     if let Some(p) = &id.predictor {
@@ -159,12 +172,6 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified)
         .unwrap();
     }
     writeln!(s, "\nFit: 100 (1 - |y - y_model| / |y - mean y|) in the time domain, the model simulated from rest over the whole record. FRF error: the rms and the largest difference from the measured FRF over the band, on the lines measured to better than 20 dB (noise below a tenth of |G|); normalised error: the rms of |model - measured| / the measurement's standard deviation over every line of the band.").unwrap();
-    s.push_str(&poles(id));
-    writeln!(
-        s,
-        "\nFiles: plant.json (the model: `codesign fmu build --plant plant.json`, or `--plant-file plant.json`), frf.csv, figure4.svg."
-    )
-    .unwrap();
     s
 }
 

@@ -85,121 +85,142 @@ impl Params {
     }
 }
 
-/// Runs the predictor over the data; with `normal`, accumulates `J^T J` and `J^T r` of the
-/// weighted errors. Returns the cost and, per output, the sum of squared errors.
+/// `out = M x` for row-major `M` (out.len() rows), added to `out` when `add`.
+fn matvec(mat: &[f64], x: &[f64], out: &mut [f64], add: bool) {
+    let cols = x.len();
+    for (o, row) in out.iter_mut().zip(mat.chunks_exact(cols)) {
+        let v: f64 = row.iter().zip(x).map(|(a, b)| a * b).sum();
+        *o = if add { *o + v } else { v };
+    }
+}
+
+/// The predictor's state and, for the Jacobian, its sensitivities per parameter.
+struct Run {
+    xh: Vec<f64>,
+    next: Vec<f64>,
+    e: Vec<f64>,
+    /// d xhat / d theta_q: one n-vector per parameter
+    xi: Vec<f64>,
+    xi_next: Vec<f64>,
+    /// d e / d theta_q: one p-vector per parameter
+    de: Vec<f64>,
+}
+
+/// Offsets of B, C, K, D in the parameter vector.
+fn offsets(d: Dims) -> (usize, usize, usize, usize) {
+    let (n, m, p) = (d.n, d.m, d.p);
+    (n * n, n * n + n * m, n * n + n * m + p * n, n * n + n * m + p * n + n * p)
+}
+
+impl Run {
+    fn new(dims: Dims, jac: bool) -> Run {
+        let np = if jac { dims.len() } else { 0 };
+        Run {
+            xh: vec![0.0; dims.n],
+            next: vec![0.0; dims.n],
+            e: vec![0.0; dims.p],
+            xi: vec![0.0; np * dims.n],
+            xi_next: vec![0.0; np * dims.n],
+            de: vec![0.0; np * dims.p],
+        }
+    }
+
+    /// e = y - C xhat - D u, and de/dtheta = -C xi - (dC) xhat - (dD) u.
+    fn errors(&mut self, x: &Params, dims: Dims, y: &[f64], u: &[f64]) {
+        let (n, m, p) = (dims.n, dims.m, dims.p);
+        matvec(&x.c, &self.xh, &mut self.e, false);
+        matvec(&x.d, u, &mut self.e, true);
+        self.e.iter_mut().zip(y).for_each(|(e, y)| *e = y - *e);
+        if self.xi.is_empty() {
+            return;
+        }
+        for (xi, de) in self.xi.chunks_exact(n).zip(self.de.chunks_exact_mut(p)) {
+            matvec(&x.c, xi, de, false);
+            de.iter_mut().for_each(|v| *v = -*v);
+        }
+        let (_, oc, _, od) = offsets(dims);
+        for i in 0..p {
+            for (j, xh) in self.xh.iter().enumerate() {
+                self.de[(oc + i * n + j) * p + i] -= xh;
+            }
+            if dims.d {
+                for (j, uj) in u.iter().enumerate() {
+                    self.de[(od + i * m + j) * p + i] -= uj;
+                }
+            }
+        }
+    }
+
+    /// x[t+1] = A x + B u + K e, and xi' = A xi + K de + (dA) xhat + (dB) u + (dK) e.
+    fn advance(&mut self, x: &Params, dims: Dims, u: &[f64]) {
+        let (n, m, p) = (dims.n, dims.m, dims.p);
+        matvec(&x.a, &self.xh, &mut self.next, false);
+        matvec(&x.b, u, &mut self.next, true);
+        matvec(&x.k, &self.e, &mut self.next, true);
+        if !self.xi.is_empty() {
+            for ((xi, de), out) in self.xi.chunks_exact(n).zip(self.de.chunks_exact(p)).zip(self.xi_next.chunks_exact_mut(n)) {
+                matvec(&x.a, xi, out, false);
+                matvec(&x.k, de, out, true);
+            }
+            let (ob, _, ok, _) = offsets(dims);
+            for j in 0..n {
+                for (l, xh) in self.xh.iter().enumerate() {
+                    self.xi_next[(j * n + l) * n + j] += xh;
+                }
+                for (l, ul) in u.iter().enumerate().take(m) {
+                    self.xi_next[(ob + j * m + l) * n + j] += ul;
+                }
+                for (l, el) in self.e.iter().enumerate().take(p) {
+                    self.xi_next[(ok + j * p + l) * n + j] += el;
+                }
+            }
+            std::mem::swap(&mut self.xi, &mut self.xi_next);
+        }
+        std::mem::swap(&mut self.xh, &mut self.next);
+    }
+
+    /// Adds this sample's weighted rows to the upper triangle of J^T J and to J^T r.
+    fn accumulate(&self, w: &[f64], h: &mut DMatrix<f64>, g: &mut DVector<f64>) {
+        let p = self.e.len();
+        let np = g.len();
+        for (i, (&wi, &ei)) in w.iter().zip(&self.e).enumerate() {
+            let r = wi * ei;
+            for a in 0..np {
+                let ja = self.de[a * p + i];
+                if ja == 0.0 {
+                    continue;
+                }
+                g[a] += wi * ja * r;
+                for b in a..np {
+                    h[(a, b)] += wi * wi * ja * self.de[b * p + i];
+                }
+            }
+        }
+    }
+}
+
+/// Runs the predictor over the data; with `normal`, accumulates `J^T J` (upper triangle)
+/// and `J^T r` of the weighted errors. Returns the cost and each output's sum of squares.
 fn predict(x: &Params, dims: Dims, data: &Data, normal: Option<(&mut DMatrix<f64>, &mut DVector<f64>)>) -> (f64, Vec<f64>) {
-    let Dims { n, m, p, .. } = dims;
-    let np = dims.len();
-    let jac = normal.is_some();
-    let mut xh = vec![0.0; n];
-    let mut next = vec![0.0; n];
-    let mut e = vec![0.0; p];
-    // sensitivities d xhat / d theta_j, one n-vector per parameter
-    let mut xi = if jac { vec![0.0; np * n] } else { vec![] };
-    let mut xi_next = xi.clone();
-    let mut de = if jac { vec![0.0; np * p] } else { vec![] };
-    let (mut cost, mut sse) = (0.0, vec![0.0; p]);
+    let mut run = Run::new(dims, normal.is_some());
+    let (mut cost, mut sse) = (0.0, vec![0.0; dims.p]);
     let mut normal = normal;
     let len = data.u.first().map_or(0, |c| c.len()).min(data.span.end);
-    let (ob, oc, ok, od) = (n * n, n * n + n * m, n * n + n * m + p * n, n * n + n * m + p * n + n * p);
+    let (mut u, mut y) = (vec![0.0; dims.m], vec![0.0; dims.p]);
     for t in 0..len {
-        for i in 0..p {
-            let mut v = data.y[i][t];
-            for j in 0..n {
-                v -= x.c[i * n + j] * xh[j];
-            }
-            for j in 0..m {
-                v -= x.d[i * m + j] * data.u[j][t];
-            }
-            e[i] = v;
-        }
-        if jac {
-            // de/dtheta = -C xi - (dC) xhat - (dD) u
-            for q in 0..np {
-                for i in 0..p {
-                    let mut v = 0.0;
-                    for j in 0..n {
-                        v -= x.c[i * n + j] * xi[q * n + j];
-                    }
-                    de[q * p + i] = v;
-                }
-            }
-            for i in 0..p {
-                for j in 0..n {
-                    de[(oc + i * n + j) * p + i] -= xh[j];
-                }
-                if dims.d {
-                    for j in 0..m {
-                        de[(od + i * m + j) * p + i] -= data.u[j][t];
-                    }
-                }
-            }
-        }
+        u.iter_mut().zip(data.u).for_each(|(v, col)| *v = col[t]);
+        y.iter_mut().zip(data.y).for_each(|(v, col)| *v = col[t]);
+        run.errors(x, dims, &y, &u);
         if data.span.contains(&t) {
-            for i in 0..p {
-                let r = data.w[i] * e[i];
-                cost += r * r;
-                sse[i] += e[i] * e[i];
+            for ((s, e), w) in sse.iter_mut().zip(&run.e).zip(&data.w) {
+                cost += (w * e).powi(2);
+                *s += e * e;
             }
             if let Some((h, g)) = normal.as_mut() {
-                for i in 0..p {
-                    let r = data.w[i] * e[i];
-                    let w2 = data.w[i] * data.w[i];
-                    for a in 0..np {
-                        let ja = de[a * p + i];
-                        if ja == 0.0 {
-                            continue;
-                        }
-                        g[a] += data.w[i] * ja * r;
-                        for b in a..np {
-                            h[(a, b)] += w2 * ja * de[b * p + i];
-                        }
-                    }
-                }
+                run.accumulate(&data.w, h, g);
             }
         }
-        // x[t+1] = A x + B u + K e
-        for j in 0..n {
-            let mut v = 0.0;
-            for l in 0..n {
-                v += x.a[j * n + l] * xh[l];
-            }
-            for l in 0..m {
-                v += x.b[j * m + l] * data.u[l][t];
-            }
-            for l in 0..p {
-                v += x.k[j * p + l] * e[l];
-            }
-            next[j] = v;
-        }
-        if jac {
-            // xi' = A xi + (dA) xhat + (dB) u + (dK) e + K de
-            for q in 0..np {
-                for j in 0..n {
-                    let mut v = 0.0;
-                    for l in 0..n {
-                        v += x.a[j * n + l] * xi[q * n + l];
-                    }
-                    for l in 0..p {
-                        v += x.k[j * p + l] * de[q * p + l];
-                    }
-                    xi_next[q * n + j] = v;
-                }
-            }
-            for j in 0..n {
-                for l in 0..n {
-                    xi_next[(j * n + l) * n + j] += xh[l];
-                }
-                for l in 0..m {
-                    xi_next[(ob + j * m + l) * n + j] += data.u[l][t];
-                }
-                for l in 0..p {
-                    xi_next[(ok + j * p + l) * n + j] += e[l];
-                }
-            }
-            std::mem::swap(&mut xi, &mut xi_next);
-        }
-        std::mem::swap(&mut xh, &mut next);
+        run.advance(x, dims, &u);
     }
     (cost, sse)
 }
