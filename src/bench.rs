@@ -113,7 +113,7 @@ struct Single {
 }
 
 /// Every path's evaluation in interleaved rounds.
-fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<Single, BenchError> {
+fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progress) -> Result<Single, BenchError> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
     let (mut c2, mut c3) = (FmuLoop::default_system(fmu_dir, 2)?, FmuLoop::default_system(fmu_dir, 3)?);
@@ -142,6 +142,7 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<Singl
             c2.system_mut().empty_call(0)?;
         }
         tf.push(t.elapsed().as_secs_f64() * 1e6);
+        progress("round", r + 1, rounds);
     }
     let replayed = c2.system().replayed().into_iter().map(String::from).collect();
     let other = other.map(|_| median(&to));
@@ -160,7 +161,7 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<Singl
 /// Evaluations per second of a pool with 1 and with 2 threads, FMI 2.0. Both pools stay
 /// alive and their batches alternate: a slow spell of this shared machine hits both thread
 /// counts rather than one.
-fn pools(fmu_dir: &Path, rounds: usize) -> Result<([f64; 2], usize), BenchError> {
+fn pools(fmu_dir: &Path, rounds: usize, progress: Progress) -> Result<([f64; 2], usize), BenchError> {
     let designs = designs();
     let batch: Vec<Design> = (0..2 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
     let mut pools = vec![];
@@ -172,7 +173,8 @@ fn pools(fmu_dir: &Path, rounds: usize) -> Result<([f64; 2], usize), BenchError>
         pools.push(pool);
     }
     let mut per_s = [vec![], vec![]];
-    for _ in 0..POOL_ROUNDS {
+    for round in 0..POOL_ROUNDS {
+        progress("pool batch pair", round, POOL_ROUNDS);
         for (pool, out) in pools.iter().zip(per_s.iter_mut()) {
             let t = Instant::now();
             for r in pool.map(&batch) {
@@ -181,13 +183,18 @@ fn pools(fmu_dir: &Path, rounds: usize) -> Result<([f64; 2], usize), BenchError>
             out.push(batch.len() as f64 / t.elapsed().as_secs_f64());
         }
     }
+    progress("pool batch pair", POOL_ROUNDS, POOL_ROUNDS);
     let [a, b] = per_s;
     Ok(([median(&a), median(&b)], batch.len()))
 }
 
+/// What the bench reports as it goes: (phase, done, of).
+pub type Progress<'a> = &'a mut dyn FnMut(&'static str, usize, usize);
+
 /// `against`: another FMU folder (another build of the FMUs) timed in the same rounds, FMI 2.0.
-pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<(), BenchError> {
-    let s = single(fmu_dir, rounds, against)?;
+/// `progress` is told each round; it must leave stdout alone between its phases.
+pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progress) -> Result<(), BenchError> {
+    let s = single(fmu_dir, rounds, against, progress)?;
     println!(
         "one evaluation (30 s at 1 kHz, 30,000 steps), median of {rounds} interleaved rounds ({} timed of {BURST} in a row each):",
         BURST - 1
@@ -207,7 +214,7 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>) -> Result<(), 
     if let (Some(dir), Some(o)) = (against, s.other) {
         println!("  FMU path FMI 2.0 of {} {o:>10.1} us   ({:.2} x {})", dir.display(), o / s.fmi2, fmu_dir.display());
     }
-    let (rate, batch) = pools(fmu_dir, rounds)?;
+    let (rate, batch) = pools(fmu_dir, rounds, progress)?;
     for (threads, r) in [1, 2].iter().zip(&rate) {
         println!("  pool, {threads} thread(s), FMI 2.0: {r:>8.1} evaluations/s (median of {POOL_ROUNDS} alternated batches of {batch})");
     }

@@ -59,7 +59,7 @@ fn bode_writes_the_table_and_the_figure() {
         points: 20,
         sim: SimSettings::default(),
     };
-    let (r, _) = codesign::jobs::bode::run(&o, dir.path()).unwrap();
+    let (r, _) = codesign::jobs::bode::run(&o, dir.path(), &mut |_, _| {}).unwrap();
     let (db, deg) = r.difference.expect("our plant FMU carries its matrices");
     assert!(db < 0.1 && deg < 1.0);
     let csv = std::fs::read_to_string(dir.path().join("bode.csv")).unwrap();

@@ -48,7 +48,8 @@ pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
 /// as settled (a linear, stable plant gives about 1e-9).
 pub const SETTLED: f64 = 1e-3;
 
-pub fn run(o: &BodeOptions) -> Result<BodeResult, AnalysisError> {
+/// `progress(run, runs)` after each of the simulations (see [`frf::simulate_with`]).
+pub fn run(o: &BodeOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<BodeResult, AnalysisError> {
     let name = |n: &str| o.map.iter().find(|(a, _)| a == n).map(|(_, b)| b.clone()).unwrap_or_else(|| n.to_string());
     let inputs = [name("u_fr"), name("u_fl"), name("u_rr"), name("u_rl")];
     let outputs = vec![name("zddot"), name("z")];
@@ -57,7 +58,7 @@ pub fn run(o: &BodeOptions) -> Result<BodeResult, AnalysisError> {
         return Err(AnalysisError::Setting { setting: "--fmin", value: o.f_lo, why });
     }
     let f = frf::grid(o.f_lo, o.f_hi, o.points, o.sim.df);
-    let sim = frf::simulate(&o.fmu, &inputs, &outputs, &f, &o.sim)?;
+    let sim = frf::simulate_with(&o.fmu, &inputs, &outputs, &f, &o.sim, progress)?;
     let analytic = match lti_of(&o.fmu)? {
         Some(spec) => {
             let outs = spec.outputs();

@@ -225,6 +225,19 @@ pub(super) fn check_causality(sys: &System, fmu: &Path, names: &[String], want: 
 /// Response of any plant FMU: `inputs` are its four actuator inputs (fr, fl, rr, rl),
 /// `outputs` the outputs to measure.
 pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f64], s: &SimSettings) -> Result<Simulated, AnalysisError> {
+    simulate_with(fmu, inputs, outputs, f_hz, s, &mut |_, _| {})
+}
+
+/// [`simulate`], calling `progress(run, runs)` after each simulation (one per channel, or per
+/// channel and frequency with `sine`).
+pub fn simulate_with(
+    fmu: &Path,
+    inputs: &[String; 4],
+    outputs: &[String],
+    f_hz: &[f64],
+    s: &SimSettings,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Simulated, AnalysisError> {
     let period = period_of(f_hz, s)?;
     let settle = (s.settle / s.ts).ceil() as usize;
     let samples = settle + 2 * period;
@@ -254,7 +267,7 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
     let signals: Vec<(String, Signal)> = outputs.iter().map(|o| Ok((o.clone(), sys.signal(o)?))).collect::<Result<_, BuildError>>()?;
     let runs: Vec<Vec<f64>> = if s.sine { f_hz.iter().map(|f| vec![*f]).collect() } else { vec![f_hz.to_vec()] };
     let mut g = vec![vec![vec![C64::new(0.0, 0.0); f_hz.len()]; outputs.len()]; CHANNELS.len()];
-    let mut mismatch: f64 = 0.0;
+    let (mut mismatch, mut done): (f64, usize) = (0.0, 0);
     for (ch, gc) in g.iter_mut().enumerate() {
         let w = weights(ch);
         let mut at = 0;
@@ -267,6 +280,8 @@ pub fn simulate(fmu: &Path, inputs: &[String; 4], outputs: &[String], f_hz: &[f6
             let mut held = Held { inputs: &driven, values: &ex };
             let mut rec = Recorder::new(signals.clone());
             sys.simulate(&[], Some(&mut held), &mut rec, true)?;
+            done += 1;
+            progress(done, CHANNELS.len() * runs.len());
             for (oi, o) in outputs.iter().enumerate() {
                 let y: Vec<f64> = rec.rows.iter().map(|r| r[oi + 1]).collect();
                 if let Some(k) = y.iter().position(|v| !v.is_finite()) {

@@ -61,50 +61,6 @@ pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The refinement's progress on stderr: a bar on a terminal, a line every 5 s in a log (a
-/// high order takes long), nothing with --quiet.
-struct Steps {
-    bar: Option<indicatif::ProgressBar>,
-    quiet: bool,
-    logged: std::time::Instant,
-}
-
-impl Steps {
-    fn new(quiet: bool, max: u64) -> Steps {
-        use std::io::IsTerminal;
-        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-            let b = indicatif::ProgressBar::new(max);
-            let style = indicatif::ProgressStyle::with_template("{bar:20.cyan/blue} prediction-error fit: iteration {pos}/{len}, {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-            b.set_style(style);
-            b
-        });
-        Steps { bar, quiet, logged: std::time::Instant::now() }
-    }
-
-    fn step(&mut self, iteration: usize, cost: f64) {
-        match &self.bar {
-            Some(b) => {
-                b.set_position(iteration as u64);
-                b.set_message(format!("cost {cost:.4e}"));
-            }
-            None if !self.quiet && self.logged.elapsed().as_secs() >= 5 => {
-                eprintln!("prediction-error fit: iteration {iteration}, cost {cost:.4e}");
-                self.logged = std::time::Instant::now();
-            }
-            None => {}
-        }
-    }
-}
-
-impl Drop for Steps {
-    fn drop(&mut self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
-}
-
 pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     let settings = sysid::identify::Settings {
         order: a.order as usize,
@@ -129,10 +85,14 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         settings,
         out: a.out.clone(),
     };
-    let mut steps = Steps::new(quiet, a.max_iterations);
+    // a high order takes a while: a bar on a terminal, a line every 5 s in a log
+    let mut bars = super::progress::Bars::new(quiet, 5);
     // every error names the data file or the flag already
-    let r = job::run(&j, &mut |i, c| steps.step(i, c))?;
-    drop(steps);
+    let r = job::run(&j, &mut |i, c| {
+        bars.phase("prediction-error fit: iteration", a.max_iterations, true);
+        bars.at(i as u64, &format!("prediction-error fit: iteration {i}, cost {c:.4e}"));
+    })?;
+    drop(bars);
     let id = &r.id;
     let sv: Vec<String> = id.subspace.singular_values.iter().take(2 * a.order as usize + 2).map(|v| format!("{v:.3e}")).collect();
     println!(

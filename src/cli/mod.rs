@@ -3,6 +3,7 @@
 pub mod args;
 mod fmus;
 mod identify;
+mod progress;
 mod sweep;
 
 use args::*;
@@ -22,7 +23,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Pareto(a) => sweep::pareto(&a, quiet),
         Command::Run(a) => run_fmu(a),
         Command::Simulate(a) => simulate(a),
-        Command::Bode(a) => bode(a),
+        Command::Bode(a) => bode(a, quiet),
         Command::Compare(a) => sweep::compare(a, quiet),
         Command::Road(a) => road(a),
         Command::Report(a) => {
@@ -45,7 +46,17 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Bench(a) => {
             let dir = fmus::fmu_dir_or_default(a.fmu_dir)?;
-            Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref())?)
+            // a bar per phase on a terminal (cleared before each block of results); in a log a
+            // line every 10 s
+            let mut bars = progress::Bars::new(quiet, 10);
+            let mut step = |phase: &'static str, done: usize, of: usize| {
+                bars.phase(phase, of as u64, true);
+                bars.at(done as u64, &format!("bench: {phase} {done}/{of}"));
+                if done == of {
+                    bars.done();
+                }
+            };
+            Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref(), &mut step)?)
         }
         Command::Worker => Ok(codesign::evaluate::isolated::serve(std::io::stdin().lock(), std::io::stdout().lock())?),
         Command::Catalogue { catalogue } => {
@@ -191,7 +202,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn bode(a: BodeArgs) -> anyhow::Result<()> {
+fn bode(a: BodeArgs, quiet: bool) -> anyhow::Result<()> {
     if a.system.plant_file.is_some() {
         anyhow::bail!("bode measures a plant FMU; build one from the plant file first: codesign fmu build --plant FILE");
     }
@@ -207,7 +218,13 @@ fn bode(a: BodeArgs) -> anyhow::Result<()> {
         solver: a.system.solver.map(Into::into),
     };
     let o = BodeOptions { fmu: fmu.clone(), map: a.system.map.clone(), f_lo: a.fmin, f_hi: a.fmax, points: a.points as usize, sim };
-    let (r, files) = jobs::bode::run(&o, &a.out)?;
+    // one simulation per channel, or per channel and frequency with --excitation sine
+    let mut bars = progress::Bars::new(quiet, 10);
+    let (r, files) = jobs::bode::run(&o, &a.out, &mut |run, runs| {
+        bars.phase("bode: simulation", runs as u64, true);
+        bars.at(run as u64, &format!("bode: simulation {run}/{runs}"));
+    })?;
+    drop(bars);
     for f in &files {
         println!("wrote {}", f.display());
     }

@@ -6,7 +6,6 @@ use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
 use codesign::optimise::ga::GaSettings;
 use codesign::optimise::sweep::{describe, SweepSettings};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use suspension_models::Catalogue;
 
@@ -45,66 +44,50 @@ fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
     Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga, catalogue })
 }
 
-/// Progress on stderr: on a terminal an indicatif bar over the caps (generation, best FV,
-/// designs/s, ETA); in a log plain lines, one per cap and one every 30 s in between; nothing
-/// with --quiet.
+/// Progress on stderr ([`super::progress::Bars`]): a bar over the caps (generation, best FV,
+/// designs/s, ETA), then over the exact front's combinations and NSGA-II's generations; in
+/// a log one line per cap, and in between one every 30 s; nothing with --quiet.
 fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
-    let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(caps as u64);
-        let style = indicatif::ProgressStyle::with_template("{bar:20.cyan/blue} {wide_msg} ETA {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-        b.set_style(style);
-        b
-    });
-    let (mut last, mut logged) = (String::new(), std::time::Instant::now());
-    let say = move |bar: &Option<indicatif::ProgressBar>, line: &str| match bar {
-        Some(b) => b.println(line),
-        None => eprintln!("{line}"),
-    };
-    move |e: Event| {
-        if quiet {
-            return;
+    let mut bars = super::progress::Bars::new(quiet, 30);
+    let (mut last, mut done) = (String::new(), 0u64);
+    move |e: Event| match e {
+        Event::Generation(p) => {
+            bars.phase("cap", caps as u64, false);
+            for (d, cause) in p.failed {
+                bars.say(&format!("failed: design with {} (all values in failed.csv): {cause}", compact(d)));
+            }
+            last = describe(p);
+            bars.at(done, &last);
         }
-        match e {
-            Event::Generation(p) => {
-                for (d, cause) in p.failed {
-                    say(&bar, &format!("failed: design with {} (all values in failed.csv): {cause}", compact(d)));
-                }
-                last = describe(p);
-                match &bar {
-                    Some(b) => b.set_message(last.clone()),
-                    None if logged.elapsed().as_secs() >= 30 => {
-                        eprintln!("{last}");
-                        logged = std::time::Instant::now();
-                    }
-                    None => {}
-                }
+        Event::CapDone => {
+            bars.say(&last);
+            bars.logged_now();
+            done += 1;
+            bars.at(done, &last);
+        }
+        Event::Combination { index, count, combination: c, fv } => {
+            bars.phase("exact", count as u64, false);
+            let line = format!(
+                "exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}",
+                index + 1,
+                c.classes[0],
+                c.classes[1],
+                c.loops[0] as u8,
+                c.loops[1] as u8
+            );
+            if (index + 1) % 10 == 0 || index + 1 == count {
+                bars.say(&line);
+                bars.logged_now();
             }
-            Event::CapDone => {
-                say(&bar, &last);
-                logged = std::time::Instant::now();
-                if let Some(b) = &bar {
-                    b.inc(1);
-                    if b.position() >= b.length().unwrap_or(0) {
-                        b.finish_and_clear();
-                    }
-                }
+            bars.at(index as u64 + 1, &line);
+        }
+        Event::Nsga2 { generation, generations, designs } => {
+            bars.phase("NSGA-II", generations as u64, false);
+            let line = format!("NSGA-II: generation {generation}/{generations}, {designs} designs evaluated");
+            if generation == generations {
+                bars.say(&line);
             }
-            Event::Combination { index, count, combination: c, fv } => {
-                let line = format!(
-                    "exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}",
-                    index + 1,
-                    c.classes[0],
-                    c.classes[1],
-                    c.loops[0] as u8,
-                    c.loops[1] as u8
-                );
-                match &bar {
-                    Some(b) => b.set_message(line),
-                    None if (index + 1) % 10 == 0 || index + 1 == count => eprintln!("{line}"),
-                    None => {}
-                }
-            }
+            bars.at(generation as u64, &line);
         }
     }
 }

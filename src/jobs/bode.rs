@@ -5,10 +5,11 @@ use crate::analysis::bode::{self, BodeOptions, BodeResult};
 use std::path::{Path, PathBuf};
 
 /// The response and the files written to `out`.
-pub fn run(o: &BodeOptions, out: &Path) -> Result<(BodeResult, Vec<PathBuf>), JobError> {
+/// `progress(run, runs)` after each simulation of the plant.
+pub fn run(o: &BodeOptions, out: &Path, progress: &mut dyn FnMut(usize, usize)) -> Result<(BodeResult, Vec<PathBuf>), JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
-    let r = bode::run(o)?;
+    let r = bode::run(o, progress)?;
     let name = o.fmu.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let title = format!("frequency response of {name} (step {} s)", o.sim.ts);
     let files = crate::report::bode::write(out, &title, &r.simulated, r.analytic.as_ref())?;

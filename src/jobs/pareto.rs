@@ -135,7 +135,18 @@ pub struct ParetoJob {
 pub enum Event<'a> {
     Generation(&'a Progress<'a>),
     CapDone,
-    Combination { index: usize, count: usize, combination: Combination, fv: f64 },
+    Combination {
+        index: usize,
+        count: usize,
+        combination: Combination,
+        fv: f64,
+    },
+    /// NSGA-II evaluated generation `generation` (0: the initial population) of `generations`
+    Nsga2 {
+        generation: usize,
+        generations: usize,
+        designs: usize,
+    },
 }
 
 /// The exact front and the GA sweep's distance to it at each cap.
@@ -198,7 +209,8 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     let nsga2 = match job.nsga2 {
         Some(generations) => {
             let ns = Nsga2Settings { generations, ..Default::default() };
-            let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev, &job.settings.catalogue)?;
+            let mut step = |generation: usize, designs: usize| on(Event::Nsga2 { generation, generations, designs });
+            let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev, &job.settings.catalogue, &mut step)?;
             files.extend(front::write_named(&job.out, "nsga2", &pts)?);
             fronts.push(("NSGA-II", pts.clone()));
             Some(pts)

@@ -126,14 +126,25 @@ pub fn exact(
 }
 
 /// `--nsga2`: the whole front from one bi-objective run (cost, FV).
-pub fn nsga2_front(s: &Nsga2Settings, seed: u64, ev: &mut Evaluator, cat: &Catalogue) -> Result<Vec<Point>, FrontError> {
+/// `progress(generation, designs evaluated so far)` after each generation (0: the initial one).
+pub fn nsga2_front(
+    s: &Nsga2Settings,
+    seed: u64,
+    ev: &mut Evaluator,
+    cat: &Catalogue,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<Point>, FrontError> {
     let genes = genes(cat);
     let mut failure = None;
+    let (mut generation, mut designs) = (0, 0);
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<nsga2::Eval> {
         let f = ev.fv(xs).unwrap_or_else(|e| {
             failure.get_or_insert(e);
             vec![UNSTABLE_FV; xs.len()]
         });
+        designs += xs.len();
+        progress(generation, designs);
+        generation += 1;
         // the cost of what the design really buys (its canonical form)
         xs.iter().zip(f).map(|(x, f)| nsga2::Eval { f: [cat.cost_percent(&canonical(&design_of(x))), f], violation: 0.0 }).collect()
     };
