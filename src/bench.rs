@@ -110,16 +110,20 @@ struct Single {
     calls_per_step: usize,
     samples: usize,
     replayed: Vec<String>,
+    /// the native path simulating the road's initial rest too
+    native_full: f64,
 }
 
 /// Every path's evaluation in interleaved rounds.
 fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progress) -> Result<Single, BenchError> {
     let designs = designs();
     let mut native = NativeLoop::default_system();
+    let mut full = NativeLoop::default_system();
+    full.skip_rest = false;
     let (mut c2, mut c3) = (FmuLoop::default_system(fmu_dir, 2)?, FmuLoop::default_system(fmu_dir, 3)?);
     let mut other = against.map(|d| FmuLoop::default_system(d, 2)).transpose()?;
     // warm-up: caches (ZOH, road) and page faults
-    for e in [&mut native as &mut dyn Evaluate, &mut c2, &mut c3] {
+    for e in [&mut native as &mut dyn Evaluate, &mut full, &mut c2, &mut c3] {
         e.evaluate(&designs[0])?;
     }
     if let Some(o) = other.as_mut() {
@@ -128,10 +132,11 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progr
     // the calls alone: as many empty gets as an evaluation makes calls
     let calls = c2.system().calls_per_step();
     let samples = c2.system().samples();
-    let (mut tn, mut t2, mut t3, mut to, mut tf) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut tn, mut t2, mut t3, mut to, mut tf, mut tw) = (vec![], vec![], vec![], vec![], vec![], vec![]);
     for r in 0..rounds {
         let d = &designs[r % designs.len()];
         time_us(&mut native, d, &mut tn)?;
+        time_us(&mut full, d, &mut tw)?;
         time_us(&mut c2, d, &mut t2)?;
         time_us(&mut c3, d, &mut t3)?;
         if let Some(o) = other.as_mut() {
@@ -148,6 +153,7 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progr
     let other = other.map(|_| median(&to));
     Ok(Single {
         native: median(&tn),
+        native_full: median(&tw),
         fmi2: median(&t2),
         fmi3: median(&t3),
         other,
@@ -200,6 +206,7 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Prog
         BURST - 1
     );
     println!("  native path      {:>10.1} us", s.native);
+    println!("  native, every sample {:>6.1} us   ({:.2} x native: the road's rest simulated too)", s.native_full, s.native_full / s.native);
     println!("  FMU path FMI 2.0 {:>10.1} us   ({:.2} x native)", s.fmi2, s.fmi2 / s.native);
     println!("  FMU path FMI 3.0 {:>10.1} us   ({:.2} x native)", s.fmi3, s.fmi3 / s.native);
     let calls = s.calls_per_step * s.samples;

@@ -29,6 +29,8 @@ pub struct NativeLoop {
     pub saturation: bool,
     /// output limit of actuator class 0..=n [Nm] (the catalogue's)
     limits: Vec<f64>,
+    /// false: every sample is simulated, the rest before the road too (for the benchmark)
+    pub skip_rest: bool,
 }
 
 /// Output limits of classes 0..=n.
@@ -129,6 +131,11 @@ fn wrap(i: usize, len: usize) -> usize {
 pub trait Law {
     fn effort(&mut self, z: f64, zddot: f64, x: &[f64]) -> (f64, f64);
     fn applied(&mut self, _f: (f64, f64)) {}
+    /// Is the effort exactly zero, its state unchanged, while z, zddot and x are zero? Then
+    /// a run may start where the road does.
+    fn rests_at_zero(&self) -> bool {
+        false
+    }
 }
 
 /// The architecture's PID loops (the controller FMU's law).
@@ -144,6 +151,11 @@ impl Law for PidLaw<'_> {
         let (f, next) = pid_sample(self.design, self.ts, &self.state, z, zddot);
         self.state = next;
         f
+    }
+
+    /// A zero error adds nothing to the integral and its difference is zero.
+    fn rests_at_zero(&self) -> bool {
+        true
     }
 }
 
@@ -176,6 +188,7 @@ impl NativeLoop {
             d_lag: 0,
             saturation: true,
             limits,
+            skip_rest: true,
         })
     }
 
@@ -207,6 +220,11 @@ impl NativeLoop {
         self.run_law(&mut law, (design.i_act_f, design.i_act_r), record)
     }
 
+    /// The first sample at which the plant's input is not zero (the road's, seen `d_lag` late).
+    fn first_input(&self) -> usize {
+        self.d.iter().position(|d| d.iter().any(|&v| v != 0.0)).map_or(self.samples, |k| (k + self.d_lag).min(self.samples))
+    }
+
     /// The road disturbance [Nm] at sample k, corners fr, fl, rr, rl.
     pub fn disturbance(&self, k: usize) -> [f64; 4] {
         self.d[k]
@@ -225,7 +243,11 @@ impl NativeLoop {
         let mut head = 0;
         let mut tr = Trace { ts: self.ts, ..Default::default() };
         let mut acc = Accum::default();
-        for k in 0..self.samples {
+        // from rest, with a law that rests at zero, every sample before the plant feels the
+        // road is exactly zero and adds exactly 0.0 to every sum: the metrics are bit for bit
+        // those of the whole run (the default road rests for its first 5 of 30 s)
+        let start = if self.skip_rest && !record && law.rests_at_zero() { self.first_input() } else { 0 };
+        for k in start..self.samples {
             // D u is added below once u is known (zero for the default plant)
             self.lti.c.apply(&x, &mut y, false);
             let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
