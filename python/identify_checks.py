@@ -88,12 +88,14 @@ def bode_rows(path):
 def round_trip(codesign, fmu_dir, tmp):
     exp = os.path.join(tmp, "exp.csv")
     run(codesign, "excite", "--plant", os.path.join(fmu_dir, "fmi2", "SuspensionPlant.fmu"), "--snr-db", 40, "--out", exp)
-    p = run(codesign, "identify", exp, "--order", 4, "--out", os.path.join(tmp, "id"))
+    # into target/out: the test command's SVG check reads figure4.svg back with the others
+    id_dir = os.path.join(ROOT, "target", "out", "identify")
+    p = run(codesign, "identify", exp, "--order", 4, "--out", id_dir)
     out = p.stdout
     print(out.strip())
     check("identify's output in a log has no carriage return (no progress bar off a terminal)", "\r" not in out + p.stderr)
-    plant_json = os.path.join(tmp, "id", "plant.json")
-    check("identify wrote the plant file, its report and Figure 4", all(os.path.exists(os.path.join(tmp, "id", f)) for f in ["plant.json", "identify.md", "frf.csv", "figure4.svg"]))
+    plant_json = os.path.join(id_dir, "plant.json")
+    check("identify wrote the plant file, its report and Figure 4", all(os.path.exists(os.path.join(id_dir, f)) for f in ["plant.json", "identify.md", "frf.csv", "figure4.svg"]))
     run(codesign, "fmu", "build", "--plant", plant_json, "--out", os.path.join(tmp, "idfmu"), "--lib-dir", os.path.join(ROOT, "target", "release"))
     id_fmu = os.path.join(tmp, "idfmu", "fmi2", "SuspensionPlant.fmu")
     run(codesign, "bode", "--plant", id_fmu, "--fmin", 1, "--fmax", 100, "--points", 60, "--out", os.path.join(tmp, "bode"))

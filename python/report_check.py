@@ -163,11 +163,13 @@ def check_report(html, shot):
 
 def check_log(codesign):
     with tempfile.TemporaryDirectory() as tmp:
-        p = subprocess.run([codesign, "pareto", "--caps", "3", "--population", "30", "--max-generations", "5", "--no-verify", "--out", tmp],
-                           capture_output=True, text=True, timeout=300)
+        p = subprocess.run([codesign, "pareto", "--caps", "3", "--population", "30", "--max-generations", "5", "--no-verify",
+                            "--nsga2", "--nsga2-generations", "3", "--out", tmp], capture_output=True, text=True, timeout=300)
     log = p.stdout + p.stderr
     lines = [l for l in p.stderr.splitlines() if l.startswith("cap ")]
     check("a sweep's log has no carriage returns, one progress line per cap", p.returncode == 0 and "\r" not in log and len(lines) == 3, f"{len(lines)} cap lines")
+    ns = [l for l in p.stderr.splitlines() if l.startswith("NSGA-II: generation")]
+    check("--nsga2 in a log: its closing progress line, no carriage return", ns == [l for l in ns if "3/3" in l] and len(ns) == 1, " | ".join(ns))
 
 
 def main():
