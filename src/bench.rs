@@ -86,7 +86,7 @@ pub(crate) fn median(v: &[f64]) -> f64 {
 const BURST: usize = 3;
 
 /// Alternated batches per thread count.
-const POOL_ROUNDS: usize = 5;
+const POOL_ROUNDS: usize = 9;
 
 fn time_us(e: &mut dyn Evaluate, d: &Design, into: &mut Vec<f64>) -> Result<(), EvalError> {
     for i in 0..BURST {
@@ -164,23 +164,30 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progr
     })
 }
 
-/// Evaluations per second of a pool with 1 and with 2 threads, FMI 2.0. Both pools stay
-/// alive and their batches alternate: a slow spell of this shared machine hits both thread
-/// counts rather than one.
-fn pools(fmu_dir: &Path, rounds: usize, progress: Progress) -> Result<([f64; 2], usize), BenchError> {
+/// A pool's throughput with 1 and with 2 threads on one path.
+struct PoolRate {
+    /// evaluations per second, median over the rounds
+    per_s: [f64; 2],
+    /// 2 threads / 1 thread per round (adjacent batches): median, lowest, highest
+    ratio: [f64; 3],
+    batch: usize,
+}
+
+/// Both pools stay alive and their batches alternate: a slow spell of this shared machine
+/// hits both thread counts rather than one. A batch takes about a quarter of a second (a
+/// shorter one made the ratio swing with every hiccup of the machine).
+fn pools(factory: Factory, batch_len: usize, phase: &'static str, progress: Progress) -> Result<PoolRate, BenchError> {
     let designs = designs();
-    let batch: Vec<Design> = (0..2 * rounds.max(4)).map(|i| designs[i % designs.len()]).collect();
+    let batch: Vec<Design> = (0..batch_len).map(|i| designs[i % designs.len()]).collect();
     let mut pools = vec![];
     for threads in [1, 2] {
-        let dir = fmu_dir.to_path_buf();
-        let factory: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, 2)?) as Box<dyn Evaluate>));
-        let pool = Pool::new(threads, factory)?;
-        pool.map(&batch[..threads]); // warm-up: each worker's road recording
+        let pool = Pool::new(threads, factory.clone())?;
+        pool.map(&batch[..threads]); // warm-up: each worker's caches (road recording, ZOH)
         pools.push(pool);
     }
     let mut per_s = [vec![], vec![]];
     for round in 0..POOL_ROUNDS {
-        progress("pool batch pair", round, POOL_ROUNDS);
+        progress(phase, round, POOL_ROUNDS);
         for (pool, out) in pools.iter().zip(per_s.iter_mut()) {
             let t = Instant::now();
             for r in pool.map(&batch) {
@@ -189,9 +196,10 @@ fn pools(fmu_dir: &Path, rounds: usize, progress: Progress) -> Result<([f64; 2],
             out.push(batch.len() as f64 / t.elapsed().as_secs_f64());
         }
     }
-    progress("pool batch pair", POOL_ROUNDS, POOL_ROUNDS);
-    let [a, b] = per_s;
-    Ok(([median(&a), median(&b)], batch.len()))
+    progress(phase, POOL_ROUNDS, POOL_ROUNDS);
+    let ratios: Vec<f64> = per_s[1].iter().zip(&per_s[0]).map(|(b, a)| b / a).collect();
+    let (lo, hi) = ratios.iter().fold((f64::INFINITY, 0.0f64), |(l, h), r| (l.min(*r), h.max(*r)));
+    Ok(PoolRate { per_s: [median(&per_s[0]), median(&per_s[1])], ratio: [median(&ratios), lo, hi], batch: batch.len() })
 }
 
 /// What the bench reports as it goes: (phase, done, of).
@@ -221,17 +229,30 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Prog
     if let (Some(dir), Some(o)) = (against, s.other) {
         println!("  FMU path FMI 2.0 of {} {o:>10.1} us   ({:.2} x {})", dir.display(), o / s.fmi2, fmu_dir.display());
     }
-    let (rate, batch) = pools(fmu_dir, rounds, progress)?;
-    for (threads, r) in [1, 2].iter().zip(&rate) {
-        println!("  pool, {threads} thread(s), FMI 2.0: {r:>8.1} evaluations/s (median of {POOL_ROUNDS} alternated batches of {batch})");
+    let native: Factory = Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>));
+    let dir = fmu_dir.to_path_buf();
+    let fmu: Factory = Arc::new(move |_| Ok(Box::new(FmuLoop::default_system(&dir, 2)?) as Box<dyn Evaluate>));
+    // batches of about a quarter of a second on one thread
+    let per_batch = |us: f64| ((0.25e6 / us).round() as usize).clamp(8, 2000) & !1;
+    let rates = [
+        ("native path", pools(native, per_batch(s.native), "pool batch pair, native", progress)?),
+        ("FMU path FMI 2.0", pools(fmu, per_batch(s.fmi2), "pool batch pair, FMU path", progress)?),
+    ];
+    for (path, r) in &rates {
+        println!(
+            "  pool, {path}: 1 thread {:.1}/s, 2 threads {:.1}/s: 2/1 = {:.2} (rounds {:.2}-{:.2}; {POOL_ROUNDS} alternated batches of {})",
+            r.per_s[0], r.per_s[1], r.ratio[0], r.ratio[1], r.ratio[2], r.batch
+        );
     }
     println!(
-        "bench: native_us={:.1} fmi2_us={:.1} fmi3_us={:.1} fmi2_over_native={:.2} speedup_2_threads={:.2}",
+        "bench: native_us={:.1} fmi2_us={:.1} fmi3_us={:.1} fmi2_over_native={:.2} fmi3_over_fmi2={:.2} pool_native_2_over_1={:.2} pool_fmu_2_over_1={:.2}",
         s.native,
         s.fmi2,
         s.fmi3,
         s.fmi2 / s.native,
-        rate[1] / rate[0]
+        s.fmi3 / s.fmi2,
+        rates[0].1.ratio[0],
+        rates[1].1.ratio[0]
     );
     Ok(())
 }
