@@ -18,18 +18,16 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 from scipy.linalg import expm
 
+from checks import check, finish
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 MODELS = ["SuspensionPlant", "SuspensionController", "RoadDisturbance"]
 OUTPUTS = ["z", "zdot", "zddot", "theta"]
 U_STEP = {"u_fr": 1.0, "u_fl": 0.0, "u_rr": -0.5, "u_rl": 0.25}
 
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(ok)
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
 
 
 def plant_matrices():
@@ -73,10 +71,7 @@ def main():
         err = max_rel_err(me, analytic(me["time"]))
         check(f"FMI {v} ME step response vs analytic (CVode)", err < 1e-6, f"max relative error {err:.2e}")
 
-    passed = sum(results)
-    failed = len(results) - passed
-    print(f"{passed} passed, {failed} failed")
-    return 1 if failed else 0
+    finish()
 
 
 if __name__ == "__main__":

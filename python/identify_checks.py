@@ -30,15 +30,13 @@ import tempfile
 import numpy as np
 from scipy.linalg import expm
 
+from checks import check, finish
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 TS = 1e-3
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}", flush=True)
 
 
 def run(*args, ok=True):
@@ -246,9 +244,7 @@ def main():
         nfoursid_report(exp)
         cubic_spring(codesign, pyfmu, tmp)
         bad_files(codesign, exp, tmp)
-    passed = sum(results)
-    print(f"{passed} passed, {len(results) - passed} failed")
-    sys.exit(0 if passed == len(results) else 1)
+    finish()
 
 
 if __name__ == "__main__":

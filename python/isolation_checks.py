@@ -17,16 +17,14 @@ import subprocess
 import sys
 import tempfile
 
+from checks import check, finish
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 SMALL = ["--caps", "2", "--population", "16", "--elite", "1", "--stall", "1", "--max-generations", "2", "--threads", "2", "--seed", "1"]
 
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
 
 
 def system_file(tmp, fmu_dir, plant, mode):
@@ -69,9 +67,7 @@ def main():
             check(f"{name}: the 0 % cap is the passive rig, FV from a real run", first.get("cost_percent") == "0.0" and 1e3 < fv < 1e6, f"FV {fv}")
         p = sweep(codesign, os.path.join(tmp, "inproc"), ["--plant", plant, "--no-isolate"])
         check("without isolation the same sweep dies of the FMU's segfault", p.returncode == -11, f"exit {p.returncode}")
-    passed = sum(results)
-    print(f"{passed} passed, {len(results) - passed} failed")
-    sys.exit(0 if passed == len(results) else 1)
+    finish()
 
 
 if __name__ == "__main__":

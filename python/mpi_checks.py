@@ -23,16 +23,14 @@ import sys
 import tempfile
 import time
 
+from checks import check, finish
+
 MPIRUN = ["mpirun", "--oversubscribe", "-n", "3"]
 if os.geteuid() == 0:
     MPIRUN.insert(1, "--allow-run-as-root")
 
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}", flush=True)
 
 
 def run(cmd, timeout=900):
@@ -141,9 +139,7 @@ def main():
         determinism(codesign, fmu_dir, tmp)
         faults(codesign, fmu_dir, tmp)
         misuse(codesign)
-    failed = results.count(False)
-    print(f"{len(results) - failed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
+    finish()
 
 
 if __name__ == "__main__":

@@ -33,6 +33,8 @@ import zipfile
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 
+from checks import check, finish
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 FIXTURES = os.path.join(ROOT, "..", "shared", "fixtures", "reference-fmus")
@@ -52,12 +54,8 @@ CASES = {
     "Roberts": (1e-5, 40.0, 0.5),
 }
 
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
 
 
 def run(codesign, args):
@@ -294,9 +292,7 @@ def main():
     bounces(codesign, fixtures)
     stop_time(codesign, fixtures)
     structural(codesign, fixtures)
-    passed = sum(results)
-    print(f"{passed} passed, {len(results) - passed} failed")
-    sys.exit(0 if passed == len(results) else 1)
+    finish()
 
 
 if __name__ == "__main__":

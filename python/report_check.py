@@ -22,12 +22,10 @@ import sys
 import tempfile
 import zlib
 
-results = []
+from checks import check, finish
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}", flush=True)
+
 
 
 def is_round(values, log=False):
@@ -177,9 +175,7 @@ def main():
     check_svgs(dirs)
     check_report(html, shot)
     check_log(codesign)
-    failed = results.count(False)
-    print(f"{len(results) - failed} passed, {failed} failed")
-    sys.exit(1 if failed else 0)
+    finish()
 
 
 if __name__ == "__main__":

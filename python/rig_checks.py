@@ -24,6 +24,8 @@ import sys
 import tempfile
 import tomllib
 
+from checks import check, finish
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 def small(caps=2, population=6, generations=2, seed=1):
@@ -32,12 +34,8 @@ def small(caps=2, population=6, generations=2, seed=1):
     return g + ["--threads", "2", "--seed", str(seed), "--quiet"]
 CATALOGUE = os.path.join(ROOT, "examples", "catalogue_two_class.toml")
 
-results = []
 
 
-def check(name, ok, detail=""):
-    results.append(bool(ok))
-    print(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + detail if detail else ''}")
 
 
 def run(codesign, args):
@@ -140,9 +138,7 @@ def main():
         plant_file_sweep(codesign, tmp)
         catalogue_sweep(codesign, tmp)
         validate(codesign, plant, tmp)
-    passed = sum(results)
-    print(f"{passed} passed, {len(results) - passed} failed")
-    sys.exit(0 if passed == len(results) else 1)
+    finish()
 
 
 if __name__ == "__main__":

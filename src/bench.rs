@@ -214,7 +214,11 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Prog
         BURST - 1
     );
     println!("  native path      {:>10.1} us", s.native);
-    println!("  native, every sample {:>6.1} us   ({:.2} x native: the road's rest simulated too)", s.native_full, s.native_full / s.native);
+    println!(
+        "  native, every sample {:>6.1} us   ({:.2} x native: the road's rest simulated too)",
+        s.native_full,
+        s.native_full / s.native
+    );
     println!("  FMU path FMI 2.0 {:>10.1} us   ({:.2} x native)", s.fmi2, s.fmi2 / s.native);
     println!("  FMU path FMI 3.0 {:>10.1} us   ({:.2} x native)", s.fmi3, s.fmi3 / s.native);
     let calls = s.calls_per_step * s.samples;

@@ -5,10 +5,10 @@
 //! communication points: sample k of an output is the plant's state after the inputs of
 //! samples 0..k-1, which is what a zero-order-hold rig measures.
 
-use super::frf::check_causality;
+use super::frf::{check_causality, one_fmu};
 use super::AnalysisError;
 use fmi_master::observer::{Held, Recorder};
-use fmi_master::{BuildError, Causality, Signal, System};
+use fmi_master::{BuildError, Causality, Signal};
 use std::path::PathBuf;
 
 /// The plant FMU and how to drive it.
@@ -36,16 +36,7 @@ pub struct Recorded {
 /// Plays `signals` (one per input, all of one length) through the FMU.
 pub fn record(e: &Experiment, signals: &[Vec<f64>]) -> Result<Recorded, AnalysisError> {
     let samples = signals.first().map_or(0, Vec::len);
-    let o = fmi_master::run::RunOptions {
-        stop: Some(samples as f64 * e.ts),
-        step: Some(e.ts),
-        start: e.starts.clone(),
-        interface: e.interface,
-        solver: e.solver,
-        ..fmi_master::run::RunOptions::new(&e.fmu)
-    };
-    let (spec, _) = fmi_master::run::single_fmu_spec(&o)?;
-    let mut sys = System::from_spec(&spec)?;
+    let mut sys = one_fmu(&e.fmu, samples, e.ts, &e.starts, e.interface, e.solver)?;
     check_causality(&sys, &e.fmu, &e.inputs, Causality::Input)?;
     check_causality(&sys, &e.fmu, &e.outputs, Causality::Output)?;
     let unit = |n: &String| sys.variable(n).map(|(_, v)| v.unit.clone().unwrap_or_default());

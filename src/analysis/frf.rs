@@ -207,6 +207,27 @@ fn check_units<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a Str
     Ok(())
 }
 
+/// `fmu` alone as a system, stepped `samples` times by `ts` from its start values.
+pub(super) fn one_fmu(
+    fmu: &Path,
+    samples: usize,
+    ts: f64,
+    starts: &[(String, String)],
+    interface: Option<fmi_master::system::Interface>,
+    solver: Option<fmi_master::system::Solver>,
+) -> Result<System, AnalysisError> {
+    let o = fmi_master::run::RunOptions {
+        stop: Some(samples as f64 * ts),
+        step: Some(ts),
+        start: starts.to_vec(),
+        interface,
+        solver,
+        ..fmi_master::run::RunOptions::new(fmu)
+    };
+    let (spec, _) = fmi_master::run::single_fmu_spec(&o)?;
+    Ok(System::from_spec(&spec)?)
+}
+
 /// Checks that `names` are variables of causality `want` in the one-FMU system.
 pub(super) fn check_causality(sys: &System, fmu: &Path, names: &[String], want: Causality) -> Result<(), AnalysisError> {
     for n in names {
@@ -241,16 +262,7 @@ pub fn simulate_with(
     let period = period_of(f_hz, s)?;
     let settle = (s.settle / s.ts).ceil() as usize;
     let samples = settle + 2 * period;
-    let o = fmi_master::run::RunOptions {
-        stop: Some(samples as f64 * s.ts),
-        step: Some(s.ts),
-        start: s.starts.clone(),
-        interface: s.interface,
-        solver: s.solver,
-        ..fmi_master::run::RunOptions::new(fmu)
-    };
-    let (spec, _) = fmi_master::run::single_fmu_spec(&o)?;
-    let mut sys = System::from_spec(&spec)?;
+    let mut sys = one_fmu(fmu, samples, s.ts, &s.starts, s.interface, s.solver)?;
     check_causality(&sys, fmu, inputs, Causality::Input)?;
     check_causality(&sys, fmu, outputs, Causality::Output)?;
     check_units(&sys, fmu, inputs.iter().chain(outputs))?;

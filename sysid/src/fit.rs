@@ -106,48 +106,20 @@ fn residuals(pb: &Problem, lay: &Layout, d: &Discrete, jac: bool) -> Option<(DVe
 pub fn refine(pb: &Problem, start: &Discrete, max_iterations: usize, progress: &mut dyn FnMut(usize, f64)) -> Result<Refined, IdError> {
     let lay = Layout { n: start.n(), m: start.m(), p: start.p(), feedthrough: pb.feedthrough };
     let numerical = |why: &str| IdError::Numerical { step: "the prediction-error fit", why: why.into() };
-    let mut theta = lay.pack(start);
-    let mut model = start.clone();
-    let (r0, _) = residuals(pb, &lay, &model, false).ok_or_else(|| numerical("the start model has a pole on an excited line"))?;
+    let (r0, _) = residuals(pb, &lay, start, false).ok_or_else(|| numerical("the start model has a pole on an excited line"))?;
     let cost_start = r0.norm_squared();
-    let mut cost = cost_start;
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    while iterations < max_iterations {
-        iterations += 1;
-        let (r, j) = residuals(pb, &lay, &model, true).ok_or_else(|| numerical("a pole on an excited line"))?;
+    let mut normal = |_: &DVector<f64>, model: &Discrete| {
+        let (r, j) = residuals(pb, &lay, model, true)?;
         let j = j.expect("asked for");
-        let g = j.tr_mul(&r);
-        let h = j.tr_mul(&j);
-        let mut improved = false;
-        while lambda < 1e10 {
-            let mut damped = h.clone();
-            for k in 0..damped.nrows() {
-                damped[(k, k)] += lambda * h[(k, k)].max(1e-12 * h.max());
-            }
-            let Some(step) = damped.cholesky().map(|ch| ch.solve(&-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let trial = lay.unpack(&(&theta + &step), start.ts);
-            let trial_cost =
-                if trial.spectral_radius() < 1.0 { residuals(pb, &lay, &trial, false).map(|(r, _)| r.norm_squared()) } else { None };
-            match trial_cost {
-                Some(c) if c < cost => {
-                    let gain = (cost - c) / cost;
-                    (theta, model, cost) = (&theta + &step, trial, c);
-                    lambda = (lambda / 10.0).max(1e-12);
-                    improved = gain > 1e-8;
-                    break;
-                }
-                _ => lambda *= 10.0,
-            }
-        }
-        progress(iterations, cost);
-        if !improved {
-            break;
-        }
-    }
+        Some((j.tr_mul(&j), j.tr_mul(&r)))
+    };
+    let mut trial = |theta: &DVector<f64>| {
+        let model = lay.unpack(theta, start.ts);
+        let cost = if model.spectral_radius() < 1.0 { residuals(pb, &lay, &model, false).map(|(r, _)| r.norm_squared()) } else { None };
+        cost.map(|c| (c, model))
+    };
+    let end = crate::lm::minimise(lay.pack(start), cost_start, start.clone(), max_iterations, &mut normal, &mut trial, progress);
+    let (model, cost, iterations) = (end.at, end.cost, end.iterations);
     // each line's complex residual has the noise variance of the weights in its two parts
     // together: one degree of freedom per line and output, less the parameters (a pair per
     // line's real equations), less the n^2 that only change the state basis

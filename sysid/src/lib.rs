@@ -22,6 +22,7 @@ pub mod d2c;
 pub mod data;
 pub mod fit;
 pub mod identify;
+pub mod lm;
 pub mod model;
 pub mod multisine;
 pub mod pem;

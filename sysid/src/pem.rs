@@ -243,7 +243,7 @@ pub fn refine(
 ) -> Result<Predictor, IdError> {
     let dims = Dims { n: start.n(), m: start.m(), p: start.p(), d: feedthrough };
     let k0 = DMatrix::<f64>::zeros(dims.n, dims.p);
-    let mut x = Params::of(start, &k0);
+    let x = Params::of(start, &k0);
     let residual = start.simulate(inputs);
     let w: Vec<f64> = (0..dims.p)
         .map(|i| {
@@ -252,46 +252,27 @@ pub fn refine(
         })
         .collect();
     let data = Data { u: inputs, y: outputs, span: span.clone(), w };
-    let (mut cost, mut sse) = predict(&x, dims, &data, None);
-    let cost_start = cost;
-    let mut theta = x.vector(dims);
-    let (mut lambda, mut iterations) = (1e-3, 0);
-    while iterations < max_iterations {
-        iterations += 1;
+    let (cost_start, sse) = predict(&x, dims, &data, None);
+    let theta = x.vector(dims);
+    let d_fixed = x.d.clone();
+    let mut normal = |_: &DVector<f64>, at: &(Params, Vec<f64>)| {
         let np = dims.len();
         let (mut h, mut g) = (DMatrix::<f64>::zeros(np, np), DVector::<f64>::zeros(np));
-        predict(&x, dims, &data, Some((&mut h, &mut g)));
+        predict(&at.0, dims, &data, Some((&mut h, &mut g)));
         h.fill_lower_triangle_with_upper_triangle();
-        let mut improved = false;
-        while lambda < 1e10 {
-            let mut damped = h.clone();
-            for q in 0..np {
-                damped[(q, q)] += lambda * h[(q, q)].max(1e-12 * h.max());
-            }
-            // r = w e and J = w de/dtheta: the Gauss-Newton step solves (J^T J) s = -J^T r
-            let Some(step) = damped.cholesky().map(|c| c.solve(&-&g)) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let cand = Params::from_vector(&(&theta + &step), dims, &x.d);
-            let (model, k) = cand.model(dims, start.ts);
-            let trial = if stable(&model, &k) { Some(predict(&cand, dims, &data, None)) } else { None };
-            match trial {
-                Some((c, s)) if c < cost => {
-                    let gain = (cost - c) / cost;
-                    (theta, x, cost, sse) = (&theta + &step, cand, c, s);
-                    lambda = (lambda / 10.0).max(1e-12);
-                    improved = gain > 1e-8;
-                    break;
-                }
-                _ => lambda *= 10.0,
-            }
+        Some((h, g))
+    };
+    let mut trial = |theta: &DVector<f64>| {
+        let cand = Params::from_vector(theta, dims, &d_fixed);
+        let (model, k) = cand.model(dims, start.ts);
+        if !stable(&model, &k) {
+            return None;
         }
-        progress(iterations, cost);
-        if !improved {
-            break;
-        }
-    }
+        let (c, s) = predict(&cand, dims, &data, None);
+        Some((c, (cand, s)))
+    };
+    let end = crate::lm::minimise(theta, cost_start, (x, sse), max_iterations, &mut normal, &mut trial, progress);
+    let (cost, iterations, (x, sse)) = (end.cost, end.iterations, end.at);
     let (model, k) = x.model(dims, start.ts);
     let rms_error = sse.iter().map(|s| (s / span.len().max(1) as f64).sqrt()).collect();
     Ok(Predictor { model, k, iterations, cost_start, cost, rms_error })
