@@ -79,7 +79,8 @@ def check_svgs(dirs):
     for f in files:
         s = open(f).read()
         ys, xs = ticks(s)
-        log = "bode" in os.path.basename(f)
+        # a frequency axis is logarithmic: its ticks are powers of ten
+        log = "f [Hz]" in s
         names = re.findall(r"<text[^>]*>\s*([^<]*\[[^<\]]+\][^<]*?)\s*</text>", s)
         ok = ys and all(is_round(sorted(y)) for y in ys) and is_round(sorted(xs), log) and len(names) >= 2
         if not ok:
