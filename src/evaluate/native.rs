@@ -31,6 +31,8 @@ pub struct NativeLoop {
     limits: Vec<f64>,
     /// false: every sample is simulated, the rest before the road too (for the benchmark)
     pub skip_rest: bool,
+    /// the first sample with a disturbance that is not zero (`samples` if none)
+    road_from: usize,
 }
 
 /// Output limits of classes 0..=n.
@@ -171,7 +173,8 @@ impl NativeLoop {
         }
         let samples = road.window_samples();
         let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
-        let d = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
+        let d: Vec<[f64; 4]> = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
+        let road_from = d.iter().position(|d| d.iter().any(|&v| v != 0.0)).unwrap_or(samples);
         let limits = limits(Catalogue::paper());
         Ok(NativeLoop {
             n: nr,
@@ -189,6 +192,7 @@ impl NativeLoop {
             saturation: true,
             limits,
             skip_rest: true,
+            road_from,
         })
     }
 
@@ -222,7 +226,7 @@ impl NativeLoop {
 
     /// The first sample at which the plant's input is not zero (the road's, seen `d_lag` late).
     fn first_input(&self) -> usize {
-        self.d.iter().position(|d| d.iter().any(|&v| v != 0.0)).map_or(self.samples, |k| (k + self.d_lag).min(self.samples))
+        (self.road_from + self.d_lag).min(self.samples)
     }
 
     /// The road disturbance [Nm] at sample k, corners fr, fl, rr, rl.

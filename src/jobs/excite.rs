@@ -41,8 +41,7 @@ pub fn run(job: &ExciteJob) -> Result<Excited, JobError> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(job.multisine.seed);
         rng.set_stream(1);
         for ((name, unit), y) in exp.outputs.iter().zip(&rec.output_units).zip(rec.outputs.iter_mut()) {
-            let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-            let rms = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
+            let rms = sysid::data::rms_about_mean(y);
             let sd = snr.map_or(0.0, |db| sysid::data::add_noise(y, db, &mut rng));
             outputs.push((name.clone(), rms, sd));
             names.push((name.clone(), unit.clone()));

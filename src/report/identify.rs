@@ -18,13 +18,9 @@ fn channel_name(c: Channel, inputs: &[String]) -> String {
     }
 }
 
-/// The model's response on a line's channel.
-fn model_at(id: &Identified, line: &FrfLine, i: usize) -> C64 {
-    let g = id.model.frf(line.f_hz).expect("a stable model has no pole on the unit circle");
-    match line.channel {
-        Channel::One(j) => g[(i, j)],
-        Channel::All => g.row(i).iter().sum(),
-    }
+/// `deg` moved by whole turns onto the branch nearest `reference`.
+fn on_branch(deg: f64, reference: f64) -> f64 {
+    deg + 360.0 * ((reference - deg) / 360.0).round()
 }
 
 fn write_all(out: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, ReportError> {
@@ -60,12 +56,13 @@ pub fn write(
 fn table(inputs: &[String], outputs: &[String], id: &Identified) -> String {
     let mut s = String::from("\"f_hz\",\"input\",\"output\",\"measured_db\",\"measured_deg\",\"sigma_db\",\"model_db\",\"model_deg\"\n");
     for line in &id.frf {
+        let model = id.model.frf(line.f_hz).expect("a stable model has no pole on the unit circle");
         for (i, o) in outputs.iter().enumerate() {
-            let (g, m) = (line.g[i], model_at(id, line, i));
+            let (g, m) = (line.g[i], line.channel.response(&model, i));
             // the measurement's standard deviation as a dB offset from its gain
             let sigma_db = db(C64::new(g.norm() + line.sigma[i], 0.0)) - db(g);
             let (gd, md) = (g.arg().to_degrees(), m.arg().to_degrees());
-            let md = md + 360.0 * ((gd - md) / 360.0).round();
+            let md = on_branch(md, gd);
             writeln!(
                 s,
                 "{:?},{},{o},{:?},{:?},{:?},{:?},{:?}",
@@ -200,24 +197,15 @@ fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -
     });
     channels.dedup();
     let model: Vec<nalgebra::DMatrix<C64>> = dense.iter().map(|&f| id.model.frf(f).expect("stable")).collect();
-    let noise = sysid::identify::noise_weights(sp);
     let mut panels = vec![];
     for (i, o) in outputs.iter().enumerate() {
         let unit = data.unit(o);
-        let per = |ch: Channel| -> Vec<C64> {
-            model
-                .iter()
-                .map(|g| match ch {
-                    Channel::One(j) => g[(i, j)],
-                    Channel::All => g.row(i).iter().sum(),
-                })
-                .collect()
-        };
+        let per = |ch: Channel| -> Vec<C64> { model.iter().map(|g| ch.response(g, i)).collect() };
         let (mut gain, mut phase) = (vec![], vec![]);
         for (c, &ch) in channels.iter().enumerate() {
             let name = channel_name(ch, inputs);
             // lines whose response is not three times their noise show mostly the noise
-            let lines: Vec<&FrfLine> = id.frf.iter().filter(|l| l.channel == ch && l.above_noise(i, &noise[l.line], 3.0)).collect();
+            let lines: Vec<&FrfLine> = id.frf.iter().filter(|l| l.channel == ch && l.above_noise(i, &id.weights[l.line], 3.0)).collect();
             let m = per(ch);
             let model_deg = unwrapped_deg(&m);
             // a measured phase is drawn on the model's branch at its frequency: unwrapping
@@ -225,13 +213,7 @@ fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -
             let branch = |f: f64| model_deg[dense.partition_point(|x| *x < f).min(dense.len() - 1)];
             let f: Vec<f64> = lines.iter().map(|l| l.f_hz).collect();
             let g: Vec<f64> = lines.iter().map(|l| db(l.g[i])).collect();
-            let ph: Vec<f64> = lines
-                .iter()
-                .map(|l| {
-                    let (d, b) = (l.g[i].arg().to_degrees(), branch(l.f_hz));
-                    d + 360.0 * ((b - d) / 360.0).round()
-                })
-                .collect();
+            let ph: Vec<f64> = lines.iter().map(|l| on_branch(l.g[i].arg().to_degrees(), branch(l.f_hz))).collect();
             let dots = plot::Mark::Dots { shape: plot::Shape::Circle, hollow: true };
             gain.push(plot::Layer::series(&format!("{name} measured"), c, &f, &g, dots));
             phase.push(plot::Layer::series(&format!("{name} measured"), c, &f, &ph, dots));

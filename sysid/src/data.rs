@@ -79,7 +79,10 @@ impl Data {
             .position(|n| n.eq_ignore_ascii_case("time") || n == "t")
             .ok_or_else(|| DataError::NoTime { path: p(), columns: names.join(", ") })?;
         let mut cols = vec![Vec::new(); names.len()];
+        // each sample's line in the file, for the messages that follow
+        let mut at = vec![];
         for (i, line) in lines {
+            at.push(i + 1);
             let fields: Vec<&str> = line.split(',').collect();
             if fields.len() != names.len() {
                 return Err(DataError::RowLength { path: p(), line: i + 1, got: fields.len(), want: names.len() });
@@ -104,14 +107,11 @@ impl Data {
         let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
         steps.sort_by(f64::total_cmp);
         let ts = steps[steps.len() / 2];
-        // the header's line is the first; data lines follow it, blank and comment lines aside
-        let data_lines: Vec<usize> =
-            text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#')).skip(1).map(|(i, _)| i + 1).collect();
         for k in 1..t.len() {
             let step = t[k] - t[k - 1];
             // times printed with a few digits are off by their rounding, not by a sample
             if ts.is_nan() || ts <= 0.0 || (step - ts).abs() > 0.01 * ts {
-                return Err(DataError::NonUniform { path: p(), line: data_lines[k], step: short(step), ts: short(ts) });
+                return Err(DataError::NonUniform { path: p(), line: at[k], step: short(step), ts: short(ts) });
             }
         }
         // on a grid found uniform, the end points give the sample time to full precision
@@ -150,15 +150,24 @@ impl Data {
 /// Adds white Gaussian noise `snr_db` below `y`'s rms about its mean: the measurement noise
 /// of a simulated experiment. Returns the noise's standard deviation.
 pub fn add_noise(y: &mut [f64], snr_db: f64, rng: &mut impl rand::Rng) -> f64 {
-    let mean = y.iter().sum::<f64>() / y.len().max(1) as f64;
-    let rms = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len().max(1) as f64).sqrt();
-    let sd = rms * 10f64.powf(-snr_db / 20.0);
+    let sd = rms_about_mean(y) * 10f64.powf(-snr_db / 20.0);
     for v in y.iter_mut() {
-        // Box-Muller: two uniforms, one normal
-        let (u1, u2): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
-        *v += sd * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos();
+        *v += sd * gaussian(rng);
     }
     sd
+}
+
+/// The rms of `y` about its mean (0 for no samples).
+pub fn rms_about_mean(y: &[f64]) -> f64 {
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt()
+}
+
+/// A standard normal draw (Box-Muller: two uniforms, one normal).
+pub fn gaussian(rng: &mut impl rand::Rng) -> f64 {
+    let (u1, u2): (f64, f64) = (rng.gen_range(f64::EPSILON..1.0), rng.gen());
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// CSV text of `columns` with a `time [s]` column first: the format [`Data::read`] reads.

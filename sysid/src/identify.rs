@@ -3,9 +3,9 @@
 
 use crate::fit::{refine, Refined};
 use crate::pem::Predictor;
-use crate::periodic::{detect_period, spectra, Channel, FrfLine, Spectra};
+use crate::periodic::{detect_period, spectra, FrfLine, Spectra};
 use crate::subspace::{estimate, Estimate, Problem};
-use crate::{Continuous, IdError, C64};
+use crate::{Continuous, IdError};
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 
@@ -94,7 +94,9 @@ pub struct Identified {
     pub fit_validation: Option<Vec<f64>>,
     /// per output: the model against the non-parametric FRF in the band
     pub frf_error: Vec<FrfError>,
-    pub frf_lines_in_band: usize,
+    /// per line and output: 1 / the noise's standard deviation ([`noise_weights`]), the
+    /// weights of the fit
+    pub weights: Vec<DVector<f64>>,
 }
 
 fn setting(setting: &'static str, value: impl ToString, why: String) -> IdError {
@@ -153,14 +155,6 @@ fn check_directions(sp: &Spectra, names: &[String]) -> Result<(), IdError> {
     Ok(())
 }
 
-/// The model's response on a line of the non-parametric FRF.
-fn model_on(frf: &DMatrix<C64>, i: usize, channel: Channel) -> C64 {
-    match channel {
-        Channel::One(j) => frf[(i, j)],
-        Channel::All => frf.row(i).iter().sum(),
-    }
-}
-
 /// The period (given or found) and the estimation and validation periods.
 fn split(inputs: &[&[f64]], s: &Settings) -> Result<(usize, Range<usize>, Range<usize>), IdError> {
     let len = inputs.first().map_or(0, |c| c.len());
@@ -186,20 +180,25 @@ fn split(inputs: &[&[f64]], s: &Settings) -> Result<(usize, Range<usize>, Range<
 }
 
 /// The model against the non-parametric FRF, per output, on the lines in `band`.
-fn frf_errors(model: &crate::Discrete, sp: &Spectra, frf: &[FrfLine], band: (f64, f64)) -> Result<(Vec<FrfError>, usize), IdError> {
+fn frf_errors(
+    model: &crate::Discrete,
+    sp: &Spectra,
+    weights: &[DVector<f64>],
+    frf: &[FrfLine],
+    band: (f64, f64),
+) -> Result<Vec<FrfError>, IdError> {
     let in_band: Vec<&FrfLine> = frf.iter().filter(|l| l.f_hz >= band.0 && l.f_hz <= band.1).collect();
     let mut errors = vec![FrfError::default(); sp.p()];
-    let smooth = noise_weights(sp);
     for line in &in_band {
         let g = model.frf(line.f_hz).ok_or(IdError::Numerical { step: "the model's FRF", why: "a pole on the unit circle".into() })?;
         for (i, e) in errors.iter_mut().enumerate() {
-            let (mdl, meas) = (model_on(&g, i, line.channel), line.g[i]);
+            let (mdl, meas) = (line.channel.response(&g, i), line.g[i]);
             if line.sigma[i] > 0.0 {
                 e.normalised += ((mdl - meas).norm() / line.sigma[i]).powi(2);
             }
             // a line whose measurement is mostly noise says nothing about the model there (the
             // smoothed noise level: one line's own variance from a few periods is too rough)
-            if !line.above_noise(i, &smooth[line.line], 10.0) {
+            if !line.above_noise(i, &weights[line.line], 10.0) {
                 e.noisy += 1;
                 continue;
             }
@@ -214,7 +213,7 @@ fn frf_errors(model: &crate::Discrete, sp: &Spectra, frf: &[FrfLine], band: (f64
         e.rms_db = (e.rms_db / e.lines.max(1) as f64).sqrt();
         e.rms_deg = (e.rms_deg / e.lines.max(1) as f64).sqrt();
     }
-    Ok((errors, in_band.len()))
+    Ok(errors)
 }
 
 /// Identifies an order-`s.order` model of `outputs` driven by `inputs` (named for messages).
@@ -237,7 +236,7 @@ pub fn identify(
     let sp = spectra(inputs, outputs, ts, period, estimation.clone())?;
     check_directions(&sp, names)?;
     let weights = noise_weights(&sp);
-    let pb = Problem { spectra: &sp, lines: (0..sp.lines()).collect(), weights, feedthrough: s.feedthrough };
+    let pb = Problem { spectra: &sp, lines: (0..sp.lines()).collect(), weights: &weights, feedthrough: s.feedthrough };
     let params = s.order * (sp.m() + sp.p()) + if s.feedthrough { sp.m() * sp.p() } else { 0 };
     if 2 * sp.lines() * sp.p() <= params {
         let why = format!("{} excited lines give {} equations for {params} parameters", sp.lines(), 2 * sp.lines() * sp.p());
@@ -261,14 +260,14 @@ pub fn identify(
         outputs.iter().zip(&sim).map(|(y, yh)| crate::model::fit_percent(&y[span.clone()], &yh[span.clone()])).collect()
     };
     let frf = sp.frf();
-    let (frf_error, frf_lines_in_band) = frf_errors(&model, &sp, &frf, s.band)?;
+    let frf_error = frf_errors(&model, &sp, &weights, &frf, s.band)?;
     Ok(Identified {
         period,
         fit_estimation: fit_on(&estimation),
         fit_validation: (!validation.is_empty()).then(|| fit_on(&validation)),
         estimation,
         validation,
-        frf_lines_in_band,
+        weights,
         frf,
         spectra: sp,
         subspace: sub,

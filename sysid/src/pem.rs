@@ -167,10 +167,10 @@ impl Run {
                 for (l, xh) in self.xh.iter().enumerate() {
                     self.xi_next[(j * n + l) * n + j] += xh;
                 }
-                for (l, ul) in u.iter().enumerate().take(m) {
+                for (l, ul) in u.iter().enumerate() {
                     self.xi_next[(ob + j * m + l) * n + j] += ul;
                 }
-                for (l, el) in self.e.iter().enumerate().take(p) {
+                for (l, el) in self.e.iter().enumerate() {
                     self.xi_next[(ok + j * p + l) * n + j] += el;
                 }
             }
@@ -293,12 +293,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
         let u: Vec<f64> = (0..len).map(|_| if rand::Rng::gen_bool(&mut rng, 0.5) { 1.0 } else { -1.0 }).collect();
         // the innovations: white, rms 0.05
-        let normal: Vec<f64> = (0..len)
-            .map(|_| {
-                let (u1, u2): (f64, f64) = (rand::Rng::gen_range(&mut rng, f64::EPSILON..1.0), rand::Rng::gen(&mut rng));
-                0.05 * (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-            })
-            .collect();
+        let normal: Vec<f64> = (0..len).map(|_| 0.05 * crate::data::gaussian(&mut rng)).collect();
         let (mut x, mut y) = (0.0, vec![0.0; len]);
         for t in 0..len {
             y[t] = x + normal[t];

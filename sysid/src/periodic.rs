@@ -33,6 +33,16 @@ pub enum Channel {
     All,
 }
 
+impl Channel {
+    /// Output `i`'s response to this channel in a p x m frequency response.
+    pub fn response(self, g: &nalgebra::DMatrix<C64>, i: usize) -> C64 {
+        match self {
+            Channel::One(j) => g[(i, j)],
+            Channel::All => g.row(i).iter().sum(),
+        }
+    }
+}
+
 /// The non-parametric FRF on one line: `g[i] = Y_i / U`, with its standard deviation.
 #[derive(Clone, Debug)]
 pub struct FrfLine {
@@ -142,11 +152,6 @@ impl Spectra {
     }
     pub fn p(&self) -> usize {
         self.y.first().map_or(0, |y| y.len())
-    }
-
-    /// The lines of `f_hz` within `[lo, hi]`.
-    pub fn band(&self, lo: f64, hi: f64) -> Vec<usize> {
-        (0..self.lines()).filter(|&l| self.f_hz[l] >= lo && self.f_hz[l] <= hi).collect()
     }
 
     /// The non-parametric FRF on every line one input excites alone (all but 1e-6 of the

@@ -27,7 +27,7 @@ pub struct Problem<'a> {
     pub spectra: &'a Spectra,
     pub lines: Vec<usize>,
     /// per line and output: the weight of its residual (1 / noise standard deviation)
-    pub weights: Vec<DVector<f64>>,
+    pub weights: &'a [DVector<f64>],
     pub feedthrough: bool,
 }
 
