@@ -38,8 +38,11 @@ pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
     let job = ExciteJob { multisine: settings, inputs: a.inputs.clone(), periods: a.periods as usize, plant, out: a.out.clone() };
     let r = excite::run(&job).with_context(|| format!("excite {}", a.out.display()))?;
     let ms = &r.multisine;
-    let lines: usize = ms.lines.iter().map(Vec::len).sum();
-    let (lo, hi) = ms.lines.iter().flatten().fold((usize::MAX, 0), |(l, h), &k| (l.min(k), h.max(k)));
+    // the distinct lines: with --layout random or same every input has all of them
+    let mut all: Vec<usize> = ms.lines.iter().flatten().copied().collect();
+    all.sort_unstable();
+    all.dedup();
+    let (lines, lo, hi) = (all.len(), all.first().copied().unwrap_or(0), all.last().copied().unwrap_or(0));
     let df = 1.0 / (ms.period as f64 * ms.ts);
     println!(
         "{} periods of {} s = {} samples every {} s; {} lines from {} to {} Hz ({:?}), crest factor {:.2}",
