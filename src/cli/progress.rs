@@ -51,8 +51,9 @@ impl Bars {
         }
     }
 
-    /// A line that always shows (above the bar on a terminal).
-    pub fn say(&self, line: &str) {
+    /// A line that always shows (above the bar on a terminal); in a log the next periodic
+    /// line waits its full interval after it.
+    pub fn say(&mut self, line: &str) {
         if self.quiet {
             return;
         }
@@ -60,6 +61,7 @@ impl Bars {
             Some(b) => b.println(line),
             None => eprintln!("{line}"),
         }
+        self.logged = Instant::now();
     }
 
     /// Where the phase is: the bar moves; in a log, `line` shows at most every `every`.
@@ -86,17 +88,10 @@ impl Bars {
             b.finish_and_clear();
         }
     }
-
-    /// Resets the log's clock (after a line printed with [`Bars::say`]).
-    pub fn logged_now(&mut self) {
-        self.logged = Instant::now();
-    }
 }
 
 impl Drop for Bars {
     fn drop(&mut self) {
-        if let Some(b) = self.bar.take() {
-            b.finish_and_clear();
-        }
+        self.done();
     }
 }

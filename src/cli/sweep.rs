@@ -61,7 +61,6 @@ fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
         }
         Event::CapDone => {
             bars.say(&last);
-            bars.logged_now();
             done += 1;
             bars.at(done, &last);
         }
@@ -77,7 +76,6 @@ fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
             );
             if (index + 1) % 10 == 0 || index + 1 == count {
                 bars.say(&line);
-                bars.logged_now();
             }
             bars.at(index as u64 + 1, &line);
         }
