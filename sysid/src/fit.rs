@@ -57,12 +57,12 @@ impl Layout {
 fn residuals(pb: &Problem, lay: &Layout, d: &Discrete, jac: bool) -> Option<(DVector<f64>, Option<DMatrix<f64>>)> {
     let sp = pb.spectra;
     let (n, m, p) = (lay.n, lay.m, lay.p);
-    let rows = 2 * p * pb.lines.len();
+    let rows = 2 * p * sp.lines();
     let mut r = DVector::<f64>::zeros(rows);
     let mut j = if jac { Some(DMatrix::<f64>::zeros(rows, lay.len())) } else { None };
     let cx = |v: &DMatrix<f64>| v.map(|e| C64::new(e, 0.0));
     let (a, b, c, dd) = (cx(&d.a), cx(&d.b), cx(&d.c), cx(&d.d));
-    for (li, &l) in pb.lines.iter().enumerate() {
+    for l in 0..sp.lines() {
         let z = C64::from_polar(1.0, std::f64::consts::TAU * sp.f_hz[l] * sp.ts);
         let lu = (DMatrix::<C64>::identity(n, n) * z - &a).lu();
         let x = lu.solve(&(&b * &sp.u[l]))?;
@@ -72,7 +72,7 @@ fn residuals(pb: &Problem, lay: &Layout, d: &Discrete, jac: bool) -> Option<(DVe
         for i in 0..p {
             let w = pb.weights[l][i];
             let e = (sp.y[l][i] - gu[i]) * w;
-            let row = 2 * (li * p + i);
+            let row = 2 * (l * p + i);
             r[row] = e.re;
             r[row + 1] = e.im;
             let (Some(jm), Some(phi)) = (j.as_mut(), phi.as_ref()) else { continue };
@@ -123,6 +123,6 @@ pub fn refine(pb: &Problem, start: &Discrete, max_iterations: usize, progress: &
     // each line's complex residual has the noise variance of the weights in its two parts
     // together: one degree of freedom per line and output, less the parameters (a pair per
     // line's real equations), less the n^2 that only change the state basis
-    let dof = (lay.p * pb.lines.len()).saturating_sub((lay.len() - lay.n * lay.n).div_ceil(2)).max(1);
+    let dof = (lay.p * pb.spectra.lines()).saturating_sub((lay.len() - lay.n * lay.n).div_ceil(2)).max(1);
     Ok(Refined { model, iterations, cost_start, cost, cost_per_dof: cost / dof as f64 })
 }

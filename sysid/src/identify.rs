@@ -236,7 +236,7 @@ pub fn identify(
     let sp = spectra(inputs, outputs, ts, period, estimation.clone())?;
     check_directions(&sp, names)?;
     let weights = noise_weights(&sp);
-    let pb = Problem { spectra: &sp, lines: (0..sp.lines()).collect(), weights: &weights, feedthrough: s.feedthrough };
+    let pb = Problem { spectra: &sp, weights: &weights, feedthrough: s.feedthrough };
     let params = s.order * (sp.m() + sp.p()) + if s.feedthrough { sp.m() * sp.p() } else { 0 };
     if 2 * sp.lines() * sp.p() <= params {
         let why = format!("{} excited lines give {} equations for {params} parameters", sp.lines(), 2 * sp.lines() * sp.p());

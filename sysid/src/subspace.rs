@@ -21,11 +21,10 @@ pub struct Estimate {
     pub q: usize,
 }
 
-/// What the estimate works on: the lines to use and how to scale each output and input.
+/// What the estimate works on: every line of the spectra, and how to weigh each output.
 #[derive(Clone, Debug)]
 pub struct Problem<'a> {
     pub spectra: &'a Spectra,
-    pub lines: Vec<usize>,
     /// per line and output: the weight of its residual (1 / noise standard deviation)
     pub weights: &'a [DVector<f64>],
     pub feedthrough: bool,
@@ -47,7 +46,7 @@ impl Problem<'_> {
     fn output_scale(&self) -> Vec<f64> {
         (0..self.spectra.p())
             .map(|i| {
-                let mut w: Vec<f64> = self.lines.iter().map(|&l| self.weights[l][i]).collect();
+                let mut w: Vec<f64> = self.weights.iter().map(|w| w[i]).collect();
                 w.sort_by(f64::total_cmp);
                 w[w.len() / 2]
             })
@@ -58,7 +57,7 @@ impl Problem<'_> {
 /// Order-`n` estimate with `q` block rows (`q > n`).
 pub fn estimate(pb: &Problem, n: usize, q: usize) -> Result<Estimate, IdError> {
     let sp = pb.spectra;
-    let (m, p, lines) = (sp.m(), sp.p(), pb.lines.len());
+    let (m, p, lines) = (sp.m(), sp.p(), sp.lines());
     if q <= n {
         return Err(IdError::Setting { setting: "block rows", value: q.to_string(), why: format!("must exceed the order {n}") });
     }
@@ -73,19 +72,19 @@ pub fn estimate(pb: &Problem, n: usize, q: usize) -> Result<Estimate, IdError> {
     let wy = pb.output_scale();
     // rows: the lines' real and imaginary parts; columns: [W(z) (x) U, W(z) (x) Y]
     let mut h = DMatrix::<f64>::zeros(2 * lines, q * (m + p));
-    for (r, &l) in pb.lines.iter().enumerate() {
+    for l in 0..lines {
         let z = pb.z(l);
         let mut zi = C64::new(1.0, 0.0);
         for blk in 0..q {
             for j in 0..m {
                 let v = zi * sp.u[l][j];
-                h[(2 * r, blk * m + j)] = v.re;
-                h[(2 * r + 1, blk * m + j)] = v.im;
+                h[(2 * l, blk * m + j)] = v.re;
+                h[(2 * l + 1, blk * m + j)] = v.im;
             }
             for i in 0..p {
                 let v = zi * sp.y[l][i] * wy[i];
-                h[(2 * r, q * m + blk * p + i)] = v.re;
-                h[(2 * r + 1, q * m + blk * p + i)] = v.im;
+                h[(2 * l, q * m + blk * p + i)] = v.re;
+                h[(2 * l + 1, q * m + blk * p + i)] = v.im;
             }
             zi *= z;
         }
@@ -126,12 +125,12 @@ pub fn input_matrices(pb: &Problem, a: &DMatrix<f64>, c: &DMatrix<f64>) -> Resul
     let sp = pb.spectra;
     let (n, m, p) = (a.nrows(), sp.m(), sp.p());
     let unknowns = n * m + if pb.feedthrough { p * m } else { 0 };
-    let rows = 2 * p * pb.lines.len();
+    let rows = 2 * p * sp.lines();
     let mut x = DMatrix::<f64>::zeros(rows, unknowns);
     let mut t = DMatrix::<f64>::zeros(rows, 1);
     let cx = |v: &DMatrix<f64>| v.map(|e| C64::new(e, 0.0));
     let (ac, cc) = (cx(a), cx(c));
-    for (r, &l) in pb.lines.iter().enumerate() {
+    for l in 0..sp.lines() {
         let mz = DMatrix::<C64>::identity(n, n) * pb.z(l) - &ac;
         // Phi = C (zI - A)^{-1}, from (zI - A)^T Phi^T = C^T
         let phi = mz
@@ -141,7 +140,7 @@ pub fn input_matrices(pb: &Problem, a: &DMatrix<f64>, c: &DMatrix<f64>) -> Resul
             .ok_or(IdError::Numerical { step: "the input matrices", why: format!("a pole on the unit circle at {} Hz", sp.f_hz[l]) })?;
         for i in 0..p {
             let w = pb.weights[l][i];
-            let (re, im) = (2 * (r * p + i), 2 * (r * p + i) + 1);
+            let (re, im) = (2 * (l * p + i), 2 * (l * p + i) + 1);
             t[(re, 0)] = w * sp.y[l][i].re;
             t[(im, 0)] = w * sp.y[l][i].im;
             for a_ in 0..n {
