@@ -73,6 +73,11 @@ impl Sparse {
         Sparse { rows, cols, index, values }
     }
 
+    /// The kept columns: (index, values of its rows).
+    pub fn columns(&self) -> impl Iterator<Item = (usize, &[f64])> {
+        self.index.iter().copied().zip(self.values.chunks_exact(self.rows.max(1)))
+    }
+
     /// `out (+)= M x`.
     #[inline]
     pub fn apply(&self, x: &[f64], out: &mut [f64], add: bool) {
@@ -85,19 +90,17 @@ impl Sparse {
     #[inline]
     pub fn pair(&self, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64], add: bool) {
         let out = &mut out[..self.rows];
+        // common sizes get a fixed-width accumulator the compiler keeps in registers, 4-wide
+        // where the CPU has AVX (no FMA: the roundings, and so the results, stay the same);
+        // it starts from zeros itself (a memset call for 2 to 8 values cost more than the sum)
+        match self.rows {
+            2 => return pair_fixed::<2>(self, x, n, u, out, add),
+            4 => return wide::<4>(self, x, n, u, out, add),
+            8 => return wide::<8>(self, x, n, u, out, add),
+            _ => {}
+        }
         if !add {
             out.fill(0.0);
-        }
-        if self.rows == 0 {
-            return;
-        }
-        // common sizes get a fixed-width accumulator the compiler keeps in registers, 4-wide
-        // where the CPU has AVX (no FMA: the roundings, and so the results, stay the same)
-        match self.rows {
-            2 => return pair_fixed::<2>(self, x, n, u, out),
-            4 => return wide::<4>(self, x, n, u, out),
-            8 => return wide::<8>(self, x, n, u, out),
-            _ => {}
         }
         for (m, v) in [(self, x), (n, u)] {
             for (&c, col) in m.index.iter().zip(m.values.chunks_exact(m.rows.max(1))) {
@@ -111,8 +114,8 @@ impl Sparse {
 }
 
 #[inline(always)]
-fn pair_fixed<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
-    let mut acc: [f64; R] = out[..R].try_into().unwrap();
+fn pair_fixed<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64], add: bool) {
+    let mut acc: [f64; R] = if add { out[..R].try_into().unwrap() } else { [0.0; R] };
     for (s, v) in [(m, x), (n, u)] {
         for (&c, col) in s.index.iter().zip(s.values.chunks_exact(R)) {
             let vc = v[c];
@@ -125,19 +128,19 @@ fn pair_fixed<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out:
 }
 
 #[inline(always)]
-fn wide<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
+fn wide<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64], add: bool) {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU has AVX, checked just above
-        return unsafe { pair_avx::<R>(m, x, n, u, out) };
+        return unsafe { pair_avx::<R>(m, x, n, u, out, add) };
     }
-    pair_fixed::<R>(m, x, n, u, out)
+    pair_fixed::<R>(m, x, n, u, out, add)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64]) {
-    pair_fixed::<R>(m, x, n, u, out)
+fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &mut [f64], add: bool) {
+    pair_fixed::<R>(m, x, n, u, out, add)
 }
 
 /// A discrete LTI system `x+ = Ad x + Bd u`, `y = C x + D u`.

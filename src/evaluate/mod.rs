@@ -7,6 +7,7 @@
 
 pub mod fmu;
 pub mod isolated;
+mod kernel;
 pub mod native;
 pub mod pool;
 pub mod ranks;

@@ -1,6 +1,7 @@
 //! The closed loop written directly in Rust, no FMI: the reference equations of
 //! `docs/surrogate_plant.md`. It is the test oracle of the FMU path and its speed baseline.
 
+use super::kernel::{Kernel, Observed};
 use super::{diverged, Accum, EvalError, Evaluate, LoopError, Metrics, Trace};
 use suspension_models::controller::{pid_sample, saturate, PidState};
 use suspension_models::linalg::DiscreteLti;
@@ -9,14 +10,12 @@ use suspension_models::{Catalogue, Design, PlantSpec, RoadParams};
 /// The discretised plant, the road disturbance and the loop settings, prepared once and
 /// reused for any number of designs.
 pub struct NativeLoop {
-    n: usize,
-    p: usize,
     lti: DiscreteLti,
+    /// the same plant, its size fixed at compile time where it can be
+    kernel: Kernel,
     /// indices (in the plant's state vector) of the states the loop keeps, see [`observed_states`]
     pub kept: Vec<usize>,
     feedthrough: bool,
-    iz: usize,
-    ia: usize,
     pub ts: f64,
     pub delay: usize,
     pub samples: usize,
@@ -166,7 +165,6 @@ impl NativeLoop {
         let s = sampled(plant, road.ts)?;
         let feedthrough = s.d.iter().any(|&x| x != 0.0);
         let (lti, kept) = observed(&s);
-        let nr = lti.ad.rows;
 
         if delay == 0 && feedthrough {
             return Err(LoopError::AlgebraicLoop);
@@ -177,13 +175,10 @@ impl NativeLoop {
         let road_from = d.iter().position(|d| d.iter().any(|&v| v != 0.0)).unwrap_or(samples);
         let limits = limits(Catalogue::paper());
         Ok(NativeLoop {
-            n: nr,
-            p: 2,
+            kernel: Kernel::new(&lti),
             lti,
             kept,
             feedthrough,
-            iz: 0,
-            ia: 1,
             ts: road.ts,
             delay,
             samples,
@@ -236,10 +231,36 @@ impl NativeLoop {
 
     /// Runs any control law with actuator classes `classes` (front, rear).
     pub fn run_law<L: Law>(&self, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
-        let (n, p) = (self.n, self.p);
-        let mut x = vec![0.0; n];
-        let mut xn = vec![0.0; n];
-        let mut y = vec![0.0; p];
+        match &self.kernel {
+            Kernel::K2(k) => self.run_on(k, law, classes, record),
+            Kernel::K4(k) => self.run_on(k, law, classes, record),
+            Kernel::K6(k) => self.run_on(k, law, classes, record),
+            Kernel::K8(k) => self.run_on(k, law, classes, record),
+            Kernel::General => self.run_on(&self.lti, law, classes, record),
+        }
+    }
+
+    fn run_on<P: Observed, L: Law>(&self, plant: &P, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX, checked just above
+            return unsafe { self.run_avx(plant, law, classes, record) };
+        }
+        self.run_loop(plant, law, classes, record)
+    }
+
+    /// The loop compiled for AVX: the column products 4 rows at a time (no FMA, so the
+    /// roundings and the results are those of the plain build).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn run_avx<P: Observed, L: Law>(&self, plant: &P, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
+        self.run_loop(plant, law, classes, record)
+    }
+
+    #[inline(always)]
+    fn run_loop<P: Observed, L: Law>(&self, plant: &P, law: &mut L, classes: (u8, u8), record: bool) -> Trace {
+        let mut x = plant.zero();
+        let mut xn = plant.zero();
         let mut u = [0.0; 4];
         // ring buffer of the efforts: f[k - j] at (head + j) % len
         let len = self.delay + 1;
@@ -251,14 +272,15 @@ impl NativeLoop {
         // road is exactly zero and adds exactly 0.0 to every sum: the metrics are bit for bit
         // those of the whole run (the default road rests for its first 5 of 30 s)
         let start = if self.skip_rest && !record && law.rests_at_zero() { self.first_input() } else { 0 };
+        let lim = |c: u8| self.limits.get(c as usize).copied().unwrap_or(0.0);
+        let limits = (lim(classes.0), lim(classes.1));
         for k in start..self.samples {
             // D u is added below once u is known (zero for the default plant)
-            self.lti.c.apply(&x, &mut y, false);
+            let mut y = plant.output(&x);
             let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |f: (f64, f64), u: &mut [f64; 4]| {
-                let lim = |c: u8| self.limits.get(c as usize).copied().unwrap_or(0.0);
-                let (sf, sr) = if self.saturation { (saturate(f.0, lim(classes.0)), saturate(f.1, lim(classes.1))) } else { f };
+                let (sf, sr) = if self.saturation { (saturate(f.0, limits.0), saturate(f.1, limits.1)) } else { f };
                 *u = [sf + dk[0], sf + dk[1], sr + dk[2], sr + dk[3]];
                 (sf, sr)
             };
@@ -266,21 +288,21 @@ impl NativeLoop {
                 apply(hist[wrap(head + self.delay - 1, len)], &mut u);
                 self.lti.d.apply(&u, &mut y, true);
             }
-            let f = law.effort(y[self.iz], y[self.ia], &x);
+            let f = law.effort(y[0], y[1], x.as_ref());
             head = if head == 0 { len - 1 } else { head - 1 };
             hist[head] = f;
             let (sf, sr) = apply(hist[wrap(head + self.delay, len)], &mut u);
             law.applied((sf, sr));
-            let a = y[self.ia];
+            let a = y[1];
             acc.add(a, &u, &dk);
             if record {
-                tr.push(y[self.iz], a, &u, &dk, (sf, sr));
+                tr.push(y[0], a, &u, &dk, (sf, sr));
             }
             if diverged(a) {
                 tr.unstable_at = Some(k);
                 break;
             }
-            self.lti.step(&x, &u, &mut xn);
+            plant.step(&x, &u, &mut xn);
             std::mem::swap(&mut x, &mut xn);
         }
         tr.metrics = acc.metrics(self.samples, tr.unstable_at.is_some());
