@@ -120,7 +120,7 @@ pub struct Controller {
     cost: VarId,
     catalogue: CatalogueVars,
     /// (design, sample period, delay, catalogue) as of the last prepare; None until then
-    cached: Option<(Design, f64, usize, Catalogue)>,
+    cached: Option<(Design, f64, usize, Catalogue, f64)>,
     /// internal slots: k_next, PID state (4), then history of (f_front, f_rear), newest first
     k_next: usize,
     pid: usize,
@@ -219,15 +219,17 @@ impl Controller {
 
     /// The parameters in force: cached between parameter changes (the template prepares after
     /// every change once initialised), read afresh before.
-    /// `f` sees them by reference: a Design is 18 values, copied twice a step otherwise.
+    /// `f` sees them by reference: a Design is 18 values, copied twice a step otherwise. The
+    /// last value is the design's cost [%], which depends on parameters only.
     #[inline]
-    fn with_params<R>(&self, v: &mut Values, f: impl FnOnce(&mut Values, &Design, f64, usize, &Catalogue) -> R) -> R {
+    fn with_params<R>(&self, v: &mut Values, f: impl FnOnce(&mut Values, &Design, f64, usize, &Catalogue, f64) -> R) -> R {
         match &self.cached {
-            Some((d, ts, delay, cat)) => f(v, d, *ts, *delay, cat),
+            Some((d, ts, delay, cat, cost)) => f(v, d, *ts, *delay, cat, *cost),
             None => {
                 let (d, ts, delay) = (self.design(v), v.get(self.ts), v.int(self.delay) as usize);
                 let cat = self.catalogue.read(v, ts, delay);
-                f(v, &d, ts, delay, &cat)
+                let cost = cat.cost_percent(&d);
+                f(v, &d, ts, delay, &cat, cost)
             }
         }
     }
@@ -249,7 +251,10 @@ impl Controller {
         let (f, n) = pid_sample(d, ts, &self.pid_state(v), v.get(self.z), v.get(self.zddot));
         v.0[self.pid..self.pid + 4].copy_from_slice(&[n.i_z, n.i_a, n.e_z, n.e_a]);
         let h = self.hist;
-        v.0.copy_within(h..h + 2 * delay, h + 2);
+        // the delay line moves by one sample; a loop, as copy_within called memmove for 4 values
+        for i in (h..h + 2 * delay).rev() {
+            v.0[i + 2] = v.0[i];
+        }
         v.0[h] = f.0;
         v.0[h + 1] = f.1;
         v.0[self.k_next] += 1.0;
@@ -279,7 +284,8 @@ impl Model for Controller {
                 return Err(ModelError::Parameter { name: name.into(), value: class as f64, reason });
             }
         }
-        self.cached = Some((d, ts, delay, cat));
+        let cost = cat.cost_percent(&d);
+        self.cached = Some((d, ts, delay, cat, cost));
         Ok(())
     }
 
@@ -288,7 +294,7 @@ impl Model for Controller {
     }
 
     fn outputs(&mut self, v: &mut Values, t: f64) {
-        let ((sf, sr), cost) = self.with_params(v, |v, d, ts, delay, cat| (self.effort(v, d, ts, delay, cat, t), cat.cost_percent(d)));
+        let ((sf, sr), cost) = self.with_params(v, |v, d, ts, delay, cat, cost| (self.effort(v, d, ts, delay, cat, t), cost));
         for (i, u) in self.u.iter().enumerate() {
             let s = if i < 2 { sf } else { sr };
             v.set(*u, s + v.get(self.d[i]));
@@ -305,7 +311,7 @@ impl Model for Controller {
 
     fn event(&mut self, v: &mut Values, t: f64) -> Result<Option<f64>, ModelError> {
         self.commit_due(v, t);
-        Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _, _| ts)))
+        Ok(Some(v.0[self.k_next] * self.with_params(v, |_, _, ts, _, _, _| ts)))
     }
 }
 
@@ -329,7 +335,7 @@ impl Controller {
 
     /// Commits every sample due by t.
     fn commit_due(&self, v: &mut Values, t: f64) {
-        self.with_params(v, |v, d, ts, delay, _| {
+        self.with_params(v, |v, d, ts, delay, _, _| {
             while self.due(v, ts, t) {
                 self.commit(v, d, ts, delay);
             }

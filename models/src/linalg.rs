@@ -143,6 +143,90 @@ fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &
     pair_fixed::<R>(m, x, n, u, out, add)
 }
 
+/// `M x + N u` with `R` rows, each kept column a fixed array of its rows: the sums of
+/// [`Sparse::pair`] in its order (M's kept columns, then N's), bit for bit, without its
+/// per-call dispatch, slice bounds and two-pass walk (two thirds of the native loop's
+/// instructions were those).
+#[derive(Clone, Debug)]
+pub struct Fixed<const R: usize> {
+    m: Vec<(usize, [f64; R])>,
+    n: Vec<(usize, [f64; R])>,
+}
+
+impl<const R: usize> Fixed<R> {
+    /// None unless both matrices have `R` rows (N may be empty).
+    pub fn new(m: &Sparse, n: &Sparse) -> Option<Fixed<R>> {
+        let cols = |s: &Sparse| s.columns().map(|(c, v)| (c, v.try_into().expect("a column holds its matrix's rows"))).collect();
+        (m.rows == R && (n.rows == R || n.index.is_empty())).then(|| Fixed { m: cols(m), n: cols(n) })
+    }
+
+    #[inline(always)]
+    pub fn pair(&self, x: &[f64], u: &[f64]) -> [f64; R] {
+        let mut acc = [0.0; R];
+        for (s, v) in [(&self.m, x), (&self.n, u)] {
+            for (c, col) in s {
+                let vc = v[*c];
+                for r in 0..R {
+                    acc[r] += col[r] * vc;
+                }
+            }
+        }
+        acc
+    }
+}
+
+/// `out = M x + N u` in the fastest form its size has: [`Fixed`] for 2, 4, 6 or 8 rows,
+/// 4-wide where the CPU has AVX; the general column products otherwise.
+#[derive(Clone, Debug)]
+pub enum Stepper {
+    R2(Fixed<2>),
+    R4(Fixed<4>),
+    R6(Fixed<6>),
+    R8(Fixed<8>),
+    General,
+}
+
+impl Stepper {
+    pub fn new(m: &Sparse, n: &Sparse) -> Stepper {
+        match m.rows {
+            2 => Fixed::new(m, n).map(Stepper::R2),
+            4 => Fixed::new(m, n).map(Stepper::R4),
+            6 => Fixed::new(m, n).map(Stepper::R6),
+            8 => Fixed::new(m, n).map(Stepper::R8),
+            _ => None,
+        }
+        .unwrap_or(Stepper::General)
+    }
+
+    /// `m` and `n` are the matrices the stepper was made from (the general form uses them).
+    #[inline]
+    pub fn apply(&self, m: &Sparse, n: &Sparse, x: &[f64], u: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX, checked just above
+            return unsafe { self.apply_avx(m, n, x, u, out) };
+        }
+        self.apply_plain(m, n, x, u, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn apply_avx(&self, m: &Sparse, n: &Sparse, x: &[f64], u: &[f64], out: &mut [f64]) {
+        self.apply_plain(m, n, x, u, out)
+    }
+
+    #[inline(always)]
+    fn apply_plain(&self, m: &Sparse, n: &Sparse, x: &[f64], u: &[f64], out: &mut [f64]) {
+        match self {
+            Stepper::R2(f) => out[..2].copy_from_slice(&f.pair(x, u)),
+            Stepper::R4(f) => out[..4].copy_from_slice(&f.pair(x, u)),
+            Stepper::R6(f) => out[..6].copy_from_slice(&f.pair(x, u)),
+            Stepper::R8(f) => out[..8].copy_from_slice(&f.pair(x, u)),
+            Stepper::General => m.pair(x, n, u, out, false),
+        }
+    }
+}
+
 /// A discrete LTI system `x+ = Ad x + Bd u`, `y = C x + D u`.
 #[derive(Clone, Debug, Default)]
 pub struct DiscreteLti {
@@ -201,6 +285,28 @@ mod tests {
         Sparse::from_dense(&m, 3, 3).apply(&x, &mut sp, false);
         for (a, b) in dense.iter().zip(sp) {
             assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    /// Every fixed width gives the general column products bit for bit (zero entries, a
+    /// dropped column, an empty N); other widths take the general path.
+    #[test]
+    fn stepper_equals_sparse_pair() {
+        for rows in [1, 2, 3, 4, 6, 8] {
+            let cols = 5;
+            let m: Vec<f64> = (0..rows * rows).map(|i| if i % 4 == 2 { 0.0 } else { (i as f64 * 0.71).sin() }).collect();
+            let n: Vec<f64> = (0..rows * cols).map(|i| if i % cols == 3 { 0.0 } else { (i as f64 * 1.9).cos() / 7.0 }).collect();
+            let (ms, ns) = (Sparse::from_dense(&m, rows, rows), Sparse::from_dense(&n, rows, cols));
+            for (nn, empty) in [(&ns, false), (&Sparse::default(), true)] {
+                let st = Stepper::new(&ms, nn);
+                assert_eq!(matches!(st, Stepper::General), ![2, 4, 6, 8].contains(&rows), "rows {rows}");
+                let x: Vec<f64> = (0..rows).map(|i| 1.0 / (3.0 + i as f64)).collect();
+                let u: Vec<f64> = (0..cols).map(|i| (i as f64 - 2.2) * 1e3).collect();
+                let (mut a, mut b) = (vec![0.0; rows], vec![0.0; rows]);
+                st.apply(&ms, nn, &x, &u, &mut a);
+                ms.pair(&x, nn, &u, &mut b, false);
+                assert_eq!(a, b, "rows {rows}, empty N {empty}");
+            }
         }
     }
 

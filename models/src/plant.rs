@@ -5,7 +5,7 @@
 //! Co-Simulation steps with the exact zero-order hold (matrix exponential, cached per step
 //! size); Model Exchange exposes states, derivatives, nominals and directional derivatives.
 
-use crate::linalg::{matvec, matvec_add, zoh, DiscreteLti, Sparse};
+use crate::linalg::{matvec, matvec_add, zoh, DiscreteLti, Sparse, Stepper};
 use fmu_template::{Model, ModelError, ModelInfo, Values, Var, VarId};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -270,7 +270,11 @@ pub struct Plant {
     mats: Vec<f64>,
     /// the continuous system as (A, B) and (C, D)
     cont: DiscreteLti,
-    zoh: Vec<(u64, DiscreteLti)>,
+    /// y = C x + D u and der(x) = A x + B u in their fixed-size forms
+    out: Stepper,
+    der: Stepper,
+    /// the sampled systems by step size (its bits), each with its fixed-size step
+    zoh: Vec<(u64, DiscreteLti, Stepper)>,
     /// Model Exchange instance: der(x_*) are needed at every output evaluation
     me: bool,
     /// scratch for the next state (or the derivatives) and the outputs, so that no step allocates
@@ -353,6 +357,8 @@ impl Plant {
             no_feedthrough,
             mats: vec![],
             cont: DiscreteLti::default(),
+            out: Stepper::General,
+            der: Stepper::General,
             zoh: vec![],
             me: true,
             sx: vec![0.0; n],
@@ -378,7 +384,8 @@ impl Plant {
         if self.zoh.len() >= 8 {
             self.zoh.remove(0);
         }
-        self.zoh.push((key, lti));
+        let step = Stepper::new(&lti.ad, &lti.bd);
+        self.zoh.push((key, lti, step));
         self.zoh.len() - 1
     }
 }
@@ -491,6 +498,8 @@ impl Model for Plant {
                 c: Sparse::from_dense(c, p, n),
                 d: Sparse::from_dense(d, p, m),
             };
+            self.out = Stepper::new(&self.cont.c, &self.cont.d);
+            self.der = Stepper::new(&self.cont.ad, &self.cont.bd);
         }
         Ok(())
     }
@@ -504,9 +513,10 @@ impl Model for Plant {
         // which Co-Simulation never needs. Computed into scratch, then written: the values
         // cannot be read and written through one borrow, and y is shorter than (x, u).
         let (x, u) = (v.slice(self.x), v.slice(self.u));
-        self.cont.output(x, u, &mut self.sy);
+        let c = &self.cont;
+        self.out.apply(&c.c, &c.d, x, u, &mut self.sy);
         if self.me {
-            self.cont.step(x, u, &mut self.sx);
+            self.der.apply(&c.ad, &c.bd, x, u, &mut self.sx);
             v.slice_mut(self.dx).copy_from_slice(&self.sx);
         }
         v.slice_mut(self.y).copy_from_slice(&self.sy);
@@ -515,7 +525,8 @@ impl Model for Plant {
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), ModelError> {
         let k = self.zoh_for(h);
         let x = self.x;
-        self.zoh[k].1.step(v.slice(x), v.slice(self.u), &mut self.sx);
+        let (_, lti, step) = &self.zoh[k];
+        step.apply(&lti.ad, &lti.bd, v.slice(x), v.slice(self.u), &mut self.sx);
         // checked before the states change: a step that cannot be taken leaves them as they were
         if let Some(i) = self.sx.iter().position(|s| !s.is_finite()) {
             let name = self.info.vars[self.x.index + i].name.clone();

@@ -1,11 +1,10 @@
 //! The native loop's plant arithmetic with its state count fixed at compile time: the
-//! observed states in a fixed array, each kept column of Ad, Bd and C as a fixed array of
-//! its rows. The sums run in exactly [`Sparse::pair`]'s order (Ad's kept columns, then Bd's,
-//! each added row by row), so the results are bit for bit those of the general path; the
-//! general path's per-call dispatch, slice bounds and two-pass column walk were two thirds
-//! of the native path's instructions per sample.
+//! observed states in a fixed array, the column products through [`linalg::Fixed`] (bit for
+//! bit [`Sparse::pair`]'s sums), the whole loop compiled for AVX by its caller.
 
-use suspension_models::linalg::{DiscreteLti, Sparse};
+#[cfg(test)]
+use suspension_models::linalg::Sparse;
+use suspension_models::linalg::{self, DiscreteLti};
 
 /// The plant as the native loop steps it: `x+ = Ad x + Bd u`, `(z, zddot) = C x` (the D
 /// part, when there is one, is added by the loop).
@@ -17,33 +16,17 @@ pub trait Observed {
     fn step(&self, x: &Self::X, u: &[f64; 4], next: &mut Self::X);
 }
 
-/// Kept columns of a matrix with `R` rows: (column index, its values).
-fn columns<const R: usize>(m: &Sparse) -> Vec<(usize, [f64; R])> {
-    m.columns().map(|(c, v)| (c, v.try_into().expect("a column has the matrix's rows"))).collect()
-}
-
 /// The observed plant with `K` states.
 pub struct Fixed<const K: usize> {
-    ad: Vec<(usize, [f64; K])>,
-    bd: Vec<(usize, [f64; K])>,
-    c: Vec<(usize, [f64; 2])>,
+    step: linalg::Fixed<K>,
+    out: linalg::Fixed<2>,
 }
 
 impl<const K: usize> Fixed<K> {
-    /// None unless the system has `K` states, 4 inputs and 2 outputs.
+    /// None unless the system has `K` states and 2 outputs.
     pub fn new(lti: &DiscreteLti) -> Option<Fixed<K>> {
-        (lti.ad.rows == K && lti.bd.cols == 4 && lti.c.rows == 2).then(|| Fixed {
-            ad: columns(&lti.ad),
-            bd: columns(&lti.bd),
-            c: columns(&lti.c),
-        })
-    }
-}
-
-#[inline(always)]
-fn axpy<const R: usize>(acc: &mut [f64; R], col: &[f64; R], v: f64) {
-    for r in 0..R {
-        acc[r] += col[r] * v;
+        let none = linalg::Sparse::default();
+        Some(Fixed { step: linalg::Fixed::new(&lti.ad, &lti.bd)?, out: linalg::Fixed::new(&lti.c, &none)? })
     }
 }
 
@@ -56,23 +39,12 @@ impl<const K: usize> Observed for Fixed<K> {
 
     #[inline(always)]
     fn output(&self, x: &[f64; K]) -> [f64; 2] {
-        let mut y = [0.0; 2];
-        for (c, col) in &self.c {
-            axpy(&mut y, col, x[*c]);
-        }
-        y
+        self.out.pair(x, &[])
     }
 
     #[inline(always)]
     fn step(&self, x: &[f64; K], u: &[f64; 4], next: &mut [f64; K]) {
-        let mut acc = [0.0; K];
-        for (c, col) in &self.ad {
-            axpy(&mut acc, col, x[*c]);
-        }
-        for (c, col) in &self.bd {
-            axpy(&mut acc, col, u[*c]);
-        }
-        *next = acc;
+        *next = self.step.pair(x, u);
     }
 }
 
