@@ -3,6 +3,7 @@
 
 use super::kernel::{Kernel, Observed};
 use super::{diverged, Accum, EvalError, Evaluate, LoopError, Metrics, Trace};
+use std::sync::{Arc, Mutex};
 use suspension_models::controller::{pid_sample, saturate, PidState};
 use suspension_models::linalg::DiscreteLti;
 use suspension_models::{Catalogue, Design, PlantSpec, RoadParams};
@@ -19,8 +20,8 @@ pub struct NativeLoop {
     pub ts: f64,
     pub delay: usize,
     pub samples: usize,
-    /// road disturbance per sample, the four corners side by side
-    d: Vec<[f64; 4]>,
+    /// road disturbance per sample, the four corners side by side (shared: see [`disturbance`])
+    d: Arc<[[f64; 4]]>,
     /// samples by which the plant sees the disturbance late (0: the reference equations;
     /// 1: what a Jacobi step order does to the default system)
     pub d_lag: usize,
@@ -32,6 +33,26 @@ pub struct NativeLoop {
     pub skip_rest: bool,
     /// the first sample with a disturbance that is not zero (`samples` if none)
     road_from: usize,
+}
+
+/// The road's disturbance per sample, synthesised once per process for each road: a
+/// synthesis (every harmonic over every sample) took about a quarter of a second, and every
+/// worker thread and every front point's recorded run builds a loop.
+fn disturbance(road: &RoadParams, samples: usize) -> Result<Arc<[[f64; 4]]>, LoopError> {
+    type Memo = Vec<(RoadParams, usize, Arc<[[f64; 4]]>)>;
+    static MEMO: Mutex<Memo> = Mutex::new(Vec::new());
+    let found = |m: &Memo| m.iter().find(|(r, n, _)| r == road && *n == samples).map(|(.., d)| d.clone());
+    if let Some(d) = found(&MEMO.lock().unwrap_or_else(|e| e.into_inner())) {
+        return Ok(d);
+    }
+    let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
+    let d: Arc<[[f64; 4]]> = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
+    let mut memo = MEMO.lock().unwrap_or_else(|e| e.into_inner());
+    if memo.len() >= 8 {
+        memo.remove(0);
+    }
+    memo.push((road.clone(), samples, d.clone()));
+    Ok(d)
 }
 
 /// Output limits of classes 0..=n.
@@ -170,8 +191,7 @@ impl NativeLoop {
             return Err(LoopError::AlgebraicLoop);
         }
         let samples = road.window_samples();
-        let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
-        let d: Vec<[f64; 4]> = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
+        let d = disturbance(road, samples)?;
         let road_from = d.iter().position(|d| d.iter().any(|&v| v != 0.0)).unwrap_or(samples);
         let limits = limits(Catalogue::paper());
         Ok(NativeLoop {

@@ -108,11 +108,27 @@ impl EvalPath {
         }
     }
 
-    /// One recorded run of `design` on this path (in process).
-    pub fn trace(&self, design: &Design) -> Result<crate::evaluate::Trace, JobError> {
+    /// One loop on this path (in process) for any number of recorded runs: setting a loop up
+    /// (the FMUs extracted and instantiated, the road synthesised) took longer than a run.
+    pub fn tracer(&self) -> Result<Tracer, JobError> {
         Ok(match self {
-            EvalPath::Native { plant, catalogue } => EvalPath::native_loop(plant, catalogue)?.run(design, true),
-            EvalPath::Fmu { spec, .. } => FmuLoop::new(spec)?.run(design, true)?,
+            EvalPath::Native { plant, catalogue } => Tracer::Native(Box::new(EvalPath::native_loop(plant, catalogue)?)),
+            EvalPath::Fmu { spec, .. } => Tracer::Fmu(Box::new(FmuLoop::new(spec)?)),
+        })
+    }
+}
+
+/// Recorded runs on one path, see [`EvalPath::tracer`].
+pub enum Tracer {
+    Native(Box<NativeLoop>),
+    Fmu(Box<FmuLoop>),
+}
+
+impl Tracer {
+    pub fn run(&mut self, design: &Design) -> Result<crate::evaluate::Trace, JobError> {
+        Ok(match self {
+            Tracer::Native(l) => l.run(design, true),
+            Tracer::Fmu(l) => l.run(design, true)?,
         })
     }
 }
@@ -268,8 +284,9 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
 /// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path.
 fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<PathBuf>, JobError> {
     let mut files = vec![];
+    let mut tracer = path.tracer()?;
     for p in points.iter().filter(|p| p.nondominated) {
-        let tr = path.trace(&p.design)?;
+        let tr = tracer.run(&p.design)?;
         let dir = out.join("points").join(format!("point_{:02}", p.point));
         let title = format!("point {}: cost {:.1} %, FV {:.0} um/s^2", p.point, p.cost_percent, p.fv);
         files.extend(write_trace(&dir, &tr, &title)?);
@@ -284,8 +301,9 @@ fn verify(job: &ParetoJob, points: &[Point]) -> Result<Vec<(String, usize, f64)>
     for path in &job.verify {
         let mut worst = 0.0f64;
         let front: Vec<&Point> = points.iter().filter(|p| p.nondominated).collect();
+        let mut tracer = path.tracer()?;
         for p in &front {
-            let fv = path.trace(&p.design)?.fv();
+            let fv = tracer.run(&p.design)?.fv();
             let rel = ((fv - p.fv) / p.fv).abs();
             if rel.is_nan() || rel > VERIFY_REL {
                 return Err(JobError::Design(format!(
