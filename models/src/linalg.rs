@@ -147,10 +147,13 @@ fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &
 /// [`Sparse::pair`] in its order (M's kept columns, then N's), bit for bit, without its
 /// per-call dispatch, slice bounds and two-pass walk (two thirds of the native loop's
 /// instructions were those).
+/// A kept column: its index and its rows.
+pub type Column<const R: usize> = (usize, [f64; R]);
+
 #[derive(Clone, Debug)]
 pub struct Fixed<const R: usize> {
-    m: Vec<(usize, [f64; R])>,
-    n: Vec<(usize, [f64; R])>,
+    m: Vec<Column<R>>,
+    n: Vec<Column<R>>,
 }
 
 impl<const R: usize> Fixed<R> {
@@ -158,6 +161,11 @@ impl<const R: usize> Fixed<R> {
     pub fn new(m: &Sparse, n: &Sparse) -> Option<Fixed<R>> {
         let cols = |s: &Sparse| s.columns().map(|(c, v)| (c, v.try_into().expect("a column holds its matrix's rows"))).collect();
         (m.rows == R && (n.rows == R || n.index.is_empty())).then(|| Fixed { m: cols(m), n: cols(n) })
+    }
+
+    /// M's kept columns and N's: (column index, its rows).
+    pub fn columns(&self) -> (&[Column<R>], &[Column<R>]) {
+        (&self.m, &self.n)
     }
 
     #[inline(always)]
@@ -177,12 +185,13 @@ impl<const R: usize> Fixed<R> {
 
 /// `out = M x + N u` in the fastest form its size has: [`Fixed`] for 2, 4, 6 or 8 rows,
 /// 4-wide where the CPU has AVX; the general column products otherwise.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub enum Stepper {
     R2(Fixed<2>),
     R4(Fixed<4>),
     R6(Fixed<6>),
     R8(Fixed<8>),
+    #[default]
     General,
 }
 

@@ -253,6 +253,21 @@ fn flat(m: &[Vec<f64>]) -> Vec<f64> {
 /// Name of the plant file inside the FMU's `resources/`.
 pub const RESOURCE: &str = "plant.json";
 
+/// The continuous system, with y = C x + D u and der(x) = A x + B u in their fixed-size forms.
+#[derive(Default)]
+struct Continuous {
+    lti: DiscreteLti,
+    out: Stepper,
+    der: Stepper,
+}
+
+impl Continuous {
+    fn new(lti: DiscreteLti) -> Continuous {
+        let (out, der) = (Stepper::new(&lti.c, &lti.d), Stepper::new(&lti.ad, &lti.bd));
+        Continuous { lti, out, der }
+    }
+}
+
 pub struct Plant {
     info: ModelInfo,
     n: usize,
@@ -269,10 +284,7 @@ pub struct Plant {
     /// A, B, C, D as last prepared, row-major and contiguous (the parameter slots).
     mats: Vec<f64>,
     /// the continuous system as (A, B) and (C, D)
-    cont: DiscreteLti,
-    /// y = C x + D u and der(x) = A x + B u in their fixed-size forms
-    out: Stepper,
-    der: Stepper,
+    cont: Continuous,
     /// the sampled systems by step size (its bits), each with its fixed-size step
     zoh: Vec<(u64, DiscreteLti, Stepper)>,
     /// Model Exchange instance: der(x_*) are needed at every output evaluation
@@ -356,9 +368,7 @@ impl Plant {
             d,
             no_feedthrough,
             mats: vec![],
-            cont: DiscreteLti::default(),
-            out: Stepper::General,
-            der: Stepper::General,
+            cont: Continuous::default(),
             zoh: vec![],
             me: true,
             sx: vec![0.0; n],
@@ -492,14 +502,12 @@ impl Model for Plant {
             self.zoh.clear();
             let (a, b, c, d) = self.split();
             let (n, m, p) = (self.n, self.m, self.p);
-            self.cont = DiscreteLti {
+            self.cont = Continuous::new(DiscreteLti {
                 ad: Sparse::from_dense(a, n, n),
                 bd: Sparse::from_dense(b, n, m),
                 c: Sparse::from_dense(c, p, n),
                 d: Sparse::from_dense(d, p, m),
-            };
-            self.out = Stepper::new(&self.cont.c, &self.cont.d);
-            self.der = Stepper::new(&self.cont.ad, &self.cont.bd);
+            });
         }
         Ok(())
     }
@@ -514,9 +522,9 @@ impl Model for Plant {
         // cannot be read and written through one borrow, and y is shorter than (x, u).
         let (x, u) = (v.slice(self.x), v.slice(self.u));
         let c = &self.cont;
-        self.out.apply(&c.c, &c.d, x, u, &mut self.sy);
+        c.out.apply(&c.lti.c, &c.lti.d, x, u, &mut self.sy);
         if self.me {
-            self.der.apply(&c.ad, &c.bd, x, u, &mut self.sx);
+            c.der.apply(&c.lti.ad, &c.lti.bd, x, u, &mut self.sx);
             v.slice_mut(self.dx).copy_from_slice(&self.sx);
         }
         v.slice_mut(self.y).copy_from_slice(&self.sy);

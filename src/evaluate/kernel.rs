@@ -30,6 +30,18 @@ impl<const K: usize> Fixed<K> {
     }
 }
 
+impl<const K: usize> Fixed<K> {
+    /// Ad's and Bd's kept columns, for the loop that runs designs in lanes.
+    pub fn step_columns(&self) -> (&[linalg::Column<K>], &[linalg::Column<K>]) {
+        self.step.columns()
+    }
+
+    /// C's kept columns (z and zddot rows).
+    pub fn output_columns(&self) -> &[linalg::Column<2>] {
+        self.out.columns().0
+    }
+}
+
 impl<const K: usize> Observed for Fixed<K> {
     type X = [f64; K];
 

@@ -8,6 +8,7 @@
 pub mod fmu;
 pub mod isolated;
 mod kernel;
+mod lanes;
 pub mod native;
 pub mod pool;
 pub mod ranks;
@@ -110,6 +111,17 @@ pub fn diverged(zddot: f64) -> bool {
 /// One closed-loop evaluator (native or FMU path), owned by one worker.
 pub trait Evaluate: Send {
     fn evaluate(&mut self, design: &Design) -> Result<Metrics, EvalError>;
+
+    /// Designs this evaluator runs in one pass at best (the native loop's SIMD lanes).
+    fn lanes(&self) -> usize {
+        1
+    }
+
+    /// Several designs, `out[i]` for `designs[i]`, each exactly what [`Evaluate::evaluate`]
+    /// gives it.
+    fn evaluate_many(&mut self, designs: &[Design]) -> Vec<Result<Metrics, EvalError>> {
+        designs.iter().map(|d| self.evaluate(d)).collect()
+    }
 }
 
 /// Many evaluations at once, results by index (`out[i]` belongs to `designs[i]`), so the same

@@ -2,6 +2,7 @@
 //! `docs/surrogate_plant.md`. It is the test oracle of the FMU path and its speed baseline.
 
 use super::kernel::{Kernel, Observed};
+use super::lanes::LANES;
 use super::{diverged, Accum, EvalError, Evaluate, LoopError, Metrics, Trace};
 use std::sync::{Arc, Mutex};
 use suspension_models::controller::{pid_sample, saturate, PidState};
@@ -138,7 +139,7 @@ fn observed(s: &Sampled) -> (DiscreteLti, Vec<usize>) {
 
 /// `i % len` for `i < 2 len`, without a division.
 #[inline]
-fn wrap(i: usize, len: usize) -> usize {
+pub(super) fn wrap(i: usize, len: usize) -> usize {
     if i >= len {
         i - len
     } else {
@@ -240,8 +241,58 @@ impl NativeLoop {
     }
 
     /// The first sample at which the plant's input is not zero (the road's, seen `d_lag` late).
-    fn first_input(&self) -> usize {
+    pub(super) fn first_input(&self) -> usize {
         (self.road_from + self.d_lag).min(self.samples)
+    }
+
+    /// The disturbance the plant sees at sample k (the road's, `d_lag` samples late).
+    #[inline(always)]
+    pub(super) fn lagged_disturbance(&self, k: usize) -> [f64; 4] {
+        if k >= self.d_lag {
+            self.d[k - self.d_lag]
+        } else {
+            [0.0; 4]
+        }
+    }
+
+    /// Output limit of actuator class `c` [Nm] (0 beyond the catalogue).
+    #[inline(always)]
+    pub(super) fn limit(&self, c: u8) -> f64 {
+        self.limits.get(c as usize).copied().unwrap_or(0.0)
+    }
+
+    /// Can designs run four at a time in SIMD lanes? The PID law on a plant of a fixed-size
+    /// kernel without feedthrough, saturated (what the sweep evaluates).
+    fn lanes_apply(&self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        let avx = std::is_x86_feature_detected!("avx");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx = false;
+        avx && !matches!(self.kernel, Kernel::General) && !self.feedthrough && self.saturation
+    }
+
+    /// Up to four designs in one pass (lanes), or one by one where lanes do not apply.
+    pub fn run_many(&self, designs: &[Design]) -> Vec<Metrics> {
+        if !self.lanes_apply() || designs.len() < 2 {
+            return designs.iter().map(|d| self.run(d, false).metrics).collect();
+        }
+        let mut out = Vec::with_capacity(designs.len());
+        for chunk in designs.chunks(LANES) {
+            // a short chunk fills its lanes with copies of its last design
+            let four: [Design; LANES] = std::array::from_fn(|l| chunk[l.min(chunk.len() - 1)]);
+            let m = match &self.kernel {
+                Kernel::K2(k) => self.run_lanes(k, &four),
+                Kernel::K4(k) => self.run_lanes(k, &four),
+                Kernel::K6(k) => self.run_lanes(k, &four),
+                Kernel::K8(k) => self.run_lanes(k, &four),
+                Kernel::General => None,
+            };
+            match m {
+                Some(m) => out.extend_from_slice(&m[..chunk.len()]),
+                None => out.extend(chunk.iter().map(|d| self.run(d, false).metrics)),
+            }
+        }
+        out
     }
 
     /// The road disturbance [Nm] at sample k, corners fr, fl, rr, rl.
@@ -292,12 +343,11 @@ impl NativeLoop {
         // road is exactly zero and adds exactly 0.0 to every sum: the metrics are bit for bit
         // those of the whole run (the default road rests for its first 5 of 30 s)
         let start = if self.skip_rest && !record && law.rests_at_zero() { self.first_input() } else { 0 };
-        let lim = |c: u8| self.limits.get(c as usize).copied().unwrap_or(0.0);
-        let limits = (lim(classes.0), lim(classes.1));
+        let limits = (self.limit(classes.0), self.limit(classes.1));
         for k in start..self.samples {
             // D u is added below once u is known (zero for the default plant)
             let mut y = plant.output(&x);
-            let dk = if k >= self.d_lag { self.d[k - self.d_lag] } else { [0.0; 4] };
+            let dk = self.lagged_disturbance(k);
             // with delay >= 1 the effort applied now is known before this sample's PID
             let apply = |f: (f64, f64), u: &mut [f64; 4]| {
                 let (sf, sr) = if self.saturation { (saturate(f.0, limits.0), saturate(f.1, limits.1)) } else { f };
@@ -333,5 +383,17 @@ impl NativeLoop {
 impl Evaluate for NativeLoop {
     fn evaluate(&mut self, design: &Design) -> Result<Metrics, EvalError> {
         Ok(self.run(design, false).metrics)
+    }
+
+    fn lanes(&self) -> usize {
+        if self.lanes_apply() {
+            LANES
+        } else {
+            1
+        }
+    }
+
+    fn evaluate_many(&mut self, designs: &[Design]) -> Vec<Result<Metrics, EvalError>> {
+        self.run_many(designs).into_iter().map(Ok).collect()
     }
 }

@@ -82,14 +82,31 @@ fn worker(w: usize, rx: Arc<Mutex<Receiver<Job>>>, factory: Factory, ready: Send
             return;
         }
     };
+    let lanes = eval.lanes().max(1);
     loop {
-        let job = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
-        let Ok((i, d, back)) = job else { return };
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| eval.evaluate(&d))).unwrap_or_else(|p| {
+        // one job, waiting for it, then as many more as the evaluator runs in one pass, if
+        // they are already queued (the native loop's SIMD lanes)
+        let mut batch: Vec<Job> = vec![];
+        {
+            let rx = rx.lock().unwrap_or_else(|e| e.into_inner());
+            let Ok(first) = rx.recv() else { return };
+            batch.push(first);
+            while batch.len() < lanes {
+                match rx.try_recv() {
+                    Ok(j) => batch.push(j),
+                    Err(_) => break,
+                }
+            }
+        }
+        let designs: Vec<Design> = batch.iter().map(|(_, d, _)| *d).collect();
+        let results = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| eval.evaluate_many(&designs))).unwrap_or_else(|p| {
             let msg = p.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| p.downcast_ref::<String>().cloned());
-            Err(EvalError::Panicked(msg.unwrap_or_else(|| "unknown panic".into())))
+            let e = EvalError::Panicked(msg.unwrap_or_else(|| "unknown panic".into()));
+            designs.iter().map(|_| Err(e.clone())).collect()
         });
-        let _ = back.send((i, r));
+        for ((i, _, back), r) in batch.into_iter().zip(results) {
+            let _ = back.send((i, r));
+        }
     }
 }
 
