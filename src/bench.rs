@@ -112,6 +112,8 @@ struct Single {
     replayed: Vec<String>,
     /// the native path simulating the road's initial rest too
     native_full: f64,
+    /// the native path, the bench's four designs in one pass of SIMD lanes, per design
+    lanes: f64,
 }
 
 /// Every path's evaluation in interleaved rounds.
@@ -133,9 +135,17 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progr
     let calls = c2.system().calls_per_step();
     let samples = c2.system().samples();
     let (mut tn, mut t2, mut t3, mut to, mut tf, mut tw) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut tl = vec![];
     for r in 0..rounds {
         let d = &designs[r % designs.len()];
         time_us(&mut native, d, &mut tn)?;
+        for i in 0..BURST {
+            let t = Instant::now();
+            std::hint::black_box(native.run_many(&designs));
+            if i > 0 {
+                tl.push(t.elapsed().as_secs_f64() * 1e6 / designs.len() as f64);
+            }
+        }
         time_us(&mut full, d, &mut tw)?;
         time_us(&mut c2, d, &mut t2)?;
         time_us(&mut c3, d, &mut t3)?;
@@ -154,6 +164,7 @@ fn single(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Progr
     Ok(Single {
         native: median(&tn),
         native_full: median(&tw),
+        lanes: median(&tl),
         fmi2: median(&t2),
         fmi3: median(&t3),
         other,
@@ -219,6 +230,12 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Prog
         s.native_full,
         s.native_full / s.native
     );
+    println!(
+        "  native, in lanes {:>10.1} us   per design, the {} bench designs in one pass ({:.2} x faster than one by one)",
+        s.lanes,
+        designs().len(),
+        s.native / s.lanes
+    );
     println!("  FMU path FMI 2.0 {:>10.1} us   ({:.2} x native)", s.fmi2, s.fmi2 / s.native);
     println!("  FMU path FMI 3.0 {:>10.1} us   ({:.2} x native)", s.fmi3, s.fmi3 / s.native);
     let calls = s.calls_per_step * s.samples;
@@ -249,8 +266,9 @@ pub fn run(fmu_dir: &Path, rounds: usize, against: Option<&Path>, progress: Prog
         );
     }
     println!(
-        "bench: native_us={:.1} fmi2_us={:.1} fmi3_us={:.1} fmi2_over_native={:.2} fmi3_over_fmi2={:.2} pool_native_2_over_1={:.2} pool_fmu_2_over_1={:.2}",
+        "bench: native_us={:.1} lanes_us={:.1} fmi2_us={:.1} fmi3_us={:.1} fmi2_over_native={:.2} fmi3_over_fmi2={:.2} pool_native_2_over_1={:.2} pool_fmu_2_over_1={:.2}",
         s.native,
+        s.lanes,
         s.fmi2,
         s.fmi3,
         s.fmi2 / s.native,
