@@ -6,12 +6,15 @@
 # changes fall on all of them; each line is one run, the last lines the medians and ratios.
 # Also checks that every run wrote the same pareto.csv.
 #
-# Usage: bash scripts/mpi_scaling.sh CODESIGN PLANT.fmu OUT_DIR [ROUNDS]
+# POPULATION sets the GA's (default 40: generations of 1, 20 and 15 new designs, so 2 ranks
+# can reach 36 / 19 = 1.89x at most; 80 makes the generations about twice as long).
+#
+# Usage: bash scripts/mpi_scaling.sh CODESIGN PLANT.fmu OUT_DIR [ROUNDS] [POPULATION]
 set -euo pipefail
-B=$1 PLANT=$2 OUT=$3 ROUNDS=${4:-2}
+B=$1 PLANT=$2 OUT=$3 ROUNDS=${4:-2} POPULATION=${5:-40}
 MPIRUN=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
-F=(--caps 2 --population 40 --elite 1 --stall 1 --max-generations 2 --seed 3 --plant "$PLANT" --no-verify --threads 1 --quiet)
+F=(--caps 2 --population "$POPULATION" --elite 1 --stall 1 --max-generations 2 --seed 3 --plant "$PLANT" --no-verify --threads 1 --quiet)
 mkdir -p "$OUT"
 : >"$OUT/rates.txt"
 for round in $(seq "$ROUNDS"); do
