@@ -1,7 +1,8 @@
-//! `codesign bench`: one closed-loop evaluation (30 s at 1 kHz) on the native path and
-//! through the FMUs (FMI 2.0, FMI 3.0), measured side by side in one run (interleaved
-//! rounds, medians), the FMI calls of an evaluation alone (empty gets), and pool throughput
-//! with 1 and 2 threads (alternated batches).
+//! `codesign bench`: one closed-loop evaluation (30 s at 1 kHz) on the native path (one
+//! design, and four in one pass of SIMD lanes) and through the FMUs (FMI 2.0, FMI 3.0),
+//! measured side by side in one run (interleaved rounds, medians), the FMI calls of an
+//! evaluation alone (empty gets), and pool throughput with 1 and 2 threads (alternated
+//! batches).
 
 use crate::evaluate::fmu::FmuLoop;
 use crate::evaluate::native::NativeLoop;
