@@ -2,7 +2,7 @@
 
 use super::log::{Sink, FMI2_LOGGER};
 use super::value::{in_range, Value};
-use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
+use super::{c_string, EventUpdate, FmiError, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
 use fmi::fmi2::binding as b;
 
 pub struct Inst {
@@ -78,12 +78,20 @@ impl Inst {
         super::checked(s == b::fmi2Status_fmi2OK || s == b::fmi2Status_fmi2Warning, &self.name, &self.sink, call, s as i32)
     }
 
-    /// The FMI 2.0 C API takes one count for the value references and the values.
+    /// The FMI 2.0 C API takes one count for the value references and the values. Inlined
+    /// into every get and set (a call with its error path's frame cost 22 instructions).
+    #[inline(always)]
     fn same_len(&self, call: &'static str, vrs: usize, values: usize) -> FmiResult<()> {
         if vrs == values {
             return Ok(());
         }
-        Err(super::arguments(&self.name, call, format!("{vrs} value references but room for {values} values")))
+        Err(self.lengths_differ(call, vrs, values))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn lengths_differ(&self, call: &'static str, vrs: usize, values: usize) -> FmiError {
+        super::arguments(&self.name, call, format!("{vrs} value references but room for {values} values"))
     }
 
     fn state(&self, call: &'static str, id: usize) -> FmiResult<b::fmi2FMUstate> {
