@@ -119,7 +119,7 @@ pub struct Controller {
     f_sat: [VarId; 2],
     cost: VarId,
     catalogue: CatalogueVars,
-    /// (design, sample period, delay, catalogue) as of the last prepare; None until then
+    /// (design, sample period, delay, catalogue, cost [%]) as of the last prepare; None until then
     cached: Option<(Design, f64, usize, Catalogue, f64)>,
     /// internal slots: k_next, PID state (4), then history of (f_front, f_rear), newest first
     k_next: usize,

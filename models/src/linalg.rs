@@ -143,13 +143,13 @@ fn pair_avx<const R: usize>(m: &Sparse, x: &[f64], n: &Sparse, u: &[f64], out: &
     pair_fixed::<R>(m, x, n, u, out, add)
 }
 
+/// A kept column: its index and its rows.
+pub type Column<const R: usize> = (usize, [f64; R]);
+
 /// `M x + N u` with `R` rows, each kept column a fixed array of its rows: the sums of
 /// [`Sparse::pair`] in its order (M's kept columns, then N's), bit for bit, without its
 /// per-call dispatch, slice bounds and two-pass walk (two thirds of the native loop's
 /// instructions were those).
-/// A kept column: its index and its rows.
-pub type Column<const R: usize> = (usize, [f64; R]);
-
 #[derive(Clone, Debug)]
 pub struct Fixed<const R: usize> {
     m: Vec<Column<R>>,

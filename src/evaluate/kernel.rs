@@ -28,9 +28,7 @@ impl<const K: usize> Fixed<K> {
         let none = linalg::Sparse::default();
         Some(Fixed { step: linalg::Fixed::new(&lti.ad, &lti.bd)?, out: linalg::Fixed::new(&lti.c, &none)? })
     }
-}
 
-impl<const K: usize> Fixed<K> {
     /// Ad's and Bd's kept columns, for the loop that runs designs in lanes.
     pub fn step_columns(&self) -> (&[linalg::Column<K>], &[linalg::Column<K>]) {
         self.step.columns()
