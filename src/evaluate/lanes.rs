@@ -173,8 +173,6 @@ impl NativeLoop {
         let mut head = 0;
         // Accum's sums; a lane that diverged adds +0.0 from then on (its sums never hold -0.0)
         let (mut sq, mut peak, mut effort) = (zero, zero, zero);
-        // the sample at which each lane diverged (the last it added)
-        let mut died = [usize::MAX; LANES];
         let mut live = F4::mask([true; LANES]);
         let mut dead = 0i32;
         // the PID rests at zero: the samples before the plant feels the road add 0.0
@@ -215,11 +213,6 @@ impl NativeLoop {
             }
             let now = dead | a.diverged();
             if now != dead {
-                for (l, dl) in died.iter_mut().enumerate() {
-                    if (now & !dead) >> l & 1 == 1 {
-                        *dl = k;
-                    }
-                }
                 dead = now;
                 live = F4::mask(std::array::from_fn(|l| dead >> l & 1 == 0));
                 if dead == 0b1111 {
@@ -237,8 +230,7 @@ impl NativeLoop {
             x = nx;
         }
         let (sq, peak, effort) = (sq.lanes(), peak.lanes(), effort.lanes());
-        let n = |l: usize| if died[l] == usize::MAX { self.samples.saturating_sub(start) } else { died[l] + 1 - start };
-        std::array::from_fn(|l| Accum { sq: sq[l], peak: peak[l], effort_sq: effort[l], n: n(l) }.metrics(self.samples, dead >> l & 1 == 1))
+        std::array::from_fn(|l| Accum { sq: sq[l], peak: peak[l], effort_sq: effort[l] }.metrics(self.samples, dead >> l & 1 == 1))
     }
 }
 

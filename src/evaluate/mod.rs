@@ -33,7 +33,6 @@ pub struct Accum {
     sq: f64,
     peak: f64,
     effort_sq: f64,
-    n: usize,
 }
 
 impl Accum {
@@ -45,7 +44,6 @@ impl Accum {
             let f = u[i] - d[i];
             self.effort_sq += f * f;
         }
-        self.n += 1;
     }
 
     pub fn metrics(&self, samples: usize, unstable: bool) -> Metrics {
