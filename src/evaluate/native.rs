@@ -38,17 +38,17 @@ pub struct NativeLoop {
 
 /// The road's disturbance per sample, synthesised once per process for each road: a
 /// synthesis (every harmonic over every sample) took about a quarter of a second, and every
-/// worker thread and every front point's recorded run builds a loop.
+/// worker thread and every front point's recorded run builds a loop. The lock is held while
+/// synthesising, so workers starting together wait for one synthesis instead of each doing it.
 fn disturbance(road: &RoadParams, samples: usize) -> Result<Arc<[[f64; 4]]>, LoopError> {
     type Memo = Vec<(RoadParams, usize, Arc<[[f64; 4]]>)>;
     static MEMO: Mutex<Memo> = Mutex::new(Vec::new());
-    let found = |m: &Memo| m.iter().find(|(r, n, _)| r == road && *n == samples).map(|(.., d)| d.clone());
-    if let Some(d) = found(&MEMO.lock().unwrap_or_else(|e| e.into_inner())) {
-        return Ok(d);
+    let mut memo = MEMO.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((.., d)) = memo.iter().find(|(r, n, _)| r == road && *n == samples) {
+        return Ok(d.clone());
     }
     let dc = road.disturbance(suspension_models::ROAD_SEED0_CSV, samples)?;
     let d: Arc<[[f64; 4]]> = (0..samples).map(|k| [dc[0][k], dc[1][k], dc[2][k], dc[3][k]]).collect();
-    let mut memo = MEMO.lock().unwrap_or_else(|e| e.into_inner());
     if memo.len() >= 8 {
         memo.remove(0);
     }
