@@ -220,6 +220,12 @@ fn bad_input_returns_error_and_the_instance_survives() {
         fails_with(c.s.set_real(&[kp], &[f64::NAN]), "kp_zdd_f = NaN is not a finite number");
         fails_with(c.s.set_real(&[z], &[f64::INFINITY]), "z = inf is not a finite number");
         fails_with(c.s.set_real(&[9999], &[1.0]), "unknown value reference 9999");
+        // all or nothing: a value after an accepted one refused, or one reference given twice
+        // with its second value refused, leaves the first as it was
+        let kp0 = c.get("kp_zdd_f");
+        fails_with(c.s.set_real(&[kp, z], &[kp0 + 0.5, f64::NAN]), "z = NaN is not a finite number");
+        fails_with(c.s.set_real(&[kp, z, kp], &[kp0 + 0.5, 1.0, -1.0]), "kp_zdd_f = -1 is below its minimum 0");
+        assert_eq!(c.get("kp_zdd_f"), kp0);
         fails_with(c.s.set_int(&[kp], &[1]), "kp_zdd_f");
         fails_with(c.s.do_step(0.0, 1e-3), "must not be called in Instantiated mode");
         fails_with(c.s.set_time(0.0), "Model Exchange function");

@@ -2,7 +2,7 @@
 //! the detailed refusal from a cold re-check.
 
 use super::state::{mode_mask, Mode};
-use super::{value_ok, Instance, Ref, Status, NO_VAR, SCALARS};
+use super::{type_bit, value_ok, Instance, Ref, Status, NO_VAR, PARAMETER_BIT, SCALARS};
 use crate::{Causality, Model, Type};
 
 impl<M: Model> Instance<M> {
@@ -14,9 +14,14 @@ impl<M: Model> Instance<M> {
         self.refresh()?;
         // hot path: every check in one pass, the message only when one fails (cold)
         let values = &self.core.values.0;
+        let scalar = type_bit(ty);
         let mut k = 0;
         for &vr in vrs {
             match self.refs.get(vr as usize) {
+                Some(r) if r.scalar & scalar != 0 && k < out.len() => {
+                    out[k] = values[r.slot as usize];
+                    k += 1;
+                }
                 Some(r) if r.var != NO_VAR && r.ty == ty && k + r.len as usize <= out.len() => {
                     let (slot, len) = (r.slot as usize, r.len as usize);
                     if len == 1 {
@@ -93,30 +98,35 @@ impl<M: Model> Instance<M> {
     pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
-        // validate everything first, a refused call sets nothing; the hot path only decides,
-        // the message comes from the cold re-check
+        // a refused call sets nothing; the hot paths only decide, the message comes from the
+        // cold re-check
         let mode_bit = mode_mask(&[self.core.mode]);
-        // scalars (every FMI 2.0 call, most FMI 3.0 ones): one lookup per value, the slots
-        // kept for the write; anything else, or anything refused, takes the general path
+        // scalars (every FMI 2.0 call, most FMI 3.0 ones): one lookup and one test of the
+        // reference's key per value, written at once with the old value kept, and put back
+        // if a later one is refused; anything else, or anything refused, takes the general path
         if vrs.len() == vals.len() && vrs.len() <= SCALARS {
-            let mut slots = [0u32; SCALARS];
-            let mut parameter = false;
-            let fast = vrs.iter().zip(vals).zip(&mut slots).all(|((&vr, &x), slot)| match self.refs.get(vr as usize) {
-                Some(r) if r.settable & mode_bit != 0 && r.ty == ty && r.len == 1 && value_ok(r, ty, x) => {
-                    *slot = r.slot;
-                    parameter |= r.causality == Causality::Parameter;
-                    true
+            let want = mode_bit as u32 | type_bit(ty);
+            let (refs, values) = (&self.refs, &mut self.core.values.0);
+            let (mut old, mut keys, mut written) = ([0.0; SCALARS], 0, 0);
+            for ((&vr, &x), o) in vrs.iter().zip(vals).zip(&mut old) {
+                match refs.get(vr as usize) {
+                    Some(r) if r.scalar & want == want && value_ok(r, ty, x) => {
+                        let v = &mut values[r.slot as usize];
+                        *o = std::mem::replace(v, x);
+                        keys |= r.scalar;
+                        written += 1;
+                    }
+                    _ => break,
                 }
-                _ => false,
-            });
-            if fast {
-                let values = &mut self.core.values.0;
-                for (&slot, &x) in slots.iter().zip(vals) {
-                    values[slot as usize] = x;
-                }
-                self.needs_prepare |= parameter;
+            }
+            if written == vrs.len() {
+                self.needs_prepare |= keys & PARAMETER_BIT != 0;
                 self.dirty = true;
                 return Ok(());
+            }
+            // newest first: a reference given twice gets its oldest value back last
+            for (&vr, &o) in vrs[..written].iter().zip(&old[..written]).rev() {
+                values[refs[vr as usize].slot as usize] = o;
             }
         }
         let mut k = 0;

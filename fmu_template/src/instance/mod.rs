@@ -77,8 +77,33 @@ struct Ref {
     causality: Causality,
     /// bit `mode as u16` set: the value may be set in that mode
     settable: u16,
+    /// the hot paths' one-word test, see [`scalar_key`]
+    scalar: u32,
+    /// the bounds, clamped to the finite numbers: `min <= x <= max` then also says that x is
+    /// finite, one test fewer for every value a host sets
     min: f64,
     max: f64,
+}
+
+/// The bit of `ty` in [`Ref::scalar`].
+#[inline(always)]
+fn type_bit(ty: Type) -> u32 {
+    1 << (16 + ty as u32)
+}
+
+/// In [`Ref::scalar`]: the variable is a parameter (setting it means preparing again).
+const PARAMETER_BIT: u32 = 1 << 24;
+
+/// [`Ref::scalar`] of a reference to one value of a variable: the modes it may be set in
+/// (bits 0-15), its type's bit and whether it is a parameter; 0 for an array element range
+/// or an unused reference, which take the general paths. A get or set of scalars then tests
+/// one word per value instead of the reference's kind, type, length and modes.
+fn scalar_key(ty: Type, causality: Causality, settable: u16, len: usize) -> u32 {
+    if len != 1 {
+        return 0;
+    }
+    let parameter = if causality == Causality::Parameter { PARAMETER_BIT } else { 0 };
+    settable as u32 | type_bit(ty) | parameter
 }
 
 const NO_VAR: u32 = u32::MAX;
@@ -90,7 +115,8 @@ const SCALARS: usize = 16;
 /// x86-64 fract is a libm call, which the compiler evaluated for every value, Real or not.
 #[inline(always)]
 fn value_ok(r: &Ref, ty: Type, x: f64) -> bool {
-    x.is_finite() && x >= r.min && x <= r.max && (ty != Type::Integer || (x as i64) as f64 == x)
+    // r.min and r.max are finite, so this refuses NaN and the infinities too
+    x >= r.min && x <= r.max && (ty != Type::Integer || (x as i64) as f64 == x)
 }
 
 pub const LOG_CATEGORIES: [(&str, &str); 3] = [
@@ -126,12 +152,14 @@ impl<M: Model> Instance<M> {
             ty: Type::Real,
             causality: Causality::Local,
             settable: 0,
-            min: f64::NEG_INFINITY,
-            max: f64::INFINITY,
+            scalar: 0,
+            min: -f64::MAX,
+            max: f64::MAX,
         };
         let mut refs = vec![time];
         for (i, v) in info.vars.iter().enumerate() {
             let exact_local = v.causality == Causality::Local && v.initial == Some(Initial::Exact) && v.derivative_of.is_none();
+            let settable = settable_modes(v.causality, v.variability, exact_local);
             let r = |elem: usize, slot: usize, len: usize| Ref {
                 var: i as u32,
                 elem: elem as u32,
@@ -139,9 +167,10 @@ impl<M: Model> Instance<M> {
                 len: len as u32,
                 ty: v.ty,
                 causality: v.causality,
-                settable: settable_modes(v.causality, v.variability, exact_local),
-                min: v.min.unwrap_or(f64::NEG_INFINITY),
-                max: v.max.unwrap_or(f64::INFINITY),
+                settable,
+                scalar: scalar_key(v.ty, v.causality, settable, len),
+                min: v.min.map_or(-f64::MAX, |m| m.max(-f64::MAX)),
+                max: v.max.map_or(f64::MAX, |m| m.min(f64::MAX)),
             };
             if fmi_version == 2 {
                 refs.extend((0..v.len()).map(|e| r(e, v.slot + e, 1)));
