@@ -7,6 +7,7 @@ use fmi::fmi2::binding as b;
 
 pub struct Inst {
     lib: b::Fmi2Binding,
+    hot: Hot,
     c: b::fmi2Component,
     /// read by the FMU for the instance's whole life (the standard lets it keep the pointer)
     _callbacks: Box<b::fmi2CallbackFunctions>,
@@ -22,6 +23,26 @@ pub struct Inst {
 // SAFETY: an instance is used by one thread at a time (the master moves, never shares, it);
 // FMI 2.0 allows a component to be called from any thread, one call at a time.
 unsafe impl Send for Inst {}
+
+type GetReal = unsafe extern "C" fn(b::fmi2Component, *const b::fmi2ValueReference, usize, *mut b::fmi2Real) -> b::fmi2Status;
+type SetReal = unsafe extern "C" fn(b::fmi2Component, *const b::fmi2ValueReference, usize, *const b::fmi2Real) -> b::fmi2Status;
+type DoStep = unsafe extern "C" fn(b::fmi2Component, b::fmi2Real, b::fmi2Real, b::fmi2Boolean) -> b::fmi2Status;
+
+/// The calls of every communication step, their addresses read once at load: the binding's
+/// wrappers look the function up again (and would panic without it) on every call.
+struct Hot {
+    get_real: GetReal,
+    set_real: SetReal,
+    /// Co-Simulation only
+    do_step: Option<DoStep>,
+}
+
+impl Hot {
+    fn of(lib: &b::Fmi2Binding) -> Option<Hot> {
+        let do_step = lib.fmi2DoStep.as_ref().ok().copied();
+        Some(Hot { get_real: *lib.fmi2GetReal.as_ref().ok()?, set_real: *lib.fmi2SetReal.as_ref().ok()?, do_step })
+    }
+}
 
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
@@ -43,9 +64,10 @@ impl Inst {
                 fmi2GetNominalsOfContinuousStates, fmi2GetEventIndicators),
         };
         let functions = super::missing(&[&common[..], own].concat());
-        if !functions.is_empty() {
-            return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions });
-        }
+        let hot = match Hot::of(&lib) {
+            Some(hot) if functions.is_empty() => hot,
+            _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
+        };
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let callbacks = Box::new(b::fmi2CallbackFunctions {
@@ -70,7 +92,7 @@ impl Inst {
             return Err(LoadError::Instantiate { path: path.clone(), call: "fmi2Instantiate", messages: sink.all() });
         }
         let (n_states, n_event_indicators) = (fmu.md.n_states, fmu.md.n_event_indicators);
-        Ok(Inst { lib, c, _callbacks: callbacks, name, kind, sink, states: vec![], n_states, n_event_indicators })
+        Ok(Inst { lib, hot, c, _callbacks: callbacks, name, kind, sink, states: vec![], n_states, n_event_indicators })
     }
 
     #[inline(always)]
@@ -156,14 +178,16 @@ impl Slave for Inst {
     }
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult<()> {
         self.same_len("fmi2GetReal", vrs.len(), out.len())?;
-        // SAFETY: both arrays hold vrs.len() elements
-        let s = unsafe { self.lib.fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        // SAFETY: the FMU's own fmi2GetReal on its live instance; both arrays hold vrs.len()
+        // elements
+        let s = unsafe { (self.hot.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         self.check("fmi2GetReal", s)
     }
     fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> FmiResult<()> {
         self.same_len("fmi2SetReal", vrs.len(), v.len())?;
-        // SAFETY: both arrays hold vrs.len() elements
-        let s = unsafe { self.lib.fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
+        // SAFETY: the FMU's own fmi2SetReal on its live instance; both arrays hold vrs.len()
+        // elements
+        let s = unsafe { (self.hot.set_real)(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr()) };
         self.check("fmi2SetReal", s)
     }
     fn get_int(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult<()> {
@@ -210,8 +234,11 @@ impl Slave for Inst {
         self.check("fmi2EnterInitializationMode", s)
     }
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult<StepResult> {
-        // SAFETY: plain values
-        let s = unsafe { self.lib.fmi2DoStep(self.c, t, h, 1) };
+        let Some(step) = self.hot.do_step else {
+            return Err(super::not_exported(&self.name, "fmi2DoStep"));
+        };
+        // SAFETY: the FMU's own fmi2DoStep on its live instance, plain values
+        let s = unsafe { step(self.c, t, h, 1) };
         if s == b::fmi2Status_fmi2Discard {
             if let Some(r) = self.terminated(t) {
                 return Ok(r);

@@ -8,6 +8,7 @@ use fmi::fmi3::binding as b;
 
 pub struct Inst {
     lib: b::Fmi3Binding,
+    hot: Hot,
     c: b::fmi3Instance,
     name: String,
     kind: Kind,
@@ -18,6 +19,35 @@ pub struct Inst {
 // SAFETY: an instance is used by one thread at a time (the master moves, never shares, it);
 // FMI 3.0 allows an instance to be called from any thread, one call at a time.
 unsafe impl Send for Inst {}
+
+type GetFloat64 = unsafe extern "C" fn(b::fmi3Instance, *const b::fmi3ValueReference, usize, *mut b::fmi3Float64, usize) -> b::fmi3Status;
+type SetFloat64 = unsafe extern "C" fn(b::fmi3Instance, *const b::fmi3ValueReference, usize, *const b::fmi3Float64, usize) -> b::fmi3Status;
+type DoStep = unsafe extern "C" fn(
+    b::fmi3Instance,
+    b::fmi3Float64,
+    b::fmi3Float64,
+    b::fmi3Boolean,
+    *mut b::fmi3Boolean,
+    *mut b::fmi3Boolean,
+    *mut b::fmi3Boolean,
+    *mut b::fmi3Float64,
+) -> b::fmi3Status;
+
+/// The calls of every communication step, their addresses read once at load: the binding's
+/// wrappers look the function up again (and would panic without it) on every call.
+struct Hot {
+    get_float64: GetFloat64,
+    set_float64: SetFloat64,
+    /// Co-Simulation only
+    do_step: Option<DoStep>,
+}
+
+impl Hot {
+    fn of(lib: &b::Fmi3Binding) -> Option<Hot> {
+        let do_step = lib.fmi3DoStep.as_ref().ok().copied();
+        Some(Hot { get_float64: *lib.fmi3GetFloat64.as_ref().ok()?, set_float64: *lib.fmi3SetFloat64.as_ref().ok()?, do_step })
+    }
+}
 
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
@@ -39,9 +69,10 @@ impl Inst {
                 fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators),
         };
         let functions = super::missing(&[&common[..], own].concat());
-        if !functions.is_empty() {
-            return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions });
-        }
+        let hot = match Hot::of(&lib) {
+            Some(hot) if functions.is_empty() => hot,
+            _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
+        };
         let name = super::unique_name(base);
         let sink = Box::<Sink>::default();
         let env = sink.env();
@@ -69,7 +100,7 @@ impl Inst {
             };
             return Err(LoadError::Instantiate { path: path.clone(), call, messages: sink.all() });
         }
-        Ok(Inst { lib, c, name, kind, sink, states: vec![] })
+        Ok(Inst { lib, hot, c, name, kind, sink, states: vec![] })
     }
 
     #[inline(always)]
@@ -115,8 +146,6 @@ impl Slave for Inst {
     }
     // the ME functions are checked for ME instances only; a CS instance has no Me to call them
     super::calls! { loaded:
-        fn get_real(vrs: &[u32], out: &mut [f64]) => fmi3GetFloat64(vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len());
-        fn set_real(vrs: &[u32], v: &[f64]) => fmi3SetFloat64(vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len());
         fn exit_init() => fmi3ExitInitializationMode();
         fn terminate() => fmi3Terminate();
         fn reset() => fmi3Reset();
@@ -128,6 +157,17 @@ impl Slave for Inst {
         fn get_event_indicators(z: &mut [f64]) => fmi3GetEventIndicators(z.as_mut_ptr(), z.len());
         fn enter_event_mode() => fmi3EnterEventMode();
         fn enter_continuous_time_mode() => fmi3EnterContinuousTimeMode();
+    }
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult<()> {
+        // SAFETY: the FMU's own fmi3GetFloat64 on its live instance; each array comes with its
+        // own length
+        let s = unsafe { (self.hot.get_float64)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
+        self.check("fmi3GetFloat64", s)
+    }
+    fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> FmiResult<()> {
+        // SAFETY: as in get_real
+        let s = unsafe { (self.hot.set_float64)(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len()) };
+        self.check("fmi3SetFloat64", s)
     }
     fn get_bool(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult<()> {
         // read as bytes: an FMU that writes 2 for true must not make a Rust bool invalid
@@ -150,8 +190,12 @@ impl Slave for Inst {
     fn do_step(&mut self, t: f64, h: f64) -> FmiResult<StepResult> {
         let (mut ev, mut term, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
         let p = |x: &mut u8| x as *mut u8 as *mut b::fmi3Boolean;
-        // SAFETY: each output is a valid one-byte place (read back as bytes) or an f64
-        let s = unsafe { self.lib.fmi3DoStep(self.c, t, h, true, p(&mut ev), p(&mut term), p(&mut early), &mut last) };
+        let Some(step) = self.hot.do_step else {
+            return Err(super::not_exported(&self.name, "fmi3DoStep"));
+        };
+        // SAFETY: the FMU's own fmi3DoStep on its live instance; each output is a valid
+        // one-byte place (read back as bytes) or an f64
+        let s = unsafe { step(self.c, t, h, true, p(&mut ev), p(&mut term), p(&mut early), &mut last) };
         self.check("fmi3DoStep", s)?;
         Ok(StepResult { event_needed: ev != 0, terminate: term != 0, early_return: early != 0, last_time: last })
     }

@@ -375,7 +375,7 @@ pub(crate) fn exported<F, E>(f: &Result<F, E>, instance: &str, call: &'static st
 
 #[cold]
 #[inline(never)]
-fn not_exported(instance: &str, call: &'static str) -> FmiError {
+pub(crate) fn not_exported(instance: &str, call: &'static str) -> FmiError {
     arguments(instance, call, "the FMU's binary does not export this function".into())
 }
 
