@@ -9,8 +9,8 @@ use super::{BuildError, Component, SimError, TIME_EPS};
 pub enum Op {
     /// outputs `vrs` of `comp` into `buf[at..at + vrs.len()]`
     Get { comp: usize, vrs: Vec<u32>, at: usize },
-    /// inputs `vrs` of `comp` from the slots `from`
-    Set { comp: usize, vrs: Vec<u32>, from: Vec<usize> },
+    /// inputs `vrs` of `comp` from `buf[at..at + vrs.len()]`
+    Set { comp: usize, vrs: Vec<u32>, at: usize },
     /// time events of a Model Exchange `comp` due at t (not during initialisation)
     Events { comp: usize },
     /// `comp` from t to t + h
@@ -18,7 +18,9 @@ pub enum Op {
 }
 
 /// The exchange and step ops of a system, and the buffer slot of each connection: the
-/// connections into one component from one source get neighbouring slots, read by one `Get`.
+/// connections into one component from one source get neighbouring slots, read by one `Get`,
+/// and all the connections into one component a run of slots, which one `Set` passes to the
+/// FMU as it is (an input has one connection, so the order within a set is free).
 pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bool) -> (Vec<Op>, Vec<Op>, Vec<usize>) {
     let mut slot = vec![0; links.len()];
     let (mut gets, mut sets) = (vec![], vec![]);
@@ -31,20 +33,17 @@ pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bo
                 sources.push(links[i].from);
             }
         }
-        let mut dest_gets = vec![];
+        let (mut dest_gets, mut set_vrs, first) = (vec![], vec![], next);
         for si in sources {
             let group: Vec<usize> = into.iter().copied().filter(|&i| links[i].from == si).collect();
             for (j, &i) in group.iter().enumerate() {
                 slot[i] = next + j;
+                set_vrs.push(links[i].to_vr);
             }
             dest_gets.push(Op::Get { comp: si, vrs: group.iter().map(|&i| links[i].from_vr).collect(), at: next });
             next += group.len();
         }
-        let set = (!into.is_empty()).then(|| Op::Set {
-            comp: dest,
-            vrs: into.iter().map(|&i| links[i].to_vr).collect(),
-            from: into.iter().map(|&i| slot[i]).collect(),
-        });
+        let set = (!into.is_empty()).then_some(Op::Set { comp: dest, vrs: set_vrs, at: first });
         gets.push(dest_gets);
         sets.push(set);
     }
@@ -84,7 +83,7 @@ pub fn perform(
                     comps[*comp].slave.get_real(vrs, &mut buf[*at..*at + vrs.len()])?;
                 }
             }
-            Op::Set { comp, vrs, from } => set(comps[*comp].slave.as_mut(), vrs, from, buf)?,
+            Op::Set { comp, vrs, at } => comps[*comp].slave.set_real(vrs, &buf[*at..*at + vrs.len()])?,
             Op::Events { comp } => {
                 let c = &mut comps[*comp];
                 if let Some(m) = c.me.as_mut().filter(|_| !init) {
@@ -116,26 +115,6 @@ pub fn perform(
         }
     }
     Ok(ended)
-}
-
-/// Sets inputs `vrs` from the buffer slots `from`, gathered on the stack when few.
-#[inline]
-fn set(slave: &mut dyn crate::import::Slave, vrs: &[u32], from: &[usize], buf: &[f64]) -> Result<(), SimError> {
-    let gather = |vals: &mut [f64]| {
-        for (v, &i) in vals.iter_mut().zip(from) {
-            *v = buf[i];
-        }
-    };
-    if vrs.len() <= 16 {
-        let mut tmp = [0.0; 16];
-        gather(&mut tmp[..vrs.len()]);
-        slave.set_real(vrs, &tmp[..vrs.len()])?;
-    } else {
-        let mut tmp = vec![0.0; vrs.len()];
-        gather(&mut tmp);
-        slave.set_real(vrs, &tmp)?;
-    }
-    Ok(())
 }
 
 /// Topological order of the direct-feedthrough graph (ties: the system file's order);
