@@ -236,6 +236,10 @@ fn bad_input_returns_error_and_the_instance_survives() {
         assert_eq!(i[0], 0);
         fails_with(c.s.do_step(0.0, 0.0), "communicationStepSize = 0 must be positive");
         fails_with(c.s.do_step(0.0, -1e-3), "communicationStepSize = -0.001 must be positive");
+        fails_with(c.s.do_step(0.0, f64::NAN), "communicationStepSize = NaN must be positive and finite");
+        fails_with(c.s.do_step(0.0, f64::INFINITY), "communicationStepSize = inf must be positive and finite");
+        fails_with(c.s.do_step(f64::NAN, 1e-3), "currentCommunicationPoint = NaN does not match");
+        fails_with(c.s.do_step(f64::INFINITY, 1e-3), "currentCommunicationPoint = inf does not match");
         fails_with(c.s.do_step(0.5, 1e-3), "does not match the instance's time 0");
         let d = vr(&c.f, "delay_samples");
         fails_with(c.s.set_int(&[d], &[1]), "cannot be set in Step mode");

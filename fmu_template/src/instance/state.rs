@@ -90,10 +90,12 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
         self.check_mode("DoStep", &[Mode::Step])?;
-        if !h.is_finite() || h <= 0.0 {
+        // two comparisons, false for NaN too (`!is_finite() || h <= 0.0` compiled to some
+        // thirty integer instructions on every step)
+        if !(h > 0.0 && h < f64::INFINITY) {
             return Err(self.fail(format!("communicationStepSize = {h} must be positive and finite")));
         }
-        if !t.is_finite() || (t - self.core.time).abs() > TIME_EPS * (1.0 + t.abs()) {
+        if !(t.abs() < f64::INFINITY && (t - self.core.time).abs() <= TIME_EPS * (1.0 + t.abs())) {
             return Err(self.fail(format!("currentCommunicationPoint = {t} does not match the instance's time {}", self.core.time)));
         }
         // a step reads states and inputs, never outputs: no need to compute them first
