@@ -1,5 +1,5 @@
 //! The cost of single FMI calls on one of our FMUs (FMI 2.0 CS), for profilers and for the
-//! per-call floor: `profile_calls [MODEL] [get0|get1|get|set|step|stepget] [N]`, e.g.
+//! per-call floor: `profile_calls [MODEL] [get0|get1|get|set|step|stepget] [N] [FMI version 2|3] [FMU folder]`, e.g.
 //! valgrind --tool=callgrind --collect-atstart=no --toggle-collect='*profile_calls::measured*' \
 //!     target/release/examples/profile_calls SuspensionController set 10000
 use codesign::master::{Fmu, Kind};
@@ -9,7 +9,9 @@ fn main() {
     let name = a.get(1).map(|s| s.as_str()).unwrap_or("SuspensionPlant");
     let op = a.get(2).map(|s| s.as_str()).unwrap_or("get1");
     let n: usize = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(30_000);
-    let f = Fmu::open(format!("target/fmu/fmi2/{name}.fmu")).unwrap();
+    let version = a.get(4).map(|s| s.as_str()).unwrap_or("2");
+    let dir = a.get(5).map(|s| s.as_str()).unwrap_or("target/fmu");
+    let f = Fmu::open(format!("{dir}/fmi{version}/{name}.fmu")).unwrap();
     let mut s = f.instantiate("x", Kind::CoSimulation, false).unwrap();
     s.enter_init(0.0, Some(1e9), None).unwrap();
     s.exit_init().unwrap();

@@ -322,11 +322,18 @@ impl ModelInfo {
 
     pub fn start_values(&self) -> Vec<f64> {
         let mut v = Vec::with_capacity(self.n_slots());
+        self.write_start_values(&mut v);
+        v
+    }
+
+    /// The start values into `v`, in place: a reset keeps the instance's value array where
+    /// it is instead of allocating another one per run.
+    pub fn write_start_values(&self, v: &mut Vec<f64>) {
+        v.clear();
         for var in &self.vars {
             v.extend_from_slice(&var.start);
         }
         v.resize(self.n_slots(), 0.0);
-        v
     }
 
     /// Derivative variable of each state, in state order.

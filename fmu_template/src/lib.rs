@@ -55,7 +55,7 @@ pub enum ModelError {
 
 /// Values of all variables (one f64 per scalar element; Integer and Boolean stored exactly as
 /// f64) followed by the model's internal slots.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Values(pub Vec<f64>);
 
 impl Values {

@@ -2,7 +2,7 @@
 //! an instance between them (initialisation, stepping, events, termination, reset).
 
 use super::{Core, Instance, Interface, Status, TIME_EPS};
-use crate::{Causality, Model, ModelError, Values, Variability};
+use crate::{Causality, Model, ModelError, Variability};
 
 /// Instance modes of the FMI 2.0 and 3.0 state machines. FMI 2.0's "slave initialized"
 /// and "step complete" are `Step`; its ME "event mode" and "continuous-time mode" are the same.
@@ -231,7 +231,8 @@ impl<M: Model> Instance<M> {
                 Mode::Error,
             ],
         )?;
-        let mut values = Values(self.model.info().start_values());
+        let mut values = std::mem::take(&mut self.core.values);
+        self.model.info().write_start_values(&mut values.0);
         self.model.invalidate();
         self.model.init_internal(&mut values);
         self.core = Core { values, time: 0.0, mode: Mode::Instantiated, next_event: None, stop_time: None };
