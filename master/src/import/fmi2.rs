@@ -28,21 +28,8 @@ type GetReal = unsafe extern "C" fn(b::fmi2Component, *const b::fmi2ValueReferen
 type SetReal = unsafe extern "C" fn(b::fmi2Component, *const b::fmi2ValueReference, usize, *const b::fmi2Real) -> b::fmi2Status;
 type DoStep = unsafe extern "C" fn(b::fmi2Component, b::fmi2Real, b::fmi2Real, b::fmi2Boolean) -> b::fmi2Status;
 
-/// The calls of every communication step, their addresses read once at load: the binding's
-/// wrappers look the function up again (and would panic without it) on every call.
-struct Hot {
-    get_real: GetReal,
-    set_real: SetReal,
-    /// Co-Simulation only
-    do_step: Option<DoStep>,
-}
-
-impl Hot {
-    fn of(lib: &b::Fmi2Binding) -> Option<Hot> {
-        let do_step = lib.fmi2DoStep.as_ref().ok().copied();
-        Some(Hot { get_real: *lib.fmi2GetReal.as_ref().ok()?, set_real: *lib.fmi2SetReal.as_ref().ok()?, do_step })
-    }
-}
+/// The calls of every communication step, read once at load.
+type Hot = super::Hot<GetReal, SetReal, DoStep>;
 
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
@@ -64,7 +51,7 @@ impl Inst {
                 fmi2GetNominalsOfContinuousStates, fmi2GetEventIndicators),
         };
         let functions = super::missing(&[&common[..], own].concat());
-        let hot = match Hot::of(&lib) {
+        let hot = match Hot::of(&lib.fmi2GetReal, &lib.fmi2SetReal, &lib.fmi2DoStep) {
             Some(hot) if functions.is_empty() => hot,
             _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
         };

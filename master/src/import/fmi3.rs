@@ -33,21 +33,8 @@ type DoStep = unsafe extern "C" fn(
     *mut b::fmi3Float64,
 ) -> b::fmi3Status;
 
-/// The calls of every communication step, their addresses read once at load: the binding's
-/// wrappers look the function up again (and would panic without it) on every call.
-struct Hot {
-    get_float64: GetFloat64,
-    set_float64: SetFloat64,
-    /// Co-Simulation only
-    do_step: Option<DoStep>,
-}
-
-impl Hot {
-    fn of(lib: &b::Fmi3Binding) -> Option<Hot> {
-        let do_step = lib.fmi3DoStep.as_ref().ok().copied();
-        Some(Hot { get_float64: *lib.fmi3GetFloat64.as_ref().ok()?, set_float64: *lib.fmi3SetFloat64.as_ref().ok()?, do_step })
-    }
-}
+/// The calls of every communication step, read once at load.
+type Hot = super::Hot<GetFloat64, SetFloat64, DoStep>;
 
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
@@ -69,7 +56,7 @@ impl Inst {
                 fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators),
         };
         let functions = super::missing(&[&common[..], own].concat());
-        let hot = match Hot::of(&lib) {
+        let hot = match Hot::of(&lib.fmi3GetFloat64, &lib.fmi3SetFloat64, &lib.fmi3DoStep) {
             Some(hot) if functions.is_empty() => hot,
             _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
         };
@@ -161,12 +148,12 @@ impl Slave for Inst {
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult<()> {
         // SAFETY: the FMU's own fmi3GetFloat64 on its live instance; each array comes with its
         // own length
-        let s = unsafe { (self.hot.get_float64)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
+        let s = unsafe { (self.hot.get_real)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr(), out.len()) };
         self.check("fmi3GetFloat64", s)
     }
     fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> FmiResult<()> {
         // SAFETY: as in get_real
-        let s = unsafe { (self.hot.set_float64)(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len()) };
+        let s = unsafe { (self.hot.set_real)(self.c, vrs.as_ptr(), vrs.len(), v.as_ptr(), v.len()) };
         self.check("fmi3SetFloat64", s)
     }
     fn get_bool(&mut self, vrs: &[u32], out: &mut [bool]) -> FmiResult<()> {

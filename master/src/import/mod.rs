@@ -362,6 +362,22 @@ pub(crate) unsafe fn c_text(p: *const std::ffi::c_char) -> String {
     unsafe { std::ffi::CStr::from_ptr(p) }.to_string_lossy().into_owned()
 }
 
+/// The functions of every communication step of one standard, their addresses read once at
+/// load: the bindings' wrappers look each one up again (and panic without it) on every call.
+pub(crate) struct Hot<G, S, D> {
+    pub get_real: G,
+    pub set_real: S,
+    /// Co-Simulation only
+    pub do_step: Option<D>,
+}
+
+impl<G: Copy, S: Copy, D: Copy> Hot<G, S, D> {
+    /// None when the getter or the setter is missing.
+    pub(crate) fn of<E>(get: &Result<G, E>, set: &Result<S, E>, step: &Result<D, E>) -> Option<Self> {
+        Some(Hot { get_real: *get.as_ref().ok()?, set_real: *set.as_ref().ok()?, do_step: step.as_ref().ok().copied() })
+    }
+}
+
 /// A function the FMU's binary does not export is refused before the call (the bindings
 /// would panic on it).
 #[inline(always)]
