@@ -98,8 +98,8 @@ impl<M: Model> Instance<M> {
     pub fn set(&mut self, fname: &str, ty: Type, vrs: &[u32], vals: &[f64]) -> Result<(), Status> {
         use Mode::*;
         self.check_mode(fname, &[Instantiated, Configuration, Initialization, Event, ContinuousTime, Step])?;
-        // a refused call sets nothing; the hot paths only decide, the message comes from the
-        // cold re-check
+        // a refused call sets nothing (the scalar path puts back what it wrote); the message
+        // comes from the cold re-check
         let mode_bit = mode_mask(&[self.core.mode]);
         // scalars (every FMI 2.0 call, most FMI 3.0 ones): one lookup and one test of the
         // reference's key per value, written at once with the old value kept, and put back

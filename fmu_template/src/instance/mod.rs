@@ -85,6 +85,8 @@ struct Ref {
     max: f64,
 }
 
+const _: () = assert!(std::mem::size_of::<Ref>() == 40, "a Ref spans 40 bytes");
+
 /// The bit of `ty` in [`Ref::scalar`].
 #[inline(always)]
 fn type_bit(ty: Type) -> u32 {
