@@ -267,14 +267,14 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "version": env!("CARGO_PKG_VERSION"),
         "seed": s.seed,
         "caps": s.caps,
-        "ga": s.ga,
+        "ga": s.ga.describe(),
         "catalogue": s.catalogue.name,
         "evaluation path": job.path.name(),
         "evaluations on": ev.backend(),
         "designs evaluated": sum.evaluations,
         "sweep wall time [s]": (sum.seconds * 10.0).round() / 10.0,
         "resumed": job.resume,
-        "finished (unix time)": std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0),
+        "finished (UTC)": crate::report::utc(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)),
     });
     let f = job.out.join("run.json");
     crate::report::write(&f, &serde_json::to_string_pretty(&run).expect("json serialises")).map_err(crate::report::ReportError::from)?;

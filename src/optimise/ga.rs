@@ -57,6 +57,15 @@ pub enum SettingsError {
 }
 
 impl GaSettings {
+    /// The settings as a person reads them (the report's run table), "unlimited" for no limit.
+    pub fn describe(&self) -> String {
+        let generations = if self.max_generations == usize::MAX { "unlimited".to_string() } else { self.max_generations.to_string() };
+        format!(
+            "population {}, elites {}, crossover fraction {}, stall generations {}, function tolerance {:e}, generations {generations}, at most {} s per cap",
+            self.population, self.elite_count, self.crossover_fraction, self.max_stall_generations, self.function_tolerance, self.max_time
+        )
+    }
+
     pub fn validate(&self) -> Result<(), SettingsError> {
         if self.population < 2 {
             return Err(SettingsError::Population(self.population));
@@ -287,6 +296,14 @@ pub fn fresh(population: Vec<Vec<f64>>) -> GaState {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_paper_settings_read_as_table_4() {
+        let d = GaSettings::default().describe();
+        assert_eq!(d, "population 200, elites 20, crossover fraction 0.4, stall generations 10, function tolerance 1e-10, generations unlimited, at most 7200 s per cap");
+        let s = GaSettings { max_generations: 15, ..Default::default() };
+        assert!(s.describe().contains("generations 15,"), "{}", s.describe());
+    }
 
     /// Kocis & Grossmann (1988), problem 1 of Deep et al. (2009): min 2x + y subject to
     /// 1.25 - x^2 - y <= 0 and x + y <= 1.6, 0 <= x <= 1.6, y in {0, 1}; optimum f = 2 at
