@@ -18,17 +18,15 @@ impl<M: Model> Instance<M> {
         let mut k = 0;
         for &vr in vrs {
             match self.refs.get(vr as usize) {
+                // one value of a variable (every reference of FMI 2.0, FMI 3.0 scalars)
                 Some(r) if r.scalar & scalar != 0 && k < out.len() => {
                     out[k] = values[r.slot as usize];
                     k += 1;
                 }
+                // an FMI 3.0 array
                 Some(r) if r.var != NO_VAR && r.ty == ty && k + r.len as usize <= out.len() => {
                     let (slot, len) = (r.slot as usize, r.len as usize);
-                    if len == 1 {
-                        out[k] = values[slot];
-                    } else {
-                        out[k..k + len].copy_from_slice(&values[slot..slot + len]);
-                    }
+                    out[k..k + len].copy_from_slice(&values[slot..slot + len]);
                     k += len;
                 }
                 // the independent variable reads as the instance's time (importers such as

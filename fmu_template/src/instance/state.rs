@@ -90,8 +90,8 @@ impl<M: Model> Instance<M> {
     #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), Status> {
         self.check_mode("DoStep", &[Mode::Step])?;
-        // two comparisons, false for NaN too (`!is_finite() || h <= 0.0` compiled to integer
-        // tests on the bits, 10 instructions more on every step)
+        // one range test, false for NaN too (the `!is_finite() || h <= 0.0` form took 10
+        // instructions more on every step)
         if !(h > 0.0 && h < f64::INFINITY) {
             return Err(self.fail(format!("communicationStepSize = {h} must be positive and finite")));
         }
