@@ -282,12 +282,12 @@ def bode_misuse():
 
 
 def sweeps():
-    small = ["--caps", "3", "--population", "30", "--stall", "3", "--threads", "1"]
+    small = ["--method", "ga", "--caps", "3", "--population", "30", "--stall", "3", "--threads", "1"]
     case("the small-population sweep (0 % cap)", ["pareto"] + small + ["--seed", "2", "--out", path("small")],
          ok(lambda out, e: any(re.match(r"\s+1\s+0\.0\s+0\.0\s+85526\.0", l) for l in out.splitlines())))
     # two sweeps into one folder: the second is refused while the first holds it
     folder = path("busy")
-    first = subprocess.Popen([CODESIGN, "pareto", "--caps", "15", "--population", "200", "--threads", "1", "--quiet", "--out", folder], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=limit)
+    first = subprocess.Popen([CODESIGN, "pareto", "--method", "ga", "--caps", "15", "--population", "200", "--threads", "1", "--quiet", "--out", folder], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, preexec_fn=limit)
     for _ in range(100):
         if os.path.exists(os.path.join(folder, ".codesign.lock")):
             break

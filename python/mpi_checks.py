@@ -41,7 +41,7 @@ def run(cmd, timeout=900):
 
 
 def small(generations, population=30, caps=3):
-    g = ["--caps", str(caps), "--population", str(population), "--elite", "3", "--max-generations", str(generations)]
+    g = ["--method", "ga", "--caps", str(caps), "--population", str(population), "--elite", "3", "--max-generations", str(generations)]
     return g + ["--seed", "1", "--no-verify", "--quiet", "--threads", "1"]
 
 
@@ -80,14 +80,19 @@ def killed_run(codesign, flags, out):
 
 
 def determinism(codesign, fmu_dir, tmp):
-    for name, extra in [("native", []), ("FMU path (FMI 2.0, in process)", ["--fmu", "--fmu-dir", fmu_dir])]:
+    arch = ["--seed", "1", "--no-verify", "--quiet", "--threads", "1"]
+    for name, flags in [
+        ("the default method (per architecture), native", arch + ["--exact"]),
+        ("the GA, native", small(6)),
+        ("the GA, FMU path (FMI 2.0, in process)", small(6) + ["--fmu", "--fmu-dir", fmu_dir]),
+    ]:
         one, three = os.path.join(tmp, "one"), os.path.join(tmp, "three")
-        flags = small(6) + extra
         a = run([codesign, "pareto"] + flags + ["--out", one])
         b = run(MPIRUN + [codesign, "pareto"] + flags + ["--out", three])
         ok = a.returncode == 0 and b.returncode == 0
-        check(f"{name}: mpirun -n 3 gives one process's pareto.csv and pareto.json", ok and same(one, three, ["pareto.csv", "pareto.json"])[0],
-              same(one, three, ["pareto.csv", "pareto.json"])[1] if ok else "a run failed")
+        files = ["pareto.csv", "pareto.json"] + (["architectures.csv", "exact.csv"] if "--exact" in flags else [])
+        check(f"{name}: mpirun -n 3 gives one process's {', '.join(files)}", ok and same(one, three, files)[0],
+              same(one, three, files)[1] if ok else "a run failed")
         if ok:
             rows = list(csv.DictReader(open(os.path.join(three, "mpi_batches.csv"))))
             designs = sum(int(r["designs"]) for r in rows)

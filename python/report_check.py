@@ -162,7 +162,7 @@ def check_report(html, shot):
 
 def check_log(codesign):
     with tempfile.TemporaryDirectory() as tmp:
-        p = subprocess.run([codesign, "pareto", "--caps", "3", "--population", "30", "--max-generations", "5", "--no-verify",
+        p = subprocess.run([codesign, "pareto", "--method", "ga", "--caps", "3", "--population", "30", "--max-generations", "5", "--no-verify",
                             "--nsga2", "--nsga2-generations", "3", "--out", tmp], capture_output=True, text=True, timeout=300)
     log = p.stdout + p.stderr
     lines = [l for l in p.stderr.splitlines() if l.startswith("cap ")]

@@ -45,9 +45,9 @@ done
 
 VENV=${CODESIGN_VENV:-.venv}
 need_venv() {
-  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid" >/dev/null 2>&1; then
-    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid"
+  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib" >/dev/null 2>&1; then
+    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib"
     python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu libcosimpy nfoursid
+    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu libcosimpy nfoursid matplotlib
   fi
 }

@@ -108,6 +108,8 @@ bode_py() {
 run "frequency response of the pythonfmu plant: the same tuned gain" bode_py
 
 compare() {
+  # a fresh sweep: an older binary's out/pareto must not pass for this one's
+  rm -rf out/pareto out/compare
   ./target/release/codesign compare | tail -n 1 || return 1
   # the default sweep (seed 1) must keep its table: costs exact, FV within 1e-9
   python3 scripts/check_front.py tests/data/pareto_seed1.csv out/pareto/pareto.csv || return 1
@@ -115,6 +117,9 @@ compare() {
     test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; return 1; }
   done
 }
+run "front quality: the default method within 0.5 % of the exact front at every cap with at most 3,000 evaluations, the GA within 1 %, seeds 1-5 (target/front_quality/)" \
+  "$VENV/bin/python" scripts/front_quality.py target/release/codesign --out target/front_quality --runs arch,ga --check
+
 run "baselines against the co-design front (codesign compare; runs the default sweep when out/pareto has no front)" compare
 
 report() {

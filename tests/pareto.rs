@@ -1,11 +1,14 @@
-//! The sweep: same seed, same table; FV never increases with the cap; a run killed mid-way
-//! and resumed ends with exactly the table of an uninterrupted run. Reduced GA settings.
+//! The sweep, by both methods: same seed, same table (and the same with 1 and 2 threads); FV
+//! never increases with the cap; a run killed mid-way (the GA) or cut after some
+//! architectures (the default method) and resumed ends with exactly the table of an
+//! uninterrupted run. Reduced GA settings.
 
 use std::process::Command;
 use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_codesign");
-const SMALL: [&str; 10] = ["--population", "24", "--elite", "2", "--stall", "3", "--max-generations", "8", "--threads", "1"];
+const SMALL: [&str; 12] =
+    ["--method", "ga", "--population", "24", "--elite", "2", "--stall", "3", "--max-generations", "8", "--threads", "1"];
 
 fn sweep(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
     Command::new(BIN).arg("pareto").args(SMALL).args(["--quiet", "--out", out.to_str().unwrap()]).args(extra).output().unwrap()
@@ -83,47 +86,100 @@ fn a_killed_sweep_resumes_to_the_same_table() {
     // resuming with other settings is refused, naming the file
     let o = sweep(cut.path(), &["--seed", "4", "--resume"]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("checkpoint.json was written with other settings"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("checkpoint.json was written with another seed (3 then, 4 now)"), "{err}");
 }
 
+fn arch(out: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    Command::new(BIN).args(["pareto", "--quiet", "--no-verify", "--out", out.to_str().unwrap()]).args(extra).output().unwrap()
+}
+
+fn rows(out: &std::path::Path) -> Vec<Vec<f64>> {
+    table(out).lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect()
+}
+
+/// The default method: the same table bit for bit from 1 and 2 threads, FV never rising with
+/// the cap, every cap's point within its cap, and the 46 architectures' optima listed.
+#[test]
+fn per_architecture_sweep_same_table_on_1_and_2_threads() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for (d, t) in [(&a, "1"), (&b, "2")] {
+        let o = arch(d.path(), &["--threads", t]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in ["pareto.csv", "pareto.json", "architectures.csv"] {
+        assert_eq!(std::fs::read(a.path().join(f)).unwrap(), std::fs::read(b.path().join(f)).unwrap(), "{f} differs");
+    }
+    let r = rows(a.path());
+    assert_eq!(r.len(), 15);
+    for w in r.windows(2) {
+        assert!(w[1][3] <= w[0][3], "FV rose from cap {} to cap {}", w[0][1], w[1][1]);
+        assert!(w[1][2] <= w[1][1] + 1e-9, "cost {} above its cap {}", w[1][2], w[1][1]);
+    }
+    assert_eq!(r[0][3].round(), 85_526.0);
+    let archs = std::fs::read_to_string(a.path().join("architectures.csv")).unwrap();
+    assert_eq!(archs.lines().count(), 1 + 46, "{archs}");
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("run.json")).unwrap()).unwrap();
+    let n = run["designs evaluated"].as_u64().unwrap();
+    assert!((500..=3000).contains(&n), "{n} designs evaluated");
+}
+
+/// A checkpoint cut after 20 of the 46 architectures (as a kill between two of them leaves
+/// it) resumes to the uninterrupted table; a resume with another budget is refused, naming it.
+#[test]
+fn per_architecture_sweep_resumes_from_a_cut_checkpoint() {
+    let (full, cut) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    assert!(arch(full.path(), &["--threads", "1"]).status.success());
+    let cp: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(full.path().join("checkpoint.json")).unwrap()).unwrap();
+    let mut cut_cp = cp.clone();
+    let solved = cp["solved"].as_array().unwrap();
+    assert_eq!(solved.len(), 46);
+    cut_cp["solved"] = serde_json::Value::Array(solved[..20].to_vec());
+    cut_cp["done"] = serde_json::Value::Array(vec![]);
+    std::fs::write(cut.path().join("checkpoint.json"), serde_json::to_string(&cut_cp).unwrap()).unwrap();
+    let o = arch(cut.path(), &["--threads", "2", "--resume"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(table(full.path()), table(cut.path()));
+    let o = arch(cut.path(), &["--resume", "--budget", "61"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("written with another arch.budget (60 then, 61 now)"), "{err}");
+}
+
+/// A GA setting with the per-architecture method (or the reverse) is refused, naming both.
+#[test]
+fn a_setting_of_the_other_method_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let o = arch(d.path(), &["--population", "50"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("population is a setting of method ga") && err.contains("--method ga"), "{err}");
+    let o = arch(d.path(), &["--method", "ga", "--budget", "50"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("budget is a setting of method arch"), "{err}");
+}
+
+/// `--exact` and `--nsga2` beside the default sweep: 46 architectures, the sweep within 0.5 %
+/// of the exact front at every cap, a hypervolume line per front.
 #[test]
 fn exact_and_nsga2_fronts_and_the_comparison_table() {
     let out = tempfile::tempdir().unwrap();
-    let o = Command::new(BIN)
-        .arg("pareto")
-        .args([
-            "--population",
-            "10",
-            "--elite",
-            "1",
-            "--stall",
-            "2",
-            "--max-generations",
-            "3",
-            "--threads",
-            "2",
-            "--quiet",
-            "--exact",
-            "--nsga2",
-            "--nsga2-generations",
-            "4",
-            "--out",
-        ])
-        .arg(out.path())
-        .output()
-        .unwrap();
+    let o = arch(out.path(), &["--threads", "2", "--exact", "--nsga2", "--nsga2-generations", "4"]);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let exact = std::fs::read_to_string(out.path().join("exact.csv")).unwrap();
     assert_eq!(exact.lines().count(), 1 + 46);
     assert!(out.path().join("nsga2.csv").exists());
-    assert!(text.contains("largest gap of the GA to the exact front"), "{text}");
-    for m in ["GA sweep", "exact", "NSGA-II"] {
+    let gap: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("largest gap of the sweep to the exact front: "))
+        .and_then(|l| l.trim_end_matches(" %").parse().ok())
+        .unwrap_or_else(|| panic!("no gap line: {text}"));
+    assert!((0.0..=0.5).contains(&gap), "the sweep is {gap} % off the exact front");
+    for m in ["sweep", "exact", "NSGA-II"] {
         let line = text
             .lines()
             .find(|l| l.trim_start().starts_with(m) && l.contains("points)"))
             .unwrap_or_else(|| panic!("no hypervolume line for {m}: {text}"));
-        let hv: f64 = line.split_whitespace().nth(if m == "GA sweep" { 2 } else { 1 }).unwrap().parse().unwrap();
+        let hv: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
         assert!(hv > 0.0, "{line}");
     }
     // the exact front's passive point is the paper's passive FV
@@ -139,7 +195,8 @@ fn small_populations_report_real_fvs_not_penalties() {
     for seed in 1..=5 {
         let d = tempfile::tempdir().unwrap();
         let o = Command::new(BIN)
-            .args(["pareto", "--caps", "3", "--population", "30", "--stall", "3", "--threads", "1", "--quiet", "--seed", &seed.to_string()])
+            .args(["pareto", "--method", "ga", "--caps", "3", "--population", "30", "--stall", "3", "--threads", "1", "--quiet"])
+            .args(["--seed", &seed.to_string()])
             .args(["--out", d.path().to_str().unwrap()])
             .output()
             .unwrap();

@@ -94,6 +94,13 @@ impl Fmi {
     }
 }
 
+/// `--method`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    Arch,
+    Ga,
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum Interface {
     /// Co-Simulation: the FMU steps itself
@@ -167,10 +174,23 @@ pub struct ParetoArgs {
     /// Number of cost caps from 0 % to 100 % [default: 15]
     #[arg(long, value_parser = clap::value_parser!(u64).range(2..=10_000))]
     pub caps: Option<u64>,
+    /// How each cap's best is found: `arch`, every architecture once with its gains by BOBYQA
+    /// warm-started from its sub-architectures (a few thousand evaluations); `ga`, the paper's
+    /// mixed-integer GA per cap (Table 4's settings below; some 10^5 evaluations) [default: arch]
+    #[arg(long, value_enum)]
+    pub method: Option<Method>,
+    /// --method arch: evaluations per architecture, its start candidates included [default: 60]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(8..=1_000_000))]
+    pub budget: Option<u64>,
+    /// --method arch: starts per architecture (the best candidate, then the next ones)
+    /// [default: 1]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub starts: Option<u64>,
     #[command(flatten)]
     pub ga: GaArgs,
-    /// TOML with any of: seed, caps, population, elite_count, crossover_fraction,
-    /// max_stall_generations, function_tolerance, max_generations, max_time (flags override it)
+    /// TOML with any of: seed, caps, method, budget, starts, population, elite_count,
+    /// crossover_fraction, max_stall_generations, function_tolerance, max_generations, max_time,
+    /// hybrid (flags override it)
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Evaluation threads [default: all cores; per evaluating rank under mpirun]
@@ -201,8 +221,8 @@ pub struct ParetoArgs {
     /// Continue from OUT/checkpoint.json after an interruption (same flags)
     #[arg(long)]
     pub resume: bool,
-    /// Also every hardware/architecture combination (46), gains by a GA restricted to them:
-    /// exact.csv/json/svg, and the GA's gap to it per cap
+    /// Also the reference front: every architecture (46) with 5x the budget and 3 starts
+    /// (exact.csv/json/svg), and the sweep's gap to it per cap
     #[arg(long)]
     pub exact: bool,
     /// Also the whole front from one NSGA-II run (population 100): nsga2.csv/json/svg
@@ -237,6 +257,10 @@ pub struct GaArgs {
     /// Seconds per GA at most [default: 7200]
     #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub max_time: Option<f64>,
+    /// After each cap's GA, refine the gains of the best design of this many distinct
+    /// architectures of its final population by BOBYQA; 0: the GA alone [default: 2]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=46))]
+    pub hybrid: Option<u64>,
 }
 
 #[derive(Args, Debug)]

@@ -5,43 +5,37 @@ use anyhow::Context;
 use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
 use codesign::optimise::ga::GaSettings;
-use codesign::optimise::sweep::{describe, SweepSettings};
+use codesign::optimise::sweep::{describe, Method, SweepSettings};
 use std::path::PathBuf;
 use suspension_models::Catalogue;
 
-/// Flags over the config file over the paper's settings.
+/// Flags over the config file over the defaults (the job merges them).
 fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
-    let cfg = match &a.config {
+    let file = match &a.config {
         Some(f) => SweepConfig::load(f)?,
         None => SweepConfig::default(),
     };
     let g: &GaArgs = &a.ga;
-    let mut ga = GaSettings::default();
     let us = |x: Option<u64>| x.map(|v| v as usize);
-    if let Some(v) = us(g.population).or(cfg.population) {
-        ga.population = v;
-    }
-    if let Some(v) = us(g.elite).or(cfg.elite_count) {
-        ga.elite_count = v;
-    }
-    if let Some(v) = g.crossover_fraction.or(cfg.crossover_fraction) {
-        ga.crossover_fraction = v;
-    }
-    if let Some(v) = us(g.stall).or(cfg.max_stall_generations) {
-        ga.max_stall_generations = v;
-    }
-    if let Some(v) = g.tolerance.or(cfg.function_tolerance) {
-        ga.function_tolerance = v;
-    }
-    if let Some(v) = us(g.max_generations).or(cfg.max_generations) {
-        ga.max_generations = v;
-    }
-    if let Some(v) = g.max_time.or(cfg.max_time) {
-        ga.max_time = v;
-    }
-    ga.validate()?;
-    let catalogue = super::catalogue(&a.system)?;
-    Ok(SweepSettings { caps: us(a.caps).or(cfg.caps).unwrap_or(15), seed: a.seed.or(cfg.seed).unwrap_or(1), ga, catalogue })
+    let flags = SweepConfig {
+        seed: a.seed,
+        caps: us(a.caps),
+        method: a.method.map(|m| match m {
+            super::args::Method::Arch => Method::Arch,
+            super::args::Method::Ga => Method::Ga,
+        }),
+        budget: us(a.budget),
+        starts: us(a.starts),
+        population: us(g.population),
+        elite_count: us(g.elite),
+        crossover_fraction: g.crossover_fraction,
+        max_stall_generations: us(g.stall),
+        function_tolerance: g.tolerance,
+        max_generations: us(g.max_generations),
+        max_time: g.max_time,
+        hybrid: us(g.hybrid),
+    };
+    Ok(flags.over(file).settings(super::catalogue(&a.system)?)?)
 }
 
 /// Progress on stderr ([`super::progress::Bars`]): a bar over the caps (generation, best FV,
@@ -64,21 +58,8 @@ fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
             done += 1;
             bars.at(done, &last);
         }
-        Event::Combination { index, count, combination: c, fv } => {
-            bars.phase("exact", count as u64, false);
-            let line = format!(
-                "exact: combination {:>2}/{count} (classes {}/{}, loops z {} zdd {}): FV {fv:>10.1}",
-                index + 1,
-                c.classes[0],
-                c.classes[1],
-                c.loops[0] as u8,
-                c.loops[1] as u8
-            );
-            if (index + 1) % 10 == 0 || index + 1 == count {
-                bars.say(&line);
-            }
-            bars.at(index as u64 + 1, &line);
-        }
+        Event::Architecture(p) => architecture(&mut bars, "architecture", p),
+        Event::Exact(p) => architecture(&mut bars, "exact", p),
         Event::Nsga2 { generation, generations, designs } => {
             bars.phase("NSGA-II", generations as u64, false);
             let line = format!("NSGA-II: generation {generation}/{generations}, {designs} designs evaluated");
@@ -88,6 +69,20 @@ fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
             bars.at(generation as u64, &line);
         }
     }
+}
+
+/// One architecture solved, on the bar of `phase`; in a log every tenth and the last.
+fn architecture(bars: &mut super::progress::Bars, phase: &'static str, p: &codesign::optimise::arch::ArchProgress) {
+    bars.phase(phase, p.count as u64, false);
+    let c = p.latest.combination;
+    let line = format!(
+        "{phase}: {:>2}/{} solved (level {}: classes {}/{}, loops z {} zdd {}): FV {:>10.1} um/s^2, {} designs evaluated",
+        p.solved, p.count, p.level, c.classes[0], c.classes[1], c.loops[0] as u8, c.loops[1] as u8, p.latest.fv, p.evaluations
+    );
+    if p.solved.is_multiple_of(10) || p.solved == p.count {
+        bars.say(&line);
+    }
+    bars.at(p.solved as u64, &line);
 }
 
 /// Native, or the FMU system the flags describe (isolated when asked, or by default when the
@@ -229,12 +224,12 @@ fn print_report(job: &ParetoJob, r: &ParetoReport) {
         println!("{:>5} {:>7.1} {:>7.1} {:>12.1}  {}", p.point, p.cap_percent, p.cost_percent, p.fv, if p.nondominated { "*" } else { "" });
     }
     if let Some(e) = &r.exact {
-        println!("exact front: {} combinations in {:.1} s; GA sweep vs exact at each cap:", e.points.len(), e.seconds);
-        for (cap, ga, best, gap) in &e.gaps {
-            println!("  cap {cap:>5.1} %: GA {ga:>10.1}, exact {best:>10.1}, gap {gap:>6.2} %");
+        println!("exact front: {} architectures in {:.1} s; the sweep vs exact at each cap:", e.points.len(), e.seconds);
+        for (cap, fv, best, gap) in &e.gaps {
+            println!("  cap {cap:>5.1} %: sweep {fv:>10.1}, exact {best:>10.1}, gap {gap:>6.2} %");
         }
         let worst = e.gaps.iter().map(|g| g.3).fold(0.0, f64::max);
-        println!("largest gap of the GA to the exact front: {worst:.2} %");
+        println!("largest gap of the sweep to the exact front: {worst:.2} %");
     }
     let cat = &job.settings.catalogue;
     let at: Vec<String> = r
@@ -278,10 +273,11 @@ fn per_second(rate: f64) -> String {
     format!("{rate:.decimals$}")
 }
 
-/// The speed-up against the paper's 8 h 18 min, claimed only for the paper's own settings.
+/// The speed-up against the paper's 8 h 18 min, claimed only for the GA with Table 4's
+/// settings (the per-architecture method is another algorithm, and says so).
 fn against_paper(s: &SweepSettings, seconds: f64) -> String {
     let paper = 8.0 * 3600.0 + 18.0 * 60.0;
-    if s.caps == 15 && s.ga == GaSettings::default() {
+    if s.caps == 15 && s.method == Method::Ga && s.ga == GaSettings::default() {
         format!(", {:.0}x faster than the paper's 8 h 18 min", paper / seconds.max(1e-9))
     } else {
         String::new()
@@ -294,7 +290,7 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
     let f = out.join("pareto.json");
     if !f.exists() {
         eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
-        let settings = SweepSettings { caps: 15, seed: 1, ga: GaSettings::default(), catalogue: Catalogue::paper().clone() };
+        let settings = SweepConfig::default().settings(Catalogue::paper().clone())?;
         let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
         let dir = super::fmus::ensure_default_fmus()?;
         let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();

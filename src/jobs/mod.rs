@@ -47,6 +47,8 @@ pub enum JobError {
     Files(#[from] fmi_master::files::FileError),
     #[error("{0}")]
     Design(String),
+    #[error("{key} is a setting of method {owner}, and this sweep's method is {method}: set method = \"{owner}\" (--method {owner}) or leave {key} out")]
+    MethodSetting { key: &'static str, method: &'static str, owner: &'static str },
     #[error(transparent)]
     Catalogue(#[from] suspension_models::CatalogueError),
     #[error(transparent)]

@@ -7,10 +7,11 @@ use crate::evaluate::isolated::{Isolated, Isolation};
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::pool::{Factory, Pool};
 use crate::evaluate::{Batch, Evaluate};
-use crate::optimise::fronts::{self, Combination};
+use crate::optimise::arch::{self, ArchProgress, ArchSettings};
+use crate::optimise::fronts;
 use crate::optimise::ga::GaSettings;
 use crate::optimise::nsga2::Nsga2Settings;
-use crate::optimise::sweep::{self, Progress, SweepSettings};
+use crate::optimise::sweep::{self, Method, Progress, SweepError, SweepSettings};
 use crate::optimise::{best_within, hypervolume, reference, Evaluator, Point};
 use crate::report::{front, trace::write_trace};
 use fmi_master::SystemSpec;
@@ -25,6 +26,9 @@ use suspension_models::{Catalogue, Design, PlantSpec};
 pub struct SweepConfig {
     pub seed: Option<u64>,
     pub caps: Option<usize>,
+    pub method: Option<Method>,
+    pub budget: Option<usize>,
+    pub starts: Option<usize>,
     pub population: Option<usize>,
     pub elite_count: Option<usize>,
     pub crossover_fraction: Option<f64>,
@@ -32,6 +36,7 @@ pub struct SweepConfig {
     pub function_tolerance: Option<f64>,
     pub max_generations: Option<usize>,
     pub max_time: Option<f64>,
+    pub hybrid: Option<usize>,
 }
 
 impl SweepConfig {
@@ -39,6 +44,75 @@ impl SweepConfig {
         let text = std::fs::read_to_string(path).map_err(|source| JobError::Read { path: path.into(), source })?;
         let origin = format!("config file {}", path.display());
         Ok(toml::from_str(&text).map_err(|e| suspension_models::TomlError::new(&origin, &text, &e))?)
+    }
+
+    /// `self`'s settings where given, else `under`'s (flags over a config file).
+    pub fn over(self, under: SweepConfig) -> SweepConfig {
+        SweepConfig {
+            seed: self.seed.or(under.seed),
+            caps: self.caps.or(under.caps),
+            method: self.method.or(under.method),
+            budget: self.budget.or(under.budget),
+            starts: self.starts.or(under.starts),
+            population: self.population.or(under.population),
+            elite_count: self.elite_count.or(under.elite_count),
+            crossover_fraction: self.crossover_fraction.or(under.crossover_fraction),
+            max_stall_generations: self.max_stall_generations.or(under.max_stall_generations),
+            function_tolerance: self.function_tolerance.or(under.function_tolerance),
+            max_generations: self.max_generations.or(under.max_generations),
+            max_time: self.max_time.or(under.max_time),
+            hybrid: self.hybrid.or(under.hybrid),
+        }
+    }
+
+    /// (key, given) of the GA's settings.
+    fn ga_keys(&self) -> [(&'static str, bool); 8] {
+        [
+            ("population", self.population.is_some()),
+            ("elite_count", self.elite_count.is_some()),
+            ("crossover_fraction", self.crossover_fraction.is_some()),
+            ("max_stall_generations", self.max_stall_generations.is_some()),
+            ("function_tolerance", self.function_tolerance.is_some()),
+            ("max_generations", self.max_generations.is_some()),
+            ("max_time", self.max_time.is_some()),
+            ("hybrid", self.hybrid.is_some()),
+        ]
+    }
+
+    /// (key, given) of the per-architecture method's settings.
+    fn arch_keys(&self) -> [(&'static str, bool); 2] {
+        [("budget", self.budget.is_some()), ("starts", self.starts.is_some())]
+    }
+
+    /// The sweep's settings: what is given here over the defaults (15 caps, seed 1, the
+    /// per-architecture method, the paper's Table 4 for the GA), checked.
+    pub fn settings(&self, catalogue: Catalogue) -> Result<SweepSettings, JobError> {
+        let mut ga = GaSettings::default();
+        let g = &mut ga;
+        g.population = self.population.unwrap_or(g.population);
+        g.elite_count = self.elite_count.unwrap_or(g.elite_count);
+        g.crossover_fraction = self.crossover_fraction.unwrap_or(g.crossover_fraction);
+        g.max_stall_generations = self.max_stall_generations.unwrap_or(g.max_stall_generations);
+        g.function_tolerance = self.function_tolerance.unwrap_or(g.function_tolerance);
+        g.max_generations = self.max_generations.unwrap_or(g.max_generations);
+        g.max_time = self.max_time.unwrap_or(g.max_time);
+        g.hybrid = self.hybrid.unwrap_or(g.hybrid);
+        let mut arch = ArchSettings::default();
+        arch.budget = self.budget.unwrap_or(arch.budget);
+        arch.starts = self.starts.unwrap_or(arch.starts);
+        let method = self.method.unwrap_or_default();
+        let (mine, theirs) = match method {
+            Method::Arch => (&self.ga_keys()[..], Method::Ga),
+            Method::Ga => (&self.arch_keys()[..], Method::Arch),
+        };
+        if let Some(key) = mine.iter().find_map(|(k, given)| given.then_some(*k)) {
+            return Err(JobError::MethodSetting { key, method: method.name(), owner: theirs.name() });
+        }
+        match method {
+            Method::Ga => ga.validate().map_err(SweepError::from)?,
+            Method::Arch => arch.validate().map_err(SweepError::from)?,
+        }
+        Ok(SweepSettings { caps: self.caps.unwrap_or(15), seed: self.seed.unwrap_or(1), method, ga, arch, catalogue })
     }
 }
 
@@ -151,12 +225,10 @@ pub struct ParetoJob {
 pub enum Event<'a> {
     Generation(&'a Progress<'a>),
     CapDone,
-    Combination {
-        index: usize,
-        count: usize,
-        combination: Combination,
-        fv: f64,
-    },
+    /// the per-architecture method solved one more architecture
+    Architecture(&'a ArchProgress<'a>),
+    /// `--exact` solved one more architecture
+    Exact(&'a ArchProgress<'a>),
     /// NSGA-II evaluated generation `generation` (0: the initial population) of `generations`
     Nsga2 {
         generation: usize,
@@ -201,23 +273,40 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
     let mut ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
-    let mut cap = None;
-    let sum = sweep::sweep(&job.settings, &job.out, job.resume, &mut ev, &mut |p| {
-        if cap.is_some_and(|c| c != p.cap_index) {
+    let sum = match job.settings.method {
+        Method::Ga => {
+            let mut cap = None;
+            let sum = sweep::sweep(&job.settings, &job.out, job.resume, &mut ev, &mut |p| {
+                if cap.is_some_and(|c| c != p.cap_index) {
+                    on(Event::CapDone);
+                }
+                cap = Some(p.cap_index);
+                on(Event::Generation(p));
+            })?;
             on(Event::CapDone);
+            sum
         }
-        cap = Some(p.cap_index);
-        on(Event::Generation(p));
-    })?;
-    on(Event::CapDone);
+        Method::Arch => sweep::architectures(&job.settings, &job.out, job.resume, &mut ev, &mut |p| on(Event::Architecture(p)))?,
+    };
     let mut files = front::write_outputs(&job.out, &sum.points)?;
+    if !sum.architectures.is_empty() {
+        files.extend(front::write_named(
+            &job.out,
+            "architectures",
+            &arch::architecture_points(&sum.architectures, &job.settings.catalogue),
+        )?);
+    }
     files.extend(point_traces(&job.out, &sum.points, &job.path)?);
     files.extend(write_failures(&job.out, &ev)?);
     // the reference is the passive rig on this path's plant
     let passive = ev.fv(&[Design::default().to_vec().to_vec()])?[0];
     let refp = reference(passive);
     let front: Vec<Point> = sum.points.iter().filter(|p| p.nondominated).cloned().collect();
-    let mut fronts: Vec<(&'static str, Vec<Point>)> = vec![("GA sweep", front)];
+    let label = match job.settings.method {
+        Method::Ga => "GA sweep",
+        Method::Arch => "sweep",
+    };
+    let mut fronts: Vec<(&'static str, Vec<Point>)> = vec![(label, front)];
     let exact = if job.exact { Some(exact(job, &sum.points, &mut ev, &mut files, on)?) } else { None };
     if let Some(e) = &exact {
         fronts.push(("exact", e.points.iter().filter(|p| p.nondominated).cloned().collect()));
@@ -267,7 +356,7 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "version": env!("CARGO_PKG_VERSION"),
         "seed": s.seed,
         "caps": s.caps,
-        "ga": s.ga.describe(),
+        "method": s.describe_method(),
         "catalogue": s.catalogue.name,
         "evaluation path": job.path.name(),
         "evaluations on": ev.backend(),
@@ -345,8 +434,15 @@ fn write_failures(out: &Path, ev: &Evaluator) -> Result<Vec<PathBuf>, JobError> 
     Ok(vec![path])
 }
 
-/// `--exact` with a GA restricted to each combination (population at most 60), and the gap
-/// of the sweep to it at each cap.
+/// `--exact`'s settings: the per-architecture method with 5x the sweep's budget per start, 3
+/// starts, 4x the random points on the first level and a trust region down to 1e-7 of each
+/// gain's range (the sweep stops at 1e-4, where FV has settled to about 1e-6).
+pub fn exact_settings(s: &ArchSettings) -> ArchSettings {
+    ArchSettings { budget: 10 * s.budget, starts: 3, random_points: 4 * s.random_points, rho_end: s.rho_end.min(1e-8), ..s.clone() }
+}
+
+/// `--exact`: every architecture solved with [`exact_settings`] on the same evaluator (its
+/// cache serves both), and the sweep's gap to that front at each cap.
 fn exact(
     job: &ParetoJob,
     sweep: &[Point],
@@ -355,11 +451,10 @@ fn exact(
     on: &mut dyn FnMut(Event),
 ) -> Result<Exact, JobError> {
     let t = std::time::Instant::now();
-    let pop = job.settings.ga.population.min(60);
-    let ga = GaSettings { population: pop, elite_count: (pop / 10).max(1), ..job.settings.ga.clone() };
-    let points = fronts::exact(&ga, job.settings.seed, ev, &job.settings.catalogue, &mut |index, count, combination, fv| {
-        on(Event::Combination { index, count, combination, fv })
-    })?;
+    let s = exact_settings(&job.settings.arch);
+    let cat = &job.settings.catalogue;
+    let solved = arch::solve_all(&s, job.settings.seed, cat, ev, vec![], &mut |_| true, &mut |p| on(Event::Exact(p)))?;
+    let points = arch::architecture_points(&solved, cat);
     files.extend(front::write_named(&job.out, "exact", &points)?);
     let front: Vec<Point> = points.iter().filter(|p| p.nondominated).cloned().collect();
     let gaps = sweep

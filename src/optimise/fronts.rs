@@ -1,8 +1,8 @@
-//! The two fronts that check the sweep: every hardware/architecture combination with its
-//! gains optimised by the GA restricted to them (`--exact`), and the whole front from one
-//! bi-objective NSGA-II run (`--nsga2`).
+//! The architectures of a catalogue (the combinations every per-architecture front is made
+//! of: the sweep's default method and `--exact`, in [`super::arch`]), and the whole front from
+//! one bi-objective NSGA-II run (`--nsga2`).
 
-use super::ga::{self, GaSettings, Gene, SettingsError};
+use super::ga::{Gene, SettingsError};
 use super::nsga2::{self, Nsga2Settings};
 use super::{canonical, design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
@@ -18,7 +18,7 @@ pub enum FrontError {
 }
 
 /// One hardware/architecture combination: the classes per axle, which loops act.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Combination {
     pub classes: [u8; 2],
     pub loops: [bool; 2],
@@ -43,7 +43,7 @@ pub fn combinations(cat: &Catalogue) -> Vec<Combination> {
     out
 }
 
-/// The GA's genes with everything but the combination's active gains pinned (lo = hi).
+/// The genes with everything but the combination's active gains pinned (lo = hi).
 pub fn restricted_genes(c: Combination, cat: &Catalogue) -> Vec<Gene> {
     let mut g = genes(cat);
     let pin = |g: &mut Gene, v: f64| {
@@ -68,61 +68,6 @@ pub fn restricted_genes(c: Combination, cat: &Catalogue) -> Vec<Gene> {
         }
     }
     g
-}
-
-/// `--exact`: every combination, its gains optimised by the GA restricted to them.
-/// `progress` sees each combination done: (index, count, combination, best FV).
-pub fn exact(
-    ga_s: &GaSettings,
-    seed: u64,
-    ev: &mut Evaluator,
-    cat: &Catalogue,
-    progress: &mut dyn FnMut(usize, usize, Combination, f64),
-) -> Result<Vec<Point>, FrontError> {
-    ga_s.validate()?;
-    let mut points = vec![];
-    let combos = combinations(cat);
-    for (k, c) in combos.iter().enumerate() {
-        let genes = restricted_genes(*c, cat);
-        let s = seed.wrapping_mul(7_919).wrapping_add(k as u64);
-        let st = ga::fresh(ga::initial(ga_s, &genes, &[], s));
-        let mut failure = None;
-        let mut evaluate = |xs: &[Vec<f64>]| -> Vec<ga::Score> {
-            match ev.fv(xs) {
-                Ok(f) => f.into_iter().map(|f| (f, 0.0)).collect(),
-                Err(e) => {
-                    failure.get_or_insert(e);
-                    xs.iter().map(|_| (UNSTABLE_FV, 0.0)).collect()
-                }
-            }
-        };
-        let (st, _) = ga::run(ga_s, &genes, s, st, &mut evaluate, &mut |_| true);
-        if let Some(e) = failure {
-            return Err(e.into());
-        }
-        let i = ga::best_index(&st.scores);
-        let design = design_of(&st.population[i]);
-        progress(k, combos.len(), *c, st.scores[i].0);
-        if st.scores[i].0 >= UNSTABLE_FV {
-            // no stable design of this architecture found: no point, rather than a penalty
-            continue;
-        }
-        let cost = cat.cost_percent(&design);
-        points.push(Point {
-            point: k + 1,
-            cap_percent: cost,
-            cost_percent: cost,
-            fv: st.scores[i].0,
-            nondominated: false,
-            design,
-            generations: st.generation + 1,
-        });
-    }
-    for (k, p) in points.iter_mut().enumerate() {
-        p.point = k + 1;
-    }
-    mark_front(&mut points);
-    Ok(points)
 }
 
 /// `--nsga2`: the whole front from one bi-objective run (cost, FV).

@@ -22,19 +22,28 @@ pub struct GaSettings {
     pub max_generations: usize,
     /// seconds per run
     pub max_time: f64,
+    /// the hybrid step after each cap's GA: the best designs of this many distinct
+    /// architectures of the final population have their gains refined by BOBYQA (0: none, the
+    /// GA alone)
+    pub hybrid: usize,
 }
 
 impl Default for GaSettings {
-    /// The paper's Table 4 (docs/method.md §7); "unlimited" generations.
+    /// The paper's Table 4 (docs/method.md §7), "unlimited" generations, but for the function
+    /// tolerance: the paper's 1e-10 relative over 10 generations is reset by every
+    /// micro-improvement of a gain, so a cap whose best no longer moves spent another
+    /// 900-1,450 evaluations confirming it; 1e-6 is the smallest change worth a generation
+    /// (`--tolerance 1e-10` restores the paper's).
     fn default() -> Self {
         GaSettings {
             population: 200,
             elite_count: 20,
             crossover_fraction: 0.4,
             max_stall_generations: 10,
-            function_tolerance: 1e-10,
+            function_tolerance: 1e-6,
             max_generations: usize::MAX,
             max_time: 7200.0,
+            hybrid: 2,
         }
     }
 }
@@ -60,8 +69,12 @@ impl GaSettings {
     /// The settings as a person reads them (the report's run table), "unlimited" for no limit.
     pub fn describe(&self) -> String {
         let generations = if self.max_generations == usize::MAX { "unlimited".to_string() } else { self.max_generations.to_string() };
+        let hybrid = match self.hybrid {
+            0 => "no hybrid step".to_string(),
+            n => format!("then BOBYQA on the best {n} architecture(s)"),
+        };
         format!(
-            "population {}, elites {}, crossover fraction {}, stall generations {}, function tolerance {:e}, generations {generations}, at most {} s per cap",
+            "population {}, elites {}, crossover fraction {}, stall generations {}, function tolerance {:e}, generations {generations}, at most {} s per cap, {hybrid}",
             self.population, self.elite_count, self.crossover_fraction, self.max_stall_generations, self.function_tolerance, self.max_time
         )
     }
@@ -159,7 +172,14 @@ fn laplace(p1: &[f64], p2: &[f64], genes: &[Gene], rng: &mut ChaCha8Rng) -> (Vec
     (c1, c2)
 }
 
-/// Power mutation (index 10 for real, 4 for integer genes).
+/// Power mutation (index 10 for real, 4 for integer genes). Deep et al.'s rule moves a gene
+/// towards its lower bound when t = (x - lo) / (hi - lo) is below a uniform draw, else
+/// towards its upper bound; a gene on a bound would then only be moved onto that bound again
+/// (t = 0 always draws "down"), so switches, classes 0 and the top class, and gains that a
+/// crossover clamped onto a bound could never leave it. Here a gene on its lower bound
+/// always moves up and one on its upper bound always moves down (after truncation an integer
+/// gene so moves by one with probability 1/2): a converged population can still reach a
+/// neighbouring architecture (docs/method.md §7).
 fn power_mutation(p: &[f64], genes: &[Gene], rng: &mut ChaCha8Rng) -> Vec<f64> {
     let mut c = p.to_vec();
     for i in 0..genes.len() {
@@ -170,7 +190,15 @@ fn power_mutation(p: &[f64], genes: &[Gene], rng: &mut ChaCha8Rng) -> Vec<f64> {
         let idx = if g.int { 4.0 } else { 10.0 };
         let s = rng.gen::<f64>().powf(idx);
         let t = (p[i] - g.lo) / (g.hi - g.lo);
-        c[i] = if t < rng.gen::<f64>() { p[i] - s * (p[i] - g.lo) } else { p[i] + s * (g.hi - p[i]) };
+        let r = rng.gen::<f64>();
+        let down = if p[i] <= g.lo {
+            false
+        } else if p[i] >= g.hi {
+            true
+        } else {
+            t < r
+        };
+        c[i] = if down { p[i] - s * (p[i] - g.lo) } else { p[i] + s * (g.hi - p[i]) };
     }
     c
 }
@@ -300,7 +328,7 @@ mod tests {
     #[test]
     fn the_paper_settings_read_as_table_4() {
         let d = GaSettings::default().describe();
-        assert_eq!(d, "population 200, elites 20, crossover fraction 0.4, stall generations 10, function tolerance 1e-10, generations unlimited, at most 7200 s per cap");
+        assert_eq!(d, "population 200, elites 20, crossover fraction 0.4, stall generations 10, function tolerance 1e-6, generations unlimited, at most 7200 s per cap, then BOBYQA on the best 2 architecture(s)");
         let s = GaSettings { max_generations: 15, ..Default::default() };
         assert!(s.describe().contains("generations 15,"), "{}", s.describe());
     }
@@ -344,6 +372,41 @@ mod tests {
         let (a, b) = (go(), go());
         assert_eq!(a, b);
         assert!(a.population.iter().all(|x| x[1].fract() == 0.0 && (0.0..=3.0).contains(&x[1])));
+    }
+
+    /// A population converged on one architecture (a class gene 0..3 on its lower bound, a
+    /// switch off, both identical in every individual) where the neighbouring architectures
+    /// are better: crossover of identical parents changes nothing, so only mutation can leave.
+    /// Deep et al.'s power mutation never moves a gene off its lower bound, and the GA stayed
+    /// on class 0 / switch 0 for ever; it must reach the optimum (class 3, switch on) within 15
+    /// generations on every one of 10 seeds.
+    #[test]
+    fn a_converged_population_reaches_a_better_neighbouring_architecture() {
+        let genes = [Gene { lo: 0.0, hi: 3.0, int: true }, Gene { lo: 0.0, hi: 1.0, int: true }, Gene { lo: 0.0, hi: 1.0, int: false }];
+        let f =
+            |x: &[Vec<f64>]| -> Vec<Score> { x.iter().map(|v| ((3.0 - v[0]) + 2.0 * (1.0 - v[1]) + (v[2] - 0.3).powi(2), 0.0)).collect() };
+        let s = GaSettings { population: 30, elite_count: 3, max_stall_generations: 100, max_generations: 16, ..Default::default() };
+        for seed in 0..10 {
+            let start = fresh(vec![vec![0.0, 0.0, 0.3]; s.population]);
+            let (st, _) = run(&s, &genes, seed, start, &mut |x| f(x), &mut |_| true);
+            let b = &st.population[best_index(&st.scores)];
+            assert_eq!((b[0], b[1]), (3.0, 1.0), "seed {seed}: best after {} generations {b:?}", st.generation);
+        }
+    }
+
+    /// A continuous gene on either bound leaves it under mutation, and stays within bounds.
+    #[test]
+    fn mutation_moves_genes_off_their_bounds() {
+        let genes = [Gene { lo: 0.0, hi: 2.0, int: false }, Gene { lo: 0.0, hi: 0.01, int: false }];
+        let mut rng = rng_for(7, 0);
+        let (mut up, mut down) = (0, 0);
+        for _ in 0..1000 {
+            let c = power_mutation(&[0.0, 0.01], &genes, &mut rng);
+            up += (c[0] > 0.0) as usize;
+            down += (c[1] < 0.01) as usize;
+            assert!((0.0..=2.0).contains(&c[0]) && (0.0..=0.01).contains(&c[1]));
+        }
+        assert!(up > 950 && down > 950, "moved off the lower bound {up} times, off the upper {down} of 1000");
     }
 
     #[test]

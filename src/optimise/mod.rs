@@ -4,8 +4,10 @@
 //! What they share lives here: the genes of a design, canonical designs, the batch evaluator
 //! with its cache, front points and hypervolumes.
 
+pub mod arch;
 pub mod fronts;
 pub mod ga;
+mod lockstep;
 pub mod nsga2;
 pub mod sweep;
 

@@ -4,6 +4,7 @@
 //! next. State is checkpointed after every generation; `resume` continues to exactly the
 //! table of an uninterrupted run.
 
+use super::arch::{self, ArchProgress, ArchSettings, ArchSettingsError, Solved};
 use super::ga::{self, GaSettings, GaState, SettingsError};
 use super::{canonical, caps, design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
@@ -12,15 +13,56 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use suspension_models::{Catalogue, Design, LOOPS};
 
+/// How a sweep finds each cap's best design.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// every architecture once, its gains by BOBYQA, warm-started from its sub-architectures
+    /// ([`arch`]); each cap's best read off the optima
+    #[default]
+    Arch,
+    /// the paper's: one mixed-integer GA per cap ([`ga`])
+    Ga,
+}
+
+impl Method {
+    /// The name flags and config files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Arch => "arch",
+            Method::Ga => "ga",
+        }
+    }
+
+    /// Checkpoints written before the method was recorded were the GA's.
+    fn of_old_checkpoints() -> Method {
+        Method::Ga
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SweepSettings {
     pub caps: usize,
     pub seed: u64,
+    #[serde(default = "Method::of_old_checkpoints")]
+    pub method: Method,
     pub ga: GaSettings,
+    #[serde(default)]
+    pub arch: ArchSettings,
     /// the hardware catalogue and search space (a checkpoint records it; older ones, without
     /// it, were the paper's)
     #[serde(default = "paper_catalogue")]
     pub catalogue: Catalogue,
+}
+
+impl SweepSettings {
+    /// The method and its settings as a person reads them (the report's run table).
+    pub fn describe_method(&self) -> String {
+        match self.method {
+            Method::Arch => self.arch.describe(),
+            Method::Ga => format!("the paper's mixed-integer GA per cap: {}", self.ga.describe()),
+        }
+    }
 }
 
 fn paper_catalogue() -> Catalogue {
@@ -33,6 +75,9 @@ struct Checkpoint {
     evaluator: String,
     done: Vec<Point>,
     current: Option<GaState>,
+    /// the per-architecture method's architectures solved so far
+    #[serde(default)]
+    solved: Vec<Solved>,
 }
 
 /// Why a sweep stopped; each names the file or setting.
@@ -40,6 +85,8 @@ struct Checkpoint {
 pub enum SweepError {
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    #[error(transparent)]
+    Arch(#[from] ArchSettingsError),
     #[error("caps = {0}: the sweep needs at least 2 caps (0 % and 100 %)")]
     Caps(usize),
     #[error("cannot create {path}: {source}")]
@@ -48,8 +95,10 @@ pub enum SweepError {
     ResumeRead { path: PathBuf, source: std::io::Error },
     #[error("--resume: {path} is not a checkpoint of this program: {why}")]
     ResumeParse { path: PathBuf, why: String },
-    #[error("--resume: {path} was written with other settings or another evaluator; rerun with the same flags, or without --resume")]
-    ResumeMismatch { path: PathBuf },
+    #[error(
+        "--resume: {path} was written with another {setting} ({then} then, {now} now); rerun with the same flags, or without --resume"
+    )]
+    ResumeMismatch { path: PathBuf, setting: String, then: String, now: String },
     #[error("cannot write {path}: {source}")]
     Write { path: PathBuf, source: std::io::Error },
     #[error(transparent)]
@@ -57,8 +106,10 @@ pub enum SweepError {
 }
 
 /// The previous cap's best and its architectural neighbours (each loop toggled with its
-/// sensor, each axle's class one up or down), as seeds for the next cap's GA: the GA's
-/// integer moves alone rarely add a loop whose gains all start at zero.
+/// sensor, each axle's class one up or down, and one up with the other down), as seeds for
+/// the next cap's GA: the GA's integer moves alone rarely add a loop whose gains all start at
+/// zero, and a trade of classes between the axles ([2,2] -> [3,1]) is two moves whose first
+/// step is worse or over the cap.
 fn neighbours(d: &Design, classes: usize) -> Vec<Vec<f64>> {
     let mut out = vec![d.to_vec().to_vec()];
     let mut push = |x: Design| {
@@ -72,7 +123,7 @@ fn neighbours(d: &Design, classes: usize) -> Vec<Vec<f64>> {
         t.set_loop(l, !d.loop_on(l));
         push(t);
     }
-    for (f, r) in [(1i8, 0i8), (-1, 0), (0, 1), (0, -1)] {
+    for (f, r) in [(1i8, 0i8), (-1, 0), (0, 1), (0, -1), (1, -1), (-1, 1)] {
         let (nf, nr) = (d.i_act_f as i8 + f, d.i_act_r as i8 + r);
         let n = classes as i8;
         if (0..=n).contains(&nf) && (0..=n).contains(&nr) {
@@ -91,17 +142,57 @@ fn save(path: &Path, cp: &Checkpoint) -> Result<(), SweepError> {
 fn load(path: &Path, s: &SweepSettings, ev: &Evaluator) -> Result<Checkpoint, SweepError> {
     let text = std::fs::read_to_string(path).map_err(|source| SweepError::ResumeRead { path: path.into(), source })?;
     let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| SweepError::ResumeParse { path: path.into(), why: e.to_string() })?;
-    let same = serde_json::to_string(&cp.settings).ok() == serde_json::to_string(s).ok() && cp.evaluator == ev.name;
-    if !same {
-        return Err(SweepError::ResumeMismatch { path: path.into() });
+    let mismatch =
+        |setting: &str, then: String, now: String| SweepError::ResumeMismatch { path: path.into(), setting: setting.into(), then, now };
+    if cp.evaluator != ev.name {
+        return Err(mismatch("evaluation path", cp.evaluator, ev.name.clone()));
+    }
+    let (then, now) = (serde_json::to_value(&cp.settings).unwrap_or_default(), serde_json::to_value(s).unwrap_or_default());
+    if let Some((key, a, b)) = first_difference("", &then, &now) {
+        let show = |x: Option<&serde_json::Value>| x.map_or("none".to_string(), |x| abbreviate(&x.to_string()));
+        return Err(mismatch(&key, show(a), show(b)));
     }
     Ok(cp)
+}
+
+/// The first setting (a dotted key: `arch.budget`) whose value differs between two
+/// checkpoints' settings, with both values.
+fn first_difference<'a>(
+    at: &str,
+    then: &'a serde_json::Value,
+    now: &'a serde_json::Value,
+) -> Option<(String, Option<&'a serde_json::Value>, Option<&'a serde_json::Value>)> {
+    match (then.as_object(), now.as_object()) {
+        (Some(a), Some(b)) => {
+            let keys = b.keys().chain(a.keys().filter(|k| !b.contains_key(*k)));
+            keys.filter_map(|k| {
+                let key = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
+                match (a.get(k), b.get(k)) {
+                    (Some(x), Some(y)) => first_difference(&key, x, y),
+                    (x, y) => Some((key, x, y)),
+                }
+            })
+            .next()
+        }
+        _ => (then != now).then(|| (at.to_string(), Some(then), Some(now))),
+    }
+}
+
+/// A setting's value, cut to a readable length for an error line.
+fn abbreviate(s: &str) -> String {
+    if s.chars().count() <= 60 {
+        s.to_string()
+    } else {
+        format!("{}...", s.chars().take(57).collect::<String>())
+    }
 }
 
 pub struct Summary {
     pub points: Vec<Point>,
     pub seconds: f64,
     pub evaluations: usize,
+    /// the per-architecture method's optima (empty for the GA)
+    pub architectures: Vec<Solved>,
 }
 
 /// Progress of a sweep, for whoever shows it.
@@ -133,7 +224,7 @@ pub fn sweep(
     let mut cp = if resume {
         load(&cp_path, s, ev)?
     } else {
-        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None }
+        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
     };
     let t0 = Instant::now();
     let capv = caps(s.caps);
@@ -145,7 +236,52 @@ pub fn sweep(
     }
     let mut points = cp.done;
     mark_front(&mut points);
-    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations })
+    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: vec![] })
+}
+
+/// The per-architecture sweep ([`arch`]); writes `out/checkpoint.json` after every
+/// architecture, and `resume` skips those already solved (the rest are solved again from
+/// their candidates, which gives the uninterrupted run's table).
+pub fn architectures(
+    s: &SweepSettings,
+    out: &Path,
+    resume: bool,
+    ev: &mut Evaluator,
+    progress: &mut dyn FnMut(&ArchProgress),
+) -> Result<Summary, SweepError> {
+    s.arch.validate()?;
+    if s.caps < 2 {
+        return Err(SweepError::Caps(s.caps));
+    }
+    std::fs::create_dir_all(out).map_err(|source| SweepError::Create { path: out.into(), source })?;
+    let cp_path = out.join("checkpoint.json");
+    let mut cp = if resume {
+        load(&cp_path, s, ev)?
+    } else {
+        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
+    };
+    let t0 = Instant::now();
+    let mut write_err = None;
+    let before = std::mem::take(&mut cp.solved);
+    let mut save_now = |now: &[Solved]| -> bool {
+        cp.solved = now.to_vec();
+        match save(&cp_path, &cp) {
+            Ok(()) => true,
+            Err(e) => {
+                write_err.get_or_insert(e);
+                false
+            }
+        }
+    };
+    let solved = arch::solve_all(&s.arch, s.seed, &s.catalogue, ev, before, &mut save_now, progress)?;
+    if let Some(e) = write_err {
+        return Err(e);
+    }
+    let points = arch::front(&solved, &s.catalogue, s.caps);
+    cp.solved = solved.clone();
+    cp.done = points.clone();
+    save(&cp_path, &cp)?;
+    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: solved })
 }
 
 /// The GA of cap `ci` (from the checkpoint's state when resuming), its best point.
@@ -204,7 +340,8 @@ fn one_cap(
     if let Some(e) = failure.or(write_err) {
         return Err(e);
     }
-    let (design, fv) = best_point(&st, ev)?;
+    let best = best_point(&st, ev)?;
+    let (design, fv) = hybrid(s, cap, &st, ev, best)?;
     Ok(Point {
         point: ci + 1,
         cap_percent: cap,
@@ -229,6 +366,61 @@ fn best_point(st: &GaState, ev: &mut Evaluator) -> Result<(Design, f64), SweepEr
         Some(i) if st.scores[i].0 <= passive_fv => (canonical(&design_of(&st.population[i])), st.scores[i].0),
         _ => (passive, passive_fv),
     })
+}
+
+/// The GA's hybrid step (MATLAB `ga`'s HybridFcn, which it offers only without integer
+/// constraints): the best design of each of the `hybrid` best distinct architectures in the
+/// final population, and the best design moved to each architectural neighbour within the cap
+/// (a loop toggled, a class one up or down, classes traded between the axles), have their
+/// gains refined by BOBYQA ([`arch::polish`], the per-architecture method's budget each); the
+/// best of those and `best` is the cap's point. The GA finds the region; tuning 6-12 gains to
+/// the last percent, and trading a class between the axles (two integer moves whose first is
+/// worse), is what it does slowly.
+fn hybrid(s: &SweepSettings, cap: f64, st: &GaState, ev: &mut Evaluator, best: (Design, f64)) -> Result<(Design, f64), SweepError> {
+    if s.ga.hybrid == 0 {
+        return Ok(best);
+    }
+    let cat = &s.catalogue;
+    let mut order: Vec<usize> = (0..st.scores.len()).filter(|&i| st.scores[i].1 <= 0.0 && st.scores[i].0 < UNSTABLE_FV).collect();
+    order.sort_by(|&a, &b| st.scores[a].0.total_cmp(&st.scores[b].0).then(a.cmp(&b)));
+    let mut starts: Vec<(Design, Option<f64>)> = vec![];
+    let mut seen = vec![];
+    for i in order {
+        let d = canonical(&design_of(&st.population[i]));
+        let c = arch::combination_of(&d);
+        if seen.len() < s.ga.hybrid && !seen.contains(&c) && c.loops != [false, false] {
+            seen.push(c);
+            starts.push((d, Some(st.scores[i].0)));
+        }
+    }
+    for x in neighbours(&best.0, cat.classes()).into_iter().skip(1) {
+        let d = canonical(&design_of(&x));
+        let c = arch::combination_of(&d);
+        if !seen.contains(&c) && c.loops != [false, false] && cat.cost_percent(&d) <= cap + 1e-9 {
+            seen.push(c);
+            starts.push((d, None));
+        }
+    }
+    let passive_fv = ev.fv(&[Design::default().to_vec().to_vec()])?[0];
+    let mut out = best;
+    let mut failure = None;
+    for (d, fv) in starts {
+        let mut f = |x: &[f64]| match ev.fv(&[x.to_vec()]) {
+            Ok(v) => v[0],
+            Err(e) => {
+                failure.get_or_insert(e);
+                f64::NAN
+            }
+        };
+        let r = arch::polish(&d, fv, cat, &s.arch, passive_fv, &mut f);
+        if r.fv < out.1 {
+            out = (r.design, r.fv);
+        }
+    }
+    match failure {
+        Some(e) => Err(e.into()),
+        None => Ok(out),
+    }
 }
 
 /// A progress line of the sweep (for logs; the CLI draws a bar on terminals).
