@@ -21,7 +21,7 @@ from checks import check, finish
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-SMALL = ["--method", "ga", "--caps", "2", "--population", "16", "--elite", "1", "--stall", "1", "--max-generations", "2", "--threads", "2", "--seed", "1"]
+SMALL = ["--method", "ga", "--hybrid", "0", "--caps", "2", "--population", "16", "--elite", "1", "--stall", "1", "--max-generations", "2", "--threads", "2", "--seed", "1"]
 
 
 

@@ -41,7 +41,7 @@ def run(cmd, timeout=900):
 
 
 def small(generations, population=30, caps=3):
-    g = ["--method", "ga", "--caps", str(caps), "--population", str(population), "--elite", "3", "--max-generations", str(generations)]
+    g = ["--method", "ga", "--hybrid", "0", "--caps", str(caps), "--population", str(population), "--elite", "3", "--max-generations", str(generations)]
     return g + ["--seed", "1", "--no-verify", "--quiet", "--threads", "1"]
 
 

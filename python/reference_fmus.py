@@ -11,7 +11,8 @@ tolerances (the master: Dopri5, or Rosenbrock for the stiff Roberts; FMPy: CVode
 3. BouncingBall in Model Exchange: the bounce times, recovered from the samples after each
    bounce (the flight is a parabola), within 1e-6 s of the analytic ones, and the height
    never below the floor beyond the event tolerance;
-4. the exact stop time: VanDerPol with --stop-time 1 --step 0.3 (and 0.4) ends at 1.0;
+4. the exact stop time: VanDerPol with --stop-time 1 --step 0.3 (and 0.4) ends at 1.0; every
+   Reference FMU with --stop-time 0.3 --step 0.02 ends at 0.3 (0.28 + 0.02 is past it);
 5. StateSpace with its structural parameters changed in configuration mode (m = n = r = 2):
    two outputs, y = (1, 2)(e^t - 1), against the analytic solution. The shipped v0.0.41 binary
    cannot take any structural value (a bug in its setUInt64, see fixed_statespace): it is
@@ -183,6 +184,28 @@ def stop_time(codesign, fixtures):
         check(f"--stop-time 1 --step {step} ends at 1.0", rc == 0 and t[-1] == 1.0 and len(t) == rows, f"last t = {t[-1]}, {len(t)} rows")
 
 
+def grid_ends_on_the_stop_time(codesign, fixtures):
+    """`--stop-time 0.3 --step 0.02` on every Reference FMU (CS and ME): 0.28 + 0.02 is
+    0.30000000000000004, past the stop time, so a constant step fails its last DoStep; each step
+    is the difference of two communication points and the last ends on 0.3."""
+    for version in (2, 3):
+        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
+            model = name[:-4]
+            if model in ("Clocks", "StateSpace"):
+                continue  # Clocks is refused (Scheduled Execution); StateSpace: see structural()
+            fmu = os.path.join(fixtures, f"fmi{version}", name)
+            md = read_model_description(fmu)
+            for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
+                if not has:
+                    continue
+                args = [fmu, "--interface", interface, "--start-time", "0", "--stop-time", "0.3", "--step", "0.02"]
+                rc, out, err = run(codesign, args)
+                t = list(table(out)["time"]) if rc == 0 else []
+                ok = rc == 0 and len(t) == 16 and t[-1] == 0.3 and all(abs(t[k] - 0.02 * k) < 1e-12 for k in range(16))
+                check(f"FMI {version}.0 {model} ({interface}) --stop-time 0.3 --step 0.02: 16 rows, the last at 0.3", ok,
+                      f"exit {rc}, {len(t)} rows, last t = {t[-1] if t else None}; {err.strip()[:200]}")
+
+
 def typed_inputs(codesign, fixtures):
     """Feedthrough's outputs follow its inputs: a table of Int8, UInt16, Boolean, Enumeration and
     Float32 inputs drives it (values hold until the next row), and --output-variables records a
@@ -291,6 +314,7 @@ def main():
     typed_inputs(codesign, fixtures)
     bounces(codesign, fixtures)
     stop_time(codesign, fixtures)
+    grid_ends_on_the_stop_time(codesign, fixtures)
     structural(codesign, fixtures)
     finish()
 

@@ -30,7 +30,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 def small(caps=2, population=6, generations=2, seed=1):
     """A small GA: few caps, a small population, few generations."""
-    g = ["--method", "ga", "--caps", str(caps), "--population", str(population), "--elite", "1", "--stall", "1", "--max-generations", str(generations)]
+    g = ["--method", "ga", "--hybrid", "0", "--caps", str(caps), "--population", str(population), "--elite", "1", "--stall", "1", "--max-generations", str(generations)]
     return g + ["--threads", "2", "--seed", str(seed), "--quiet"]
 CATALOGUE = os.path.join(ROOT, "examples", "catalogue_two_class.toml")
 

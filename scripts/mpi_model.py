@@ -1,7 +1,9 @@
 """The sweep's expected speed-up over MPI ranks, from what a run measured (issue #16).
 
-A sweep hands the evaluating ranks one batch of new designs per GA generation (a "map": the
-generation's designs not seen before) and waits for all of them before the next generation. With
+A sweep hands the evaluating ranks one batch of new designs at a time (a "map": the designs not
+seen before of one GA generation, or of one round of the per-architecture method, which asks one
+point of every architecture of the level being solved: 12, 24 or 9 at most with the paper's
+catalogue) and waits for all of them before the next. With
 R evaluating ranks of one thread each, a map of n designs takes ceil(n / R) evaluations in a row,
 each costing the compute time c plus the message round trip L; and rank 0 handles every batch
 itself (h per batch: encode, send, decode), which bounds a map at n h however many ranks there are:
@@ -35,7 +37,7 @@ def model(maps, c, latency, h, ranks):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--workload", required=True, help="mpi_maps.csv of the sweep to model (designs per generation)")
+    ap.add_argument("--workload", required=True, help="mpi_maps.csv of the sweep to model (designs per generation or round)")
     ap.add_argument("--costs", required=True, help="mpi_batches.csv of a run on the plant to model (compute and handling times)")
     ap.add_argument("--latency-us", type=float, default=0.0, help="round trip of a one-design message [us] (the run's summary line)")
     ap.add_argument("--compute-s", type=float, help="compute time per design [s] instead of the costs file's mean")
@@ -48,7 +50,7 @@ def main():
     h = sum(float(b["handling_s"]) for b in batches) / len(batches)
     nbytes = sum(int(b["bytes_out"]) + int(b["bytes_in"]) for b in batches) / len(batches)
     latency = a.latency_us * 1e-6
-    print(f"workload: {len(maps)} generations, {sum(maps)} designs, {min(maps)}..{max(maps)} per generation (median {sorted(maps)[len(maps) // 2]})")
+    print(f"workload: {len(maps)} maps (GA generations or rounds), {sum(maps)} designs, {min(maps)}..{max(maps)} per map (median {sorted(maps)[len(maps) // 2]})")
     print(f"costs: c = {c:.4g} s per design, L = {latency * 1e6:.1f} us, h = {h * 1e6:.1f} us per batch on rank 0, {nbytes:.0f} bytes per batch")
     print(f"{'ranks':>6} {'time':>12} {'speed-up':>9} {'efficiency':>10}")
     for r, t, s in model(maps, c, latency, h, [int(x) for x in a.ranks.split(",")]):

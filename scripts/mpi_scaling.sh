@@ -14,7 +14,7 @@ set -euo pipefail
 B=$1 PLANT=$2 OUT=$3 ROUNDS=${4:-2} POPULATION=${5:-40}
 MPIRUN=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && MPIRUN+=(--allow-run-as-root)
-F=(--method ga --caps 2 --population "$POPULATION" --elite 1 --stall 1 --max-generations 2 --seed 3 --plant "$PLANT" --no-verify --threads 1 --quiet)
+F=(--method ga --hybrid 0 --caps 2 --population "$POPULATION" --elite 1 --stall 1 --max-generations 2 --seed 3 --plant "$PLANT" --no-verify --threads 1 --quiet)
 mkdir -p "$OUT"
 : >"$OUT/rates.txt"
 for round in $(seq "$ROUNDS"); do

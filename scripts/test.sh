@@ -83,6 +83,8 @@ isolation() {
 run "process isolation: sweeps over a plant FMU that segfaults, aborts or hangs on some designs" isolation
 run "your rig: a sweep on a pythonfmu plant FMU, on a plant file, on a catalogue of one's own; validate" \
   "$VENV/bin/python" python/rig_checks.py target/release/codesign target/pyfmu/NonlinearPlant.fmu
+run "other tools' plants: other names with --map alone, an FMU that refuses fmi2Reset (pythonfmu)" \
+  "$VENV/bin/python" python/interop_checks.py target/release/codesign target/fmu
 run "the sweep over MPI (mpirun -n 3): the same tables as one process, a killed rank and --resume" \
   "$VENV/bin/python" python/mpi_checks.py target/release/codesign target/fmu
 fourstate() {

@@ -232,6 +232,8 @@ pub enum Problem {
     StartName(String),
     #[error("{0}")]
     Name(#[from] NameError),
+    #[error("rename {from}={to}: no connection or probe of component '{component}' uses '{from}' (they use: {})", .used.join(", "))]
+    UnusedRename { component: String, from: String, to: String, used: Vec<String> },
 }
 
 /// A name that is not of the form "component.variable".
@@ -300,6 +302,21 @@ impl SystemSpec {
         solver: Option<Solver>,
         map: &[(String, String)],
     ) -> Result<(), Problem> {
+        // every rename must name a variable the component is used by: a typo would otherwise
+        // be dropped without a word and the swap fail later on the name it meant to change
+        let mut used: Vec<String> = vec![];
+        let ends =
+            self.connections.iter().flat_map(|c| [c.from.as_str(), c.to.as_str()]).chain(self.probes.values().flat_map(|p| p.names()));
+        for end in ends {
+            if let Ok((comp, var)) = split(end) {
+                if comp == name && !used.iter().any(|u| u == var) {
+                    used.push(var.to_string());
+                }
+            }
+        }
+        if let Some((from, to)) = map.iter().find(|(from, _)| !used.contains(from)) {
+            return Err(Problem::UnusedRename { component: name.into(), from: from.clone(), to: to.clone(), used });
+        }
         let c = self.components.iter_mut().find(|c| c.name == name).ok_or_else(|| Problem::NoSuchComponent(name.into()))?;
         c.fmu = std::path::absolute(&fmu).unwrap_or(fmu);
         c.start.clear();
@@ -426,6 +443,9 @@ mod tests {
         assert_eq!(s.connections[0].from, "p.out");
         assert_eq!(s.probes["a"], ProbeSpec::One("p.out".into()));
         assert_eq!(s.probes["b"].names(), ["p.out", "c.u"]);
+        // a rename of a variable nothing uses is refused, listing what is used
+        let e = s.swap("p", "other.fmu".into(), None, None, &[("yy".into(), "x".into())]).unwrap_err().to_string();
+        assert!(e.contains("rename yy=x: no connection or probe of component 'p' uses 'yy' (they use: out)"), "{e}");
         assert!(s.components[0].start.is_empty() && s.components[0].interface == Interface::Me);
         assert_eq!(s.fmu_path(&s.components[1]), PathBuf::from("/base/c.fmu"));
     }

@@ -384,9 +384,14 @@ impl Plant {
         (a, b, c, d)
     }
 
+    /// The sampled system for a step of `h`. Steps within 1e-9 relative of a cached one share
+    /// it: a master that steps by the difference of its communication points (t_{k+1} - t_k)
+    /// gives steps that differ from h by the rounding of t, an ulp of t (3.5e-12 relative for
+    /// 1 ms steps at t = 30 s), and a matrix exponential per such step would cost more than the
+    /// whole run; the state then moves by the sampled system of a step 1e-9 relative away at most.
     fn zoh_for(&mut self, h: f64) -> usize {
         let key = h.to_bits();
-        if let Some(i) = self.zoh.iter().position(|z| z.0 == key) {
+        if let Some(i) = self.zoh.iter().position(|z| z.0 == key || (f64::from_bits(z.0) - h).abs() <= 1e-9 * h) {
             return i;
         }
         let (a, b, c, d) = self.split();

@@ -173,11 +173,31 @@ fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)>
     Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
 }
 
+/// `--native` runs the plain-Rust loop on an LTI plant file: the flags that describe an FMU
+/// system would be silently ignored, so they are refused with it.
+fn native_alone(native: bool, s: &SystemArgs) -> anyhow::Result<()> {
+    let fmu_flags = [
+        ("--system", s.system.is_some()),
+        ("--plant", s.plant.is_some()),
+        ("--map", !s.map.is_empty()),
+        ("--interface", s.interface.is_some()),
+        ("--solver", s.solver.is_some()),
+        ("--order", s.order.is_some()),
+    ];
+    if let (true, Some((flag, _))) = (native, fmu_flags.iter().find(|f| f.1)) {
+        anyhow::bail!(
+            "--native runs the plain-Rust loop on a plant file (--plant-file, or the surrogate), not a system of FMUs: {flag} would be ignored; drop --native to run the FMUs, or give the plant as --plant-file"
+        );
+    }
+    Ok(())
+}
+
 fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
     let design = match &a.design {
         Some(f) => Design::load(f)?,
         None => Design::default(),
     };
+    native_alone(a.native, &a.system)?;
     let native = a.native || a.system.plant_file.is_some();
     let source =
         if native { Source::Native { plant_file: a.system.plant_file.clone() } } else { Source::Fmu(Box::new(system_options(&a.system)?)) };

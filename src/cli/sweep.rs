@@ -367,6 +367,7 @@ pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
 /// The plant a front is validated on: natively on a plant file, or the system's FMUs.
 fn validation_path(a: &super::args::ValidateArgs) -> anyhow::Result<EvalPath> {
     let s = &a.system;
+    super::native_alone(a.native, s)?;
     Ok(if a.native || s.plant_file.is_some() {
         let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
         EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) }

@@ -142,20 +142,36 @@ impl Observer for Watch {
     }
 }
 
+/// The closed loop's signal roles.
+const ROLES: [&str; 4] = ["z", "zddot", "u", "d"];
+
+/// The default system's signal of each role.
+fn default_probe(role: &str) -> Vec<String> {
+    match role {
+        "z" => vec!["plant.z".into()],
+        "zddot" => vec!["plant.zddot".into()],
+        "u" => CORNERS.map(|c| format!("controller.u_{c}")).to_vec(),
+        _ => CORNERS.map(|c| format!("road.d_{c}")).to_vec(),
+    }
+}
+
+/// Writes the default signal of every role the system's `[probes]` leaves out into it, so
+/// that a plant swap's renaming (`--map zddot=acc`) reaches them as it reaches connections.
+pub fn fill_default_probes(spec: &mut SystemSpec) {
+    for role in ROLES {
+        spec.probes.entry(role.to_string()).or_insert_with(|| match default_probe(role) {
+            one if one.len() == 1 => ProbeSpec::One(one[0].clone()),
+            many => ProbeSpec::Many(many),
+        });
+    }
+}
+
 /// The probes by role, from the system's `[probes]` or the defaults.
 fn probes(sys: &mut System, spec: &SystemSpec) -> Result<Probes, LoopError> {
-    let roles = ["z", "zddot", "u", "d"];
-    if let Some(r) = spec.probes.keys().find(|r| !roles.contains(&r.as_str())) {
+    if let Some(r) = spec.probes.keys().find(|r| !ROLES.contains(&r.as_str())) {
         return Err(LoopError::Probe { role: r.clone(), why: "not a role of the closed loop".into() });
     }
-    let defaults = |role: &str| -> Vec<String> {
-        match role {
-            "z" => vec!["plant.z".into()],
-            "zddot" => vec!["plant.zddot".into()],
-            "u" => CORNERS.map(|c| format!("controller.u_{c}")).to_vec(),
-            _ => CORNERS.map(|c| format!("road.d_{c}")).to_vec(),
-        }
-    };
+    let defaults = default_probe;
     let mut resolve = |role: &str, want: usize| -> Result<Vec<Signal>, LoopError> {
         let names: Vec<String> = match spec.probes.get(role) {
             Some(p @ ProbeSpec::One(_)) | Some(p @ ProbeSpec::Many(_)) => p.names().into_iter().map(String::from).collect(),

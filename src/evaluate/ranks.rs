@@ -399,7 +399,7 @@ mod imp {
 
         fn describe(&self) -> String {
             let t: Vec<String> = self.threads.iter().map(usize::to_string).collect();
-            format!("{} MPI ranks evaluating with {} thread(s), rank 0 running the GA", self.threads.len(), t.join("+"))
+            format!("{} MPI ranks evaluating with {} thread(s), rank 0 running the optimiser", self.threads.len(), t.join("+"))
         }
     }
 

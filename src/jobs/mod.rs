@@ -99,6 +99,7 @@ impl SystemOptions {
                 .find(|c| c.name == PLANT_COMPONENT)
                 .ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
             let fmu = self.plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
+            crate::evaluate::fmu::fill_default_probes(&mut spec);
             spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
         }
         for (name, value) in &self.starts {

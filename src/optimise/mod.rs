@@ -7,7 +7,7 @@
 pub mod arch;
 pub mod fronts;
 pub mod ga;
-mod lockstep;
+pub(crate) mod lockstep;
 pub mod nsga2;
 pub mod sweep;
 

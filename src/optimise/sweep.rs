@@ -6,6 +6,7 @@
 
 use super::arch::{self, ArchProgress, ArchSettings, ArchSettingsError, Solved};
 use super::ga::{self, GaSettings, GaState, SettingsError};
+use super::lockstep;
 use super::{canonical, caps, design_of, genes, mark_front, Evaluator, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
 use serde::{Deserialize, Serialize};
@@ -402,25 +403,32 @@ fn hybrid(s: &SweepSettings, cap: f64, st: &GaState, ev: &mut Evaluator, best: (
         }
     }
     let passive_fv = ev.fv(&[Design::default().to_vec().to_vec()])?[0];
-    let mut out = best;
     let mut failure = None;
-    for (d, fv) in starts {
-        let mut f = |x: &[f64]| match ev.fv(&[x.to_vec()]) {
-            Ok(v) => v[0],
-            Err(e) => {
-                failure.get_or_insert(e);
-                f64::NAN
-            }
-        };
-        let r = arch::polish(&d, fv, cat, &s.arch, passive_fv, &mut f);
+    let mut evaluate = |xs: &[Vec<f64>]| -> Vec<f64> {
+        ev.fv(xs).unwrap_or_else(|e| {
+            failure.get_or_insert(e);
+            vec![]
+        })
+    };
+    // every start at once, their evaluations in one batch per round (as a level's architectures)
+    let arch_s = &s.arch;
+    let solvers: Vec<lockstep::Solver<arch::Solved>> = starts
+        .into_iter()
+        .map(|(d, fv)| {
+            Box::new(move |f: &mut lockstep::Objective| arch::polish(&d, fv, cat, arch_s, passive_fv, f)) as lockstep::Solver<arch::Solved>
+        })
+        .collect();
+    let polished = lockstep::run(solvers, &mut evaluate, &mut |_, _| {});
+    if let Some(e) = failure {
+        return Err(e.into());
+    }
+    let mut out = best;
+    for r in polished {
         if r.fv < out.1 {
             out = (r.design, r.fv);
         }
     }
-    match failure {
-        Some(e) => Err(e.into()),
-        None => Ok(out),
-    }
+    Ok(out)
 }
 
 /// A progress line of the sweep (for logs; the CLI draws a bar on terminals).

@@ -51,7 +51,7 @@ fn component(spec: &SystemSpec, c: &ComponentSpec) -> Result<Component, BuildErr
     let starts = start_values(&fmu, c)?;
     let slave = fmu.instantiate(&c.name, kind, false)?;
     let me = (kind == Kind::ModelExchange).then(|| me::Me::new(fmu.md.n_states, c, fmu.md.needs_completed_integrator_step));
-    Ok(Component { name: c.name.clone(), fmu, slave, starts, me, terminated: false, short: false })
+    Ok(Component { name: c.name.clone(), fmu, slave, kind, used: false, reset_fails: false, starts, me, terminated: false, short: false })
 }
 
 fn start_values(fmu: &Fmu, c: &ComponentSpec) -> Result<Vec<Start>, BuildError> {

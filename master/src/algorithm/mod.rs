@@ -57,6 +57,14 @@ struct Component {
     name: String,
     fmu: Fmu,
     slave: Box<dyn Slave>,
+    /// the interface it was instantiated for (a fresh instance, when Reset fails, gets it too)
+    kind: crate::import::Kind,
+    /// a run has started on this instance: the next one resets it first. A freshly
+    /// instantiated FMU is not reset (FMI 2.0 §2.1.6 allows fmi2Reset only after
+    /// initialisation; AMESim refuses it before, a JModelica FMU frees its logger in it).
+    used: bool,
+    /// its Reset failed once: every later run gets a fresh instance instead
+    reset_fails: bool,
     starts: Vec<Start>,
     me: Option<me::Me>,
     /// the component asked to end the simulation
@@ -135,6 +143,8 @@ pub enum SimError {
     Solver { component: String, solver: &'static str, t0: f64, t1: f64, why: String },
     #[error("component '{component}': the event iteration at t = {t} s did not converge in {iterations} updates of the discrete states")]
     EventIteration { component: String, t: f64, iterations: usize },
+    #[error("component '{component}': its Reset failed ({reset}), and so did a fresh instance: {source}")]
+    Reinstantiate { component: String, reset: String, source: LoadError },
 }
 
 /// How a run ended.

@@ -1,8 +1,10 @@
-//! One run of a system: reset, start values (structural parameters in configuration mode),
-//! the caller's parameters, initialisation, then every communication point.
+//! One run of a system: reset (from the second run on; a fresh instance where Reset fails),
+//! start values (structural parameters in configuration mode), the caller's parameters,
+//! initialisation, then every communication point.
 
 use super::schedule::perform;
-use super::{Outcome, Param, Point, SimError, Start, System};
+use super::{Component, Outcome, Param, Point, SimError, Start, System};
+use crate::import::FmiError;
 use crate::import::{Slave, VarType};
 use crate::observer::{Flow, Manipulator, Observer};
 
@@ -28,7 +30,29 @@ impl System {
     fn initialize(&mut self, params: &[(Param, f64)]) -> Result<(), SimError> {
         let (start, stop) = (self.grid.start, self.grid.stop);
         for c in &mut self.comps {
-            c.slave.reset()?;
+            if c.used {
+                let fresh = |c: &Component, reset: Option<FmiError>| {
+                    c.fmu.instantiate(&c.name, c.kind, false).map_err(|source| SimError::Reinstantiate {
+                        component: c.name.clone(),
+                        reset: reset.map_or_else(|| "it failed in an earlier run".into(), |e| e.to_string()),
+                        source,
+                    })
+                };
+                if c.reset_fails {
+                    // a healthy instance after its run: freed, and another one made
+                    c.slave = fresh(c, None)?;
+                } else if let Err(reset) = c.slave.reset() {
+                    // After a failed Reset the instance's state is undefined, and some FMUs
+                    // crash freeing it (pythonfmu's destructor reads the object the failed
+                    // Reset dropped; a JModelica FMU its freed logger): that one instance is
+                    // left allocated, and later runs free a healthy one and make another.
+                    let new = fresh(c, Some(reset))?;
+                    let broken = std::mem::replace(&mut c.slave, new);
+                    std::mem::forget(broken);
+                    c.reset_fails = true;
+                }
+            }
+            c.used = true;
             c.terminated = false;
             c.short = false;
             apply_starts(c.slave.as_mut(), &c.starts)?;

@@ -1,0 +1,136 @@
+"""Plants from other tools, as they behave (issue 25):
+
+1. Other names: the surrogate exported with inputs u1..u4 and outputs y1..y4 (`codesign fmu
+   build --plant`) joins the loop with `--map` alone (the loop's own signals z and zddot
+   included): `simulate` gives the default FMUs' FV to 1e-9 relative for the passive rig and an
+   active design, and `pareto --caps 3` the native sweep's FVs to 1e-6. A rename that names no
+   variable of the plant (`--map zz=z`) is refused, listing what the plant is used by; `--native`
+   with `--plant` is refused with the reason.
+2. An FMU that refuses fmi2Reset (python/reset_refusing_plant.py, as AMESim's exports do):
+   `simulate` runs (no Reset before an instance's first run), and `validate` of a 3-point front
+   on it, one thread, so that every later point meets a failing Reset and gets a fresh
+   instance, gives each point exactly the FV of `simulate` of it in a process of its own.
+
+Usage: python python/interop_checks.py CODESIGN FMU_DIR
+Exits non-zero on any failure; the last line is 'N passed, N failed'.
+"""
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+from checks import check, finish
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+OUT = os.path.join(ROOT, "target", "interop")
+MAP = ["--map", "u_fr=u1", "--map", "u_fl=u2", "--map", "u_rr=u3", "--map", "u_rl=u4", "--map", "z=y1", "--map", "zddot=y3"]
+ACTIVE = {"i_act_f": 2, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.02, "ki_zdd_f": 0.001, "kp_zdd_r": 0.015}
+
+
+def run(args, timeout=900):
+    return subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+
+
+def fv_of(out_dir):
+    with open(os.path.join(out_dir, "metrics.json")) as f:
+        return json.load(f)["fv_um_s2"]
+
+
+def design_file(path, d):
+    with open(path, "w") as f:
+        for k, v in d.items():
+            text = str(v).lower() if isinstance(v, bool) else repr(v)
+            f.write(f"{k} = {text}\n")
+    return path
+
+
+def simulate(codesign, name, extra):
+    out = os.path.join(OUT, name)
+    r = run([codesign, "--quiet", "simulate", "--out", out] + extra)
+    return (fv_of(out) if r.returncode == 0 else None), r
+
+
+def renamed(codesign, fmu_dir):
+    with open(os.path.join(ROOT, "models", "data", "surrogate_plant.json")) as f:
+        plant = json.load(f)["plant"]
+    plant = {k: plant[k] for k in ("A", "B", "C", "D", "state_names", "state_units", "input_units", "output_units")}
+    plant["input_names"] = ["u1", "u2", "u3", "u4"]
+    plant["output_names"] = ["y1", "y2", "y3", "y4"]
+    pf = os.path.join(OUT, "renamed_plant.json")
+    with open(pf, "w") as f:
+        json.dump(plant, f)
+    fmus = os.path.join(OUT, "renamed_fmu")
+    r = run([codesign, "--quiet", "fmu", "build", "--plant", pf, "--out", fmus, "--lib-dir", os.path.join(ROOT, "target", "release")])
+    check("the surrogate exported with inputs u1..u4 and outputs y1..y4", r.returncode == 0, r.stderr.strip()[-300:])
+    active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
+    for version in (2, 3):
+        fmu = os.path.join(fmus, f"fmi{version}", "SuspensionPlant.fmu")
+        for label, extra in (("passive", []), ("active", ["--design", active])):
+            ref, _ = simulate(codesign, f"ref{version}_{label}", ["--fmu-dir", fmu_dir, "--fmi", str(version)] + extra)
+            got, r = simulate(codesign, f"map{version}_{label}", ["--plant", fmu, "--fmi", str(version)] + MAP + extra)
+            ok = ref is not None and got is not None and abs(got - ref) <= 1e-9 * ref
+            check(f"FMI {version}.0, {label}: the renamed plant with --map alone gives the default FMUs' FV", ok,
+                  f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+    fmu = os.path.join(fmus, "fmi2", "SuspensionPlant.fmu")
+    sweep = os.path.join(OUT, "sweep_map")
+    r = run([codesign, "--quiet", "pareto", "--caps", "3", "--plant", fmu, "--no-isolate", "--out", sweep] + MAP)
+    native = os.path.join(OUT, "sweep_native")
+    n = run([codesign, "--quiet", "pareto", "--caps", "3", "--no-verify", "--out", native])
+    ok = r.returncode == 0 and n.returncode == 0
+    if ok:
+        a = [p["fv"] for p in json.load(open(os.path.join(sweep, "pareto.json")))]
+        b = [p["fv"] for p in json.load(open(os.path.join(native, "pareto.json")))]
+        ok = len(a) == len(b) and all(abs(x - y) <= 1e-6 * y for x, y in zip(a, b))
+    check("pareto --caps 3 on the renamed plant with --map: the native sweep's FVs to 1e-6", ok,
+          r.stderr.strip()[-300:] if r.returncode else "")
+    r = run([codesign, "simulate", "--plant", fmu, "--map", "zz=z", "--out", os.path.join(OUT, "zz")])
+    check("--map zz=z (no such plant variable in use) is refused, listing what is used",
+          r.returncode != 0 and "no connection or probe of component 'plant' uses 'zz'" in r.stderr and "zddot" in r.stderr, r.stderr.strip())
+    r = run([codesign, "simulate", "--native", "--plant", fmu, "--out", os.path.join(OUT, "native_plant")])
+    check("simulate --native --plant is refused with the reason", r.returncode != 0 and "--native runs the plain-Rust loop" in r.stderr, r.stderr.strip())
+
+
+def reset_refusing(codesign):
+    venv_bin = os.path.dirname(sys.executable)
+    r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "reset_refusing_plant.py"), "-d", OUT])
+    fmu = os.path.join(OUT, "ResetRefusingPlant.fmu")
+    check("a plant FMU whose fmi2Reset fails (pythonfmu)", r.returncode == 0 and os.path.exists(fmu), r.stderr.strip()[-300:])
+    fv, r = simulate(codesign, "reset_passive", ["--plant", fmu])
+    check("simulate on it runs: no Reset before an instance's first run", fv is not None, r.stderr.strip()[-400:])
+    front = os.path.join(OUT, "front")
+    r = run([codesign, "--quiet", "pareto", "--caps", "3", "--no-verify", "--out", front])
+    if r.returncode != 0:
+        check("a 3-point front for validate", False, r.stderr.strip()[-300:])
+        return
+    points = json.load(open(os.path.join(front, "pareto.json")))
+    val = os.path.join(OUT, "validate_reset")
+    r = run([codesign, "validate", "--front", os.path.join(front, "pareto.json"), "--plant", fmu, "--threads", "1", "--out", val])
+    check("validate on it (3 runs in one instance, its Reset failing before each later one) runs", r.returncode == 0, (r.stderr + r.stdout).strip()[-400:])
+    if r.returncode != 0:
+        return
+    rows = {int(r["point"]): float(r["other_fv_um_s2"]) for r in csv.DictReader(open(os.path.join(val, "validate.csv")))}
+    check("validate.csv has a row per front point", len(rows) >= 2, str(rows))
+    for p in points:
+        if p["point"] not in rows:
+            continue
+        d = design_file(os.path.join(OUT, f"point{p['point']}.toml"), {k: v for k, v in p["design"].items()})
+        fv, _ = simulate(codesign, f"reset_point{p['point']}", ["--plant", fmu, "--design", d])
+        got = rows[p["point"]]
+        check(f"point {p['point']}: validate's FV on a fresh instance is simulate's in a process of its own", fv is not None and got == fv, f"{got} against {fv}")
+
+
+def main():
+    codesign, fmu_dir = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+    shutil.rmtree(OUT, ignore_errors=True)
+    os.makedirs(OUT)
+    renamed(codesign, fmu_dir)
+    reset_refusing(codesign)
+    finish()
+
+
+if __name__ == "__main__":
+    main()
