@@ -3,15 +3,15 @@
 cost in evaluations and time, over several seeds.
 
     python3 scripts/front_quality.py target/release/codesign [--out DIR] [--seeds 1-5]
-        [--runs arch,arch-30,arch-120,ga,ga-small] [--threads N] [--check]
+        [--runs arch,arch-30,arch-120,ga,ga-nohybrid,ga-small] [--threads N] [--check]
 
 First the reference: `codesign pareto --exact` (every architecture with 5x the budget and 3
 starts); where any run of the benchmark finds a better design at a cap than the reference
 does, the reference takes it and the table says so. Then each run and seed: distinct
 evaluations (run.json's "designs evaluated"), wall time, the worst and mean gap per cap to
 the reference, and the hypervolume (against 100 % cost and the passive FV). Writes
-DIR/front_quality.csv, DIR/front_quality.md and DIR/front_quality.svg (worst gap against
-evaluations, log axes). With --check it exits 1 unless every `arch` run is within 0.5 % of
+DIR/front_quality.csv, DIR/front_quality.md and DIR/front_quality.svg (and .png: worst gap
+against evaluations, log axes). With --check it exits 1 unless every `arch` run is within 0.5 % of
 the reference at every cap with at most 3,000 evaluations, and every `ga` run within 1 %
 (issue 24's acceptance).
 """
@@ -30,8 +30,8 @@ RUNS = {
     "arch-30": ["--method", "arch", "--budget", "30"],
     "arch-120": ["--method", "arch", "--budget", "120"],
     "ga": ["--method", "ga"],
+    "ga-nohybrid": ["--method", "ga", "--hybrid", "0"],
     "ga-small": ["--method", "ga", "--population", "50", "--elite", "5", "--stall", "5"],
-    "ga-tol1e-10": ["--method", "ga", "--tolerance", "1e-10"],
 }
 LIMITS = {"arch": (0.5, 3000), "ga": (1.0, None)}
 
@@ -80,31 +80,49 @@ def pareto(exe, out, seed, flags, threads, extra=()):
     return seconds, run
 
 
+LABELS = {
+    "arch": "per architecture, budget 60 (default)",
+    "arch-30": "per architecture, budget 30",
+    "arch-120": "per architecture, budget 120",
+    "ga": "GA, Table 4 settings (mended)",
+    "ga-nohybrid": "GA, Table 4 settings, no hybrid step",
+    "ga-small": "GA, population 50, stall 5",
+}
+
+
 def figure(rows, path):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=100)
+    fig, ax = plt.subplots(figsize=(8, 5), dpi=100)
     floor = 1e-4
     for name in dict.fromkeys(r["run"] for r in rows):
         xs = [r["evaluations"] for r in rows if r["run"] == name]
         ys = [max(r["worst_gap_percent"], floor) for r in rows if r["run"] == name]
-        ax.scatter(xs, ys, label=name, s=28, alpha=0.8)
+        ax.scatter(xs, ys, label=LABELS.get(name, name), s=30, alpha=0.75)
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.axhline(0.5, color="grey", lw=0.8, ls="--")
-    ax.axhline(1.0, color="grey", lw=0.8, ls=":")
-    ax.text(ax.get_xlim()[0] * 1.1, 0.55, "0.5 %", color="grey", fontsize=8)
-    ax.text(ax.get_xlim()[0] * 1.1, 1.1, "1 %", color="grey", fontsize=8)
-    ax.set_xlabel("distinct evaluations per sweep")
-    ax.set_ylabel(f"worst gap to the exact front over the caps [%] (0 drawn at {floor:g})")
-    ax.set_title("front quality against cost, one marker per seed", fontsize=10)
-    ax.grid(True, which="both", alpha=0.25)
-    ax.legend(fontsize=8)
+    for level, style in ((0.5, "--"), (1.0, ":")):
+        ax.axhline(level, color="grey", lw=0.8, ls=style)
+        ax.annotate(f"{level:g} %", (1.0, level), xycoords=("axes fraction", "data"), xytext=(-4, 3), textcoords="offset points",
+                    ha="right", color="grey", fontsize=8)
+    plain = FuncFormatter(lambda v, _: f"{v:,.0f}" if v >= 1 else f"{v:g}")
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(plain)
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.set_xlabel("distinct evaluations per sweep (15 caps)")
+    ax.set_ylabel("worst gap to the exact front over the caps [%]")
+    ax.set_title(f"Front quality against cost, one marker per seed (a gap of 0 drawn at {floor:g} %)", fontsize=10)
+    ax.grid(True, which="major", alpha=0.3)
+    ax.grid(True, which="minor", alpha=0.1)
+    ax.legend(fontsize=8, loc="upper center")
     fig.tight_layout()
     fig.savefig(path)
+    fig.savefig(path[: -len(".svg")] + ".png")
 
 
 def main():
@@ -189,7 +207,7 @@ def main():
         f.write(text)
     print(text)
     figure(rows, os.path.join(a.out, "front_quality.svg"))
-    print(f"wrote {a.out}/front_quality.csv, front_quality.md, front_quality.svg")
+    print(f"wrote {a.out}/front_quality.csv, front_quality.md, front_quality.svg, front_quality.png")
 
     if a.check:
         bad = []

@@ -248,3 +248,49 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
     assert!(codesign::report::axis::is_round(&ys[0]) && codesign::report::axis::is_round(&xs), "{ys:?} {xs:?}");
     assert!(svg.trim_end().ends_with("</svg>"));
 }
+
+/// The per-design verdict that simulate and the sweep's points report: the paper's PM 30 P
+/// tuning (kp_zdd = 0.17 on both axles, reported unstable by the paper; the surrogate's limit is
+/// kp = 0.149 with the rig's delay) is linearly unstable with a spectral radius above 1, though
+/// saturation holds its simulation in a limit cycle; kp_zdd = 0.04 is stable.
+#[test]
+fn a_design_past_the_stability_limit_is_reported_unstable() {
+    let (p, cat) = (PlantSpec::surrogate(), Catalogue::paper());
+    let pm30 = Design { i_act_f: 1, i_act_r: 1, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.17, kp_zdd_r: 0.17, ..Default::default() };
+    let (rho, v) = baseline::design_verdict(&p, &pm30, cat).unwrap();
+    assert_eq!(v, Verdict::Unstable);
+    assert!(rho > 1.0 && rho < 1.1, "rho = {rho}");
+    let ok = Design { kp_zdd_f: 0.04, kp_zdd_r: 0.04, ..pm30 };
+    let (rho, v) = baseline::design_verdict(&p, &ok, cat).unwrap();
+    assert!(v == Verdict::Stable && rho < 1.0, "{v:?} {rho}");
+    // the simulation alone does not show it: it settles into a saturated limit cycle
+    let native = NativeLoop::with_catalogue(&p, cat).unwrap();
+    assert!(!native.run(&pm30, false).metrics.unstable);
+}
+
+/// The marginal modes: an integral gain on zddot puts an eigenvalue at exactly z = 1 (zddot has
+/// no DC gain, so the integrator's constant is unobservable and harmless), and a tiny z-loop
+/// integral gain (as the front's 1e-7..1e-14) one within 1e-10 of 1, below what the dense
+/// eigenvalue solver resolves: neither is an instability.
+#[test]
+fn marginal_modes_are_not_instabilities() {
+    let (p, cat) = (PlantSpec::surrogate(), Catalogue::paper());
+    let zdd_i = Design {
+        i_act_f: 2,
+        i_act_r: 2,
+        b_sen_zdd: true,
+        b_cl_zdd: true,
+        kp_zdd_f: 0.03,
+        kp_zdd_r: 0.03,
+        ki_zdd_f: 0.005,
+        ki_zdd_r: 0.005,
+        ..Default::default()
+    };
+    let (rho, v) = baseline::design_verdict(&p, &zdd_i, cat).unwrap();
+    assert!(v == Verdict::Marginal && rho < 1.0, "{v:?} {rho}");
+    for ki in [1e-7, 1e-10, 1e-14] {
+        let z_i = Design { b_sen_z: true, b_cl_z: true, kp_z_f: 0.5, kp_z_r: 0.5, ki_z_f: ki, ki_z_r: ki, ..zdd_i };
+        let (rho, v) = baseline::design_verdict(&p, &z_i, cat).unwrap();
+        assert!(v != Verdict::Unstable && rho < 1.0, "ki_z = {ki}: {v:?} {rho}");
+    }
+}

@@ -122,6 +122,15 @@ fn per_architecture_sweep_same_table_on_1_and_2_threads() {
     let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("run.json")).unwrap()).unwrap();
     let n = run["designs evaluated"].as_u64().unwrap();
     assert!((500..=3000).contains(&n), "{n} designs evaluated");
+    // every front point's linear closed loop is stable (the integral modes at z = 1 aside)
+    let mut points = 0;
+    for e in std::fs::read_dir(a.path().join("points")).unwrap() {
+        let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(e.unwrap().path().join("metrics.json")).unwrap()).unwrap();
+        let (rho, v) = (m["spectral_radius"].as_f64().unwrap(), m["linear_verdict"].as_str().unwrap().to_string());
+        assert!(rho < 1.0 && v != "Unstable", "a front point with spectral radius {rho} ({v})");
+        points += 1;
+    }
+    assert!(points >= 5, "{points} front points");
 }
 
 /// A checkpoint cut after 20 of the 46 architectures (as a kill between two of them leaves

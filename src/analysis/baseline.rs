@@ -67,6 +67,17 @@ pub fn eigen_verdict(phi: &DMatrix<f64>) -> (f64, Verdict) {
     (rho, v)
 }
 
+/// The spectral radius of `d`'s sampled closed loop on the LTI plant `spec` (ZOH plant, the
+/// PID's integral and derivative states, the delay line; saturation linearised at zero, i.e.
+/// left out) without its roots at z = 1, and the verdict ([`eigen_verdict`]). A design whose
+/// simulation settles can still be linearly unstable: a limit cycle held by saturation.
+pub fn design_verdict(spec: &PlantSpec, d: &Design, cat: &Catalogue) -> Result<(f64, Verdict), AnalysisError> {
+    let plant = LinearPlant::new(spec, cat.sample_period)?;
+    let k = plant.kept.len();
+    let phi = closed_loop(&plant, &LtiLaw::pid(&crate::optimise::canonical(d), cat.sample_period, k), cat.delay_samples)?;
+    Ok(eigen_verdict(&phi))
+}
+
 /// Rest after the road in the verdict run [s], and the length of the windows compared [s].
 pub const VERDICT_REST_S: f64 = 65.0;
 pub const VERDICT_WINDOW_S: f64 = 10.0;

@@ -206,7 +206,9 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         let (k, v) = if design.i_act_f as usize > cat.classes() { ("i_act_f", design.i_act_f) } else { ("i_act_r", design.i_act_r) };
         anyhow::bail!("design file {}: {k} = {v}: the catalogue has {} actuator classes", f.display(), cat.classes());
     }
-    let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone() })?;
+    // our LTI plant FMUs carry their matrices; another tool's plant has no linear verdict
+    let linear = if native { None } else { lti_plant(&a.system).ok().flatten() };
+    let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone(), linear })?;
     for n in &r.notes {
         eprintln!("{n}");
     }
@@ -217,6 +219,18 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
     println!("peak |zddot| = {:.3} mm/s^2, rms effort = {:.5} Nm, cost = {:.2} %", m.peak_zddot, m.rms_effort, cat.cost_percent(&design));
     if let Some(k) = tr.unstable_at {
         println!("unstable: |zddot| exceeded the divergence bound at t = {:.3} s", k as f64 * tr.ts);
+    }
+    use codesign::analysis::baseline::Verdict;
+    match r.linear {
+        Some((rho, Verdict::Unstable)) if tr.unstable_at.is_none() => println!(
+            "linear closed loop: UNSTABLE, spectral radius {rho:.6} (saturation holds the simulation in a limit cycle; its FV is not that of a working controller)"
+        ),
+        Some((rho, Verdict::Unstable)) => println!("linear closed loop: unstable, spectral radius {rho:.6}"),
+        Some((rho, Verdict::Marginal)) => println!(
+            "linear closed loop: stable, spectral radius {rho:.6} without the eigenvalue at z = 1 of an integral on zddot (a constant zddot cannot see)"
+        ),
+        Some((rho, Verdict::Stable)) => println!("linear closed loop: stable, spectral radius {rho:.6}"),
+        None => println!("linear closed loop: unknown (the plant FMU is not an LTI model with its matrices)"),
     }
     println!("FV = {:.3} um/s^2", tr.fv());
     Ok(())

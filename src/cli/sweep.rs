@@ -71,13 +71,21 @@ fn progress(quiet: bool, caps: usize) -> impl FnMut(Event) {
     }
 }
 
-/// One architecture solved, on the bar of `phase`; in a log every tenth and the last.
+/// The per-architecture method's progress on the bar of `phase`: each architecture solved
+/// (in a log every tenth and the last), and between them the level's rounds (in a log one
+/// line every 30 s), so that a slow plant's first level shows it is moving.
 fn architecture(bars: &mut super::progress::Bars, phase: &'static str, p: &codesign::optimise::arch::ArchProgress) {
     bars.phase(phase, p.count as u64, false);
-    let c = p.latest.combination;
+    let Some(latest) = p.latest else {
+        let line =
+            format!("{phase}: level {}, {}/{} architectures solved, {} designs evaluated", p.level, p.solved, p.count, p.evaluations);
+        bars.at(p.solved as u64, &line);
+        return;
+    };
+    let c = latest.combination;
     let line = format!(
         "{phase}: {:>2}/{} solved (level {}: classes {}/{}, loops z {} zdd {}): FV {:>10.1} um/s^2, {} designs evaluated",
-        p.solved, p.count, p.level, c.classes[0], c.classes[1], c.loops[0] as u8, c.loops[1] as u8, p.latest.fv, p.evaluations
+        p.solved, p.count, p.level, c.classes[0], c.classes[1], c.loops[0] as u8, c.loops[1] as u8, latest.fv, p.evaluations
     );
     if p.solved.is_multiple_of(10) || p.solved == p.count {
         bars.say(&line);

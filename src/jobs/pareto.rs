@@ -370,15 +370,24 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
     Ok(f)
 }
 
-/// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path.
+/// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path; on the
+/// native path each point's metrics.json also carries its linear closed loop's verdict.
 fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<PathBuf>, JobError> {
     let mut files = vec![];
     let mut tracer = path.tracer()?;
+    let linear = match path {
+        EvalPath::Native { plant, catalogue } => Some((plant.as_deref().cloned().unwrap_or_else(PlantSpec::surrogate), catalogue)),
+        EvalPath::Fmu { .. } => None,
+    };
     for p in points.iter().filter(|p| p.nondominated) {
         let tr = tracer.run(&p.design)?;
         let dir = out.join("points").join(format!("point_{:02}", p.point));
         let title = format!("point {}: cost {:.1} %, FV {:.0} um/s^2", p.point, p.cost_percent, p.fv);
-        files.extend(write_trace(&dir, &tr, &title)?);
+        let verdict = match &linear {
+            Some((plant, cat)) => Some(crate::analysis::baseline::design_verdict(plant, &p.design, cat)?),
+            None => None,
+        };
+        files.extend(write_trace(&dir, &tr, &title, verdict)?);
     }
     Ok(files)
 }

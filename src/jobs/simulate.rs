@@ -1,6 +1,7 @@
 //! `codesign simulate`: one design's closed loop, its series and figure, its FV.
 
 use super::{JobError, SystemOptions};
+use crate::analysis::baseline::{design_verdict, Verdict};
 use crate::evaluate::fmu::FmuLoop;
 use crate::evaluate::native::NativeLoop;
 use crate::evaluate::Trace;
@@ -23,6 +24,9 @@ pub struct SimulateJob {
     pub catalogue: Catalogue,
     /// where simulation.csv and simulation.svg go
     pub out: PathBuf,
+    /// the plant as an LTI model when it is one (a plant file, the surrogate, or one of our
+    /// plant FMUs, which carry their matrices): the linear verdict is computed on it
+    pub linear: Option<PlantSpec>,
 }
 
 pub struct Simulated {
@@ -32,6 +36,9 @@ pub struct Simulated {
     pub notes: Vec<String>,
     /// "native" or "FMU"
     pub path: &'static str,
+    /// the sampled closed loop's spectral radius (roots at z = 1 left out) and verdict; None
+    /// when the plant is not known as an LTI model
+    pub linear: Option<(f64, Verdict)>,
 }
 
 pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
@@ -42,6 +49,7 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
         let (f, r) = (job.design.i_act_f, job.design.i_act_r);
         return Err(JobError::Design(format!("the design's actuator classes {f}/{r} go beyond the catalogue's {n}")));
     }
+    let mut linear_plant = job.linear.clone();
     let (trace, notes, path) = match &job.source {
         Source::Native { plant_file } => {
             let plant = match plant_file {
@@ -49,6 +57,7 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
                 None => PlantSpec::surrogate(),
             };
             let native = NativeLoop::with_catalogue(&plant, &job.catalogue)?;
+            linear_plant.get_or_insert(plant);
             (native.run(&job.design, true), vec![], "native")
         }
         Source::Fmu(opts) => {
@@ -62,6 +71,7 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
         notes.push(format!("note: {key} = {value} is outside the co-design search space (0..{hi}); simulated as given"));
     }
     let title = format!("{path} path, cost {:.1} %", job.catalogue.cost_percent(&job.design));
-    let files = write_trace(&job.out, &trace, &title)?;
-    Ok(Simulated { trace, files, notes, path })
+    let linear = linear_plant.map(|p| design_verdict(&p, &job.design, &job.catalogue)).transpose()?;
+    let files = write_trace(&job.out, &trace, &title, linear)?;
+    Ok(Simulated { trace, files, notes, path, linear })
 }

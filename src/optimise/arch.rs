@@ -314,7 +314,9 @@ pub struct ArchProgress<'a> {
     pub solved: usize,
     pub count: usize,
     pub level: usize,
-    pub latest: &'a Solved,
+    /// the architecture just solved; None after a round of evaluations (a slow plant's level
+    /// takes many rounds before its first architecture ends)
+    pub latest: Option<&'a Solved>,
     /// distinct designs evaluated so far in this process
     pub evaluations: usize,
 }
@@ -359,9 +361,19 @@ pub fn solve_all(
             .collect();
         let count = all.len();
         let evaluations = std::cell::Cell::new(ev.evaluations);
+        let done_so_far = std::cell::Cell::new(solved.len());
+        // both the rounds and the architectures' ends report
+        let progress = std::cell::RefCell::new(&mut *progress);
         let mut evaluate = |xs: &[Vec<f64>]| -> Vec<f64> {
             let r = ev.fv(xs);
             evaluations.set(ev.evaluations);
+            (progress.borrow_mut())(&ArchProgress {
+                solved: done_so_far.get(),
+                count,
+                level: lv,
+                latest: None,
+                evaluations: ev.evaluations,
+            });
             match r {
                 Ok(v) => v,
                 Err(e) => {
@@ -377,7 +389,8 @@ pub fn solve_all(
             let mut now = solved.clone();
             now.extend(fresh.iter().cloned());
             stop |= !save(&now);
-            progress(&ArchProgress { solved: now.len(), count, level: lv, latest: r, evaluations: evaluations.get() });
+            done_so_far.set(now.len());
+            (progress.borrow_mut())(&ArchProgress { solved: now.len(), count, level: lv, latest: Some(r), evaluations: evaluations.get() });
         };
         let results = lockstep::run(solvers, &mut evaluate, &mut on_done);
         if let Some(e) = failure.take() {

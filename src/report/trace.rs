@@ -3,6 +3,7 @@
 
 use super::plot::{svg as render, Axes, Figure, Layer, Mark};
 use super::{csv, write, ReportError};
+use crate::analysis::baseline::Verdict;
 use crate::evaluate::Trace;
 use std::path::{Path, PathBuf};
 use suspension_models::RoadParams;
@@ -17,7 +18,7 @@ fn json_number(x: f64) -> String {
     }
 }
 
-pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, ReportError> {
+pub fn write_trace(dir: &Path, tr: &Trace, title: &str, linear: Option<(f64, Verdict)>) -> Result<Vec<PathBuf>, ReportError> {
     let n = tr.zddot.len();
     let t: Vec<f64> = (0..n).map(|k| k as f64 * tr.ts).collect();
     let cols: Vec<(&str, &[f64])> = vec![
@@ -37,8 +38,16 @@ pub fn write_trace(dir: &Path, tr: &Trace, title: &str) -> Result<Vec<PathBuf>, 
     ];
     // the metrics at full precision, for tools that compare them (the CLI prints 3 decimals)
     let m = &tr.metrics;
+    // the linear verdict beside the simulated one: a run can settle into a limit cycle that
+    // saturation holds while its linear closed loop is unstable
+    let lin = match linear {
+        Some((rho, v)) => format!(",\n  \"spectral_radius\": {},\n  \"linear_verdict\": \"{v:?}\"", json_number(rho)),
+        None => {
+            ",\n  \"spectral_radius\": null,\n  \"linear_verdict\": \"unknown (the plant is not an LTI model the tool knows)\"".to_string()
+        }
+    };
     let metrics = format!(
-        "{{\n  \"fv_um_s2\": {},\n  \"peak_zddot_mm_s2\": {},\n  \"rms_effort_nm\": {},\n  \"unstable\": {}\n}}\n",
+        "{{\n  \"fv_um_s2\": {},\n  \"peak_zddot_mm_s2\": {},\n  \"rms_effort_nm\": {},\n  \"unstable\": {}{lin}\n}}\n",
         json_number(m.fv),
         json_number(m.peak_zddot),
         json_number(m.rms_effort),
