@@ -175,7 +175,7 @@ def main():
         r["worst_cap_percent"] = round(caps[worst], 1)
         r["mean_gap_percent"] = sum(max(g, 0.0) for g in gaps) / len(gaps)
         r["hypervolume"] = hypervolume(pts, (100.0 + 1e-9, passive * 1.0000001))
-    ref_hv = hypervolume([(c, c, f) for c, f in ref.items()], (100.0 + 1e-9, passive * 1.0000001))
+    ref_hv = hypervolume(exact, (100.0 + 1e-9, passive * 1.0000001))
 
     keys = ["run", "seed", "evaluations", "seconds", "sweep_seconds", "worst_gap_percent", "worst_cap_percent", "mean_gap_percent", "hypervolume"]
     with open(os.path.join(a.out, "front_quality.csv"), "w", newline="") as f:

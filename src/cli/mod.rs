@@ -173,17 +173,12 @@ fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)>
     Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
 }
 
-/// `--native` runs the plain-Rust loop on an LTI plant file: the flags that describe an FMU
-/// system would be silently ignored, so they are refused with it.
+/// `--native` runs the plain-Rust loop on an LTI plant file: the flags that name another
+/// plant or system would be silently ignored (the loop would run the surrogate), so they are
+/// refused with it. How the FMUs would be stepped (`--order`, `--fmi`) does not change the
+/// plant and is let through.
 fn native_alone(native: bool, s: &SystemArgs) -> anyhow::Result<()> {
-    let fmu_flags = [
-        ("--system", s.system.is_some()),
-        ("--plant", s.plant.is_some()),
-        ("--map", !s.map.is_empty()),
-        ("--interface", s.interface.is_some()),
-        ("--solver", s.solver.is_some()),
-        ("--order", s.order.is_some()),
-    ];
+    let fmu_flags = [("--system", s.system.is_some()), ("--plant", s.plant.is_some()), ("--map", !s.map.is_empty())];
     if let (true, Some((flag, _))) = (native, fmu_flags.iter().find(|f| f.1)) {
         anyhow::bail!(
             "--native runs the plain-Rust loop on a plant file (--plant-file, or the surrogate), not a system of FMUs: {flag} would be ignored; drop --native to run the FMUs, or give the plant as --plant-file"

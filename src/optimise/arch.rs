@@ -321,6 +321,16 @@ pub struct ArchProgress<'a> {
     pub evaluations: usize,
 }
 
+/// The architectures of level `lv` not in `solved`, with their index in `all` (which seeds
+/// their random starts).
+fn unsolved(all: &[Combination], lv: usize, solved: &[Solved], cat: &Catalogue) -> Vec<(usize, Problem)> {
+    all.iter()
+        .enumerate()
+        .filter(|(_, c)| level(c) == lv && !solved.iter().any(|x| x.combination == **c))
+        .map(|(i, c)| (i, Problem::new(*c, cat)))
+        .collect()
+}
+
 /// Every architecture of `cat`, solved in levels. `done` holds architectures already solved
 /// (from a checkpoint); `save` sees the list after each new one (checkpoints), `progress`
 /// likewise. The passive rig is evaluated first and listed as an architecture of its own.
@@ -345,12 +355,7 @@ pub fn solve_all(
     levels.dedup();
     let mut failure: Option<EvalError> = None;
     for lv in levels {
-        let todo: Vec<(usize, Problem)> = all
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| level(c) == lv && !solved.iter().any(|x| x.combination == **c))
-            .map(|(i, c)| (i, Problem::new(*c, cat)))
-            .collect();
+        let todo = unsolved(&all, lv, &solved, cat);
         let prior = solved.clone();
         let solvers: Vec<Solver<Solved>> = todo
             .iter()

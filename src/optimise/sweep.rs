@@ -207,6 +207,23 @@ pub struct Progress<'a> {
     pub failed: &'a [(Design, String)],
 }
 
+/// `out/checkpoint.json`'s path and the checkpoint: read back when resuming (the same settings
+/// and evaluator, or an error naming the difference), else a fresh one; checks the caps and
+/// creates `out`.
+fn open_checkpoint(s: &SweepSettings, out: &Path, resume: bool, ev: &Evaluator) -> Result<(PathBuf, Checkpoint), SweepError> {
+    if s.caps < 2 {
+        return Err(SweepError::Caps(s.caps));
+    }
+    std::fs::create_dir_all(out).map_err(|source| SweepError::Create { path: out.into(), source })?;
+    let cp_path = out.join("checkpoint.json");
+    let cp = if resume {
+        load(&cp_path, s, ev)?
+    } else {
+        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
+    };
+    Ok((cp_path, cp))
+}
+
 /// The sweep; writes `out/checkpoint.json` as it goes and returns the table. `progress` sees
 /// every generation.
 pub fn sweep(
@@ -217,16 +234,7 @@ pub fn sweep(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Summary, SweepError> {
     s.ga.validate()?;
-    if s.caps < 2 {
-        return Err(SweepError::Caps(s.caps));
-    }
-    std::fs::create_dir_all(out).map_err(|source| SweepError::Create { path: out.into(), source })?;
-    let cp_path = out.join("checkpoint.json");
-    let mut cp = if resume {
-        load(&cp_path, s, ev)?
-    } else {
-        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
-    };
+    let (cp_path, mut cp) = open_checkpoint(s, out, resume, ev)?;
     let t0 = Instant::now();
     let capv = caps(s.caps);
     for (ci, &cap) in capv.iter().enumerate().skip(cp.done.len()) {
@@ -251,16 +259,7 @@ pub fn architectures(
     progress: &mut dyn FnMut(&ArchProgress),
 ) -> Result<Summary, SweepError> {
     s.arch.validate()?;
-    if s.caps < 2 {
-        return Err(SweepError::Caps(s.caps));
-    }
-    std::fs::create_dir_all(out).map_err(|source| SweepError::Create { path: out.into(), source })?;
-    let cp_path = out.join("checkpoint.json");
-    let mut cp = if resume {
-        load(&cp_path, s, ev)?
-    } else {
-        Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
-    };
+    let (cp_path, mut cp) = open_checkpoint(s, out, resume, ev)?;
     let t0 = Instant::now();
     let mut write_err = None;
     let before = std::mem::take(&mut cp.solved);
