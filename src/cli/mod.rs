@@ -173,6 +173,19 @@ fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)>
     Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
 }
 
+/// An LTI plant's inputs and outputs under the loop's names: `--map z=y1` names the FMU's y1
+/// "z" for the system, so the plant's output y1 is the loop's z.
+fn renamed(mut p: PlantSpec, map: &[(String, String)]) -> PlantSpec {
+    for names in [&mut p.input_names, &mut p.output_names] {
+        for n in names.iter_mut() {
+            if let Some((system, _)) = map.iter().find(|(_, fmu)| fmu == n) {
+                *n = system.clone();
+            }
+        }
+    }
+    p
+}
+
 /// `--native` runs the plain-Rust loop on an LTI plant file: the flags that name another
 /// plant or system would be silently ignored (the loop would run the surrogate), so they are
 /// refused with it. How the FMUs would be stepped (`--order`, `--fmi`) does not change the
@@ -202,7 +215,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         anyhow::bail!("design file {}: {k} = {v}: the catalogue has {} actuator classes", f.display(), cat.classes());
     }
     // our LTI plant FMUs carry their matrices; another tool's plant has no linear verdict
-    let linear = if native { None } else { lti_plant(&a.system).ok().flatten() };
+    let linear = if native { None } else { lti_plant(&a.system).ok().flatten().map(|p| renamed(p, &a.system.map)) };
     let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone(), linear })?;
     for n in &r.notes {
         eprintln!("{n}");

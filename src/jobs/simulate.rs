@@ -71,7 +71,15 @@ pub fn run(job: &SimulateJob) -> Result<Simulated, JobError> {
         notes.push(format!("note: {key} = {value} is outside the co-design search space (0..{hi}); simulated as given"));
     }
     let title = format!("{path} path, cost {:.1} %", job.catalogue.cost_percent(&job.design));
-    let linear = linear_plant.map(|p| design_verdict(&p, &job.design, &job.catalogue)).transpose()?;
+    // the verdict is extra: a plant the linear model cannot read (its names) is said, not fatal
+    let linear = match linear_plant.map(|p| design_verdict(&p, &job.design, &job.catalogue)) {
+        Some(Ok(v)) => Some(v),
+        Some(Err(e)) => {
+            notes.push(format!("note: no linear verdict: {e}"));
+            None
+        }
+        None => None,
+    };
     let files = write_trace(&job.out, &trace, &title, linear)?;
     Ok(Simulated { trace, files, notes, path, linear })
 }
