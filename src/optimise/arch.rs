@@ -37,8 +37,8 @@ pub const BARRIER: f64 = 1.0;
 pub struct ArchSettings {
     /// evaluations per architecture and start, its candidates included
     pub budget: usize,
-    /// starts per architecture: from the best candidate, then from the next ones or random
-    /// points (each with its own budget)
+    /// starts per architecture: from the best candidate, then from the next ones, then from
+    /// fixed points spread over the box (each start with its own budget)
     pub starts: usize,
     /// random points drawn for a first-level architecture's candidates
     pub random_points: usize,
