@@ -51,9 +51,17 @@ fn temp_prefix() -> String {
     format!("codesign-{}-", std::process::id())
 }
 
+/// Held while an extraction folder is created or an entry written into one, and for good by
+/// [`remove_own`]: a thread extracting when a signal came would otherwise leave a folder behind
+/// (created after the listing, or refilled while it was being removed; seen as 1 of 3 folders
+/// left after SIGINT during `simulate`).
+static CREATING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Removes this process's own extraction folders (on a signal that ends it, when no destructor
-/// will run); returns how many.
+/// will run); returns how many. No extraction folder is created after it: the process is
+/// ending, and a thread about to create one waits for ever.
 pub fn remove_own() -> usize {
+    std::mem::forget(CREATING.lock().unwrap_or_else(|p| p.into_inner()));
     let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return 0 };
     let prefix = temp_prefix();
     entries
@@ -89,10 +97,15 @@ pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, Arc
     let p = || path.to_path_buf();
     let file = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
-    let dir = tempfile::Builder::new().prefix(&temp_prefix()).tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+    let dir = {
+        let _creating = CREATING.lock().unwrap_or_else(|p| p.into_inner());
+        tempfile::Builder::new().prefix(&temp_prefix()).tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?
+    };
     let limit = MAX_EXTRACTED.load(Ordering::Relaxed);
     let mut left = limit;
     for index in 0..zip.len() {
+        // an entry written while remove_own empties the folder would make it non-empty again
+        let _writing = CREATING.lock().unwrap_or_else(|p| p.into_inner());
         let mut entry = zip.by_index(index).map_err(|source| ArchiveError::Entry { path: p(), index, source })?;
         let Some(rel) = entry.enclosed_name() else {
             return Err(ArchiveError::Outside { path: p(), entry: entry.name().to_string(), what });
