@@ -287,13 +287,18 @@ impl Fmu {
             Kind::ModelExchange => self.md.me_identifier.as_ref(),
         }
         .ok_or_else(|| LoadError::NoInterface { path: self.path.clone(), kind })?;
-        if libpython::needs_libpython(&self.library(id)) {
+        let python = libpython::needs_libpython(&self.library(id));
+        if python {
             libpython::ensure_loaded().map_err(|reason| LoadError::LibPython { path: self.path.clone(), reason })?;
         }
-        match self.md.fmi_version {
+        let inst = match self.md.fmi_version {
             2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
             _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+        }?;
+        if python {
+            libpython::attach_thread();
         }
+        Ok(inst)
     }
 }
 
