@@ -5,7 +5,7 @@ cost in evaluations and time, over several seeds.
     python3 scripts/front_quality.py target/release/codesign [--out DIR] [--seeds 1-5]
         [--runs arch,arch-30,arch-120,ga,ga-nohybrid,ga-small] [--threads N] [--check]
 
-First the reference: `codesign pareto --exact` (every architecture with 5x the budget and 3
+First the reference: `codesign pareto --exact` (every architecture with 10x the budget and 3
 starts); where any run of the benchmark finds a better design at a cap than the reference
 does, the reference takes it and the table says so. Then each run and seed: distinct
 evaluations (run.json's "designs evaluated"), wall time, the worst and mean gap per cap to

@@ -221,7 +221,7 @@ pub struct ParetoArgs {
     /// Continue from OUT/checkpoint.json after an interruption (same flags)
     #[arg(long)]
     pub resume: bool,
-    /// Also the reference front: every architecture (46) with 5x the budget and 3 starts
+    /// Also the reference front: every architecture (46) with 10x the budget and 3 starts
     /// (exact.csv/json/svg), and the sweep's gap to it per cap
     #[arg(long)]
     pub exact: bool,

@@ -1,6 +1,6 @@
 //! `codesign pareto` and `codesign compare` (which runs the default sweep when it has no front).
 
-use super::args::{CompareArgs, GaArgs, ParetoArgs};
+use super::args::{CompareArgs, GaArgs, ParetoArgs, SystemArgs};
 use anyhow::Context;
 use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
@@ -128,7 +128,16 @@ fn eval_path(a: &ParetoArgs) -> anyhow::Result<EvalPath> {
         let exe = std::env::current_exe().context("cannot find this program's executable for the worker processes")?;
         Ok(Isolation { exe, timeout: std::time::Duration::from_secs_f64(a.eval_timeout) })
     });
-    Ok(EvalPath::Fmu { spec: Box::new(spec), name, isolate: isolate.transpose()? })
+    Ok(EvalPath::Fmu { spec: Box::new(spec), name, isolate: isolate.transpose()?, limits: limits(s)? })
+}
+
+/// The catalogue when the system's controller is ours: its classes act only through the
+/// catalogue's limits, unless a start value changes what it does; a system file's controller
+/// may be anyone's.
+fn limits(s: &SystemArgs) -> anyhow::Result<Option<Box<Catalogue>>> {
+    let component = format!("{}.", codesign::evaluate::fmu::DESIGN_COMPONENT);
+    let ours = s.system.is_none() && !s.start.iter().any(|(k, _)| k.starts_with(&component));
+    Ok(if ours { Some(Box::new(super::catalogue(s)?)) } else { None })
 }
 
 /// A design's hardware and loops in a few words.
@@ -156,7 +165,7 @@ fn verify_paths(a: &ParetoArgs, path: &EvalPath) -> anyhow::Result<Vec<EvalPath>
         .map(|v| {
             let mut spec = codesign::evaluate::fmu::default_spec(&dir, v);
             codesign::evaluate::fmu::apply_catalogue(&mut spec, catalogue);
-            EvalPath::Fmu { spec: Box::new(spec), name: format!("fmu-fmi{v}"), isolate: None }
+            EvalPath::Fmu { spec: Box::new(spec), name: format!("fmu-fmi{v}"), isolate: None, limits: Some(catalogue.clone()) }
         })
         .into())
 }
@@ -389,6 +398,6 @@ fn validation_path(a: &super::args::ValidateArgs) -> anyhow::Result<EvalPath> {
         for (k, v) in &s.start {
             name.push_str(&format!(", {k} = {v}"));
         }
-        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None }
+        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None, limits: limits(s)? }
     })
 }

@@ -186,7 +186,15 @@ impl Drop for Isolated {
 /// One evaluation's answer as a line of the protocol (also the MPI ranks' result format).
 pub(crate) fn answer_line(r: &Result<Metrics, EvalError>) -> String {
     match r {
-        Ok(m) => format!("ok {} {} {} {}", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort), m.unstable as u8),
+        Ok(m) => format!(
+            "ok {} {} {} {} {} {}",
+            hex(m.fv),
+            hex(m.peak_zddot),
+            hex(m.rms_effort),
+            hex(m.peak_effort[0]),
+            hex(m.peak_effort[1]),
+            m.unstable as u8
+        ),
         Err(e) => format!("error {}", e.to_string().replace('\n', " ")),
     }
 }
@@ -197,11 +205,11 @@ pub(crate) fn parse_answer(l: &str) -> Result<Metrics, EvalError> {
     }
     let f: Vec<&str> = l.split_whitespace().collect();
     let bad = || EvalError::Crashed(format!("the worker answered '{l}'"));
-    if f.len() != 5 || f[0] != "ok" {
+    if f.len() != 7 || f[0] != "ok" {
         return Err(bad());
     }
     let n = |i: usize| unhex(f[i]).ok_or_else(bad);
-    Ok(Metrics { fv: n(1)?, peak_zddot: n(2)?, rms_effort: n(3)?, unstable: f[4] == "1" })
+    Ok(Metrics { fv: n(1)?, peak_zddot: n(2)?, rms_effort: n(3)?, peak_effort: [n(4)?, n(5)?], unstable: f[6] == "1" })
 }
 
 /// The child's side: reads the system, builds it, then answers one line per design until its
@@ -238,8 +246,9 @@ mod tests {
 
     #[test]
     fn answers_round_trip_exactly() {
-        let m = Metrics { fv: 85_526.000_123, peak_zddot: f64::INFINITY, rms_effort: 0.1 + 0.2, unstable: true };
-        let l = format!("ok {} {} {} 1", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort));
+        let m =
+            Metrics { fv: 85_526.000_123, peak_zddot: f64::INFINITY, rms_effort: 0.1 + 0.2, peak_effort: [1.0 / 3.0, 0.0], unstable: true };
+        let l = format!("ok {} {} {} {} {} 1", hex(m.fv), hex(m.peak_zddot), hex(m.rms_effort), hex(1.0 / 3.0), hex(0.0));
         assert_eq!(parse_answer(&l).unwrap(), m);
         assert_eq!(answer_line(&Ok(m)), l);
         assert!(matches!(parse_answer("error FMU said no"), Err(EvalError::Remote(m)) if m == "FMU said no"));

@@ -173,6 +173,7 @@ impl NativeLoop {
         let mut head = 0;
         // Accum's sums; a lane that diverged adds +0.0 from then on (its sums never hold -0.0)
         let (mut sq, mut peak, mut effort) = (zero, zero, zero);
+        let mut peak_effort = [zero; 2];
         let mut live = F4::mask([true; LANES]);
         let mut dead = 0i32;
         // the PID rests at zero: the samples before the plant feels the road add 0.0
@@ -207,9 +208,10 @@ impl NativeLoop {
             let a = y[1];
             sq = sq.add(a.mul(a).keep(live));
             peak = a.abs().keep(live).max_into(peak);
-            for (ui, di) in u.iter().zip(&d4) {
+            for (i, (ui, di)) in u.iter().zip(&d4).enumerate() {
                 let fi = ui.sub(*di);
                 effort = effort.add(fi.mul(fi).keep(live));
+                peak_effort[i / 2] = fi.abs().keep(live).max_into(peak_effort[i / 2]);
             }
             let now = dead | a.diverged();
             if now != dead {
@@ -230,7 +232,11 @@ impl NativeLoop {
             x = nx;
         }
         let (sq, peak, effort) = (sq.lanes(), peak.lanes(), effort.lanes());
-        std::array::from_fn(|l| Accum { sq: sq[l], peak: peak[l], effort_sq: effort[l] }.metrics(self.samples, dead >> l & 1 == 1))
+        let pe = [peak_effort[0].lanes(), peak_effort[1].lanes()];
+        std::array::from_fn(|l| {
+            Accum { sq: sq[l], peak: peak[l], effort_sq: effort[l], peak_effort: [pe[0][l], pe[1][l]] }
+                .metrics(self.samples, dead >> l & 1 == 1)
+        })
     }
 }
 
@@ -275,6 +281,7 @@ mod tests {
                 assert_eq!(a.fv.to_bits(), b.fv.to_bits(), "{name} design {i}: {a:?} vs {b:?}");
                 assert_eq!(a.peak_zddot.to_bits(), b.peak_zddot.to_bits(), "{name} design {i}");
                 assert_eq!(a.rms_effort.to_bits(), b.rms_effort.to_bits(), "{name} design {i}");
+                assert_eq!(a.peak_effort.map(f64::to_bits), b.peak_effort.map(f64::to_bits), "{name} design {i}");
                 assert_eq!(a.unstable, b.unstable, "{name} design {i}");
             }
             // a short last chunk (23 = 5 x 4 + 3) and a pass of one design

@@ -24,6 +24,9 @@ pub struct Metrics {
     pub peak_zddot: f64,
     /// rms of the saturated control effort over the four actuators [Nm]
     pub rms_effort: f64,
+    /// largest |saturated control effort| per axle (front, rear) [Nm]: below the axle's limit,
+    /// the saturation never acted, so any class of a limit at least this gives the same run
+    pub peak_effort: [f64; 2],
     pub unstable: bool,
 }
 
@@ -33,6 +36,7 @@ pub struct Accum {
     sq: f64,
     peak: f64,
     effort_sq: f64,
+    peak_effort: [f64; 2],
 }
 
 impl Accum {
@@ -43,6 +47,7 @@ impl Accum {
         for i in 0..4 {
             let f = u[i] - d[i];
             self.effort_sq += f * f;
+            self.peak_effort[i / 2] = self.peak_effort[i / 2].max(f.abs());
         }
     }
 
@@ -52,6 +57,7 @@ impl Accum {
             fv: if unstable { f64::INFINITY } else { 1000.0 * (self.sq / n).sqrt() },
             peak_zddot: self.peak,
             rms_effort: (self.effort_sq / (4.0 * n)).sqrt(),
+            peak_effort: self.peak_effort,
             unstable,
         }
     }

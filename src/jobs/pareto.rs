@@ -125,7 +125,14 @@ pub enum EvalPath {
     /// a system of FMUs (the default one over our FMUs, or the user's, or with a swapped
     /// plant); `name` identifies it in checkpoints and summaries; with `isolate`, each pool
     /// thread's FMUs live in a worker process
-    Fmu { spec: Box<SystemSpec>, name: String, isolate: Option<Isolation> },
+    Fmu {
+        spec: Box<SystemSpec>,
+        name: String,
+        isolate: Option<Isolation>,
+        /// the catalogue when the design component is our controller, whose classes act only
+        /// through their output limits (None: a user's controller, whose classes may mean more)
+        limits: Option<Box<Catalogue>>,
+    },
 }
 
 impl EvalPath {
@@ -136,7 +143,21 @@ impl EvalPath {
 
     /// The default system over the FMUs in `dir`, FMI `version`, in process.
     pub fn default_fmus(dir: &Path, version: u8) -> EvalPath {
-        EvalPath::Fmu { spec: Box::new(default_spec(dir, version)), name: format!("fmu-fmi{version}"), isolate: None }
+        EvalPath::Fmu {
+            spec: Box::new(default_spec(dir, version)),
+            name: format!("fmu-fmi{version}"),
+            isolate: None,
+            limits: Some(Box::new(Catalogue::paper().clone())),
+        }
+    }
+
+    /// The catalogue whose classes act only through their limits, when that is known: designs
+    /// that differ only in classes may then share unsaturated runs ([`Evaluator::with_limits`]).
+    pub fn limits(&self) -> Option<&Catalogue> {
+        match self {
+            EvalPath::Native { catalogue, .. } => Some(catalogue),
+            EvalPath::Fmu { limits, .. } => limits.as_deref(),
+        }
     }
 
     /// The name checkpoints record and summaries print.
@@ -273,6 +294,9 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
     let mut ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
+    if let Some(cat) = job.path.limits() {
+        ev = ev.with_limits(cat);
+    }
     let sum = match job.settings.method {
         Method::Ga => {
             let mut cap = None;
@@ -361,6 +385,7 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "evaluation path": job.path.name(),
         "evaluations on": ev.backend(),
         "designs evaluated": sum.evaluations,
+        "designs answered by another class's unsaturated run": ev.shared,
         "sweep wall time [s]": (sum.seconds * 10.0).round() / 10.0,
         "resumed": job.resume,
         "finished (UTC)": crate::report::utc(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)),
@@ -443,8 +468,8 @@ fn write_failures(out: &Path, ev: &Evaluator) -> Result<Vec<PathBuf>, JobError> 
     Ok(vec![path])
 }
 
-/// `--exact`'s settings: the per-architecture method with 5x the sweep's budget per start, 3
-/// starts, 4x the random points on the first level and a trust region down to 1e-7 of each
+/// `--exact`'s settings: the per-architecture method with 10x the sweep's budget per start, 3
+/// starts, 4x the random points on the first level, a trust region down to 1e-8 of each
 /// gain's range (the sweep stops at 1e-4, where FV has settled to about 1e-6).
 pub fn exact_settings(s: &ArchSettings) -> ArchSettings {
     ArchSettings { budget: 10 * s.budget, starts: 3, random_points: 4 * s.random_points, rho_end: s.rho_end.min(1e-8), ..s.clone() }

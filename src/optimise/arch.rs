@@ -221,14 +221,16 @@ fn candidates(p: &Problem, solved: &[Solved], cat: &Catalogue, s: &ArchSettings,
 fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
     let mut calls = 0usize;
     let mut best: ([f64; 18], f64) = (p.base, UNSTABLE_FV);
+    // NaN: the driver stopped this architecture (pruned, or an evaluation failed)
+    let stopped = std::cell::Cell::new(false);
     let mut eval = |x: &[f64; 18], calls: &mut usize| -> f64 {
+        if stopped.get() {
+            return f64::NAN;
+        }
         *calls += 1;
         let v = f(x);
-        if v.is_nan() {
-            UNSTABLE_FV
-        } else {
-            v
-        }
+        stopped.set(v.is_nan());
+        v
     };
     let mut scored: Vec<([f64; 18], f64)> = vec![];
     for c in cands {
@@ -236,7 +238,9 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
             Some(v) => v,
             None => eval(&c.x, &mut calls),
         };
-        scored.push((c.x, fv));
+        if !fv.is_nan() {
+            scored.push((c.x, fv));
+        }
     }
     // best first; ties keep the candidates' order
     scored.sort_by(|a, b| a.1.total_cmp(&b.1));
@@ -249,7 +253,7 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
     let n = p.free.len();
     if n > 0 {
         let npt = 2 * n + 1;
-        for start in 0..s.starts {
+        for start in (0..s.starts).take_while(|_| !stopped.get()) {
             let x0 = match scored.get(start) {
                 Some(c) => c.0,
                 None => p.design(&(0..n).map(|k| ((start * 7 + k * 3) % 10) as f64 / 10.0 + 0.05).collect::<Vec<_>>()),
@@ -272,10 +276,11 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
                         if fv < best.1 {
                             best = (x, fv);
                         }
-                        if fv < UNSTABLE_FV {
-                            fv / passive_fv
-                        } else {
-                            BARRIER
+                        match fv {
+                            // BOBYQA ends at a NaN value
+                            v if v.is_nan() => v,
+                            v if v < UNSTABLE_FV => v / passive_fv,
+                            _ => BARRIER,
                         }
                     },
                     &mut u,
@@ -287,7 +292,9 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
                     continue;
                 }
             };
-            status.push(format!("{:?} after {} evaluations", outcome.status, outcome.n_eval));
+            if !stopped.get() {
+                status.push(format!("{:?} after {} evaluations", outcome.status, outcome.n_eval));
+            }
         }
     }
     let design = canonical(&design_of(&best.0));
@@ -321,13 +328,15 @@ pub struct ArchProgress<'a> {
     pub evaluations: usize,
 }
 
-/// The architectures of level `lv` not in `solved`, with their index in `all` (which seeds
-/// their random starts).
+/// The architectures of level `lv` not in `solved`, each with the index in `all` that seeds
+/// its random starts: that of the first architecture of the same loops on the same axles, so
+/// architectures that differ only in classes start alike, and share their runs while no
+/// actuator saturates ([`Evaluator::with_limits`]).
 fn unsolved(all: &[Combination], lv: usize, solved: &[Solved], cat: &Catalogue) -> Vec<(usize, Problem)> {
+    let shape = |c: &Combination| (c.loops, c.classes.map(|k| k > 0));
     all.iter()
-        .enumerate()
-        .filter(|(_, c)| level(c) == lv && !solved.iter().any(|x| x.combination == **c))
-        .map(|(i, c)| (i, Problem::new(*c, cat)))
+        .filter(|c| level(c) == lv && !solved.iter().any(|x| x.combination == **c))
+        .map(|c| (all.iter().position(|o| shape(o) == shape(c)).unwrap_or(0), Problem::new(*c, cat)))
         .collect()
 }
 

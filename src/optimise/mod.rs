@@ -58,14 +58,27 @@ fn canonical_key(x: &[f64]) -> [u64; 18] {
     key(&canonical(&design_of(x)).to_vec())
 }
 
-/// Evaluates batches through a backend (threads, worker processes, MPI ranks), each distinct closed loop once per sweep. A design whose
-/// evaluation fails (its FMU crashed, returned an error, hung) scores as unstable and is
-/// listed in `failures`; only when no evaluation has succeeded yet is a failure an error (the
-/// setup is broken, not the design).
+/// Evaluates batches through a backend (threads, worker processes, MPI ranks), each distinct
+/// closed loop once per sweep. A design whose evaluation fails (its FMU crashed, returned an
+/// error, hung) scores as unstable and is listed in `failures`; only when no evaluation has
+/// succeeded yet is a failure an error (the setup is broken, not the design).
+///
+/// With the actuators' limits known ([`Evaluator::with_limits`]), designs that differ only in
+/// actuator classes share a run while no actuator saturates: a class acts on the loop only
+/// through its output limit, so a run whose efforts stay below the limit on an axle is, bit
+/// for bit, the run of every class on that axle whose limit is at least its largest effort.
+/// Such designs of one batch are evaluated in two rounds, the largest limits first.
 pub struct Evaluator {
     backend: Box<dyn Batch>,
     cache: HashMap<[u64; 18], Option<Metrics>>,
+    /// output limit of each class [Nm] (index 0: no actuator); None: classes may mean more
+    limits: Option<Vec<f64>>,
+    /// runs by their design without classes (only whether an axle has an actuator)
+    runs: HashMap<[u64; 18], Vec<([u8; 2], Metrics)>>,
+    /// distinct designs run through the backend
     pub evaluations: usize,
+    /// designs answered by another class's unsaturated run
+    pub shared: usize,
     succeeded: usize,
     /// the evaluation path, e.g. "native" or "fmu-fmi2" (checkpoints record it)
     pub name: String,
@@ -73,40 +86,116 @@ pub struct Evaluator {
     pub failures: Arc<Mutex<Vec<(Design, String)>>>,
 }
 
+/// A run's largest effort must stay this much below a limit to count as unsaturated: the
+/// effort is read back as (effort + road) - road, within rounding of the applied one.
+const UNSATURATED: f64 = 1.0 - 1e-9;
+
+/// `d`'s key with its classes reduced to whether each axle has an actuator.
+fn classless_key(d: &Design) -> [u64; 18] {
+    let mut c = *d;
+    c.i_act_f = c.i_act_f.min(1);
+    c.i_act_r = c.i_act_r.min(1);
+    key(&c.to_vec())
+}
+
 impl Evaluator {
     pub fn new(backend: Box<dyn Batch>, name: &str) -> Evaluator {
-        Evaluator { backend, cache: HashMap::new(), evaluations: 0, succeeded: 0, name: name.into(), failures: Default::default() }
+        Evaluator {
+            backend,
+            cache: HashMap::new(),
+            limits: None,
+            runs: HashMap::new(),
+            evaluations: 0,
+            shared: 0,
+            succeeded: 0,
+            name: name.into(),
+            failures: Default::default(),
+        }
     }
 
-    /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one).
-    pub fn fv(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, EvalError> {
-        let mut todo: Vec<Design> = vec![];
-        let mut keys = vec![];
-        for x in xs {
-            let k = canonical_key(x);
-            if !self.cache.contains_key(&k) && !keys.contains(&k) {
-                keys.push(k);
-                todo.push(canonical(&design_of(x)));
-            }
-        }
-        let mut first = None;
-        for ((k, d), r) in keys.into_iter().zip(&todo).zip(self.backend.map(&todo)) {
+    /// Lets designs share unsaturated runs: `cat`'s classes must act on the loop only
+    /// through their limits (the native loop, our controller FMU; not a user's controller).
+    pub fn with_limits(mut self, cat: &Catalogue) -> Evaluator {
+        self.limits = Some((0..=cat.classes() as u8).map(|c| cat.limit(c)).collect());
+        self
+    }
+
+    /// The metrics of an unsaturated run of another class that is `d`'s run too.
+    fn equivalent(&self, d: &Design) -> Option<Metrics> {
+        let limits = self.limits.as_ref()?;
+        let limit = |c: u8| limits.get(c as usize).copied().unwrap_or(0.0) * UNSATURATED;
+        let want = [d.i_act_f, d.i_act_r];
+        let runs = self.runs.get(&classless_key(d))?;
+        runs.iter()
+            .find(|(had, m)| (0..2).all(|a| had[a] == want[a] || (m.peak_effort[a] < limit(had[a]) && m.peak_effort[a] < limit(want[a]))))
+            .map(|(_, m)| *m)
+    }
+
+    /// Runs `todo` through the backend and files the answers.
+    fn run(&mut self, todo: Vec<([u64; 18], Design)>, first: &mut Option<EvalError>) {
+        let designs: Vec<Design> = todo.iter().map(|(_, d)| *d).collect();
+        for ((k, d), r) in todo.into_iter().zip(self.backend.map(&designs)) {
             match r {
                 Ok(m) => {
                     self.succeeded += 1;
                     self.cache.insert(k, Some(m));
+                    if self.limits.is_some() {
+                        self.runs.entry(classless_key(&d)).or_default().push(([d.i_act_f, d.i_act_r], m));
+                    }
                 }
                 Err(e) => {
-                    self.failures.lock().unwrap_or_else(|p| p.into_inner()).push((*d, e.to_string()));
+                    self.failures.lock().unwrap_or_else(|p| p.into_inner()).push((d, e.to_string()));
                     first.get_or_insert(e);
                     self.cache.insert(k, None);
                 }
             }
         }
+        self.evaluations += designs.len();
+    }
+
+    /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one).
+    pub fn fv(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, EvalError> {
+        let mut todo: Vec<([u64; 18], Design)> = vec![];
+        for x in xs {
+            let k = canonical_key(x);
+            if !self.cache.contains_key(&k) && !todo.iter().any(|(t, _)| *t == k) {
+                todo.push((k, canonical(&design_of(x))));
+            }
+        }
+        let mut first = None;
+        // first round: of the designs that differ only in classes, the one of the largest
+        // limits (it saturates least); second: those its run does not answer
+        for round in 0..2 {
+            let mut now = vec![];
+            let mut later = vec![];
+            for (k, d) in todo {
+                if let Some(m) = self.equivalent(&d) {
+                    self.cache.insert(k, Some(m));
+                    self.shared += 1;
+                } else if round == 0 && self.limits.is_some() {
+                    let ck = classless_key(&d);
+                    let sum = |d: &Design| {
+                        self.limits
+                            .as_ref()
+                            .map_or(0.0, |l| [d.i_act_f, d.i_act_r].iter().map(|&c| l.get(c as usize).copied().unwrap_or(0.0)).sum::<f64>())
+                    };
+                    match now.iter().position(|(_, o): &([u64; 18], Design)| classless_key(o) == ck) {
+                        Some(i) if sum(&d) > sum(&now[i].1) => later.push(std::mem::replace(&mut now[i], (k, d))),
+                        Some(_) => later.push((k, d)),
+                        None => now.push((k, d)),
+                    }
+                } else {
+                    now.push((k, d));
+                }
+            }
+            if !now.is_empty() {
+                self.run(now, &mut first);
+            }
+            todo = later;
+        }
         if let (Some(e), 0) = (first, self.succeeded) {
             return Err(e);
         }
-        self.evaluations += todo.len();
         let fv = |x: &Vec<f64>| match self.cache[&canonical_key(x)] {
             Some(m) if !m.unstable && m.fv.is_finite() => m.fv,
             _ => UNSTABLE_FV,
@@ -217,6 +306,42 @@ mod tests {
         assert_eq!(native.run(&d, false).fv().to_bits(), native.run(&c, false).fv().to_bits());
         let idle = Design { i_act_f: 3, b_sen_z: true, kp_z_f: 1.0, ..Default::default() };
         assert_eq!(canonical(&idle), Design::default());
+    }
+
+    /// The same designs through an evaluator that knows the limits and one that does not:
+    /// bit-identical FVs, and runs shared only where no actuator saturated.
+    #[test]
+    fn designs_of_other_classes_share_a_run_only_while_no_actuator_saturates() {
+        use crate::evaluate::{native::NativeLoop, pool::Pool, Evaluate};
+        let factory: crate::evaluate::pool::Factory = Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>));
+        let pool = || Box::new(Pool::new(1, factory.clone()).unwrap());
+        let mut shared = Evaluator::new(pool(), "native").with_limits(Catalogue::paper());
+        let mut plain = Evaluator::new(pool(), "native");
+        // a gentle heave loop on both axles, and an acceleration loop that class 1's 1 Nm
+        // binds but class 2's 2 Nm and class 3's 5 Nm do not
+        let gentle =
+            |c: u8| Design { i_act_f: c, i_act_r: c, b_sen_z: true, b_cl_z: true, kp_z_f: 0.05, kp_z_r: 0.05, ..Default::default() };
+        let strong = |c: u8| Design {
+            i_act_f: c,
+            i_act_r: c,
+            b_sen_zdd: true,
+            b_cl_zdd: true,
+            kp_zdd_f: 0.01,
+            kp_zdd_r: 0.01,
+            ..Default::default()
+        };
+        let xs: Vec<Vec<f64>> = (1..=3).flat_map(|c| [gentle(c), strong(c)]).map(|d| d.to_vec().to_vec()).collect();
+        let a = shared.fv(&xs).unwrap();
+        let b = plain.fv(&xs).unwrap();
+        assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        assert_eq!((plain.evaluations, plain.shared), (6, 0));
+        // the gentle loop once (class 3, the largest limits, first); the strong one with class
+        // 3 (which answers class 2) and with class 1, where the saturation acts
+        assert_eq!((shared.evaluations, shared.shared), (3, 3), "{a:?}");
+        assert!(b[0] == b[2] && b[2] == b[4] && b[1] != b[3] && b[3] == b[5], "{b:?}");
+        // once known unsaturated, a later batch's other class is answered without a run
+        let again = shared.fv(&[Design { i_act_f: 1, ..gentle(3) }.to_vec().to_vec()]).unwrap();
+        assert_eq!((again[0].to_bits(), shared.evaluations, shared.shared), (b[0].to_bits(), 3, 4));
     }
 
     #[test]
