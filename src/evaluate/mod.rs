@@ -141,6 +141,11 @@ pub trait Batch {
 
     /// The backend in a few words, for summaries: "2 thread(s)", "2 MPI ranks x 1 thread".
     fn describe(&self) -> String;
+
+    /// Designs it evaluates at once (its threads, over every rank).
+    fn width(&self) -> usize {
+        1
+    }
 }
 
 /// Why an evaluation produced no metrics.

@@ -69,6 +69,10 @@ impl super::Batch for Pool {
     fn describe(&self) -> String {
         format!("{} thread(s)", self.threads)
     }
+
+    fn width(&self) -> usize {
+        self.threads
+    }
 }
 
 fn worker(w: usize, rx: Arc<Mutex<Receiver<Job>>>, factory: Factory, ready: Sender<Result<(), PoolError>>) {

@@ -401,6 +401,10 @@ mod imp {
             let t: Vec<String> = self.threads.iter().map(usize::to_string).collect();
             format!("{} MPI ranks evaluating with {} thread(s), rank 0 running the optimiser", self.threads.len(), t.join("+"))
         }
+
+        fn width(&self) -> usize {
+            self.threads.iter().sum()
+        }
     }
 
     impl Drop for Ranks {

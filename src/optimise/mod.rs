@@ -131,6 +131,12 @@ impl Evaluator {
             .map(|(_, m)| *m)
     }
 
+    /// The sum of `d`'s actuators' limits [Nm].
+    fn reach(&self, d: &Design) -> f64 {
+        let limits = self.limits.as_deref().unwrap_or(&[]);
+        [d.i_act_f, d.i_act_r].iter().map(|&c| limits.get(c as usize).copied().unwrap_or(0.0)).sum()
+    }
+
     /// Runs `todo` through the backend and files the answers.
     fn run(&mut self, todo: Vec<([u64; 18], Design)>, first: &mut Option<EvalError>) {
         let designs: Vec<Design> = todo.iter().map(|(_, d)| *d).collect();
@@ -164,9 +170,11 @@ impl Evaluator {
         }
         let mut first = None;
         // first round: of the designs that differ only in classes, the one of the largest
-        // limits (it saturates least); second: those its run does not answer
+        // limits (it saturates least), and in the backend's otherwise idle slots those of the
+        // smallest (the likeliest to saturate); second: those the first does not answer
+        let width = self.backend.width().max(1);
         for round in 0..2 {
-            let mut now = vec![];
+            let mut now: Vec<([u64; 18], Design)> = vec![];
             let mut later = vec![];
             for (k, d) in todo {
                 if let Some(m) = self.equivalent(&d) {
@@ -174,19 +182,19 @@ impl Evaluator {
                     self.shared += 1;
                 } else if round == 0 && self.limits.is_some() {
                     let ck = classless_key(&d);
-                    let sum = |d: &Design| {
-                        self.limits
-                            .as_ref()
-                            .map_or(0.0, |l| [d.i_act_f, d.i_act_r].iter().map(|&c| l.get(c as usize).copied().unwrap_or(0.0)).sum::<f64>())
-                    };
-                    match now.iter().position(|(_, o): &([u64; 18], Design)| classless_key(o) == ck) {
-                        Some(i) if sum(&d) > sum(&now[i].1) => later.push(std::mem::replace(&mut now[i], (k, d))),
+                    match now.iter().position(|(_, o)| classless_key(o) == ck) {
+                        Some(i) if self.reach(&d) > self.reach(&now[i].1) => later.push(std::mem::replace(&mut now[i], (k, d))),
                         Some(_) => later.push((k, d)),
                         None => now.push((k, d)),
                     }
                 } else {
                     now.push((k, d));
                 }
+            }
+            let idle = (width - now.len() % width) % width;
+            if idle > 0 && !later.is_empty() {
+                later.sort_by(|a, b| self.reach(&a.1).total_cmp(&self.reach(&b.1)));
+                now.extend(later.drain(..idle.min(later.len())));
             }
             if !now.is_empty() {
                 self.run(now, &mut first);
