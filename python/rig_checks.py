@@ -3,7 +3,8 @@ file, a catalogue of one's own, the validation on a second plant.
 
 1. A sweep through the pythonfmu plant (its cubic spring on, k3 = 1e6), small GA, through the
    FMU path in isolated workers: every front point's FV equals `codesign simulate` of that
-   point's design on the same plant to 1e-12 relative.
+   point's design.toml on the same plant to 1e-12 relative, and its design.ssv holds the same
+   values (python/slow_plant_front.py).
 2. A native sweep on examples/plant_4state.json: the sweep re-simulates its front through the
    plant's exported FMUs (FMI 2.0 and 3.0) and prints the agreement, at most 1e-9.
 3. A native sweep with the two-class example catalogue: every point's cost is the catalogue's
@@ -25,6 +26,7 @@ import tempfile
 import tomllib
 
 from checks import check, finish
+from slow_plant_front import TOLERANCE, front_against_simulate
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -49,18 +51,6 @@ def front(out):
     return [p for p in json.load(open(os.path.join(out, "pareto.json"))) if p["nondominated"]]
 
 
-def toml_value(v):
-    return str(v).lower() if isinstance(v, bool) else repr(v)
-
-
-def design_file(tmp, d, k):
-    f = os.path.join(tmp, f"design_{k}.toml")
-    with open(f, "w") as fh:
-        for key, v in d.items():
-            fh.write(f"{key} = {toml_value(v)}\n")
-    return f
-
-
 def plant_fmu_sweep(codesign, plant, tmp):
     out = os.path.join(tmp, "rig_py")
     plant_args = ["--plant", plant, "--start", "k3=1e6"]
@@ -70,17 +60,11 @@ def plant_fmu_sweep(codesign, plant, tmp):
     if p.returncode:
         return
     check("its summary names the FMU path", "plant=" in p.stdout and "isolated" in p.stdout, p.stdout.strip().splitlines()[-1])
-    worst, n = 0.0, 0
-    for k, pt in enumerate(front(out)):
-        sim = os.path.join(tmp, f"sim_{k}")
-        q = run(codesign, ["simulate", "--design", design_file(tmp, pt["design"], k), "--out", sim] + plant_args)
-        if q.returncode:
-            worst = float("inf")
-            continue
-        fv = json.load(open(os.path.join(sim, "metrics.json")))["fv_um_s2"]
-        worst = max(worst, abs(fv - pt["fv"]) / pt["fv"])
-        n += 1
-    check("every front FV equals codesign simulate of its design on that plant", n >= 2 and worst <= 1e-12, f"{n} points, largest difference {worst:.1e} relative")
+    rows = front_against_simulate(codesign, out, plant_args, tmp)
+    worst = max((abs(fv - pt["fv"]) / pt["fv"] if fv is not None else float("inf") for pt, fv, _, _ in rows), default=float("inf"))
+    check("every front FV equals codesign simulate of its point's design.toml on that plant", len(rows) >= 2 and worst <= TOLERANCE, f"{len(rows)} points, largest difference {worst:.1e} relative")
+    bad = [s for _, _, s, _ in rows if s]
+    check("every point's design.ssv is a valid SSP parameter set with its 18 values (FMPy, schema on)", not bad, "; ".join(bad)[:300])
 
 
 def plant_file_sweep(codesign, tmp):

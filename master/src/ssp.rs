@@ -206,6 +206,30 @@ fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
 }
 
 /// Writes `out` (.ssp) for `spec`: SystemStructure.ssd and each FMU under resources/.
+/// `<ssv:Parameter>` elements, one per line with `indent`: integers as Integer, booleans as
+/// Boolean, everything else as Real.
+fn parameters<'a>(values: impl Iterator<Item = (&'a str, &'a toml::Value)>, indent: &str) -> String {
+    let mut out = String::new();
+    for (k, v) in values {
+        let (tag, val) = match v {
+            toml::Value::Integer(i) => ("Integer", i.to_string()),
+            toml::Value::Boolean(b) => ("Boolean", b.to_string()),
+            other => ("Real", other.to_string()),
+        };
+        out.push_str(&format!("{indent}<ssv:Parameter name=\"{k}\"><ssv:{tag} value=\"{val}\"/></ssv:Parameter>\n"));
+    }
+    out
+}
+
+/// An SSP 1.0 parameter values file (.ssv) named `name` with `values`, for a tool to apply to
+/// an FMU of a system.
+pub fn parameter_values(name: &str, values: &[(&str, toml::Value)]) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n{}  </ssv:Parameters>\n</ssv:ParameterSet>\n",
+        parameters(values.iter().map(|(k, v)| (*k, v)), "    ")
+    )
+}
+
 pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
     let mut ssd = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"suspension\">\n  <ssd:System name=\"closed_loop\">\n    <ssd:Elements>\n");
     let mut files: Vec<(String, PathBuf)> = vec![];
@@ -222,14 +246,7 @@ pub fn write(spec: &SystemSpec, out: &Path) -> Result<(), SspError> {
         ssd.push_str("        </ssd:Connectors>\n");
         if !c.start.is_empty() {
             ssd.push_str("        <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version=\"1.0\" name=\"start\"><ssv:Parameters>\n");
-            for (k, v) in &c.start {
-                let (tag, val) = match v {
-                    toml::Value::Integer(i) => ("Integer", i.to_string()),
-                    toml::Value::Boolean(b) => ("Boolean", b.to_string()),
-                    other => ("Real", other.to_string()),
-                };
-                ssd.push_str(&format!("          <ssv:Parameter name=\"{k}\"><ssv:{tag} value=\"{val}\"/></ssv:Parameter>\n"));
-            }
+            ssd.push_str(&parameters(c.start.iter().map(|(k, v)| (k.as_str(), v)), "          "));
             ssd.push_str(
                 "        </ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>\n",
             );

@@ -246,6 +246,33 @@ impl Design {
         Ok(d)
     }
 
+    /// The 18 parameters with the controller FMU's types (classes Integer, switches Boolean,
+    /// gains Real), in [`DESIGN_KEYS`] order.
+    pub fn parameters(&self) -> Vec<(&'static str, toml::Value)> {
+        let v = self.to_vec();
+        DESIGN_KEYS
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| {
+                let value = match i {
+                    0 | 1 => toml::Value::Integer(v[i] as i64),
+                    2..=5 => toml::Value::Boolean(v[i] != 0.0),
+                    _ => toml::Value::Float(v[i]),
+                };
+                (k, value)
+            })
+            .collect()
+    }
+
+    /// A design file [`Design::load`] reads back exactly (every gain to its last bit).
+    pub fn to_toml(&self, comment: &str) -> String {
+        let mut s = format!("# {comment}\n");
+        for (k, v) in self.parameters() {
+            s.push_str(&format!("{k} = {v}\n"));
+        }
+        s
+    }
+
     /// Cost on the paper's catalogue (`Catalogue::cost_percent` for another).
     pub fn cost_percent(&self) -> f64 {
         Catalogue::paper().cost_percent(self)
@@ -255,6 +282,29 @@ impl Design {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_design_file_reads_back_to_the_last_bit() {
+        let d = Design {
+            i_act_f: 2,
+            i_act_r: 3,
+            b_sen_zdd: true,
+            b_cl_zdd: true,
+            kp_zdd_f: 0.1 + 0.2,
+            kd_zdd_r: 1.0 / 3.0,
+            ki_z_r: 1e-14,
+            ..Default::default()
+        };
+        let dir = std::env::temp_dir().join(format!("design-roundtrip-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("design.toml");
+        std::fs::write(&f, d.to_toml("a test")).unwrap();
+        let back = Design::load(&f).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(back.to_vec().map(f64::to_bits), d.to_vec().map(f64::to_bits));
+        let p = d.parameters();
+        assert_eq!((p[1].1.as_integer(), p[3].1.as_bool(), p[16].1.as_float()), (Some(3), Some(true), Some(0.0)));
+    }
 
     #[test]
     fn a_full_design_costs_100_percent_and_the_passive_rig_0() {

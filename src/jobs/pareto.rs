@@ -413,8 +413,20 @@ fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<Pat
             None => None,
         };
         files.extend(write_trace(&dir, &tr, &title, verdict)?);
+        files.extend(write_design(&dir, &p.design, &format!("point {} of {}", p.point, out.display()))?);
     }
     Ok(files)
+}
+
+/// A front point's design for other tools: design.toml (`codesign simulate --design`) and
+/// design.ssv, an SSP parameter set of the controller FMU's 18 parameters.
+pub fn write_design(dir: &Path, d: &Design, what: &str) -> Result<Vec<PathBuf>, JobError> {
+    let toml = dir.join("design.toml");
+    let comment = format!("{what}: codesign simulate --design design.toml (and --plant, --catalogue as in the sweep)");
+    crate::report::write(&toml, &d.to_toml(&comment)).map_err(crate::report::ReportError::from)?;
+    let ssv = dir.join("design.ssv");
+    crate::report::write(&ssv, &fmi_master::ssp::parameter_values("design", &d.parameters())).map_err(crate::report::ReportError::from)?;
+    Ok(vec![toml, ssv])
 }
 
 /// Each front point re-simulated on every verification path; a difference above
