@@ -4,8 +4,10 @@
    build --plant`) joins the loop with `--map` alone (the loop's own signals z and zddot
    included): `simulate` gives the default FMUs' FV to 1e-9 relative for the passive rig and an
    active design, and `pareto --caps 3` the native sweep's FVs to 1e-6. A rename that names no
-   variable of the plant (`--map zz=z`) is refused, listing what the plant is used by; `--native`
-   with `--plant` is refused with the reason.
+   variable of the plant (`--map zz=z`) is refused, listing what the plant is used by; without
+   `--map`, every unmatched name is listed at once with the plant's inputs and outputs and
+   the `--map` flags that fit (by order within a role, or by unit); `--native` with `--plant`
+   is refused with the reason.
 2. An FMU that refuses fmi2Reset (python/reset_refusing_plant.py, as AMESim's exports do):
    `simulate` runs (no Reset before an instance's first run), and `validate` of a 3-point front
    on it, one thread, so that every later point meets a failing Reset and gets a fresh
@@ -90,6 +92,11 @@ def renamed(codesign, fmu_dir):
     r = run([codesign, "simulate", "--plant", fmu, "--map", "zz=z", "--out", os.path.join(OUT, "zz")])
     check("--map zz=z (no such plant variable in use) is refused, listing what is used",
           r.returncode != 0 and "no connection or probe of component 'plant' uses 'zz'" in r.stderr and "zddot" in r.stderr, r.stderr.strip())
+    r = run([codesign, "simulate", "--plant", fmu, "--out", os.path.join(OUT, "unmapped")])
+    flags = " ".join(MAP)
+    listed = all(f"{n} ({role})" in r.stderr for n, role in [("z", "output"), ("zddot", "output"), ("u_fr", "input"), ("u_rl", "input")])
+    check("without --map, every unmatched name at once, the plant's inputs and outputs with units, and the --map flags that fit",
+          r.returncode != 0 and listed and "y3 [mm/s^2]" in r.stderr and f"add: {flags}" in r.stderr, r.stderr.strip()[-400:])
     r = run([codesign, "simulate", "--native", "--plant", fmu, "--out", os.path.join(OUT, "native_plant")])
     check("simulate --native --plant is refused with the reason", r.returncode != 0 and "--native runs the plain-Rust loop" in r.stderr, r.stderr.strip())
 

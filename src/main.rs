@@ -115,6 +115,14 @@ fn chain(e: &anyhow::Error) -> String {
             msg.push_str(&c);
         }
     }
+    // the master names the renames that fit; on the command line they are --map flags
+    use fmi_master::system::Problem;
+    if let Some(Problem::Unmatched { renames, .. }) = e.chain().find_map(|c| c.downcast_ref::<Problem>()) {
+        if !renames.is_empty() {
+            let flags: Vec<String> = renames.iter().map(|r| format!("--map {r}")).collect();
+            msg.push_str(&format!("\n  add: {}", flags.join(" ")));
+        }
+    }
     msg
 }
 

@@ -22,6 +22,7 @@
 //! u = ["controller.u_fr", "controller.u_fl"]
 //! ```
 
+use crate::import::md::Causality;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -234,6 +235,23 @@ pub enum Problem {
     Name(#[from] NameError),
     #[error("rename {from}={to}: no connection or probe of component '{component}' uses '{from}' (they use: {})", .used.join(", "))]
     UnusedRename { component: String, from: String, to: String, used: Vec<String> },
+    #[error(
+        "component '{component}' ({fmu}) has no variable for {} of the names the system uses: {}; its inputs: {}; its outputs: {}{}",
+        .missing.len(),
+        .missing.join(", "),
+        list(.inputs),
+        list(.outputs),
+        if .renames.is_empty() { String::new() } else { format!("; renames that fit: {}", .renames.join(" ")) }
+    )]
+    Unmatched { component: String, fmu: PathBuf, missing: Vec<String>, inputs: Vec<String>, outputs: Vec<String>, renames: Vec<String> },
+}
+
+fn list(names: &[String]) -> String {
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
 }
 
 /// A name that is not of the form "component.variable".
@@ -343,6 +361,69 @@ impl SystemSpec {
             p.names_mut().into_iter().for_each(rename);
         }
         self.validate()
+    }
+
+    /// Every name the system uses of `component` (its connections' ends and the probes)
+    /// against the variables of its FMU, all at once: the unmatched ones with the role they
+    /// play, the FMU's inputs and outputs with their units, and the renames that fit: where
+    /// the unmatched names of a role and the FMU's unused variables of it are as many (taken
+    /// in order), or else where one unused variable has the unit the name had in `before`
+    /// (the FMU the component had). An FMU that cannot be read is left to the build.
+    pub fn check_names(&self, component: &str, before: Option<&Path>) -> Result<(), Problem> {
+        let Some(c) = self.components.iter().find(|c| c.name == component) else { return Ok(()) };
+        let path = self.fmu_path(c);
+        let Some(md) = crate::import::peek_model_description(&path) else { return Ok(()) };
+        let mut want: Vec<(String, Causality)> = vec![];
+        let mut add = |end: &str, role: Causality| {
+            if let Ok((comp, var)) = split(end) {
+                if comp == component && !want.iter().any(|(w, _)| w == var) {
+                    want.push((var.to_string(), role));
+                }
+            }
+        };
+        for conn in &self.connections {
+            add(&conn.from, Causality::Output);
+            add(&conn.to, Causality::Input);
+        }
+        for p in self.probes.values() {
+            p.names().into_iter().for_each(|n| add(n, Causality::Output));
+        }
+        let missing: Vec<&(String, Causality)> = want.iter().filter(|(w, _)| md.variable(w).is_none()).collect();
+        if missing.is_empty() {
+            return Ok(());
+        }
+        let of = |role: Causality| -> Vec<&crate::import::md::Variable> { md.variables.iter().filter(|v| v.causality == role).collect() };
+        let shown = |vs: &[&crate::import::md::Variable]| -> Vec<String> {
+            vs.iter().map(|v| v.unit.as_ref().map_or_else(|| v.name.clone(), |u| format!("{} [{u}]", v.name))).collect()
+        };
+        let mut renames = vec![];
+        for role in [Causality::Input, Causality::Output] {
+            let unmatched: Vec<&String> = missing.iter().filter(|(_, r)| *r == role).map(|(w, _)| w).collect();
+            let free: Vec<&String> = of(role).iter().map(|v| &v.name).filter(|n| !want.iter().any(|(w, _)| w == *n)).collect();
+            // one name and one variable left of a role, or as many of each in the same order
+            // (u_fr..u_rl onto u1..u4): the FMU's declaration order is its own
+            if !unmatched.is_empty() && unmatched.len() == free.len() {
+                renames.extend(unmatched.iter().zip(&free).map(|(w, n)| format!("{w}={n}")));
+                continue;
+            }
+            let old = before.and_then(crate::import::peek_model_description);
+            for w in unmatched {
+                let unit = old.as_ref().and_then(|o| o.variable(w)).and_then(|v| v.unit.as_ref());
+                let fits: Vec<&&String> =
+                    free.iter().filter(|n| unit.is_some() && md.variable(n).and_then(|v| v.unit.as_ref()) == unit).collect();
+                if let [n] = fits[..] {
+                    renames.push(format!("{w}={n}"));
+                }
+            }
+        }
+        Err(Problem::Unmatched {
+            component: component.into(),
+            fmu: path,
+            missing: missing.iter().map(|(w, r)| format!("{w} ({r})")).collect(),
+            inputs: shown(&of(Causality::Input)),
+            outputs: shown(&of(Causality::Output)),
+            renames,
+        })
     }
 
     pub fn fmu_path(&self, c: &ComponentSpec) -> PathBuf {

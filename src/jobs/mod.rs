@@ -98,9 +98,11 @@ impl SystemOptions {
                 .iter()
                 .find(|c| c.name == PLANT_COMPONENT)
                 .ok_or_else(|| Problem::NoSuchComponent(PLANT_COMPONENT.into()))?;
-            let fmu = self.plant.clone().unwrap_or_else(|| spec.fmu_path(comp));
+            let before = spec.fmu_path(comp);
+            let fmu = self.plant.clone().unwrap_or_else(|| before.clone());
             crate::evaluate::fmu::fill_default_probes(&mut spec);
             spec.swap(PLANT_COMPONENT, fmu, self.interface, self.solver, &self.map)?;
+            spec.check_names(PLANT_COMPONENT, Some(&before))?;
         }
         for (name, value) in &self.starts {
             spec.set_start(name, fmi_master::run::start_value(value), Some(PLANT_COMPONENT))?;

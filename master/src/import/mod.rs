@@ -230,6 +230,21 @@ pub struct Fmu {
     dir: tempfile::TempDir,
 }
 
+/// The model description of the FMU archive at `path`, read without extracting anything else
+/// (for checks before a build; [`Fmu::open`] is what runs it). None when it cannot be read:
+/// the build that follows says why.
+pub fn peek_model_description(path: &Path) -> Option<ModelDescription> {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(path).ok()?).ok()?;
+    let entry = zip.by_name("modelDescription.xml").ok()?;
+    let limit = archive::max_model_description();
+    let mut xml = vec![];
+    std::io::Read::read_to_end(&mut std::io::Read::take(entry, limit + 1), &mut xml).ok()?;
+    if xml.len() as u64 > limit {
+        return None;
+    }
+    ModelDescription::parse_bytes(&xml).ok()
+}
+
 impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, LoadError> {
         let path = path.as_ref().to_path_buf();
