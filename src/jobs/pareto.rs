@@ -289,14 +289,21 @@ pub struct ParetoReport {
     pub traffic: Option<String>,
 }
 
+/// The job's evaluator on its backend, sharing unsaturated runs where the classes are known
+/// to act only through their limits.
+fn evaluator(job: &ParetoJob) -> Result<Evaluator, JobError> {
+    let ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
+    Ok(match job.path.limits() {
+        Some(cat) => ev.with_limits(cat),
+        None => ev,
+    })
+}
+
 pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
     job.settings.ga.validate().map_err(crate::optimise::sweep::SweepError::from)?;
-    let mut ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
-    if let Some(cat) = job.path.limits() {
-        ev = ev.with_limits(cat);
-    }
+    let mut ev = evaluator(job)?;
     let sum = match job.settings.method {
         Method::Ga => {
             let mut cap = None;

@@ -217,6 +217,16 @@ fn candidates(p: &Problem, solved: &[Solved], cat: &Catalogue, s: &ArchSettings,
     out
 }
 
+/// What BOBYQA minimises: FV / passive FV, [`BARRIER`] for an unstable design, NaN (which
+/// ends it) when the driver stopped the architecture.
+fn objective(fv: f64, passive_fv: f64) -> f64 {
+    match fv {
+        v if v.is_nan() => v,
+        v if v < UNSTABLE_FV => v / passive_fv,
+        _ => BARRIER,
+    }
+}
+
 /// Solves one architecture through `f` (FV of a design, [`UNSTABLE_FV`] when unstable).
 fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
     let mut calls = 0usize;
@@ -276,12 +286,7 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
                         if fv < best.1 {
                             best = (x, fv);
                         }
-                        match fv {
-                            // BOBYQA ends at a NaN value
-                            v if v.is_nan() => v,
-                            v if v < UNSTABLE_FV => v / passive_fv,
-                            _ => BARRIER,
-                        }
+                        objective(fv, passive_fv)
                     },
                     &mut u,
                     &vec![0.0; n],
