@@ -13,6 +13,7 @@ tolerances (the master: Dopri5, or Rosenbrock for the stiff Roberts; FMPy: CVode
    never below the floor beyond the event tolerance;
 4. the exact stop time: VanDerPol with --stop-time 1 --step 0.3 (and 0.4) ends at 1.0; every
    Reference FMU with --stop-time 0.3 --step 0.02 ends at 0.3 (0.28 + 0.02 is past it);
+   every ME FMU without continuous states gives the same table with each integrator;
 5. StateSpace with its structural parameters changed in configuration mode (m = n = r = 2):
    two outputs, y = (1, 2)(e^t - 1), against the analytic solution. The shipped v0.0.41 binary
    cannot take any structural value (a bug in its setUInt64, see fixed_statespace): it is
@@ -206,6 +207,25 @@ def grid_ends_on_the_stop_time(codesign, fixtures):
                       f"exit {rc}, {len(t)} rows, last t = {t[-1] if t else None}; {err.strip()[:200]}")
 
 
+def every_solver_without_states(codesign, fixtures):
+    """Model Exchange FMUs without continuous states (Stair, Feedthrough, Resource) with each
+    integrator: nothing to integrate, so every solver gives RK4's table exactly (the
+    Rosenbrock solver used to panic on its empty Jacobian)."""
+    for version in (2, 3):
+        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
+            fmu = os.path.join(fixtures, f"fmi{version}", name)
+            md = read_model_description(fmu)
+            if not md.modelExchange or md.derivatives or name[:-4] in ("Clocks", "StateSpace"):
+                continue
+            outs = {}
+            for solver in ("rk4", "dopri5", "rosenbrock"):
+                rc, out, err = run(codesign, [fmu, "--interface", "me", "--solver", solver, "--stop-time", "1"])
+                outs[solver] = out if rc == 0 else f"exit {rc}: {err.strip()[-200:]}"
+            same = outs["rk4"].count("\n") > 1 and outs["rk4"] == outs["dopri5"] == outs["rosenbrock"]
+            check(f"FMI {version}.0 {name[:-4]} (ME, no states): rk4, dopri5 and rosenbrock give the same table", same,
+                  "; ".join(f"{k}: {v[:120]!r}" for k, v in outs.items() if v != outs["rk4"]))
+
+
 def typed_inputs(codesign, fixtures):
     """Feedthrough's outputs follow its inputs: a table of Int8, UInt16, Boolean, Enumeration and
     Float32 inputs drives it (values hold until the next row), and --output-variables records a
@@ -315,6 +335,7 @@ def main():
     bounces(codesign, fixtures)
     stop_time(codesign, fixtures)
     grid_ends_on_the_stop_time(codesign, fixtures)
+    every_solver_without_states(codesign, fixtures)
     structural(codesign, fixtures)
     finish()
 

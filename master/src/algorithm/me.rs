@@ -280,6 +280,11 @@ impl Me {
     /// One solver step of size h from (t, self.x): the new state and the error norm (0 for
     /// RK4).
     fn try_step(&self, s: &mut dyn Slave, t: f64, h: f64) -> Result<(Vec<f64>, f64), SimError> {
+        // no continuous states: nothing to integrate, and an exact (empty) step; the solvers'
+        // matrices would have no rows
+        if self.x.is_empty() {
+            return Ok((vec![], 0.0));
+        }
         match self.solver {
             Solver::Rk4 => Ok((rk4(s, t, &self.x, h)?, 0.0)),
             Solver::Dopri5 => Ok(dopri5(s, t, &self.x, h, &self.scale(&self.x))?),
