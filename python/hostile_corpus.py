@@ -261,6 +261,12 @@ def run_misuse():
     case("a start value out of an Int8's range", ["run", os.path.join(FIXTURES, "fmi3", "Feedthrough.fmu"), "--start", "Int8_input=300"], err("not an Int8"))
     case("a start value of an unknown variable", ["run", vdp, "--start", "nu=1"], err("no variable 'nu'"))
     case("--output-variables names nothing", ["run", vdp, "--output-variables", "x9"], err("no variable 'x9'"))
+    case("an FMU refused before any row, with --output", ["run", write("refused.fmu", "not a zip"), "--output", path("refused.csv")], err("not a valid FMU"))
+    left = [f for f in os.listdir(TMP) if "refused" in f and not f.endswith(".fmu")]
+    kind = "right result" if not left else "wrong"
+    counts[kind] += 1
+    results.append(not left)
+    print(f"{'ok  ' if not left else 'FAIL'} [{kind}] ... and it leaves no file, partial or empty: {left or 'none'}")
     case("a diverging run (NaN outputs)", ["run", vdp, "--interface", "me", "--solver", "rk4", "--start", "mu=1e6", "--output", path("nan.csv")], err("not a finite number", "partial"))
     for name, text, words in [
         ("an input table with a column twice", '"time","mu","mu"\n0,1,1\n', ["appears twice"]),

@@ -120,7 +120,7 @@ fn chain(e: &anyhow::Error) -> String {
     if let Some(Problem::Unmatched { renames, .. }) = e.chain().find_map(|c| c.downcast_ref::<Problem>()) {
         if !renames.is_empty() {
             let flags: Vec<String> = renames.iter().map(|r| format!("--map {r}")).collect();
-            msg.push_str(&format!("\n  add: {}", flags.join(" ")));
+            msg.push_str(&format!("; add: {}", flags.join(" ")));
         }
     }
     msg

@@ -58,12 +58,18 @@ impl AtomicFile {
         std::fs::rename(&self.tmp, &self.path).map_err(write_err(&path))
     }
 
-    /// Renames what was written to `other` (e.g. a `.partial` beside the target) instead.
-    pub fn keep_as(mut self, other: &Path) -> Result<(), FileError> {
+    /// Renames what was written to `other` (e.g. a `.partial` beside the target) instead;
+    /// when nothing was written, removes it (an empty file would only mislead) and says false.
+    pub fn keep_as(mut self, other: &Path) -> Result<bool, FileError> {
         if let Some(mut w) = self.file.take() {
             let _ = w.flush();
         }
-        std::fs::rename(&self.tmp, other).map_err(write_err(other))
+        if std::fs::metadata(&self.tmp).is_ok_and(|m| m.len() == 0) {
+            let _ = std::fs::remove_file(&self.tmp);
+            return Ok(false);
+        }
+        std::fs::rename(&self.tmp, other).map_err(write_err(other))?;
+        Ok(true)
     }
 }
 

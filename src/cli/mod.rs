@@ -103,8 +103,10 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
                 }
                 Err(e) => {
                     let partial = p.with_extension("partial.csv");
-                    f.keep_as(&partial)?;
-                    anyhow::bail!("{e}; the rows before it are in {}", partial.display());
+                    if f.keep_as(&partial)? {
+                        anyhow::bail!("{e}; the rows before it are in {}", partial.display());
+                    }
+                    return Err(e.into());
                 }
             }
         }
