@@ -4,7 +4,7 @@
 //! rig brings its own. Costs are in percent of the most expensive configuration the
 //! catalogue allows (the largest class on both axles, both sensors, both loops).
 
-use crate::design::{class_index, gain_index, Axle, Design, Loop, AXLES, LOOPS};
+use crate::design::{class_index, gain_index, Design, Loop, AXLES, LOOPS};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -213,11 +213,6 @@ impl Catalogue {
     pub fn is_paper(&self) -> bool {
         self == Catalogue::paper()
     }
-}
-
-/// The axle's limit for a design on `cat`.
-pub fn axle_limit(cat: &Catalogue, d: &Design, a: Axle) -> f64 {
-    cat.limit(d.class(a))
 }
 
 #[cfg(test)]

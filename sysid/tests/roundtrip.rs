@@ -96,8 +96,15 @@ fn recovered(criterion: Criterion) {
         .fold(0.0, f64::max);
     eprintln!("z over 1-100 Hz: largest error {abs:.2e} of its peak response");
     assert!(abs < 1e-3);
-    // the continuous model is the surrogate's heave part: its poles
+    // the continuous model is the surrogate's heave part (its block of A is decoupled from
+    // the pitch states, which z and zddot do not see): the same poles, within 0.5 %
     let mut poles: Vec<f64> = id.continuous.poles().iter().map(|p| p.norm()).collect();
     poles.sort_by(f64::total_cmp);
-    eprintln!("continuous pole magnitudes {poles:?}");
+    let p = suspension_models::PlantSpec::surrogate();
+    let heave: Vec<usize> = ["z", "zdot", "Fz", "Fzdot"].iter().map(|n| p.state_names.iter().position(|s| s == n).unwrap()).collect();
+    let block = DMatrix::from_fn(4, 4, |i, j| p.a[heave[i]][heave[j]]);
+    let mut truth: Vec<f64> = block.complex_eigenvalues().iter().map(|p| p.norm()).collect();
+    truth.sort_by(f64::total_cmp);
+    let worst = poles.iter().zip(&truth).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0, f64::max);
+    assert!(poles.len() == 4 && worst < 5e-3, "pole magnitudes {poles:?} against the heave block's {truth:?}");
 }
