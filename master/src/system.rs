@@ -397,6 +397,8 @@ impl SystemSpec {
             vs.iter().map(|v| v.unit.as_ref().map_or_else(|| v.name.clone(), |u| format!("{} [{u}]", v.name))).collect()
         };
         let mut renames = vec![];
+        // the old plant's units, read only when a role's names are not matched by order
+        let old = std::cell::OnceCell::new();
         for role in [Causality::Input, Causality::Output] {
             let unmatched: Vec<&String> = missing.iter().filter(|(_, r)| *r == role).map(|(w, _)| w).collect();
             let free: Vec<&String> = of(role).iter().map(|v| &v.name).filter(|n| !want.iter().any(|(w, _)| w == *n)).collect();
@@ -406,7 +408,7 @@ impl SystemSpec {
                 renames.extend(unmatched.iter().zip(&free).map(|(w, n)| format!("{w}={n}")));
                 continue;
             }
-            let old = before.and_then(crate::import::peek_model_description);
+            let old = old.get_or_init(|| before.and_then(crate::import::peek_model_description));
             for w in unmatched {
                 let unit = old.as_ref().and_then(|o| o.variable(w)).and_then(|v| v.unit.as_ref());
                 let fits: Vec<&&String> =

@@ -247,21 +247,12 @@ impl Design {
     }
 
     /// The 18 parameters with the controller FMU's types (classes Integer, switches Boolean,
-    /// gains Real), in [`DESIGN_KEYS`] order.
+    /// gains Real: the fields' own), in [`DESIGN_KEYS`] order.
     pub fn parameters(&self) -> Vec<(&'static str, toml::Value)> {
-        let v = self.to_vec();
-        DESIGN_KEYS
-            .iter()
-            .enumerate()
-            .map(|(i, &k)| {
-                let value = match i {
-                    0 | 1 => toml::Value::Integer(v[i] as i64),
-                    2..=5 => toml::Value::Boolean(v[i] != 0.0),
-                    _ => toml::Value::Float(v[i]),
-                };
-                (k, value)
-            })
-            .collect()
+        let toml::Value::Table(mut t) = toml::Value::try_from(self).expect("a design serialises") else {
+            unreachable!("a struct serialises to a table")
+        };
+        DESIGN_KEYS.iter().map(|&k| (k, t.remove(k).expect("every design key is a field"))).collect()
     }
 
     /// A design file [`Design::load`] reads back exactly (every gain to its last bit).

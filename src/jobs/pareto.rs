@@ -427,7 +427,7 @@ fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<Pat
 
 /// A front point's design for other tools: design.toml (`codesign simulate --design`) and
 /// design.ssv, an SSP parameter set of the controller FMU's 18 parameters.
-pub fn write_design(dir: &Path, d: &Design, what: &str) -> Result<Vec<PathBuf>, JobError> {
+fn write_design(dir: &Path, d: &Design, what: &str) -> Result<Vec<PathBuf>, JobError> {
     let toml = dir.join("design.toml");
     let comment = format!("{what}: codesign simulate --design design.toml (and --plant, --catalogue as in the sweep)");
     crate::report::write(&toml, &d.to_toml(&comment)).map_err(crate::report::ReportError::from)?;

@@ -218,7 +218,7 @@ fn candidates(p: &Problem, solved: &[Solved], cat: &Catalogue, s: &ArchSettings,
 }
 
 /// What BOBYQA minimises: FV / passive FV, [`BARRIER`] for an unstable design, NaN (which
-/// ends it) when the driver stopped the architecture.
+/// ends it) when the driver stopped the architecture (a failed evaluation).
 fn objective(fv: f64, passive_fv: f64) -> f64 {
     match fv {
         v if v.is_nan() => v,
@@ -231,7 +231,7 @@ fn objective(fv: f64, passive_fv: f64) -> f64 {
 fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
     let mut calls = 0usize;
     let mut best: ([f64; 18], f64) = (p.base, UNSTABLE_FV);
-    // NaN: the driver stopped this architecture (pruned, or an evaluation failed)
+    // NaN: the driver stopped this architecture (an evaluation failed)
     let stopped = std::cell::Cell::new(false);
     let mut eval = |x: &[f64; 18], calls: &mut usize| -> f64 {
         if stopped.get() {

@@ -71,8 +71,8 @@ fn canonical_key(x: &[f64]) -> [u64; 18] {
 pub struct Evaluator {
     backend: Box<dyn Batch>,
     cache: HashMap<[u64; 18], Option<Metrics>>,
-    /// output limit of each class [Nm] (index 0: no actuator); None: classes may mean more
-    limits: Option<Vec<f64>>,
+    /// the catalogue whose classes act only through their limits; None: they may mean more
+    limits: Option<Catalogue>,
     /// runs by their design without classes (only whether an axle has an actuator)
     runs: HashMap<[u64; 18], Vec<([u8; 2], Metrics)>>,
     /// distinct designs run through the backend
@@ -116,14 +116,14 @@ impl Evaluator {
     /// Lets designs share unsaturated runs: `cat`'s classes must act on the loop only
     /// through their limits (the native loop, our controller FMU; not a user's controller).
     pub fn with_limits(mut self, cat: &Catalogue) -> Evaluator {
-        self.limits = Some((0..=cat.classes() as u8).map(|c| cat.limit(c)).collect());
+        self.limits = Some(cat.clone());
         self
     }
 
     /// The metrics of an unsaturated run of another class that is `d`'s run too.
     fn equivalent(&self, d: &Design) -> Option<Metrics> {
-        let limits = self.limits.as_ref()?;
-        let limit = |c: u8| limits.get(c as usize).copied().unwrap_or(0.0) * UNSATURATED;
+        let cat = self.limits.as_ref()?;
+        let limit = |c: u8| cat.limit(c) * UNSATURATED;
         let want = [d.i_act_f, d.i_act_r];
         let runs = self.runs.get(&classless_key(d))?;
         runs.iter()
@@ -133,8 +133,7 @@ impl Evaluator {
 
     /// The sum of `d`'s actuators' limits [Nm].
     fn reach(&self, d: &Design) -> f64 {
-        let limits = self.limits.as_deref().unwrap_or(&[]);
-        [d.i_act_f, d.i_act_r].iter().map(|&c| limits.get(c as usize).copied().unwrap_or(0.0)).sum()
+        self.limits.as_ref().map_or(0.0, |cat| cat.limit(d.i_act_f) + cat.limit(d.i_act_r))
     }
 
     /// Runs `todo` through the backend and files the answers.
