@@ -134,6 +134,9 @@ def check_report(html, shot):
     check("the report is self-contained (nothing loaded from elsewhere)", not external, str(external[:3]))
     front_links = [h for h in hrefs if h.startswith("#point-")]
     check("the front's points link to their time series", len(front_links) >= 2 and all(h[1:] in ids for h in front_links), f"{len(set(front_links))} points")
+    verdicts = re.findall(r"<td>(stable|UNSTABLE) \(rho ([0-9.]+)\)</td>", page)
+    check("every front point shows its linear closed loop's verdict and spectral radius, all stable below 1",
+          len(verdicts) == len(set(front_links)) and all(v == "stable" and float(r) < 1 for v, r in verdicts), str(verdicts[:3]))
     exe = chromium()
     check("headless Chromium is installed", exe is not None)
     if not exe:

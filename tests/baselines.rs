@@ -226,7 +226,10 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
         .collect();
     let (_, all) = baseline::all(&PlantSpec::surrogate(), Catalogue::paper()).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    codesign::report::compare::write(dir.path(), &front, &all).unwrap();
+    // the front re-simulated as the baselines are gives the FVs it was made with, bit for bit
+    let rows = baseline::front_points(&front, &PlantSpec::surrogate(), Catalogue::paper()).unwrap();
+    assert!(front.iter().zip(&rows).all(|(p, b)| p.fv.to_bits() == b.fv.to_bits() && b.stable()), "{rows:?}");
+    codesign::report::compare::write(dir.path(), &front, &rows, &all, None).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + front.len() + all.len());
     // a P [1,1] baseline's gap is measured against the active front point (same cost class)
@@ -293,4 +296,56 @@ fn marginal_modes_are_not_instabilities() {
         let (rho, v) = baseline::design_verdict(&p, &z_i, cat).unwrap();
         assert!(v != Verdict::Unstable && rho < 1.0, "ki_z = {ki}: {v:?} {rho}");
     }
+}
+
+/// `validate` on a plant whose actuators act twice as hard (B doubled: the surrogate's loop
+/// gain x2): the front point the linear closed loop calls unstable there runs "stable" only
+/// because saturation holds it; without saturation (limits at f64::MAX, an
+/// independent check) its run diverges, and the stable point's does not.
+#[test]
+fn validate_reports_the_linear_verdict_on_the_other_plant() {
+    use codesign::jobs::{pareto::EvalPath, validate};
+    use codesign::optimise::Point;
+    let cat = Catalogue::paper();
+    let gentle = Design { i_act_f: 3, i_act_r: 3, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.03, kp_zdd_r: 0.03, ..Default::default() };
+    let hard = Design { kp_zdd_f: 0.1, kp_zdd_r: 0.1, ..gentle };
+    let point = |i: usize, d: Design| Point {
+        point: i,
+        cap_percent: 100.0,
+        cost_percent: cat.cost_percent(&d),
+        fv: 20_000.0 + i as f64,
+        nondominated: true,
+        design: d,
+        generations: 1,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let front = dir.path().join("pareto.json");
+    std::fs::write(&front, serde_json::to_string(&[point(1, gentle), point(2, hard)]).unwrap()).unwrap();
+    let mut other = PlantSpec::surrogate();
+    for row in other.b.iter_mut() {
+        for x in row.iter_mut() {
+            *x *= 2.0;
+        }
+    }
+    let path = EvalPath::Native { plant: Some(Box::new(other.clone())), catalogue: Box::new(cat.clone()) };
+    let r = validate::run(&front, &path, &dir.path().join("v"), 1).unwrap();
+    let row = |i: usize| r.rows.iter().find(|x| x.point == i).unwrap();
+    let (g, h) = (row(1), row(2));
+    assert!(g.stable_other && g.linear_other.is_some_and(|(rho, v)| v != Verdict::Unstable && rho < 1.0), "{:?}", g.linear_other);
+    assert!(h.stable_other && h.linear_other.is_some_and(|(rho, v)| v == Verdict::Unstable && rho > 1.0), "{:?}", h.linear_other);
+    let mut free = cat.clone();
+    for a in free.actuators.iter_mut() {
+        a.limit_nm = f64::MAX;
+    }
+    let unsaturated = NativeLoop::with_catalogue(&other, &free).unwrap();
+    let m = unsaturated.run(&hard, false).metrics;
+    assert!(m.unstable, "the unsaturated run of the hard design settles: {m:?} {:?}", h.linear_other);
+    assert!(!unsaturated.run(&gentle, false).metrics.unstable);
+    let md = std::fs::read_to_string(dir.path().join("v/validate.md")).unwrap();
+    assert!(md.contains("UNSTABLE (rho 1.") && md.contains("stable (rho 0.9"), "{md}");
+    let csv = std::fs::read_to_string(dir.path().join("v/validate.csv")).unwrap();
+    assert!(
+        csv.lines().next().unwrap().ends_with("\"spectral_radius_other\",\"linear_verdict_other\"") && csv.contains(",Unstable"),
+        "{csv}"
+    );
 }

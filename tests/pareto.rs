@@ -133,6 +133,48 @@ fn per_architecture_sweep_same_table_on_1_and_2_threads() {
     assert!(points >= 5, "{points} front points");
 }
 
+/// The verdicts of a sweep's front points: (point, spectral radius, verdict).
+fn verdicts(out: &std::path::Path) -> Vec<(String, f64, String)> {
+    let mut v: Vec<(String, f64, String)> = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(p.join("metrics.json")).unwrap()).unwrap();
+            (
+                p.file_name().unwrap().to_string_lossy().into(),
+                m["spectral_radius"].as_f64().unwrap(),
+                m["linear_verdict"].as_str().unwrap().into(),
+            )
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    v
+}
+
+/// With kp_zdd allowed up to 0.2 (examples/catalogue_wide_kp.toml) the search space holds
+/// designs that saturation keeps in a limit cycle with a good FV while their linear closed
+/// loop is unstable. With `--allow-unstable` some reach the front (so the check below can
+/// fail); by default none does, and run.json says how they were treated.
+#[test]
+fn linearly_unstable_designs_never_reach_the_front_unless_allowed() {
+    let wide = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/catalogue_wide_kp.toml");
+    let (screened, allowed) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for (d, extra) in [(&screened, None), (&allowed, Some("--allow-unstable"))] {
+        let o = arch(d.path(), &["--catalogue", wide].into_iter().chain(extra).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let bad = |out: &std::path::Path| verdicts(out).into_iter().filter(|(_, rho, v)| *rho >= 1.0 || v == "Unstable").collect::<Vec<_>>();
+    assert!(!bad(allowed.path()).is_empty(), "no unstable front point even when allowed: {:?}", verdicts(allowed.path()));
+    assert!(bad(screened.path()).is_empty(), "unstable front points: {:?}", bad(screened.path()));
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(screened.path().join("run.json")).unwrap()).unwrap();
+    assert!(run["linearly unstable designs"].as_str().unwrap().starts_with("infeasible"), "{run}");
+    assert!(run["designs found linearly unstable"].as_u64().unwrap() > 0, "{run}");
+    // a front without those designs can only be worse or equal at each cap
+    for (s, a) in rows(screened.path()).iter().zip(rows(allowed.path())) {
+        assert!(s[3] >= a[3] * (1.0 - 1e-12), "cap {}: screened {} below allowed {}", s[1], s[3], a[3]);
+    }
+}
+
 /// A checkpoint cut after 20 of the 46 architectures (as a kill between two of them leaves
 /// it) resumes to the uninterrupted table; a resume with another budget is refused, naming it.
 #[test]

@@ -36,7 +36,7 @@ pub const MARGINS: [f64; 3] = [30.0, 60.0, 90.0];
 const UNIT_ROOT: f64 = 1e-6;
 
 /// Linear-model verdict from the closed-loop eigenvalues.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub enum Verdict {
     Stable,
     /// every other eigenvalue inside the unit circle, one (or more) at z = 1: an integrator on
@@ -49,6 +49,17 @@ pub enum Verdict {
 impl Verdict {
     pub fn settles(self) -> bool {
         self != Verdict::Unstable
+    }
+}
+
+/// A verdict in a table cell: "stable (rho 0.999103)", "UNSTABLE (rho 1.007790)" or "unknown"
+/// (no linear model of the plant). A marginal loop is stable: its root at z = 1 is an
+/// integral's constant mode that zddot cannot see.
+pub fn verdict_words(v: Option<(f64, Verdict)>) -> String {
+    match v {
+        Some((rho, Verdict::Unstable)) => format!("UNSTABLE (rho {rho:.6})"),
+        Some((rho, _)) => format!("stable (rho {rho:.6})"),
+        None => "unknown".into(),
     }
 }
 
@@ -67,15 +78,33 @@ pub fn eigen_verdict(phi: &DMatrix<f64>) -> (f64, Verdict) {
     (rho, v)
 }
 
-/// The spectral radius of `d`'s sampled closed loop on the LTI plant `spec` (ZOH plant, the
-/// PID's integral and derivative states, the delay line; saturation linearised at zero, i.e.
-/// left out) without its roots at z = 1, and the verdict ([`eigen_verdict`]). A design whose
-/// simulation settles can still be linearly unstable: a limit cycle held by saturation.
+/// The linear closed loop of any design on one LTI plant: the plant sampled once, then per
+/// design the PID law, the closed-loop matrix and its eigenvalues (a sweep asks this of every
+/// design before simulating it, see `jobs::pareto`).
+#[derive(Clone, Debug)]
+pub struct Screen {
+    plant: LinearPlant,
+    delay: usize,
+}
+
+impl Screen {
+    pub fn new(spec: &PlantSpec, cat: &Catalogue) -> Result<Screen, AnalysisError> {
+        Ok(Screen { plant: LinearPlant::new(spec, cat.sample_period)?, delay: cat.delay_samples })
+    }
+
+    /// The spectral radius of `d`'s sampled closed loop (ZOH plant, the PID's integral and
+    /// derivative states, the delay line; saturation linearised at zero, i.e. left out)
+    /// without its roots at z = 1, and the verdict ([`eigen_verdict`]). A design whose
+    /// simulation settles can still be linearly unstable: a limit cycle held by saturation.
+    pub fn verdict(&self, d: &Design) -> Result<(f64, Verdict), AnalysisError> {
+        let law = LtiLaw::pid(&crate::optimise::canonical(d), self.plant.ts, self.plant.kept.len());
+        Ok(eigen_verdict(&closed_loop(&self.plant, &law, self.delay)?))
+    }
+}
+
+/// [`Screen::verdict`] of one design on the LTI plant `spec`.
 pub fn design_verdict(spec: &PlantSpec, d: &Design, cat: &Catalogue) -> Result<(f64, Verdict), AnalysisError> {
-    let plant = LinearPlant::new(spec, cat.sample_period)?;
-    let k = plant.kept.len();
-    let phi = closed_loop(&plant, &LtiLaw::pid(&crate::optimise::canonical(d), cat.sample_period, k), cat.delay_samples)?;
-    Ok(eigen_verdict(&phi))
+    Screen::new(spec, cat)?.verdict(d)
 }
 
 /// Rest after the road in the verdict run [s], and the length of the windows compared [s].
@@ -94,7 +123,13 @@ fn rms(s: &[f64]) -> f64 {
     (s.iter().map(|a| a * a).sum::<f64>() / s.len() as f64).sqrt()
 }
 
-/// Simulated verdict on a run of [`verdict_loop`]: no divergence, and zddot still decaying.
+/// How far below the whole run's rms the last window's must fall to count as settled even
+/// when it no longer decays: a slow integral mode (ki_z 1e-4) leaves z an offset that decays
+/// over hours, and with it a zddot of 1e-9 mm/s^2 that shrinks by only 0.4 % per window.
+const SETTLED_FLOOR: f64 = 1e-6;
+
+/// Simulated verdict on a run of [`verdict_loop`]: no divergence, and zddot still decaying or
+/// decayed to a millionth of the run's rms.
 pub fn settles(tr: &Trace) -> bool {
     if tr.unstable_at.is_some() {
         return false;
@@ -105,7 +140,7 @@ pub fn settles(tr: &Trace) -> bool {
         return false;
     }
     let (prev, last) = (rms(&tr.zddot[n - 2 * w..n - w]), rms(&tr.zddot[n - w..]));
-    last < 0.9 * prev || last < 1e-9
+    last < 0.9 * prev || last < 1e-9 || last < SETTLED_FLOOR * rms(&tr.zddot)
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -239,6 +274,26 @@ fn evaluate(
         simulated_settles: settles(long),
         in_design_space: design.is_some_and(|d| d.validate().is_ok() && cat.outside(d).is_none()),
     }
+}
+
+/// Front points re-simulated on `spec` as the baselines are (FV, both verdicts), labelled
+/// "co-design front" / "point N": compare shows them on the plant of its baselines whatever
+/// plant the front was made on.
+pub fn front_points(front: &[crate::optimise::Point], spec: &PlantSpec, cat: &Catalogue) -> Result<Vec<Baseline>, AnalysisError> {
+    let native = NativeLoop::with_catalogue(spec, cat)?;
+    let long = verdict_loop(spec, cat)?;
+    let plant = LinearPlant::new(spec, native.ts)?;
+    let k = plant.kept.len();
+    let mut out = vec![];
+    for p in front {
+        let d = crate::optimise::canonical(&p.design);
+        let (tr, tl) = (native.run(&d, false), long.run(&d, true));
+        let phi = closed_loop(&plant, &LtiLaw::pid(&d, native.ts, k), cat.delay_samples)?;
+        let mut b = evaluate("co-design front", format!("point {}", p.point), 0, String::new(), Some(&d), cat, &tr, &tl, &phi);
+        b.classes = [d.i_act_f, d.i_act_r];
+        out.push(b);
+    }
+    Ok(out)
 }
 
 /// Every baseline on `plant` (the default road; the catalogue's delay, actuators and costs;

@@ -190,9 +190,15 @@ pub struct ParetoArgs {
     pub ga: GaArgs,
     /// TOML with any of: seed, caps, method, budget, starts, population, elite_count,
     /// crossover_fraction, max_stall_generations, function_tolerance, max_generations, max_time,
-    /// hybrid (flags override it)
+    /// hybrid, allow_unstable (flags override it)
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Let designs whose linear closed loop is unstable compete: saturation can hold such a
+    /// loop in a limit cycle whose FV looks good. By default they are infeasible (never
+    /// simulated) wherever the plant's linear model is known: a plant file, the surrogate, our
+    /// plant FMUs
+    #[arg(long)]
+    pub allow_unstable: bool,
     /// Evaluation threads [default: all cores; per evaluating rank under mpirun]
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: Option<u64>,

@@ -156,8 +156,7 @@ pub(crate) fn lti_plant(a: &SystemArgs) -> anyhow::Result<Option<PlantSpec>> {
     if let Some(f) = &a.plant_file {
         return Ok(Some(PlantSpec::load(f)?));
     }
-    let fmu = plant_fmu(a)?.0;
-    Ok(codesign::analysis::bode::lti_of(&fmu)?)
+    Ok(jobs::linear_plant(&system_options(a)?.spec()?, &a.map)?)
 }
 
 /// The system's plant FMU and its start values as text (bode drives the plant alone).
@@ -173,19 +172,6 @@ fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)>
         other => other.to_string(),
     };
     Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
-}
-
-/// An LTI plant's inputs and outputs under the loop's names: `--map z=y1` names the FMU's y1
-/// "z" for the system, so the plant's output y1 is the loop's z.
-fn renamed(mut p: PlantSpec, map: &[(String, String)]) -> PlantSpec {
-    for names in [&mut p.input_names, &mut p.output_names] {
-        for n in names.iter_mut() {
-            if let Some((system, _)) = map.iter().find(|(_, fmu)| fmu == n) {
-                *n = system.clone();
-            }
-        }
-    }
-    p
 }
 
 /// `--native` runs the plain-Rust loop on an LTI plant file: the flags that name another
@@ -217,7 +203,10 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         anyhow::bail!("design file {}: {k} = {v}: the catalogue has {} actuator classes", f.display(), cat.classes());
     }
     // our LTI plant FMUs carry their matrices; another tool's plant has no linear verdict
-    let linear = if native { None } else { lti_plant(&a.system).ok().flatten().map(|p| renamed(p, &a.system.map)) };
+    let linear = match &source {
+        Source::Fmu(o) => o.spec().ok().and_then(|spec| jobs::linear_plant(&spec, &a.system.map).ok().flatten()),
+        Source::Native { .. } => None,
+    };
     let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone(), linear })?;
     for n in &r.notes {
         eprintln!("{n}");
@@ -240,7 +229,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
             "linear closed loop: stable, spectral radius {rho:.6} without the eigenvalue at z = 1 of an integral on zddot (a constant zddot cannot see)"
         ),
         Some((rho, Verdict::Stable)) => println!("linear closed loop: stable, spectral radius {rho:.6}"),
-        None => println!("linear closed loop: unknown (the plant FMU is not an LTI model with its matrices)"),
+        None => println!("linear closed loop: unknown (the plant FMU carries no matrices, as ours do, or start values change them)"),
     }
     println!("FV = {:.3} um/s^2", tr.fv());
     Ok(())

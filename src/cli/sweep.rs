@@ -6,8 +6,9 @@ use codesign::evaluate::isolated::Isolation;
 use codesign::jobs::pareto::{self, EvalPath, Event, ParetoJob, ParetoReport, SweepConfig};
 use codesign::optimise::ga::GaSettings;
 use codesign::optimise::sweep::{describe, Method, SweepSettings};
+use fmi_master::system::SystemSpec;
 use std::path::PathBuf;
-use suspension_models::Catalogue;
+use suspension_models::{Catalogue, PlantSpec};
 
 /// Flags over the config file over the defaults (the job merges them).
 fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
@@ -34,6 +35,7 @@ fn settings(a: &ParetoArgs) -> anyhow::Result<SweepSettings> {
         max_generations: us(g.max_generations),
         max_time: g.max_time,
         hybrid: us(g.hybrid),
+        allow_unstable: a.allow_unstable.then_some(true),
     };
     Ok(flags.over(file).settings(super::catalogue(&a.system)?)?)
 }
@@ -100,7 +102,7 @@ fn eval_path(a: &ParetoArgs) -> anyhow::Result<EvalPath> {
     let custom = s.system.is_some() || s.plant.is_some();
     let fmu = a.fmu || custom || !s.map.is_empty() || s.interface.is_some() || s.solver.is_some() || s.order.is_some();
     if !fmu {
-        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
+        let plant = s.plant_file.as_ref().map(|f| PlantSpec::load(f)).transpose()?;
         return Ok(EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) });
     }
     let opts = super::system_options(s)?;
@@ -128,7 +130,8 @@ fn eval_path(a: &ParetoArgs) -> anyhow::Result<EvalPath> {
         let exe = std::env::current_exe().context("cannot find this program's executable for the worker processes")?;
         Ok(Isolation { exe, timeout: std::time::Duration::from_secs_f64(a.eval_timeout) })
     });
-    Ok(EvalPath::Fmu { spec: Box::new(spec), name, isolate: isolate.transpose()?, limits: limits(s)? })
+    let (limits, linear) = limits_and_linear(s, &spec)?;
+    Ok(EvalPath::Fmu { spec: Box::new(spec), name, isolate: isolate.transpose()?, limits, linear })
 }
 
 /// The catalogue when the system's controller is ours: its classes act only through the
@@ -138,6 +141,15 @@ fn limits(s: &SystemArgs) -> anyhow::Result<Option<Box<Catalogue>>> {
     let component = format!("{}.", codesign::evaluate::fmu::DESIGN_COMPONENT);
     let ours = s.system.is_none() && !s.start.iter().any(|(k, _)| k.starts_with(&component));
     Ok(if ours { Some(Box::new(super::catalogue(s)?)) } else { None })
+}
+
+/// [`limits`], and the plant's linear model when the controller is ours (the model matters
+/// only with a law it knows).
+#[allow(clippy::type_complexity)]
+fn limits_and_linear(s: &SystemArgs, spec: &SystemSpec) -> anyhow::Result<(Option<Box<Catalogue>>, Option<Box<PlantSpec>>)> {
+    let limits = limits(s)?;
+    let linear = if limits.is_some() { codesign::jobs::linear_plant(spec, &s.map)?.map(Box::new) } else { None };
+    Ok((limits, linear))
 }
 
 /// A design's hardware and loops in a few words.
@@ -165,7 +177,13 @@ fn verify_paths(a: &ParetoArgs, path: &EvalPath) -> anyhow::Result<Vec<EvalPath>
         .map(|v| {
             let mut spec = codesign::evaluate::fmu::default_spec(&dir, v);
             codesign::evaluate::fmu::apply_catalogue(&mut spec, catalogue);
-            EvalPath::Fmu { spec: Box::new(spec), name: format!("fmu-fmi{v}"), isolate: None, limits: Some(catalogue.clone()) }
+            EvalPath::Fmu {
+                spec: Box::new(spec),
+                name: format!("fmu-fmi{v}"),
+                isolate: None,
+                limits: Some(catalogue.clone()),
+                linear: None,
+            }
         })
         .into())
 }
@@ -271,6 +289,8 @@ fn print_report(job: &ParetoJob, r: &ParetoReport) {
     if let Some(t) = &r.traffic {
         println!("{t}");
     }
+    let (unstable, how) = r.linearly_unstable;
+    println!("linearly unstable designs: {how}; {unstable} found");
     let rate = r.evaluations as f64 / r.seconds.max(1e-9);
     let caps = job.settings.caps;
     println!(
@@ -339,14 +359,27 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     for f in &r.files {
         println!("wrote {}", f.display());
     }
-    println!("{:<32} {:>7} {:>10} {:>9}  verdict (linear / simulated)", "baseline", "cost %", "FV", "rho");
-    for b in &r.baselines {
+    if r.recorded_difference > codesign::jobs::compare::SAME_PLANT {
+        println!(
+            "note: {} was made on another plant (recorded FVs differ by up to {:.2} % from this plant's): the front below is re-simulated on this one",
+            front.display(),
+            100.0 * r.recorded_difference
+        );
+    }
+    println!("{:<32} {:>7} {:>10} {:>9}  verdict (linear / simulated)", "design", "cost %", "FV", "rho");
+    for b in r.front_rows.iter().chain(&r.baselines) {
         let settles = if b.simulated_settles { "settles" } else { "does not settle" };
         println!("{:<32} {:>7.1} {:>10.0} {:>9.6}  {:?} / {settles}", b.label(), b.cost_percent, b.fv, b.spectral_radius, b.linear);
     }
     println!("compare: {}", r.summary);
     match front.parent() {
-        Some(sweep) if sweep.join("pareto.json") == front => report(sources(sweep, Some(&a.out))),
+        Some(sweep) if sweep.join("pareto.json") == front && r.recorded_difference <= codesign::jobs::compare::SAME_PLANT => {
+            report(sources(sweep, Some(&a.out)))
+        }
+        Some(sweep) if sweep.join("pareto.json") == front => {
+            println!("the sweep's report in {} left as it was: this comparison is on another plant", sweep.display());
+            Ok(())
+        }
         _ => Ok(()),
     }
 }
@@ -363,17 +396,27 @@ pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
     for f in &r.files {
         println!("wrote {}", f.display());
     }
-    println!("{:>5} {:>7} {:>12} {:>12} {:>7}  stable (model / other)", "point", "cost %", "FV model", "FV other", "ratio");
+    println!(
+        "{:>5} {:>7} {:>12} {:>12} {:>7}  {:<15}  linear closed loop (other)",
+        "point", "cost %", "FV model", "FV other", "ratio", "runs stable"
+    );
+    let yes = |b: bool| if b { "yes" } else { "no" };
     for row in &r.rows {
         println!(
-            "{:>5} {:>7.1} {:>12.1} {:>12.1} {:>7.3}  {} / {}",
+            "{:>5} {:>7.1} {:>12.1} {:>12.1} {:>7.3}  {:<15}  {}",
             row.point,
             row.cost_percent,
             row.model_fv,
             row.other_fv,
             row.ratio(),
-            row.stable_model,
-            row.stable_other
+            format!("{} / {}", yes(row.stable_model), yes(row.stable_other)),
+            codesign::analysis::baseline::verdict_words(row.linear_other)
+        );
+    }
+    let held = r.rows.iter().filter(|x| x.stable_other && x.linear_other.is_some_and(|(_, v)| !v.settles())).count();
+    if held > 0 {
+        println!(
+            "note: {held} point(s) run stable on the other plant only because saturation holds a linearly UNSTABLE loop in a limit cycle"
         );
     }
     let worst = r.rows.iter().map(|x| (x.ratio() - 1.0).abs()).fold(0.0, f64::max);
@@ -386,7 +429,7 @@ fn validation_path(a: &super::args::ValidateArgs) -> anyhow::Result<EvalPath> {
     let s = &a.system;
     super::native_alone(a.native, s)?;
     Ok(if a.native || s.plant_file.is_some() {
-        let plant = s.plant_file.as_ref().map(|f| suspension_models::PlantSpec::load(f)).transpose()?;
+        let plant = s.plant_file.as_ref().map(|f| PlantSpec::load(f)).transpose()?;
         EvalPath::Native { plant: plant.map(Box::new), catalogue: Box::new(super::catalogue(s)?) }
     } else {
         let opts = super::system_options(s)?;
@@ -398,6 +441,8 @@ fn validation_path(a: &super::args::ValidateArgs) -> anyhow::Result<EvalPath> {
         for (k, v) in &s.start {
             name.push_str(&format!(", {k} = {v}"));
         }
-        EvalPath::Fmu { spec: Box::new(opts.spec()?), name, isolate: None, limits: limits(s)? }
+        let spec = opts.spec()?;
+        let (limits, linear) = limits_and_linear(s, &spec)?;
+        EvalPath::Fmu { spec: Box::new(spec), name, isolate: None, limits, linear }
     })
 }

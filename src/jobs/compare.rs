@@ -5,26 +5,52 @@ use super::JobError;
 use crate::analysis::baseline::{self, Baseline};
 use crate::analysis::compare::{read_front, summary};
 use crate::analysis::tuning::Tuned;
-use crate::optimise::Point;
+use crate::optimise::{mark_front, Point, UNSTABLE_FV};
 use std::path::{Path, PathBuf};
 use suspension_models::{Catalogue, PlantSpec};
 
 pub struct Compared {
+    /// the front's points with their FV re-simulated on the compare's plant
     pub front: Vec<Point>,
+    /// the same points evaluated as the baselines are (FV, spectral radius, both verdicts)
+    pub front_rows: Vec<Baseline>,
+    /// the largest relative difference between the FVs the front file records and those
+    /// re-simulated here: above [`SAME_PLANT`], the front was made on another plant
+    pub recorded_difference: f64,
     pub tuned: Vec<Tuned>,
     pub baselines: Vec<Baseline>,
     pub files: Vec<PathBuf>,
     pub summary: String,
 }
 
+/// Relative FV difference below which a front's recorded FVs are those of the compare's plant
+/// (the FMU paths agree with the native loop to 1e-9).
+pub const SAME_PLANT: f64 = 1e-6;
+
 /// Baselines of an LTI `plant` with the catalogue's actuators, costs and delay against the
-/// front in `front_file` (a pareto.json); files into `out`.
+/// front in `front_file` (a pareto.json), whose designs are re-simulated on `plant` so that
+/// the two never mix plants; files into `out`.
 pub fn run(front_file: &Path, out: &Path, plant: &PlantSpec, cat: &Catalogue) -> Result<Compared, JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
-    let front = read_front(front_file)?;
+    let recorded = read_front(front_file)?;
+    let front_rows = baseline::front_points(&recorded, plant, cat)?;
+    let recorded_difference = recorded.iter().zip(&front_rows).map(|(p, b)| ((b.fv - p.fv) / p.fv).abs()).fold(0.0, f64::max);
+    let mut front: Vec<Point> = recorded
+        .iter()
+        .zip(&front_rows)
+        .map(|(p, b)| Point { fv: if b.stable() && b.fv.is_finite() { b.fv } else { UNSTABLE_FV }, ..p.clone() })
+        .collect();
+    mark_front(&mut front);
     let (tuned, baselines) = baseline::all(plant, cat)?;
-    let files = crate::report::compare::write(out, &front, &baselines)?;
+    let note = (recorded_difference > SAME_PLANT).then(|| {
+        format!(
+            "The front in {} was made on another plant (its recorded FVs differ from this plant's by up to {:.2} %): every FV here is re-simulated on this plant.",
+            front_file.display(),
+            100.0 * recorded_difference
+        )
+    });
+    let files = crate::report::compare::write(out, &front, &front_rows, &baselines, note.as_deref())?;
     let summary = summary(&front, &baselines);
-    Ok(Compared { front, tuned, baselines, files, summary })
+    Ok(Compared { front, front_rows, recorded_difference, tuned, baselines, files, summary })
 }

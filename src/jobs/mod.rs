@@ -113,3 +113,24 @@ impl SystemOptions {
         Ok(spec)
     }
 }
+
+/// The linear model of `spec`'s plant under the system's names, when the plant is one of our
+/// LTI plant FMUs (they carry their matrices) and no start value changes it; None otherwise
+/// (another tool's plant, or start values on ours: the matrices may not be the FMU's).
+/// `map` is the swap's renames (system name -> FMU name): `--map z=y1` makes the FMU's output
+/// y1 the loop's z.
+pub fn linear_plant(spec: &SystemSpec, map: &[(String, String)]) -> Result<Option<suspension_models::PlantSpec>, JobError> {
+    let Some(c) = spec.components.iter().find(|c| c.name == PLANT_COMPONENT) else { return Ok(None) };
+    if !c.start.is_empty() {
+        return Ok(None);
+    }
+    let Some(mut p) = crate::analysis::bode::lti_of(&spec.fmu_path(c))? else { return Ok(None) };
+    for names in [&mut p.input_names, &mut p.output_names] {
+        for n in names.iter_mut() {
+            if let Some((system, _)) = map.iter().find(|(_, fmu)| fmu == n) {
+                *n = system.clone();
+            }
+        }
+    }
+    Ok(Some(p))
+}

@@ -37,6 +37,7 @@ pub struct SweepConfig {
     pub max_generations: Option<usize>,
     pub max_time: Option<f64>,
     pub hybrid: Option<usize>,
+    pub allow_unstable: Option<bool>,
 }
 
 impl SweepConfig {
@@ -62,6 +63,7 @@ impl SweepConfig {
             max_generations: self.max_generations.or(under.max_generations),
             max_time: self.max_time.or(under.max_time),
             hybrid: self.hybrid.or(under.hybrid),
+            allow_unstable: self.allow_unstable.or(under.allow_unstable),
         }
     }
 
@@ -112,7 +114,15 @@ impl SweepConfig {
             Method::Ga => ga.validate().map_err(SweepError::from)?,
             Method::Arch => arch.validate().map_err(SweepError::from)?,
         }
-        Ok(SweepSettings { caps: self.caps.unwrap_or(15), seed: self.seed.unwrap_or(1), method, ga, arch, catalogue })
+        Ok(SweepSettings {
+            caps: self.caps.unwrap_or(15),
+            seed: self.seed.unwrap_or(1),
+            method,
+            ga,
+            arch,
+            catalogue,
+            allow_unstable: self.allow_unstable.unwrap_or(false),
+        })
     }
 }
 
@@ -132,6 +142,8 @@ pub enum EvalPath {
         /// the catalogue when the design component is our controller, whose classes act only
         /// through their output limits (None: a user's controller, whose classes may mean more)
         limits: Option<Box<Catalogue>>,
+        /// the plant's linear model under the system's names, when known ([`super::linear_plant`])
+        linear: Option<Box<PlantSpec>>,
     },
 }
 
@@ -148,6 +160,7 @@ impl EvalPath {
             name: format!("fmu-fmi{version}"),
             isolate: None,
             limits: Some(Box::new(Catalogue::paper().clone())),
+            linear: Some(Box::new(PlantSpec::surrogate())),
         }
     }
 
@@ -157,6 +170,16 @@ impl EvalPath {
         match self {
             EvalPath::Native { catalogue, .. } => Some(catalogue),
             EvalPath::Fmu { limits, .. } => limits.as_deref(),
+        }
+    }
+
+    /// The plant's linear model and the catalogue of our controller, when both are known: the
+    /// closed loop of every design is then a known linear system ([`crate::analysis::baseline::Screen`]).
+    pub fn linear(&self) -> Option<(PlantSpec, &Catalogue)> {
+        match self {
+            EvalPath::Native { plant, catalogue } => Some((plant.as_deref().cloned().unwrap_or_else(PlantSpec::surrogate), catalogue)),
+            EvalPath::Fmu { linear: Some(p), limits: Some(c), .. } => Some(((**p).clone(), c)),
+            EvalPath::Fmu { .. } => None,
         }
     }
 
@@ -287,16 +310,25 @@ pub struct ParetoReport {
     pub backend: String,
     /// over MPI: the summary of its messages (also in OUT/mpi_batches.csv, mpi_maps.csv)
     pub traffic: Option<String>,
+    /// distinct designs whose linear closed loop is unstable, and how the sweep treated them
+    pub linearly_unstable: (usize, &'static str),
 }
 
 /// The job's evaluator on its backend, sharing unsaturated runs where the classes are known
 /// to act only through their limits.
 fn evaluator(job: &ParetoJob) -> Result<Evaluator, JobError> {
-    let ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
-    Ok(match job.path.limits() {
-        Some(cat) => ev.with_limits(cat),
-        None => ev,
-    })
+    let mut ev = Evaluator::new(job.path.backend(job.threads)?, &job.path.name());
+    if let Some(cat) = job.path.limits() {
+        ev = ev.with_limits(cat);
+    }
+    if let (Some((plant, cat)), false) = (job.path.linear(), job.settings.allow_unstable) {
+        let screen = crate::analysis::baseline::Screen::new(&plant, cat)?;
+        ev = ev.with_screen(std::sync::Arc::new(move |d| match screen.verdict(d) {
+            Ok((rho, crate::analysis::baseline::Verdict::Unstable)) => Some(rho),
+            _ => None,
+        }));
+    }
+    Ok(ev)
 }
 
 pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, JobError> {
@@ -358,11 +390,7 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     files.push(write_run(job, &sum, &ev)?);
     let traffic = ev.traffic();
     if let Some(t) = &traffic {
-        for (name, text) in [("mpi_batches.csv", t.batches_csv()), ("mpi_maps.csv", t.maps_csv())] {
-            let f = job.out.join(name);
-            crate::report::write(&f, &text).map_err(crate::report::ReportError::from)?;
-            files.push(f);
-        }
+        files.extend(write_traffic(&job.out, t)?);
     }
     Ok(ParetoReport {
         verified,
@@ -377,7 +405,19 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
         path: job.path.name(),
         backend: ev.backend(),
         traffic: traffic.map(|t| t.summary()),
+        linearly_unstable: (ev.linearly_unstable(), screen(job)),
     })
+}
+
+/// OUT/mpi_batches.csv and mpi_maps.csv: the MPI backend's messages.
+fn write_traffic(out: &Path, t: &crate::evaluate::ranks::Traffic) -> Result<Vec<PathBuf>, JobError> {
+    let mut files = vec![];
+    for (name, text) in [("mpi_batches.csv", t.batches_csv()), ("mpi_maps.csv", t.maps_csv())] {
+        let f = out.join(name);
+        crate::report::write(&f, &text).map_err(crate::report::ReportError::from)?;
+        files.push(f);
+    }
+    Ok(files)
 }
 
 /// OUT/run.json: what the report's metadata table shows.
@@ -393,6 +433,8 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "evaluations on": ev.backend(),
         "designs evaluated": sum.evaluations,
         "designs answered by another class's unsaturated run": ev.shared,
+        "linearly unstable designs": screen(job),
+        "designs found linearly unstable": ev.linearly_unstable(),
         "sweep wall time [s]": (sum.seconds * 10.0).round() / 10.0,
         "resumed": job.resume,
         "finished (UTC)": crate::report::utc(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)),
@@ -402,15 +444,22 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
     Ok(f)
 }
 
-/// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path; on the
-/// native path each point's metrics.json also carries its linear closed loop's verdict.
+/// How the sweep treats designs whose linear closed loop is unstable, in a few words.
+pub fn screen(job: &ParetoJob) -> &'static str {
+    match (job.path.linear().is_some(), job.settings.allow_unstable) {
+        (_, true) => "allowed (--allow-unstable): they compete on their simulated FV",
+        (true, false) => "infeasible: the plant's linear model is known, and no such design is reported",
+        (false, false) => "not screened: the plant's linear model is not known (another tool's plant, or a controller not ours)",
+    }
+}
+
+/// A time-domain run per front point under `out/points/point_NN/`, on the sweep's path; where
+/// the plant's linear model is known each point's metrics.json also carries its linear closed
+/// loop's verdict.
 fn point_traces(out: &Path, points: &[Point], path: &EvalPath) -> Result<Vec<PathBuf>, JobError> {
     let mut files = vec![];
     let mut tracer = path.tracer()?;
-    let linear = match path {
-        EvalPath::Native { plant, catalogue } => Some((plant.as_deref().cloned().unwrap_or_else(PlantSpec::surrogate), catalogue)),
-        EvalPath::Fmu { .. } => None,
-    };
+    let linear = path.linear();
     for p in points.iter().filter(|p| p.nondominated) {
         let tr = tracer.run(&p.design)?;
         let dir = out.join("points").join(format!("point_{:02}", p.point));

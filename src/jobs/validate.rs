@@ -4,6 +4,7 @@
 
 use super::pareto::EvalPath;
 use super::JobError;
+use crate::analysis::baseline::{verdict_words, Screen, Verdict};
 use crate::analysis::compare::read_front;
 use crate::optimise::{Point, UNSTABLE_FV};
 
@@ -20,7 +21,12 @@ pub struct Row {
     /// FV on the other plant [um/s^2] (infinite when unstable there)
     pub other_fv: f64,
     pub stable_model: bool,
+    /// the run on the other plant neither diverged nor failed
     pub stable_other: bool,
+    /// the spectral radius and verdict of the linear closed loop on the other plant, when its
+    /// linear model is known: saturation can hold an unstable loop in a limit cycle that
+    /// the run shows as stable
+    pub linear_other: Option<(f64, Verdict)>,
 }
 
 impl Row {
@@ -41,9 +47,11 @@ pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> R
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let front: Vec<Point> = read_front(front_file)?.into_iter().filter(|p| p.nondominated).collect();
     let designs: Vec<_> = front.iter().map(|p| p.design).collect();
+    let screen = other.linear().map(|(plant, cat)| Screen::new(&plant, cat)).transpose()?;
     let mut rows = vec![];
     for (p, m) in front.iter().zip(other.backend(threads)?.map(&designs)) {
         let m = m?;
+        let linear_other = screen.as_ref().map(|s| s.verdict(&p.design)).transpose()?;
         let stable_other = !m.unstable && m.fv.is_finite();
         rows.push(Row {
             point: p.point,
@@ -52,6 +60,7 @@ pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> R
             other_fv: if stable_other { m.fv } else { f64::INFINITY },
             stable_model: p.fv < UNSTABLE_FV,
             stable_other,
+            linear_other,
         });
     }
     let files = write(out, &rows, &other.name())?;
@@ -60,14 +69,18 @@ pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> R
 
 fn write(out: &Path, rows: &[Row], other: &str) -> Result<Vec<PathBuf>, JobError> {
     let mut csv =
-        String::from("\"point\",\"cost_percent\",\"model_fv_um_s2\",\"other_fv_um_s2\",\"ratio\",\"stable_model\",\"stable_other\"\n");
+        String::from("\"point\",\"cost_percent\",\"model_fv_um_s2\",\"other_fv_um_s2\",\"ratio\",\"stable_model\",\"stable_other\",\"spectral_radius_other\",\"linear_verdict_other\"\n");
     let mut md = format!(
-        "# Front on another plant\n\nOther plant: {other}.\n\n| point | cost % | FV model [um/s^2] | FV other [um/s^2] | ratio | stable (model / other) |\n|---:|---:|---:|---:|---:|---|\n"
+        "# Front on another plant\n\nOther plant: {other}.\n\nStable (model / other): the runs neither diverged. Linear closed loop: the other plant's sampled loop with saturation left out (rho: its spectral radius); saturation can hold an UNSTABLE one in a limit cycle whose run looks stable.\n\n| point | cost % | FV model [um/s^2] | FV other [um/s^2] | ratio | stable (model / other) | linear closed loop (other) |\n|---:|---:|---:|---:|---:|---|---|\n"
     );
     for r in rows {
+        let (rho, verdict) = match r.linear_other {
+            Some((rho, v)) => (format!("{rho:?}"), format!("{v:?}")),
+            None => (String::new(), "unknown".into()),
+        };
         writeln!(
             csv,
-            "{},{:?},{:?},{:?},{:?},{},{}",
+            "{},{:?},{:?},{:?},{:?},{},{},{rho},{verdict}",
             r.point,
             r.cost_percent,
             r.model_fv,
@@ -80,14 +93,15 @@ fn write(out: &Path, rows: &[Row], other: &str) -> Result<Vec<PathBuf>, JobError
         let yes = |b: bool| if b { "yes" } else { "no" };
         writeln!(
             md,
-            "| {} | {:.1} | {:.0} | {:.0} | {:.3} | {} / {} |",
+            "| {} | {:.1} | {:.0} | {:.0} | {:.3} | {} / {} | {} |",
             r.point,
             r.cost_percent,
             r.model_fv,
             r.other_fv,
             r.ratio(),
             yes(r.stable_model),
-            yes(r.stable_other)
+            yes(r.stable_other),
+            verdict_words(r.linear_other)
         )
         .expect("a String takes writes");
     }

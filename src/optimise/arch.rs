@@ -20,7 +20,7 @@
 
 use super::fronts::{combinations, restricted_genes, Combination};
 use super::lockstep::{self, Objective, Solver};
-use super::{canonical, caps, design_of, mark_front, Evaluator, Point, UNSTABLE_FV};
+use super::{canonical, caps, design_of, mark_front, Evaluator, Feasible, Point, UNSTABLE_FV};
 use crate::evaluate::EvalError;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -227,8 +227,9 @@ fn objective(fv: f64, passive_fv: f64) -> f64 {
     }
 }
 
-/// Solves one architecture through `f` (FV of a design, [`UNSTABLE_FV`] when unstable).
-fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
+/// Solves one architecture through `f` (FV of a design, [`UNSTABLE_FV`] when unstable); the
+/// best design it reports is one `feasible` accepts.
+fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, f: &mut Objective, feasible: &Feasible) -> Solved {
     let mut calls = 0usize;
     let mut best: ([f64; 18], f64) = (p.base, UNSTABLE_FV);
     // NaN: the driver stopped this architecture (an evaluation failed)
@@ -255,7 +256,7 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
     // best first; ties keep the candidates' order
     scored.sort_by(|a, b| a.1.total_cmp(&b.1));
     for (x, fv) in &scored {
-        if *fv < best.1 {
+        if *fv < best.1 && feasible(&design_of(x)) {
             best = (*x, *fv);
         }
     }
@@ -283,7 +284,7 @@ fn solve(p: &Problem, cands: Vec<Candidate>, s: &ArchSettings, passive_fv: f64, 
                     |u| {
                         let x = p.design(u);
                         let fv = eval(&x, &mut calls);
-                        if fv < best.1 {
+                        if fv < best.1 && feasible(&design_of(&x)) {
                             best = (x, fv);
                         }
                         objective(fv, passive_fv)
@@ -317,7 +318,8 @@ pub fn combination_of(d: &Design) -> Combination {
 pub fn polish(d: &Design, fv: Option<f64>, cat: &Catalogue, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
     let p = Problem::new(combination_of(d), cat);
     let x = canonical(d).to_vec();
-    solve(&p, vec![Candidate { x, fv }], s, passive_fv, f)
+    // the GA's objective already scores an infeasible design as unstable
+    solve(&p, vec![Candidate { x, fv }], s, passive_fv, f, &|_| true)
 }
 
 /// What the method reports as it goes.
@@ -368,6 +370,7 @@ pub fn solve_all(
     levels.sort();
     levels.dedup();
     let mut failure: Option<EvalError> = None;
+    let feasible = ev.feasible();
     for lv in levels {
         let todo = unsolved(&all, lv, &solved, cat);
         let prior = solved.clone();
@@ -375,7 +378,8 @@ pub fn solve_all(
             .iter()
             .map(|(i, p)| {
                 let cands = candidates(p, &prior, cat, s, seed, *i);
-                Box::new(move |f: &mut Objective| solve(p, cands, s, passive_fv, f)) as Solver<Solved>
+                let feasible = feasible.clone();
+                Box::new(move |f: &mut Objective| solve(p, cands, s, passive_fv, f, &*feasible)) as Solver<Solved>
             })
             .collect();
         let count = all.len();
@@ -384,7 +388,8 @@ pub fn solve_all(
         // both the rounds and the architectures' ends report
         let progress = std::cell::RefCell::new(&mut *progress);
         let mut evaluate = |xs: &[Vec<f64>]| -> Vec<f64> {
-            let r = ev.fv(xs);
+            // simulated, the screen left to `feasible`: a smoother model for BOBYQA
+            let r = ev.fv_simulated(xs);
             evaluations.set(ev.evaluations);
             (progress.borrow_mut())(&ArchProgress {
                 solved: done_so_far.get(),
@@ -513,7 +518,7 @@ mod tests {
         let s = ArchSettings { budget, ..Default::default() };
         let cands = candidates(&p, &[], cat, &s, 1, 0);
         let mut f = bowl(&p, centre, unstable_above);
-        let r = solve(&p, cands, &s, 85_526.0, &mut f);
+        let r = solve(&p, cands, &s, 85_526.0, &mut f, &|_| true);
         let want: Vec<f64> = centre
             .iter()
             .enumerate()

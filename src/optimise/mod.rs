@@ -79,12 +79,24 @@ pub struct Evaluator {
     pub evaluations: usize,
     /// designs answered by another class's unsaturated run
     pub shared: usize,
+    /// the spectral radius of a design's linear closed loop when it is unstable, None when
+    /// stable or not known ([`Evaluator::with_screen`])
+    screen: Option<Screen>,
+    /// the screen's answers by canonical key (Some: linearly unstable, its spectral radius),
+    /// shared with [`Evaluator::feasible`]'s closures
+    verdicts: Arc<Mutex<HashMap<[u64; 18], Option<f64>>>>,
     succeeded: usize,
     /// the evaluation path, e.g. "native" or "fmu-fmi2" (checkpoints record it)
     pub name: String,
     /// every failed design with its cause, in the order they failed
     pub failures: Arc<Mutex<Vec<(Design, String)>>>,
 }
+
+/// Tells a linearly unstable design (its spectral radius); None when stable or not known.
+pub type Screen = Arc<dyn Fn(&Design) -> Option<f64> + Send + Sync>;
+
+/// Whether a design may be reported (on a front, as an architecture's optimum).
+pub type Feasible = dyn Fn(&Design) -> bool + Send + Sync;
 
 /// A run's largest effort must stay this much below a limit to count as unsaturated: the
 /// effort is read back as (effort + road) - road, within rounding of the applied one.
@@ -107,6 +119,8 @@ impl Evaluator {
             runs: HashMap::new(),
             evaluations: 0,
             shared: 0,
+            screen: None,
+            verdicts: Default::default(),
             succeeded: 0,
             name: name.into(),
             failures: Default::default(),
@@ -118,6 +132,37 @@ impl Evaluator {
     pub fn with_limits(mut self, cat: &Catalogue) -> Evaluator {
         self.limits = Some(cat.clone());
         self
+    }
+
+    /// Treats the designs `screen` finds linearly unstable as infeasible: saturation can hold
+    /// such a loop in a bounded limit cycle whose FV looks good, and it is not a working
+    /// controller. [`Evaluator::fv`] scores them [`UNSTABLE_FV`] without simulating them, like
+    /// a cost over the cap; the per-architecture method simulates them
+    /// ([`Evaluator::fv_simulated`]: its model of the objective is smoother for it) and only
+    /// never reports one ([`Evaluator::feasible`]).
+    pub fn with_screen(mut self, screen: Screen) -> Evaluator {
+        self.screen = Some(screen);
+        self
+    }
+
+    /// Distinct designs the screen found linearly unstable.
+    pub fn linearly_unstable(&self) -> usize {
+        self.verdicts.lock().unwrap_or_else(|p| p.into_inner()).values().filter(|v| v.is_some()).count()
+    }
+
+    /// Whether a design may be reported (the screen's verdict, remembered): always, without a
+    /// screen.
+    pub fn feasible(&self) -> Arc<Feasible> {
+        let Some(screen) = self.screen.clone() else { return Arc::new(|_: &Design| true) };
+        let verdicts = self.verdicts.clone();
+        Arc::new(move |d: &Design| {
+            let c = canonical(d);
+            let k = key(&c.to_vec());
+            let known = verdicts.lock().unwrap_or_else(|p| p.into_inner()).get(&k).copied();
+            let v = known.unwrap_or_else(|| screen(&c));
+            verdicts.lock().unwrap_or_else(|p| p.into_inner()).insert(k, v);
+            v.is_none()
+        })
     }
 
     /// The metrics of an unsaturated run of another class that is `d`'s run too.
@@ -158,8 +203,19 @@ impl Evaluator {
         self.evaluations += designs.len();
     }
 
-    /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one).
+    /// FV of each design ([`UNSTABLE_FV`] for an unstable or failed one, and without a run
+    /// for one the screen finds linearly unstable, see [`Evaluator::with_screen`]).
     pub fn fv(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, EvalError> {
+        let feasible = self.feasible();
+        let bad: Vec<bool> = xs.iter().map(|x| !feasible(&design_of(x))).collect();
+        let run: Vec<Vec<f64>> = xs.iter().zip(&bad).filter(|(_, b)| !**b).map(|(x, _)| x.clone()).collect();
+        let mut simulated = self.fv_simulated(&run)?.into_iter();
+        Ok(bad.iter().map(|b| if *b { UNSTABLE_FV } else { simulated.next().unwrap_or(UNSTABLE_FV) }).collect())
+    }
+
+    /// FV of each design as simulated ([`UNSTABLE_FV`] for a diverging or failed one), the
+    /// screen left out.
+    pub fn fv_simulated(&mut self, xs: &[Vec<f64>]) -> Result<Vec<f64>, EvalError> {
         let mut todo: Vec<([u64; 18], Design)> = vec![];
         for x in xs {
             let k = canonical_key(x);
@@ -349,6 +405,26 @@ mod tests {
         // once known unsaturated, a later batch's other class is answered without a run
         let again = shared.fv(&[Design { i_act_f: 1, ..gentle(3) }.to_vec().to_vec()]).unwrap();
         assert_eq!((again[0].to_bits(), shared.evaluations, shared.shared), (b[0].to_bits(), 3, 4));
+    }
+
+    /// A screened design is scored unstable by `fv` without a run, simulated by
+    /// `fv_simulated`, and refused by `feasible`; other designs pass untouched.
+    #[test]
+    fn the_screen_makes_designs_infeasible_without_running_them() {
+        use crate::evaluate::{native::NativeLoop, pool::Pool, Evaluate};
+        let factory: crate::evaluate::pool::Factory = Arc::new(|_| Ok(Box::new(NativeLoop::default_system()) as Box<dyn Evaluate>));
+        let loud = Design { i_act_f: 3, i_act_r: 3, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.01, ..Default::default() };
+        let quiet = Design { kp_zdd_f: 0.005, ..loud };
+        let mut ev = Evaluator::new(Box::new(Pool::new(1, factory).unwrap()), "native")
+            .with_screen(Arc::new(move |d: &Design| (d.kp_zdd_f == 0.01).then_some(1.5)));
+        let xs = [loud, quiet].map(|d| d.to_vec().to_vec());
+        let fv = ev.fv(&xs).unwrap();
+        assert_eq!((fv[0], ev.evaluations, ev.linearly_unstable()), (UNSTABLE_FV, 1, 1));
+        assert!(fv[1] < 85_526.0, "{fv:?}");
+        let sim = ev.fv_simulated(&xs).unwrap();
+        assert!(sim[0] < UNSTABLE_FV && sim[1] == fv[1] && ev.evaluations == 2, "{sim:?}");
+        let ok = ev.feasible();
+        assert!(!ok(&loud) && ok(&quiet));
     }
 
     #[test]

@@ -54,6 +54,10 @@ pub struct SweepSettings {
     /// it, were the paper's)
     #[serde(default = "paper_catalogue")]
     pub catalogue: Catalogue,
+    /// let designs whose linear closed loop is unstable compete (held by saturation in a limit
+    /// cycle, their FV can look good); by default they are infeasible where the loop is known
+    #[serde(default)]
+    pub allow_unstable: bool,
 }
 
 impl SweepSettings {

@@ -22,19 +22,22 @@ ki_zdd <= 0.01), i.e. designs the co-design GA could have found.
 
 /// compare.csv, compare.md and compare.svg (the paper's Figure 16 layout: cost on x, FV on y,
 /// the front as a staircase, each baseline as a marker, unstable ones hollow).
-pub fn write(out: &Path, front: &[Point], baselines: &[Baseline]) -> Result<Vec<PathBuf>, ReportError> {
+/// `front` is the front's points with the FVs of `front_rows`, its points evaluated as the
+/// baselines are on the same plant; `note` says when the front was made on another plant.
+pub fn write(
+    out: &Path,
+    front: &[Point],
+    front_rows: &[Baseline],
+    baselines: &[Baseline],
+    note: Option<&str>,
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut csv = String::from("\"series\",\"label\",\"cost_percent\",\"fv_um_s2\",\"verdict\",\"linear_verdict\",\"spectral_radius\",\"simulated_settles\",\"peak_zddot_mm_s2\",\"rms_effort_nm\",\"gains\",\"in_design_space\",\"front_fv_at_cost\",\"gap_percent\"\n");
     let mut md = String::from(MD_HEAD);
-    md.push_str("| series | design | cost [%] | FV [um/s^2] | verdict | spectral radius | gains | in the search space | front FV at that cost | gap [%] |\n|---|---|---:|---:|---|---:|---|---|---:|---:|\n");
-    for p in front {
-        writeln!(csv, "co-design front,point {},{:?},{:?},stable,,,,,,,1,,", p.point, p.cost_percent, p.fv).unwrap();
-        writeln!(
-            md,
-            "| co-design front | point {} (cap {:.1} %) | {:.1} | {:.0} | stable | | | yes | | |",
-            p.point, p.cap_percent, p.cost_percent, p.fv
-        )
-        .unwrap();
+    if let Some(n) = note {
+        writeln!(md, "**{n}**\n").unwrap();
     }
+    md.push_str("| series | design | cost [%] | FV [um/s^2] | verdict | spectral radius | gains | in the search space | front FV at that cost | gap [%] |\n|---|---|---:|---:|---|---:|---|---|---:|---:|\n");
+    write_front(&mut csv, &mut md, front, front_rows);
     for b in baselines {
         let g = gap(front, b);
         let (gf, gp) = g.map(|(f, p)| (format!("{f:?}"), format!("{p:?}"))).unwrap_or_default();
@@ -84,6 +87,37 @@ pub fn write(out: &Path, front: &[Point], baselines: &[Baseline]) -> Result<Vec<
     write_file(&md_path, &md)?;
     write_file(&svg_path, &svg(front, baselines))?;
     Ok(vec![csv_path, md_path, svg_path])
+}
+
+/// The front's rows of compare.csv and compare.md.
+fn write_front(csv: &mut String, md: &mut String, front: &[Point], front_rows: &[Baseline]) {
+    for (p, b) in front.iter().zip(front_rows) {
+        writeln!(
+            csv,
+            "co-design front,point {},{:?},{:?},{},{:?},{:?},{},{:?},{:?},,1,,",
+            p.point,
+            p.cost_percent,
+            b.fv,
+            verdict(b),
+            b.linear,
+            b.spectral_radius,
+            b.simulated_settles,
+            b.peak_zddot,
+            b.rms_effort
+        )
+        .unwrap();
+        writeln!(
+            md,
+            "| co-design front | point {} (cap {:.1} %) | {:.1} | {:.0} | {} | {:.6} | in pareto.json | yes | | |",
+            p.point,
+            p.cap_percent,
+            p.cost_percent,
+            b.fv,
+            verdict(b),
+            b.spectral_radius
+        )
+        .unwrap();
+    }
 }
 
 /// A baseline as the front figure marks it.

@@ -96,7 +96,15 @@ fn metadata(s: &mut String, src: &Sources) {
     table(s, &["setting", "value"], rows);
 }
 
-fn front_section(s: &mut String, points: &[Point], marks: &[Marked]) {
+/// A front point's linear verdict as its metrics.json records it, in a table cell.
+fn point_verdict(src: &Sources, point: usize) -> String {
+    let f = src.sweep.join("points").join(format!("point_{point:02}")).join("metrics.json");
+    let m: Option<serde_json::Value> = read(&f).ok().and_then(|t| serde_json::from_str(&t).ok());
+    let v = m.as_ref().and_then(|m| Some((m["spectral_radius"].as_f64()?, serde_json::from_value(m["linear_verdict"].clone()).ok()?)));
+    crate::analysis::baseline::verdict_words(v)
+}
+
+fn front_section(s: &mut String, src: &Sources, points: &[Point], marks: &[Marked]) {
     let title = if marks.is_empty() { "cost / performance front" } else { "cost / performance front and the classical baselines" };
     let _ =
         write!(s, "<h2 id=\"front\">The front</h2>\n<div class=\"fig\">{}</div>\n", plot::svg(&front_figure(title, points, marks, true)));
@@ -119,9 +127,12 @@ fn front_section(s: &mut String, points: &[Point], marks: &[Marked]) {
             format!("{}/{}", d.i_act_f, d.i_act_r),
             format!("z {} / zdd {}", d.b_sen_z as u8, d.b_sen_zdd as u8),
             esc(&gains.join(", ")),
+            esc(&point_verdict(src, p.point)),
         ]
     });
-    table(s, &["point", "cap [%]", "cost [%]", "FV [um/s^2]", "architecture", "actuator classes f/r", "sensors", "gains"], rows);
+    let head =
+        ["point", "cap [%]", "cost [%]", "FV [um/s^2]", "architecture", "actuator classes f/r", "sensors", "gains", "linear closed loop"];
+    table(s, &head, rows);
 }
 
 fn points_section(s: &mut String, src: &Sources, points: &[Point]) {
@@ -208,7 +219,7 @@ pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
     s.push_str("<nav><a href=\"#run\">run</a><a href=\"#front\">front</a><a href=\"#points\">time series</a><a href=\"#baselines\">baselines</a><a href=\"#bode\">Bode</a><a href=\"#validation\">validation</a></nav>\n");
     s.push_str("<p>The default plant is a surrogate of the paper's rig built from its published parameters and frequency-response points, not the paper's identified model.</p>\n");
     metadata(&mut s, src);
-    front_section(&mut s, &points, &marks);
+    front_section(&mut s, src, &points, &marks);
     points_section(&mut s, src, &points);
     compare_section(&mut s, src, &compare);
     bode_section(&mut s, src);
