@@ -349,3 +349,33 @@ fn validate_reports_the_linear_verdict_on_the_other_plant() {
         "{csv}"
     );
 }
+
+/// `compare` never prints a front's recorded FVs beside baselines of another plant: it
+/// re-simulates the front's designs on its own plant, and says when the recorded ones differ.
+#[test]
+fn compare_resimulates_a_front_made_on_another_plant() {
+    let cat = Catalogue::paper();
+    let d = Design { i_act_f: 2, i_act_r: 2, b_sen_zdd: true, b_cl_zdd: true, kp_zdd_f: 0.03, kp_zdd_r: 0.03, ..Default::default() };
+    let native = NativeLoop::with_catalogue(&PlantSpec::surrogate(), cat).unwrap();
+    let here = native.run(&d, false).fv();
+    let dir = tempfile::tempdir().unwrap();
+    for (name, recorded, moved) in [("same", here, false), ("other", 1.5 * here, true)] {
+        let p = codesign::optimise::Point {
+            point: 1,
+            cap_percent: 100.0,
+            cost_percent: cat.cost_percent(&d),
+            fv: recorded,
+            nondominated: true,
+            design: d,
+            generations: 1,
+        };
+        let front = dir.path().join(format!("{name}.json"));
+        std::fs::write(&front, serde_json::to_string(&[p]).unwrap()).unwrap();
+        let out = dir.path().join(name);
+        let r = codesign::jobs::compare::run(&front, &out, &PlantSpec::surrogate(), cat).unwrap();
+        assert_eq!(r.front[0].fv.to_bits(), here.to_bits(), "{name}");
+        assert_eq!(r.recorded_difference > codesign::jobs::compare::SAME_PLANT, moved, "{name}: {}", r.recorded_difference);
+        let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+        assert_eq!(md.contains("was made on another plant"), moved, "{name}");
+    }
+}
