@@ -2,6 +2,7 @@
 its name, what was measured), the closing "N passed, N failed" that scripts/tally.py counts,
 and an exit code that is non-zero when any check failed (or none ran)."""
 
+import json
 import sys
 
 results = []
@@ -17,3 +18,10 @@ def finish():
     passed = sum(results)
     print(f"{passed} passed, {len(results) - passed} failed")
     sys.exit(0 if results and passed == len(results) else 1)
+
+
+def front_points(path):
+    """The points of a pareto.json ({"run": ..., "points": [...]}; earlier builds wrote the
+    bare list)."""
+    data = json.load(open(path))
+    return data["points"] if isinstance(data, dict) else data

@@ -24,7 +24,7 @@ import shutil
 import subprocess
 import sys
 
-from checks import check, finish
+from checks import check, finish, front_points
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -84,8 +84,8 @@ def renamed(codesign, fmu_dir):
     n = run([codesign, "--quiet", "pareto", "--caps", "3", "--no-verify", "--out", native])
     ok = r.returncode == 0 and n.returncode == 0
     if ok:
-        a = [p["fv"] for p in json.load(open(os.path.join(sweep, "pareto.json")))]
-        b = [p["fv"] for p in json.load(open(os.path.join(native, "pareto.json")))]
+        a = [p["fv"] for p in front_points(os.path.join(sweep, "pareto.json"))]
+        b = [p["fv"] for p in front_points(os.path.join(native, "pareto.json"))]
         ok = len(a) == len(b) and all(abs(x - y) <= 1e-6 * y for x, y in zip(a, b))
     check("pareto --caps 3 on the renamed plant with --map: the native sweep's FVs to 1e-6", ok,
           r.stderr.strip()[-300:] if r.returncode else "")
@@ -113,7 +113,7 @@ def reset_refusing(codesign):
     if r.returncode != 0:
         check("a 3-point front for validate", False, r.stderr.strip()[-300:])
         return
-    points = json.load(open(os.path.join(front, "pareto.json")))
+    points = front_points(os.path.join(front, "pareto.json"))
     val = os.path.join(OUT, "validate_reset")
     r = run([codesign, "validate", "--front", os.path.join(front, "pareto.json"), "--plant", fmu, "--threads", "1", "--out", val])
     check("validate on it (3 runs in one instance, its Reset failing before each later one) runs", r.returncode == 0, (r.stderr + r.stdout).strip()[-400:])

@@ -25,7 +25,7 @@ import sys
 import tempfile
 import tomllib
 
-from checks import check, finish
+from checks import check, finish, front_points
 from slow_plant_front import TOLERANCE, front_against_simulate
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -48,7 +48,7 @@ def run(codesign, args):
 
 
 def front(out):
-    return [p for p in json.load(open(os.path.join(out, "pareto.json"))) if p["nondominated"]]
+    return [p for p in front_points(os.path.join(out, "pareto.json")) if p["nondominated"]]
 
 
 def plant_fmu_sweep(codesign, plant, tmp):
@@ -85,7 +85,7 @@ def catalogue_sweep(codesign, tmp):
     cost = lambda k: 0.0 if k == 0 else c["actuator"][k - 1]["cost"]
     full = 2 * max(a["cost"] for a in c["actuator"]) + c["sensor_z_cost"] + c["sensor_zdd_cost"] + 2 * c["loop_cost"]
     worst, classes_ok = 0.0, True
-    for pt in json.load(open(os.path.join(out, "pareto.json"))):
+    for pt in front_points(os.path.join(out, "pareto.json")):
         d = pt["design"]
         raw = cost(d["i_act_f"]) + cost(d["i_act_r"]) + c["sensor_z_cost"] * d["b_sen_z"] + c["sensor_zdd_cost"] * d["b_sen_zdd"] + c["loop_cost"] * (d["b_cl_z"] + d["b_cl_zdd"])
         worst = max(worst, abs(100.0 * raw / full - pt["cost_percent"]))
@@ -106,7 +106,7 @@ def validate(codesign, plant, tmp):
     if p.returncode:
         return
     rows = list(csv.DictReader(open(os.path.join(out, "validate.csv"))))
-    points = [pt for pt in json.load(open(front_json)) if pt["nondominated"]]
+    points = [pt for pt in front_points(front_json) if pt["nondominated"]]
     ok_ratio = all(abs(float(r["ratio"]) - float(r["other_fv_um_s2"]) / float(r["model_fv_um_s2"])) < 1e-12 for r in rows)
     passive = next((r for r in rows if float(r["cost_percent"]) == 0.0), None)
     change = abs(float(passive["ratio"]) - 1.0) if passive else float("nan")

@@ -16,6 +16,8 @@ import subprocess
 import sys
 import tempfile
 
+from checks import front_points
+
 # the sweep and simulate step the same FMUs from the same state: they agree to the last bits
 TOLERANCE = 1e-12
 
@@ -25,7 +27,7 @@ def front_against_simulate(codesign, out, plant_args, tmp):
     from fmpy.ssp.ssd import read_ssv
 
     rows = []
-    for p in [p for p in json.load(open(os.path.join(out, "pareto.json"))) if p["nondominated"]]:
+    for p in [p for p in front_points(os.path.join(out, "pareto.json")) if p["nondominated"]]:
         point = os.path.join(out, "points", f"point_{p['point']:02}")
         sim = os.path.join(tmp, f"sim_{p['point']}")
         r = subprocess.run([codesign, "simulate", "--design", os.path.join(point, "design.toml"), "--out", sim] + plant_args, capture_output=True, text=True)

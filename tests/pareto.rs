@@ -46,7 +46,11 @@ fn same_seed_same_table_and_fv_never_increases() {
     }
     assert_eq!(rows[0][3].round(), 85_526.0, "at a 0 % cap only the passive rig is allowed");
     let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("pareto.json")).unwrap()).unwrap();
-    assert_eq!(json.as_array().unwrap().len(), 15);
+    assert_eq!(json["points"].as_array().unwrap().len(), 15);
+    // the file says what it was made from: the same record run.json carries
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("run.json")).unwrap()).unwrap();
+    assert_eq!(json["run"]["inputs"], run["inputs"]);
+    assert_eq!(json["run"]["inputs"]["plant"]["kind"], "surrogate", "{}", json["run"]);
     assert!(a.path().join("pareto.svg").exists() && a.path().join("points/point_01/simulation.svg").exists());
 }
 
@@ -194,6 +198,36 @@ fn per_architecture_sweep_resumes_from_a_cut_checkpoint() {
     let o = arch(cut.path(), &["--resume", "--budget", "61"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("written with another arch.budget (60 then, 61 now)"), "{err}");
+}
+
+/// The resume identity holds what the run is made from: a plant file of the same order whose
+/// contents changed, or another start value, is refused, naming it; the record is in run.json
+/// with the file's sha256.
+#[test]
+fn a_resume_on_a_changed_plant_file_or_start_value_is_refused() {
+    let out = tempfile::tempdir().unwrap();
+    let plant = out.path().join("plant.json");
+    let original = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/plant_4state.json")).unwrap();
+    std::fs::write(&plant, &original).unwrap();
+    let p = plant.to_str().unwrap();
+    assert!(arch(out.path(), &["--plant-file", p, "--caps", "3"]).status.success());
+    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.path().join("run.json")).unwrap()).unwrap();
+    let rec = &run["inputs"]["plant"];
+    assert_eq!(rec["kind"], "plant_file", "{run}");
+    assert_eq!(rec["sha256"].as_str().unwrap().len(), 64, "{rec}");
+    // the same numbers in another layout: another file for the record, refused by --resume
+    let changed: serde_json::Value = serde_json::from_str(&original).unwrap();
+    std::fs::write(&plant, serde_json::to_string(&changed).unwrap()).unwrap();
+    let o = arch(out.path(), &["--plant-file", p, "--caps", "3", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("another inputs.plant.sha256"), "{err}");
+    std::fs::write(&plant, &original).unwrap();
+    assert!(arch(out.path(), &["--plant-file", p, "--caps", "3", "--resume"]).status.success());
+    let fmu = tempfile::tempdir().unwrap();
+    assert!(arch(fmu.path(), &["--fmu", "--caps", "3", "--start", "A[1,1]=0"]).status.success());
+    let o = arch(fmu.path(), &["--fmu", "--caps", "3", "--start", "A[1,1]=1e-9", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("another inputs.starts"), "{err}");
 }
 
 /// A GA setting with the per-architecture method (or the reverse) is refused, naming both.

@@ -37,7 +37,7 @@ pub fn summary(front: &[Point], baselines: &[Baseline]) -> String {
 pub fn read_front(path: &std::path::Path) -> Result<Vec<Point>, super::AnalysisError> {
     let bad = |why: String| super::AnalysisError::Front { path: path.into(), why };
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    let points: Vec<Point> = serde_json::from_str(&text).map_err(|e| bad(format!("not a pareto.json ({e})")))?;
+    let (points, _) = crate::report::front::parse_front(&text).map_err(|e| bad(format!("not a pareto.json ({e})")))?;
     let mut front: Vec<Point> = points.into_iter().filter(|p| p.nondominated).collect();
     if front.is_empty() {
         return Err(bad("no nondominated points".into()));

@@ -215,7 +215,8 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<()> {
     if served(&path, threads)? {
         return Ok(());
     }
-    let (settings, path) = (settings(a)?, path?);
+    let (mut settings, path) = (settings(a)?, path?);
+    settings.inputs = serde_json::to_value(inputs(&a.system, &path)?).expect("a record serialises");
     let verify = verify_paths(a, &path)?;
     let job = ParetoJob {
         verify,
@@ -230,6 +231,18 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<()> {
     let r = pareto::run(&job, &mut progress(quiet, job.settings.caps)).with_context(|| format!("the sweep into {}", a.out.display()))?;
     print_report(&job, &r);
     report(sources(&a.out, None))
+}
+
+/// What a run on `path` with the system flags `s` is made from.
+pub(crate) fn inputs(s: &SystemArgs, path: &EvalPath) -> anyhow::Result<codesign::jobs::record::Inputs> {
+    let named = codesign::jobs::record::Named {
+        plant_file: s.plant_file.as_deref(),
+        system_file: s.system.as_deref(),
+        catalogue_file: s.catalogue.as_deref(),
+        starts: &s.start,
+        map: &s.map,
+    };
+    Ok(codesign::jobs::record::Inputs::of(path, &named)?)
 }
 
 /// The report's sources for `sweep`: the default folders of compare, bode and validate (or
@@ -327,7 +340,8 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
     let f = out.join("pareto.json");
     if !f.exists() {
         eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
-        let settings = SweepConfig::default().settings(Catalogue::paper().clone())?;
+        let mut settings = SweepConfig::default().settings(Catalogue::paper().clone())?;
+        settings.inputs = serde_json::to_value(codesign::jobs::record::Inputs::native_default()).expect("a record serialises");
         let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
         let dir = super::fmus::ensure_default_fmus()?;
         let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();

@@ -6,6 +6,7 @@ pub mod compare;
 pub mod excite;
 pub mod identify;
 pub mod pareto;
+pub mod record;
 pub mod simulate;
 pub mod validate;
 

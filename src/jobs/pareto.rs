@@ -122,6 +122,7 @@ impl SweepConfig {
             arch,
             catalogue,
             allow_unstable: self.allow_unstable.unwrap_or(false),
+            inputs: serde_json::Value::Null,
         })
     }
 }
@@ -351,13 +352,12 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
         }
         Method::Arch => sweep::architectures(&job.settings, &job.out, job.resume, &mut ev, &mut |p| on(Event::Architecture(p)))?,
     };
-    let mut files = front::write_outputs(&job.out, &sum.points)?;
+    let (record, about) = made(&job.settings);
+    let made = front::Made { record: &record, about: &about };
+    let mut files = front::write_outputs(&job.out, &sum.points, &made)?;
     if !sum.architectures.is_empty() {
-        files.extend(front::write_named(
-            &job.out,
-            "architectures",
-            &arch::architecture_points(&sum.architectures, &job.settings.catalogue),
-        )?);
+        let points = arch::architecture_points(&sum.architectures, &job.settings.catalogue);
+        files.extend(front::write_named(&job.out, "architectures", &points, &made)?);
     }
     files.extend(point_traces(&job.out, &sum.points, &job.path)?);
     files.extend(write_failures(&job.out, &ev)?);
@@ -379,7 +379,7 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
             let ns = Nsga2Settings { generations, ..Default::default() };
             let mut step = |generation: usize, designs: usize| on(Event::Nsga2 { generation, generations, designs });
             let pts = fronts::nsga2_front(&ns, job.settings.seed, &mut ev, &job.settings.catalogue, &mut step)?;
-            files.extend(front::write_named(&job.out, "nsga2", &pts)?);
+            files.extend(front::write_named(&job.out, "nsga2", &pts, &made)?);
             fronts.push(("NSGA-II", pts.clone()));
             Some(pts)
         }
@@ -409,6 +409,21 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     })
 }
 
+/// A front file's "run" record (what it was made from, how) and the plant and catalogue in a
+/// few words: the same on every backend, so the files stay byte-identical across them.
+fn made(s: &SweepSettings) -> (serde_json::Value, String) {
+    let record = serde_json::json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "inputs": s.inputs,
+        "method": s.describe_method(),
+        "seed": s.seed,
+        "caps": s.caps,
+        "allow_unstable": s.allow_unstable,
+    });
+    let about = super::record::Inputs::of_settings(s).map(|i| i.short()).unwrap_or_else(|| "the run's plant".into());
+    (record, about)
+}
+
 /// OUT/mpi_batches.csv and mpi_maps.csv: the MPI backend's messages.
 fn write_traffic(out: &Path, t: &crate::evaluate::ranks::Traffic) -> Result<Vec<PathBuf>, JobError> {
     let mut files = vec![];
@@ -429,6 +444,7 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "caps": s.caps,
         "method": s.describe_method(),
         "catalogue": s.catalogue.name,
+        "inputs": s.inputs,
         "evaluation path": job.path.name(),
         "evaluations on": ev.backend(),
         "designs evaluated": sum.evaluations,
@@ -557,7 +573,8 @@ fn exact(
     let cat = &job.settings.catalogue;
     let solved = arch::solve_all(&s, job.settings.seed, cat, ev, vec![], &mut |_| true, &mut |p| on(Event::Exact(p)))?;
     let points = arch::architecture_points(&solved, cat);
-    files.extend(front::write_named(&job.out, "exact", &points)?);
+    let (record, about) = made(&job.settings);
+    files.extend(front::write_named(&job.out, "exact", &points, &front::Made { record: &record, about: &about })?);
     let front: Vec<Point> = points.iter().filter(|p| p.nondominated).cloned().collect();
     let gaps = sweep
         .iter()

@@ -58,6 +58,10 @@ pub struct SweepSettings {
     /// cycle, their FV can look good); by default they are infeasible where the loop is known
     #[serde(default)]
     pub allow_unstable: bool,
+    /// what the run is made from (the job's record: plant, FMUs and files with their sha256,
+    /// start values), compared on `--resume` like every other setting
+    #[serde(default)]
+    pub inputs: serde_json::Value,
 }
 
 impl SweepSettings {

@@ -8,12 +8,34 @@ use std::path::{Path, PathBuf};
 use suspension_models::{Design, DESIGN_KEYS};
 
 /// pareto.csv, pareto.json and pareto.svg (cost vs FV).
-pub fn write_outputs(out: &Path, points: &[Point]) -> Result<Vec<PathBuf>, ReportError> {
-    write_named(out, "pareto", points)
+pub fn write_outputs(out: &Path, points: &[Point], made: &Made) -> Result<Vec<PathBuf>, ReportError> {
+    write_named(out, "pareto", points, made)
+}
+
+/// What a front was made from: NAME.json's "run" (the sweep's record: plant, files with their
+/// sha256, settings) and the plant and catalogue in a few words for the figure's title.
+pub struct Made<'a> {
+    pub record: &'a serde_json::Value,
+    pub about: &'a str,
+}
+
+/// A front file's points and its "run" record: `{"run": ..., "points": [...]}`, or a bare
+/// array of points as earlier builds wrote it (no record).
+pub fn parse_front(text: &str) -> Result<(Vec<Point>, Option<serde_json::Value>), serde_json::Error> {
+    #[derive(serde::Deserialize)]
+    #[serde(untagged)]
+    enum File {
+        Made { run: serde_json::Value, points: Vec<Point> },
+        Bare(Vec<Point>),
+    }
+    Ok(match serde_json::from_str(text)? {
+        File::Made { run, points } => (points, Some(run)),
+        File::Bare(points) => (points, None),
+    })
 }
 
 /// NAME.csv, NAME.json and NAME.svg.
-pub fn write_named(out: &Path, name: &str, points: &[Point]) -> Result<Vec<PathBuf>, ReportError> {
+pub fn write_named(out: &Path, name: &str, points: &[Point], made: &Made) -> Result<Vec<PathBuf>, ReportError> {
     let mut csv = String::from("\"point\",\"cap_percent\",\"cost_percent\",\"fv_um_s2\",\"nondominated\"");
     for k in DESIGN_KEYS {
         csv.push_str(&format!(",\"{k}\""));
@@ -29,14 +51,12 @@ pub fn write_named(out: &Path, name: &str, points: &[Point]) -> Result<Vec<PathB
     let csv_path = out.join(format!("{name}.csv"));
     write(&csv_path, &csv)?;
     let json_path = out.join(format!("{name}.json"));
-    write(&json_path, &serde_json::to_string_pretty(points).expect("points serialise"))?;
+    let json = serde_json::json!({ "run": made.record, "points": points });
+    write(&json_path, &serde_json::to_string_pretty(&json).expect("points serialise"))?;
     let svg_path = out.join(format!("{name}.svg"));
-    write(&svg_path, &front_svg(points))?;
+    let title = format!("cost / performance front ({}, default road)", made.about);
+    write(&svg_path, &plot::svg(&front_figure(&title, points, &[], false)))?;
     Ok(vec![csv_path, json_path, svg_path])
-}
-
-fn front_svg(points: &[Point]) -> String {
-    plot::svg(&front_figure("cost / performance front (surrogate rig, default road)", points, &[], false))
 }
 
 /// A design's architecture in a few characters: actuator classes front/rear and the closed

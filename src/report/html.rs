@@ -207,8 +207,7 @@ th{background:#f3f3f3}.fig svg{max-width:100%;height:auto}nav a{margin-right:12p
 pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
     let front_file = src.sweep.join("pareto.json");
     let text = read(&front_file)?;
-    let points: Vec<Point> =
-        serde_json::from_str(&text).map_err(|e| ReportError::Parse { path: front_file.clone(), why: e.to_string() })?;
+    let (points, _) = super::front::parse_front(&text).map_err(|e| ReportError::Parse { path: front_file.clone(), why: e.to_string() })?;
     let compare = read(&src.compare.join("compare.csv")).ok().map(|t| csv_rows(&t));
     let marks = compare.as_deref().map(baselines).unwrap_or_default();
     let mut s = format!(
