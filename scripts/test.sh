@@ -111,12 +111,12 @@ run "frequency response of the pythonfmu plant: the same tuned gain" bode_py
 
 compare() {
   # a fresh sweep: an older binary's out/pareto must not pass for this one's
-  rm -rf out/pareto out/compare
+  rm -rf out/pareto
   ./target/release/codesign compare | tail -n 1 || return 1
   # the default sweep (seed 1) must keep its table: costs exact, FV within 1e-9
   python3 scripts/check_front.py tests/data/pareto_seed1.csv out/pareto/pareto.csv || return 1
   for f in compare.csv compare.md compare.svg; do
-    test -s "out/compare/$f" || { echo "FAIL: out/compare/$f missing" >&2; return 1; }
+    test -s "out/pareto/compare/$f" || { echo "FAIL: out/pareto/compare/$f missing" >&2; return 1; }
   done
 }
 run "front quality: the default method within 0.5 % of the exact front at every cap with at most 3,000 evaluations, the GA within 1 %, seeds 1-5 (target/front_quality/)" \
@@ -126,11 +126,11 @@ run "baselines against the co-design front (codesign compare; runs the default s
 
 report() {
   ./target/release/codesign road --out target/out/road >/dev/null &&
-    ./target/release/codesign validate --front out/pareto/pareto.json --plant-file examples/plant_4state.json --out target/out/validate >/dev/null &&
-    ./target/release/codesign report --sweep out/pareto --compare out/compare --bode target/out/bode --validate target/out/validate &&
+    ./target/release/codesign validate --front out/pareto/pareto.json --plant-file examples/plant_4state.json >/dev/null &&
+    ./target/release/codesign report --sweep out/pareto --bode target/out/bode &&
     mkdir -p target/ci-artifacts &&
     "$VENV/bin/python" python/report_check.py target/release/codesign out/pareto/report/index.html target/ci-artifacts/report.png \
-      out/pareto out/compare target/out
+      out/pareto target/out
 }
 run "what a person looks at: every SVG's ticks read back, the report in headless Chromium (screenshot: target/ci-artifacts/report.png)" report
 

@@ -328,7 +328,7 @@ fn validate_reports_the_linear_verdict_on_the_other_plant() {
         }
     }
     let path = EvalPath::Native { plant: Some(Box::new(other.clone())), catalogue: Box::new(cat.clone()) };
-    let r = validate::run(&front, &path, &dir.path().join("v"), 1).unwrap();
+    let r = validate::run(&front, &path, &Default::default(), &dir.path().join("v"), 1).unwrap();
     let row = |i: usize| r.rows.iter().find(|x| x.point == i).unwrap();
     let (g, h) = (row(1), row(2));
     assert!(g.stable_other && g.linear_other.is_some_and(|(rho, v)| v != Verdict::Unstable && rho < 1.0), "{:?}", g.linear_other);
@@ -372,7 +372,8 @@ fn compare_resimulates_a_front_made_on_another_plant() {
         let front = dir.path().join(format!("{name}.json"));
         std::fs::write(&front, serde_json::to_string(&[p]).unwrap()).unwrap();
         let out = dir.path().join(name);
-        let r = codesign::jobs::compare::run(&front, &out, &PlantSpec::surrogate(), cat).unwrap();
+        let r = codesign::jobs::compare::run(&front, &out, &PlantSpec::surrogate(), codesign::report::record::PlantRecord::Surrogate, cat)
+            .unwrap();
         assert_eq!(r.front[0].fv.to_bits(), here.to_bits(), "{name}");
         assert_eq!(r.recorded_difference > codesign::jobs::compare::SAME_PLANT, moved, "{name}: {}", r.recorded_difference);
         let md = std::fs::read_to_string(out.join("compare.md")).unwrap();

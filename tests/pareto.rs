@@ -291,3 +291,37 @@ fn small_populations_report_real_fvs_not_penalties() {
         assert!(rows.iter().all(|r| r[3] < 1e6), "seed {seed}: a penalty value in the table: {rows:?}");
     }
 }
+
+/// compare and validate write beside the front by default with a source.json naming it; the
+/// report shows what was made from its own front and leaves out, saying why, a comparison
+/// made from another front.
+#[test]
+fn the_report_leaves_out_results_of_another_front() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    assert!(arch(a.path(), &["--caps", "3"]).status.success());
+    assert!(arch(b.path(), &["--caps", "3", "--seed", "2", "--budget", "20"]).status.success());
+    let front = |d: &tempfile::TempDir| d.path().join("pareto.json").to_str().unwrap().to_string();
+    let cli = |args: &[&str]| Command::new(BIN).args(args).output().unwrap();
+    let page = |d: &tempfile::TempDir| {
+        let o = cli(&["report", "--sweep", d.path().to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(d.path().join("report/index.html")).unwrap()
+    };
+    assert!(cli(&["compare", "--front", &front(&a)]).status.success());
+    let plant = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/plant_4state.json");
+    assert!(cli(&["validate", "--front", &front(&a), "--plant-file", plant]).status.success());
+    for f in ["compare/compare.csv", "compare/source.json", "validate/validate.csv", "validate/source.json"] {
+        assert!(a.path().join(f).exists(), "{f} not beside the front");
+    }
+    let source: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.path().join("validate/source.json")).unwrap()).unwrap();
+    assert_eq!(source["plant"]["kind"], "plant_file", "{source}");
+    let own = page(&a);
+    assert!(
+        !own.contains("Not shown") && own.contains("P PM 30 [1,1]") && own.contains("plant file plant_4state.json"),
+        "own results missing"
+    );
+    // B's front compared into A's folder: A's report must not show it
+    assert!(cli(&["compare", "--front", &front(&b), "--out", a.path().join("compare").to_str().unwrap()]).status.success());
+    let mixed = page(&a);
+    assert!(mixed.contains("Not shown") && mixed.contains("for another front"), "a comparison of another front was shown");
+}

@@ -396,7 +396,9 @@ pub struct BodeArgs {
     /// All frequencies at once, or one run each
     #[arg(long, value_enum, default_value = "multisine")]
     pub excitation: Excitation,
-    #[arg(long, default_value = "out/bode")]
+    /// Where bode.csv, bode.svg and bode.md go [default: out/pareto/bode, where the default
+    /// sweep's report finds it; a sweep's report reads SWEEP/bode]
+    #[arg(long, default_value = "out/pareto/bode")]
     pub out: PathBuf,
 }
 
@@ -416,9 +418,10 @@ pub struct ValidateArgs {
     /// under mpirun, per rank)
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1024))]
     pub threads: u64,
-    /// Where validate.csv, validate.md and validate.svg go
-    #[arg(long, default_value = "out/validate")]
-    pub out: PathBuf,
+    /// Where validate.csv, validate.md and validate.svg go [default: validate/ beside the
+    /// front, where the sweep's report finds it]
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -426,15 +429,18 @@ pub struct ReportArgs {
     /// The sweep's folder (pareto.json, run.json, points/)
     #[arg(long, default_value = "out/pareto")]
     pub sweep: PathBuf,
-    /// `codesign compare`'s folder: the baselines, marked on the front (left out when missing)
-    #[arg(long, default_value = "out/compare")]
-    pub compare: PathBuf,
-    /// `codesign bode`'s folder: the frequency response (left out when missing)
-    #[arg(long, default_value = "out/bode")]
-    pub bode: PathBuf,
-    /// `codesign validate`'s folder: the validation table (left out when missing)
-    #[arg(long, default_value = "out/validate")]
-    pub validate: PathBuf,
+    /// `codesign compare`'s folder: the baselines, marked on the front (left out when missing,
+    /// refused when made from another front) [default: SWEEP/compare]
+    #[arg(long)]
+    pub compare: Option<PathBuf>,
+    /// `codesign bode`'s folder: the frequency response (left out when missing, marked when of
+    /// another plant than the sweep's) [default: SWEEP/bode]
+    #[arg(long)]
+    pub bode: Option<PathBuf>,
+    /// `codesign validate`'s folder: the validation table (left out when missing, refused when
+    /// made from another front) [default: SWEEP/validate]
+    #[arg(long)]
+    pub validate: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -446,8 +452,10 @@ pub struct CompareArgs {
     /// our plant FMUs (they carry their matrices); and the catalogue
     #[command(flatten)]
     pub system: SystemArgs,
-    #[arg(long, default_value = "out/compare")]
-    pub out: PathBuf,
+    /// Where compare.csv, compare.md and compare.svg go [default: compare/ beside the front,
+    /// where the sweep's report finds it]
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

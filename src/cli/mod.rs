@@ -27,7 +27,13 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Compare(a) => sweep::compare(a, quiet),
         Command::Road(a) => road(a),
         Command::Report(a) => {
-            sweep::report(codesign::report::html::Sources { sweep: a.sweep, compare: a.compare, bode: a.bode, validate: a.validate })
+            let beside = codesign::report::html::Sources::beside(&a.sweep);
+            sweep::report(codesign::report::html::Sources {
+                compare: a.compare.unwrap_or(beside.compare),
+                bode: a.bode.unwrap_or(beside.bode),
+                validate: a.validate.unwrap_or(beside.validate),
+                sweep: a.sweep,
+            })
         }
         Command::Fmu(c) => fmu(c),
         Command::Ssp(SspCommand::Export { file, fmi }) => {

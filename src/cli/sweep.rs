@@ -233,26 +233,34 @@ pub fn pareto(a: &ParetoArgs, quiet: bool) -> anyhow::Result<()> {
     report(sources(&a.out, None))
 }
 
-/// What a run on `path` with the system flags `s` is made from.
-pub(crate) fn inputs(s: &SystemArgs, path: &EvalPath) -> anyhow::Result<codesign::jobs::record::Inputs> {
-    let named = codesign::jobs::record::Named {
+/// The files the system flags `s` name, for the records beside results.
+fn named(s: &SystemArgs) -> codesign::report::record::Named<'_> {
+    codesign::report::record::Named {
         plant_file: s.plant_file.as_deref(),
         system_file: s.system.as_deref(),
         catalogue_file: s.catalogue.as_deref(),
         starts: &s.start,
         map: &s.map,
-    };
-    Ok(codesign::jobs::record::Inputs::of(path, &named)?)
+    }
 }
 
-/// The report's sources for `sweep`: the default folders of compare, bode and validate (or
+/// What a run on `path` with the system flags `s` is made from.
+fn inputs(s: &SystemArgs, path: &EvalPath) -> anyhow::Result<codesign::report::record::Inputs> {
+    Ok(path.record(&named(s))?)
+}
+
+/// The report's sources for `sweep`: the folders of compare, bode and validate beside it (or
 /// `compare`'s own).
 fn sources(sweep: &std::path::Path, compare: Option<&std::path::Path>) -> codesign::report::html::Sources {
-    codesign::report::html::Sources {
-        sweep: sweep.into(),
-        compare: compare.map(Into::into).unwrap_or_else(|| "out/compare".into()),
-        bode: "out/bode".into(),
-        validate: "out/validate".into(),
+    let beside = codesign::report::html::Sources::beside(sweep);
+    codesign::report::html::Sources { compare: compare.map(Into::into).unwrap_or(beside.compare), ..beside }
+}
+
+/// `DIR/NAME` beside the front file `front` (its sweep's folder), or `out` when given.
+fn beside_front(front: &std::path::Path, name: &str, out: &Option<PathBuf>) -> PathBuf {
+    match out {
+        Some(o) => o.clone(),
+        None => front.parent().unwrap_or(std::path::Path::new(".")).join(name),
     }
 }
 
@@ -341,7 +349,7 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
     if !f.exists() {
         eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
         let mut settings = SweepConfig::default().settings(Catalogue::paper().clone())?;
-        settings.inputs = serde_json::to_value(codesign::jobs::record::Inputs::native_default()).expect("a record serialises");
+        settings.inputs = serde_json::to_value(codesign::report::record::Inputs::native_default()).expect("a record serialises");
         let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
         let dir = super::fmus::ensure_default_fmus()?;
         let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();
@@ -361,7 +369,10 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
         anyhow::anyhow!("compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file) or one of our plant FMUs, which carry their matrices")
     })?;
     let cat = super::catalogue(&a.system)?;
-    let r = codesign::jobs::compare::run(&front, &a.out, &plant, &cat)
+    let out = beside_front(&front, "compare", &a.out);
+    let spec = if a.system.plant_file.is_none() { Some(super::system_options(&a.system)?.spec()?) } else { None };
+    let record = codesign::report::record::PlantRecord::of(a.system.plant_file.as_deref(), spec.as_ref())?;
+    let r = codesign::jobs::compare::run(&front, &out, &plant, record, &cat)
         .with_context(|| format!("comparing the baselines with {}", front.display()))?;
     println!("phase-margin gains from the sampled response u(all four) -> zddot:");
     for t in &r.tuned {
@@ -388,7 +399,7 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     println!("compare: {}", r.summary);
     match front.parent() {
         Some(sweep) if sweep.join("pareto.json") == front && r.recorded_difference <= codesign::jobs::compare::SAME_PLANT => {
-            report(sources(sweep, Some(&a.out)))
+            report(sources(sweep, Some(&out)))
         }
         Some(sweep) if sweep.join("pareto.json") == front => {
             println!("the sweep's report in {} left as it was: this comparison is on another plant", sweep.display());
@@ -405,8 +416,8 @@ pub fn validate(a: super::args::ValidateArgs) -> anyhow::Result<()> {
     if served(&other, threads)? {
         return Ok(());
     }
-    let r =
-        codesign::jobs::validate::run(&a.front, &other?, &a.out, threads).with_context(|| format!("validating {}", a.front.display()))?;
+    let r = codesign::jobs::validate::run(&a.front, &other?, &named(&a.system), &beside_front(&a.front, "validate", &a.out), threads)
+        .with_context(|| format!("validating {}", a.front.display()))?;
     for f in &r.files {
         println!("wrote {}", f.display());
     }

@@ -6,6 +6,7 @@ use crate::analysis::baseline::{self, Baseline};
 use crate::analysis::compare::{read_front, summary};
 use crate::analysis::tuning::Tuned;
 use crate::optimise::{mark_front, Point, UNSTABLE_FV};
+use crate::report::record::{FileRecord, PlantRecord, Source};
 use std::path::{Path, PathBuf};
 use suspension_models::{Catalogue, PlantSpec};
 
@@ -30,7 +31,8 @@ pub const SAME_PLANT: f64 = 1e-6;
 /// Baselines of an LTI `plant` with the catalogue's actuators, costs and delay against the
 /// front in `front_file` (a pareto.json), whose designs are re-simulated on `plant` so that
 /// the two never mix plants; files into `out`.
-pub fn run(front_file: &Path, out: &Path, plant: &PlantSpec, cat: &Catalogue) -> Result<Compared, JobError> {
+/// `record` is the plant's, for `source.json` beside the files.
+pub fn run(front_file: &Path, out: &Path, plant: &PlantSpec, record: PlantRecord, cat: &Catalogue) -> Result<Compared, JobError> {
     // one run per output folder: a second would overwrite the first one's files
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let recorded = read_front(front_file)?;
@@ -50,7 +52,11 @@ pub fn run(front_file: &Path, out: &Path, plant: &PlantSpec, cat: &Catalogue) ->
             100.0 * recorded_difference
         )
     });
-    let files = crate::report::compare::write(out, &front, &front_rows, &baselines, note.as_deref())?;
+    let mut files = crate::report::compare::write(out, &front, &front_rows, &baselines, note.as_deref())?;
+    let front_record = FileRecord::of(front_file)?;
+    let source =
+        Source { command: "compare".into(), front: Some(front_record), plant: record, recorded_difference: Some(recorded_difference) };
+    files.push(source.write(out)?);
     let summary = summary(&front, &baselines);
     Ok(Compared { front, front_rows, recorded_difference, tuned, baselines, files, summary })
 }

@@ -6,7 +6,6 @@ pub mod compare;
 pub mod excite;
 pub mod identify;
 pub mod pareto;
-pub mod record;
 pub mod simulate;
 pub mod validate;
 

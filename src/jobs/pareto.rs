@@ -184,6 +184,14 @@ impl EvalPath {
         }
     }
 
+    /// What a run on this path is made from, with the files `named`.
+    pub fn record(&self, named: &crate::report::record::Named) -> Result<crate::report::record::Inputs, JobError> {
+        Ok(match self {
+            EvalPath::Native { catalogue, .. } => crate::report::record::Inputs::of(None, Some(catalogue), named),
+            EvalPath::Fmu { spec, limits, .. } => crate::report::record::Inputs::of(Some(spec), limits.as_deref(), named),
+        }?)
+    }
+
     /// The name checkpoints record and summaries print.
     pub fn name(&self) -> String {
         match self {
@@ -420,7 +428,7 @@ fn made(s: &SweepSettings) -> (serde_json::Value, String) {
         "caps": s.caps,
         "allow_unstable": s.allow_unstable,
     });
-    let about = super::record::Inputs::of_settings(s).map(|i| i.short()).unwrap_or_else(|| "the run's plant".into());
+    let about = crate::report::record::Inputs::of_settings(s).map(|i| i.short()).unwrap_or_else(|| "the run's plant".into());
     (record, about)
 }
 

@@ -7,6 +7,7 @@ use super::JobError;
 use crate::analysis::baseline::{verdict_words, Screen, Verdict};
 use crate::analysis::compare::read_front;
 use crate::optimise::{Point, UNSTABLE_FV};
+use crate::report::record::{FileRecord, Named, Source};
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -43,7 +44,8 @@ pub struct Validated {
 
 /// Every non-dominated point of `front_file` on `other` (on `threads` threads, or the MPI
 /// ranks); files into `out`.
-pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> Result<Validated, JobError> {
+/// `named`: the files the other plant's flags name, for `source.json` beside the files.
+pub fn run(front_file: &Path, other: &EvalPath, named: &Named, out: &Path, threads: usize) -> Result<Validated, JobError> {
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let front: Vec<Point> = read_front(front_file)?.into_iter().filter(|p| p.nondominated).collect();
     let designs: Vec<_> = front.iter().map(|p| p.design).collect();
@@ -63,7 +65,10 @@ pub fn run(front_file: &Path, other: &EvalPath, out: &Path, threads: usize) -> R
             linear_other,
         });
     }
-    let files = write(out, &rows, &other.name())?;
+    let mut files = write(out, &rows, &other.name())?;
+    let front = Some(FileRecord::of(front_file)?);
+    let source = Source { command: "validate".into(), front, plant: other.record(named)?.plant, recorded_difference: None };
+    files.push(source.write(out)?);
     Ok(Validated { rows, files, path: other.name() })
 }
 

@@ -5,6 +5,7 @@
 //! Every figure is inlined as SVG and every link is an anchor of the page.
 
 use super::front::{architecture, front_figure, Marked};
+use super::record::{FileRecord, Source};
 use super::{plot, write, ReportError};
 use crate::optimise::Point;
 use fmu_template::xml::escape as esc;
@@ -21,6 +22,14 @@ pub struct Sources {
     pub compare: PathBuf,
     pub bode: PathBuf,
     pub validate: PathBuf,
+}
+
+impl Sources {
+    /// The sweep in `sweep` with compare's, bode's and validate's folders inside it, where
+    /// those commands write by default.
+    pub fn beside(sweep: &Path) -> Sources {
+        Sources { sweep: sweep.into(), compare: sweep.join("compare"), bode: sweep.join("bode"), validate: sweep.join("validate") }
+    }
 }
 
 fn read(path: &Path) -> Result<String, ReportError> {
@@ -67,6 +76,42 @@ fn baselines(rows: &[Vec<String>]) -> Vec<Marked> {
         })
         .collect()
 }
+
+/// Whether the results in `dir` (compare's, validate's) were made from this sweep's front:
+/// Ok(None) when they were, Ok(Some(mark)) when that is not known (no source.json: an earlier
+/// build wrote them), Err(why) when they were made from another front or on another plant.
+fn of_this_sweep(dir: &Path, src: &Sources) -> Result<Option<String>, String> {
+    let Ok(text) = read(&dir.join(Source::FILE)) else {
+        return Ok(Some(format!("{} has no {} (written by an earlier build): not known to be of this sweep", dir.display(), Source::FILE)));
+    };
+    let source: Source = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", dir.join(Source::FILE).display()))?;
+    let ours = FileRecord::of(&src.sweep.join("pareto.json")).map_err(|e| e.to_string())?;
+    match &source.front {
+        Some(f) if f.sha256 != ours.sha256 => {
+            return Err(format!(
+                "{} holds {}'s results for another front ({}), not this sweep's",
+                dir.display(),
+                source.command,
+                f.file.display()
+            ))
+        }
+        _ => {}
+    }
+    match source.recorded_difference {
+        Some(d) if d > SAME_PLANT => Err(format!(
+            "{} holds {}'s results on another plant ({}) than the one this front was made on (its FVs differ by up to {:.2} %)",
+            dir.display(),
+            source.command,
+            source.plant.describe(),
+            100.0 * d
+        )),
+        _ => Ok(None),
+    }
+}
+
+/// Relative FV difference above which compare's re-simulated front is of another plant
+/// (`jobs::compare::SAME_PLANT`).
+const SAME_PLANT: f64 = 1e-6;
 
 fn table(s: &mut String, head: &[&str], rows: impl Iterator<Item = Vec<String>>) {
     s.push_str("<table><tr>");
@@ -154,6 +199,17 @@ fn points_section(s: &mut String, src: &Sources, points: &[Point]) {
 
 fn compare_section(s: &mut String, src: &Sources, rows: &Option<Vec<Vec<String>>>) {
     s.push_str("<h2 id=\"baselines\">The classical baselines</h2>\n");
+    let rerun = format!("codesign compare --front {}", src.sweep.join("pareto.json").display());
+    match of_this_sweep(&src.compare, src) {
+        Err(why) if rows.is_some() => {
+            let _ = writeln!(s, "<p><strong>Not shown:</strong> {}. Rerun: <code>{}</code>.</p>", esc(&why), esc(&rerun));
+            return;
+        }
+        Ok(Some(mark)) if rows.is_some() => {
+            let _ = writeln!(s, "<p><strong>Note:</strong> {}.</p>", esc(&mark));
+        }
+        _ => {}
+    }
     let Some(rows) = rows else {
         let _ = writeln!(
             s,
@@ -174,6 +230,21 @@ fn compare_section(s: &mut String, src: &Sources, rows: &Option<Vec<Vec<String>>
 
 fn bode_section(s: &mut String, src: &Sources) {
     s.push_str("<h2 id=\"bode\">Frequency response</h2>\n");
+    let bode = read(&src.bode.join(Source::FILE)).ok().and_then(|t| serde_json::from_str::<Source>(&t).ok());
+    let sweep = read(&src.sweep.join("run.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| serde_json::from_value::<super::record::Inputs>(v["inputs"].clone()).ok());
+    if let (Some(b), Some(sw)) = (&bode, &sweep) {
+        let other = matches!((b.plant.sha256(), &sw.plant), (Some(x), super::record::PlantRecord::Fmu(f)) if x != f.file.sha256);
+        let _ = writeln!(
+            s,
+            "<p>Measured on {}; the sweep ran on {}{}.</p>",
+            esc(&b.plant.describe()),
+            esc(&sw.plant.describe()),
+            if other { " (<strong>another plant</strong>)" } else { "" }
+        );
+    }
     match inline_svg(&src.bode.join("bode.svg")) {
         Some(svg) => {
             let _ = writeln!(s, "<div class=\"fig\">{svg}</div>");
@@ -194,6 +265,20 @@ fn validate_section(s: &mut String, src: &Sources) {
         );
         return;
     };
+    match of_this_sweep(&src.validate, src) {
+        Err(why) => {
+            let rerun = format!("codesign validate --front {} --plant OTHER.fmu", src.sweep.join("pareto.json").display());
+            let _ = writeln!(s, "<p><strong>Not shown:</strong> {}. Rerun: <code>{}</code>.</p>", esc(&why), esc(&rerun));
+            return;
+        }
+        Ok(Some(mark)) => {
+            let _ = writeln!(s, "<p><strong>Note:</strong> {}.</p>", esc(&mark));
+        }
+        Ok(None) => {}
+    }
+    if let Some(source) = read(&src.validate.join(Source::FILE)).ok().and_then(|t| serde_json::from_str::<Source>(&t).ok()) {
+        let _ = writeln!(s, "<p>The front on {}.</p>", esc(&source.plant.describe()));
+    }
     let rows = csv_rows(&text);
     let head: Vec<&str> = rows.first().map(|h| h.iter().map(String::as_str).collect()).unwrap_or_default();
     table(s, &head, rows.iter().skip(1).map(|r| r.iter().map(|c| esc(c)).collect()));
@@ -209,7 +294,9 @@ pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
     let text = read(&front_file)?;
     let (points, _) = super::front::parse_front(&text).map_err(|e| ReportError::Parse { path: front_file.clone(), why: e.to_string() })?;
     let compare = read(&src.compare.join("compare.csv")).ok().map(|t| csv_rows(&t));
-    let marks = compare.as_deref().map(baselines).unwrap_or_default();
+    // baselines of another front or plant are not drawn beside this front
+    let theirs = of_this_sweep(&src.compare, src).is_err();
+    let marks = if theirs { vec![] } else { compare.as_deref().map(baselines).unwrap_or_default() };
     let mut s = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>co-design sweep: {}</title><style>{STYLE}</style></head><body>\n",
         esc(&src.sweep.display().to_string())

@@ -9,6 +9,7 @@ pub mod front;
 pub mod html;
 pub mod identify;
 pub mod plot;
+pub mod record;
 pub mod trace;
 
 pub use fmi_master::run::{csv, write, WriteError};

@@ -4,8 +4,8 @@
 //! checks it on `--resume`; compare, validate and bode write theirs beside their results, and
 //! the report compares them with the sweep's.
 
-use super::pareto::EvalPath;
-use super::{JobError, PLANT_COMPONENT};
+use super::ReportError;
+use fmi_master::system::SystemSpec;
 use serde::{Deserialize, Serialize};
 use sha2::Digest;
 use std::path::{Path, PathBuf};
@@ -18,8 +18,8 @@ pub struct FileRecord {
 }
 
 impl FileRecord {
-    pub fn of(path: &Path) -> Result<FileRecord, JobError> {
-        let bytes = std::fs::read(path).map_err(|source| JobError::Read { path: path.into(), source })?;
+    pub fn of(path: &Path) -> Result<FileRecord, ReportError> {
+        let bytes = std::fs::read(path).map_err(|source| ReportError::Read { path: path.into(), source })?;
         let hex: String = sha2::Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect();
         Ok(FileRecord { file: std::path::absolute(path).unwrap_or(path.into()), sha256: hex })
     }
@@ -74,6 +74,72 @@ fn file_name(p: &Path) -> String {
     p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string())
 }
 
+fn fmu_record(spec: &SystemSpec, c: &fmi_master::system::ComponentSpec) -> Result<FmuRecord, ReportError> {
+    let r = FmuRecord::of_file(&spec.fmu_path(c), &format!("{:?}", c.interface), &format!("{:?}", c.solver))?;
+    Ok(FmuRecord { component: c.name.clone(), ..r })
+}
+
+impl FmuRecord {
+    /// An FMU run alone (bode's plant) as component "plant".
+    pub fn of_file(fmu: &Path, interface: &str, solver: &str) -> Result<FmuRecord, ReportError> {
+        let md = fmi_master::import::peek_model_description(fmu);
+        Ok(FmuRecord {
+            component: PLANT_COMPONENT.into(),
+            file: FileRecord::of(fmu)?,
+            model: md.as_ref().map(|m| m.model_name.clone()).unwrap_or_default(),
+            fmi_version: md.as_ref().map(|m| format!("{}.0", m.fmi_version)).unwrap_or_default(),
+            interface: interface.into(),
+            solver: solver.into(),
+        })
+    }
+}
+
+/// The plant component's record and the other components'.
+fn split_plant(spec: &SystemSpec) -> Result<(PlantRecord, Vec<FmuRecord>), ReportError> {
+    let mut fmus = spec.components.iter().map(|c| fmu_record(spec, c)).collect::<Result<Vec<_>, _>>()?;
+    let plant = match fmus.iter().position(|f| f.component == PLANT_COMPONENT) {
+        Some(i) => PlantRecord::Fmu(fmus.remove(i)),
+        None => PlantRecord::InTheSystem,
+    };
+    Ok((plant, fmus))
+}
+
+impl PlantRecord {
+    /// A plant file's record, else that of `spec`'s plant component.
+    pub fn of(plant_file: Option<&Path>, spec: Option<&SystemSpec>) -> Result<PlantRecord, ReportError> {
+        match (plant_file, spec) {
+            (Some(f), _) => Ok(PlantRecord::PlantFile(FileRecord::of(f)?)),
+            (None, Some(spec)) => Ok(split_plant(spec)?.0),
+            (None, None) => Ok(PlantRecord::Surrogate),
+        }
+    }
+}
+
+/// What compare, validate or bode made its result from: `source.json` in its folder, which
+/// the report checks against the sweep's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Source {
+    pub command: String,
+    /// the front it read (compare, validate)
+    pub front: Option<FileRecord>,
+    /// the plant it ran (validate: the other plant)
+    pub plant: PlantRecord,
+    /// compare: the largest relative difference between the front's recorded FVs and those on
+    /// its plant (above 1e-6: the front was made on another plant)
+    pub recorded_difference: Option<f64>,
+}
+
+impl Source {
+    pub const FILE: &'static str = "source.json";
+
+    pub fn write(&self, dir: &Path) -> Result<PathBuf, ReportError> {
+        let f = dir.join(Source::FILE);
+        let text = serde_json::to_string_pretty(self).expect("a record serialises");
+        super::write(&f, &text)?;
+        Ok(f)
+    }
+}
+
 /// Everything a result was made from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
@@ -90,6 +156,9 @@ pub struct Inputs {
     pub map: Vec<(String, String)>,
 }
 
+/// The component a plant swap replaces (`jobs::PLANT_COMPONENT`).
+const PLANT_COMPONENT: &str = "plant";
+
 /// The files a command names besides its system.
 #[derive(Clone, Debug, Default)]
 pub struct Named<'a> {
@@ -101,42 +170,20 @@ pub struct Named<'a> {
 }
 
 impl Inputs {
-    /// The record of a run on `path` with the files `named`.
-    pub fn of(path: &EvalPath, named: &Named) -> Result<Inputs, JobError> {
-        let (plant, components, catalogue) = match path {
-            EvalPath::Native { catalogue, .. } => {
-                let plant = match named.plant_file {
-                    Some(f) => PlantRecord::PlantFile(FileRecord::of(f)?),
-                    None => PlantRecord::Surrogate,
-                };
-                (plant, vec![], catalogue.name.clone())
-            }
-            EvalPath::Fmu { spec, limits, .. } => {
-                let mut fmus = vec![];
-                for c in &spec.components {
-                    let md = fmi_master::import::peek_model_description(&spec.fmu_path(c));
-                    fmus.push(FmuRecord {
-                        component: c.name.clone(),
-                        file: FileRecord::of(&spec.fmu_path(c))?,
-                        model: md.as_ref().map(|m| m.model_name.clone()).unwrap_or_default(),
-                        fmi_version: md.as_ref().map(|m| format!("{}.0", m.fmi_version)).unwrap_or_default(),
-                        interface: format!("{:?}", c.interface),
-                        solver: format!("{:?}", c.solver),
-                    });
-                }
-                let plant = match fmus.iter().position(|f| f.component == PLANT_COMPONENT) {
-                    Some(i) => PlantRecord::Fmu(fmus.remove(i)),
-                    None => PlantRecord::InTheSystem,
-                };
-                let catalogue = limits.as_ref().map(|c| c.name.clone()).unwrap_or_else(|| "the system's controller's".into());
-                (plant, fmus, catalogue)
-            }
+    /// The record of a run on the native loop (`spec` None) or on the FMUs of `spec`, with
+    /// the catalogue of our controller (None: the system's controller is another), and the
+    /// files `named`.
+    pub fn of(spec: Option<&SystemSpec>, catalogue: Option<&suspension_models::Catalogue>, named: &Named) -> Result<Inputs, ReportError> {
+        let (plant, components) = match (spec, named.plant_file) {
+            (Some(spec), _) => split_plant(spec)?,
+            (None, Some(f)) => (PlantRecord::PlantFile(FileRecord::of(f)?), vec![]),
+            (None, None) => (PlantRecord::Surrogate, vec![]),
         };
         Ok(Inputs {
             plant,
             components,
             system: named.system_file.map(FileRecord::of).transpose()?,
-            catalogue,
+            catalogue: catalogue.map(|c| c.name.clone()).unwrap_or_else(|| "the system's controller's".into()),
             catalogue_file: named.catalogue_file.map(FileRecord::of).transpose()?,
             starts: named.starts.to_vec(),
             map: named.map.to_vec(),
