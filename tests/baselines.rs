@@ -229,7 +229,9 @@ fn compare_writes_the_table_and_the_figure_16_layout() {
     // the front re-simulated as the baselines are gives the FVs it was made with, bit for bit
     let rows = baseline::front_points(&front, &PlantSpec::surrogate(), Catalogue::paper()).unwrap();
     assert!(front.iter().zip(&rows).all(|(p, b)| p.fv.to_bits() == b.fv.to_bits() && b.stable()), "{rows:?}");
-    codesign::report::compare::write(dir.path(), &front, &rows, &all, None).unwrap();
+    let about =
+        codesign::report::compare::About { plant: "the surrogate".into(), short: "surrogate plant".into(), catalogue: Catalogue::paper() };
+    codesign::report::compare::write(dir.path(), &about, &front, &rows, &all, None).unwrap();
     let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + front.len() + all.len());
     // a P [1,1] baseline's gap is measured against the active front point (same cost class)

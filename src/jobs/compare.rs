@@ -52,7 +52,8 @@ pub fn run(front_file: &Path, out: &Path, plant: &PlantSpec, record: PlantRecord
             100.0 * recorded_difference
         )
     });
-    let mut files = crate::report::compare::write(out, &front, &front_rows, &baselines, note.as_deref())?;
+    let about = crate::report::compare::About { plant: record.describe(), short: record.short(), catalogue: cat };
+    let mut files = crate::report::compare::write(out, &about, &front, &front_rows, &baselines, note.as_deref())?;
     let front_record = FileRecord::of(front_file)?;
     let source =
         Source { command: "compare".into(), front: Some(front_record), plant: record, recorded_difference: Some(recorded_difference) };

@@ -7,32 +7,43 @@ use crate::optimise::Point;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-const MD_HEAD: &str = "# Co-design front vs classical baselines
-
-Surrogate of the Haemers et al. rig (not the paper's identified model), default road, the
-rig's 2-sample effort delay. Phase-margin gains come from the sampled (1 kHz, zero-order
-hold) response u(all four) -> zddot; every baseline runs on the native loop with
+const MD_HEAD: &str = "Phase-margin gains come from the sampled (at the catalogue's
+period, zero-order hold) response u(all four) -> zddot; every baseline runs on the native loop with
 saturation. Verdict: eigenvalues of the closed-loop linear model (saturation inactive) and
 the simulated decay after the road; both must agree that it settles for \"stable\". An
 unstable loop saturates into a bounded limit cycle, so its FV is finite but not a result.
-\"In the search space\": P/PI gains within docs/method.md §5's bounds (kp_zdd <= 0.05,
-ki_zdd <= 0.01), i.e. designs the co-design GA could have found.
+\"In the search space\": P/PI gains within the catalogue's bounds (the paper's: kp_zdd <= 0.05,
+ki_zdd <= 0.01, docs/method.md §5), i.e. designs the co-design GA could have found.
 
 ";
 
 /// compare.csv, compare.md and compare.svg (the paper's Figure 16 layout: cost on x, FV on y,
 /// the front as a staircase, each baseline as a marker, unstable ones hollow).
+/// The plant (in a few words: [`super::record::PlantRecord::describe`]) and catalogue a
+/// comparison ran on, for its text and title.
+pub struct About<'a> {
+    pub plant: String,
+    /// the plant in the fewest words, for the figure's title
+    pub short: String,
+    pub catalogue: &'a suspension_models::Catalogue,
+}
+
 /// `front` is the front's points with the FVs of `front_rows`, its points evaluated as the
 /// baselines are on the same plant; `note` says when the front was made on another plant.
 pub fn write(
     out: &Path,
+    about: &About,
     front: &[Point],
     front_rows: &[Baseline],
     baselines: &[Baseline],
     note: Option<&str>,
 ) -> Result<Vec<PathBuf>, ReportError> {
     let mut csv = String::from("\"series\",\"label\",\"cost_percent\",\"fv_um_s2\",\"verdict\",\"linear_verdict\",\"spectral_radius\",\"simulated_settles\",\"peak_zddot_mm_s2\",\"rms_effort_nm\",\"gains\",\"in_design_space\",\"front_fv_at_cost\",\"gap_percent\"\n");
-    let mut md = String::from(MD_HEAD);
+    let mut md = format!(
+        "# Co-design front vs classical baselines\n\nPlant: {}; catalogue: {} ({} s sample period, {}-sample effort delay); the default road. ",
+        about.plant, about.catalogue.name, about.catalogue.sample_period, about.catalogue.delay_samples
+    );
+    md.push_str(MD_HEAD);
     if let Some(n) = note {
         writeln!(md, "**{n}**\n").unwrap();
     }
@@ -85,7 +96,7 @@ pub fn write(
     let (csv_path, md_path, svg_path) = (out.join("compare.csv"), out.join("compare.md"), out.join("compare.svg"));
     write_file(&csv_path, &csv)?;
     write_file(&md_path, &md)?;
-    write_file(&svg_path, &svg(front, baselines))?;
+    write_file(&svg_path, &svg(front, baselines, &about.short))?;
     Ok(vec![csv_path, md_path, svg_path])
 }
 
@@ -125,8 +136,8 @@ pub fn marked(b: &Baseline) -> super::front::Marked {
     super::front::Marked { method: b.method.clone(), label: b.label(), cost_percent: b.cost_percent, fv: b.fv, stable: b.stable() }
 }
 
-fn svg(front: &[Point], baselines: &[Baseline]) -> String {
+fn svg(front: &[Point], baselines: &[Baseline], plant: &str) -> String {
     let marks: Vec<_> = baselines.iter().map(marked).collect();
-    let title = "co-design front vs classical baselines (surrogate rig, default road)";
-    super::plot::svg(&super::front::front_figure(title, front, &marks, false))
+    let title = format!("co-design front vs classical baselines ({plant})");
+    super::plot::svg(&super::front::front_figure(&title, front, &marks, false))
 }

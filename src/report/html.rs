@@ -137,8 +137,41 @@ fn metadata(s: &mut String, src: &Sources) {
     };
     let Ok(serde_json::Value::Object(m)) = serde_json::from_str::<serde_json::Value>(&text) else { return };
     let text = |v: &serde_json::Value| v.as_str().map(str::to_string).unwrap_or_else(|| v.to_string());
-    let rows = m.iter().map(|(k, v)| vec![esc(k), esc(&text(v))]);
-    table(s, &["setting", "value"], rows);
+    let mut rows: Vec<Vec<String>> = m.iter().filter(|(k, _)| *k != "inputs").map(|(k, v)| vec![esc(k), esc(&text(v))]).collect();
+    if let Some(inputs) = m.get("inputs").and_then(|v| serde_json::from_value::<super::record::Inputs>(v.clone()).ok()) {
+        rows.extend(made_of(&inputs));
+    }
+    table(s, &["setting", "value"], rows.into_iter());
+}
+
+/// The run's record as table rows: the plant, every file with its sha256, start values.
+fn made_of(i: &super::record::Inputs) -> Vec<Vec<String>> {
+    let file = |f: &FileRecord| format!("{} (sha256 {})", f.file.display(), f.sha256);
+    let mut rows = vec![vec!["plant".to_string(), esc(&i.plant.describe())]];
+    match &i.plant {
+        super::record::PlantRecord::PlantFile(f) => rows.push(vec!["plant file".into(), esc(&file(f))]),
+        super::record::PlantRecord::Fmu(f) => {
+            rows.push(vec!["plant FMU".into(), esc(&format!("{}; {} {}", file(&f.file), f.interface, f.solver))])
+        }
+        _ => {}
+    }
+    for c in &i.components {
+        rows.push(vec![format!("FMU of {}", esc(&c.component)), esc(&file(&c.file))]);
+    }
+    if let Some(f) = &i.system {
+        rows.push(vec!["system file".into(), esc(&file(f))]);
+    }
+    if let Some(f) = &i.catalogue_file {
+        rows.push(vec!["catalogue file".into(), esc(&file(f))]);
+    }
+    let pairs = |v: &[(String, String)]| v.iter().map(|(a, b)| format!("{a} = {b}")).collect::<Vec<_>>().join(", ");
+    if !i.starts.is_empty() {
+        rows.push(vec!["start values".into(), esc(&pairs(&i.starts))]);
+    }
+    if !i.map.is_empty() {
+        rows.push(vec!["renames (system = FMU)".into(), esc(&pairs(&i.map))]);
+    }
+    rows
 }
 
 /// A front point's linear verdict as its metrics.json records it, in a table cell.
@@ -303,7 +336,7 @@ pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
     );
     let _ = writeln!(s, "<h1>Hardware and control co-design: {}</h1>", esc(&src.sweep.display().to_string()));
     s.push_str("<nav><a href=\"#run\">run</a><a href=\"#front\">front</a><a href=\"#points\">time series</a><a href=\"#baselines\">baselines</a><a href=\"#bode\">Bode</a><a href=\"#validation\">validation</a></nav>\n");
-    s.push_str("<p>The default plant is a surrogate of the paper's rig built from its published parameters and frequency-response points, not the paper's identified model.</p>\n");
+    s.push_str("<p>The default plant is a surrogate of the paper's rig built from its published parameters and frequency-response points, not the paper's identified model; the run's own plant and files are in its table below.</p>\n");
     metadata(&mut s, src);
     front_section(&mut s, src, &points, &marks);
     points_section(&mut s, src, &points);

@@ -60,6 +60,16 @@ impl PlantRecord {
         }
     }
 
+    /// The plant in the fewest words, for a figure's title.
+    pub fn short(&self) -> String {
+        match self {
+            PlantRecord::Surrogate => "surrogate plant".into(),
+            PlantRecord::InTheSystem => "the system's plant".into(),
+            PlantRecord::PlantFile(f) => file_name(&f.file),
+            PlantRecord::Fmu(f) => file_name(&f.file.file),
+        }
+    }
+
     /// The sha256 of the plant's file; None for the embedded surrogate.
     pub fn sha256(&self) -> Option<&str> {
         match self {
@@ -205,12 +215,7 @@ impl Inputs {
 
     /// The plant and catalogue in the fewest words, for a figure's title.
     pub fn short(&self) -> String {
-        let plant = match &self.plant {
-            PlantRecord::Surrogate => "surrogate plant".into(),
-            PlantRecord::InTheSystem => "the system's plant".into(),
-            PlantRecord::PlantFile(f) => file_name(&f.file),
-            PlantRecord::Fmu(f) => file_name(&f.file.file),
-        };
+        let plant = self.plant.short();
         let cat = match &self.catalogue_file {
             Some(f) => file_name(&f.file),
             None => "paper's catalogue".into(),
