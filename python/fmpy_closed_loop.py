@@ -31,6 +31,10 @@ H, N = 1e-3, 30000
 ACTIVE = {"i_act_f": 1, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.02, "kp_zdd_r": 0.02, "ki_zdd_f": 0.001, "ki_zdd_r": 0.001}
 # a design on the two-class example catalogue, its gains beyond the paper's bounds
 CATALOGUE = os.path.join(ROOT, "examples", "catalogue_two_class.toml")
+# the controller's 18 design parameters (models/src/design.rs DESIGN_KEYS)
+DESIGN_KEYS = ["i_act_f", "i_act_r", "b_sen_z", "b_sen_zdd", "b_cl_z", "b_cl_zdd"] + [
+    f"k{g}_{loop}_{axle}" for loop in ("z", "zdd") for axle in ("f", "r") for g in ("p", "i", "d")
+]
 CUSTOM = {"i_act_f": 2, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.08, "kp_zdd_r": 0.03, "ki_zdd_f": 0.002}
 
 
@@ -207,6 +211,28 @@ def main():
     zj, _, _ = run_rust(binary, fmu_dir, 2, {}, order="jacobi")
     dev = np.max(np.abs(zs[:-1] - zj[1:])) / np.max(np.abs(zj))
     check("fmpy.ssp vs the master in Jacobi order (one sample apart, as expected)", dev <= 1e-12, f"max deviation {dev:.1e} of the peak")
+    # `ssp export --design`: the design bound to the controller's component as parameter values.
+    # fmpy.ssp reads the bindings but applies only a parameter set it is given, named
+    # component.variable: the bindings, so named, are that set
+    from fmpy.ssp.ssd import read_ssd, Parameter, ParameterSet
+    dssp = os.path.join(tempfile.mkdtemp(), "design.ssp")
+    dfile = os.path.join(os.path.dirname(dssp), "design.toml")
+    with open(dfile, "w") as f:
+        for k, v in CUSTOM.items():
+            f.write(f"{k} = {str(v).lower() if isinstance(v, bool) else v}\n")
+    subprocess.run([binary, "ssp", "export", dssp, "--fmi", "2", "--design", dfile], capture_output=True, check=True, env=dict(os.environ, CODESIGN_FMU_DIR=fmu_dir))
+    bound = []
+    for e in read_ssd(dssp).system.elements:
+        for b in e.parameterBindings:
+            for pv in b.parameterValues:
+                bound += [Parameter(name=f"{e.name}.{p.name}", type=p.type, value=p.value) for p in pv.parameters]
+    names = {p.name.split(".", 1)[1] for p in bound if p.name.startswith("controller.")}
+    check("ssp export --design binds the 18 design parameters to the controller", names == set(DESIGN_KEYS), f"{len(names)} bound")
+    r = simulate_ssp(dssp, stop_time=N * H, step_size=H, parameter_set=ParameterSet(parameters=bound))
+    zd = np.asarray(r["plant.zddot"])
+    zdj, _, _ = run_rust(binary, fmu_dir, 2, CUSTOM, order="jacobi")
+    dev = np.max(np.abs(zd[:-1] - zdj[1:])) / np.max(np.abs(zdj))
+    check("fmpy.ssp on ssp export --design: the design's closed loop, as the master runs it in Jacobi order", dev <= 1e-12, f"max deviation {dev:.1e} of the peak")
     # libcosim (libcosimpy) on the same SSP: its fixed-step algorithm is Jacobi too; the value
     # observed after step k is the master's Jacobi sample k + 1
     from libcosimpy.CosimLogging import CosimLogLevel

@@ -325,3 +325,35 @@ fn the_report_leaves_out_results_of_another_front() {
     let mixed = page(&a);
     assert!(mixed.contains("Not shown") && mixed.contains("for another front"), "a comparison of another front was shown");
 }
+
+/// `simulate --front F --point N` runs that point's design: its FV is the sweep's (natively
+/// and through the FMUs); a point the file lacks is refused listing the ones it has, and a
+/// front given as --design is refused saying how to name it.
+#[test]
+fn simulate_runs_a_point_of_a_front() {
+    let a = tempfile::tempdir().unwrap();
+    assert!(arch(a.path(), &["--caps", "3"]).status.success());
+    let front = a.path().join("pareto.json");
+    let f = front.to_str().unwrap();
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&front).unwrap()).unwrap();
+    let sim = |extra: &[&str]| Command::new(BIN).args(["simulate", "--front", f]).args(extra).output().unwrap();
+    let fv_of = |o: &std::process::Output| -> f64 {
+        let out = String::from_utf8_lossy(&o.stdout);
+        out.lines().last().unwrap().split(' ').nth(2).unwrap().parse().unwrap()
+    };
+    for p in json["points"].as_array().unwrap().iter().filter(|p| p["nondominated"].as_bool().unwrap()) {
+        let (n, fv) = (p["point"].to_string(), p["fv"].as_f64().unwrap());
+        for path in [&["--native"][..], &[]] {
+            let out = tempfile::tempdir().unwrap();
+            let o = sim(&[&["--point", &n, "--out", out.path().to_str().unwrap()], path].concat());
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            assert!((fv_of(&o) - fv).abs() <= 1e-6 * fv, "point {n} {path:?}: {} against {fv}", fv_of(&o));
+        }
+    }
+    let o = sim(&["--point", "99"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("no point 99; its points: 1*"), "{err}");
+    let o = Command::new(BIN).args(["simulate", "--design", f]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains(&format!("--front {f} --point N")), "{err}");
+}

@@ -45,3 +45,18 @@ pub fn read_front(path: &std::path::Path) -> Result<Vec<Point>, super::AnalysisE
     front.sort_by(|x, y| x.cost_percent.total_cmp(&y.cost_percent));
     Ok(front)
 }
+
+/// Point `n` of the front file `path` (any of its points, dominated or not) and the file's
+/// run record when it has one.
+pub fn front_point(path: &std::path::Path, n: usize) -> Result<(Point, Option<serde_json::Value>), super::AnalysisError> {
+    let bad = |why: String| super::AnalysisError::Front { path: path.into(), why };
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
+    let (points, run) = crate::report::front::parse_front(&text).map_err(|e| bad(format!("not a front file like pareto.json ({e})")))?;
+    match points.iter().find(|p| p.point == n) {
+        Some(p) => Ok((p.clone(), run)),
+        None => {
+            let have: Vec<String> = points.iter().map(|p| format!("{}{}", p.point, if p.nondominated { "*" } else { "" })).collect();
+            Err(bad(format!("no point {n}; its points: {} (* on the front)", have.join(", "))))
+        }
+    }
+}

@@ -313,9 +313,16 @@ pub struct RunArgs {
 
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
-    /// TOML with the controller's 18 parameters (missing keys: 0, the passive rig)
-    #[arg(long, value_name = "FILE")]
+    /// TOML with the controller's 18 parameters (missing keys: 0, the passive rig); each
+    /// front point's folder has one (design.toml)
+    #[arg(long, value_name = "FILE", conflicts_with = "front")]
     pub design: Option<PathBuf>,
+    /// A front (pareto.json, exact.json, ...): simulate its point --point
+    #[arg(long, value_name = "FILE", requires = "point")]
+    pub front: Option<PathBuf>,
+    /// The point of --front to simulate (the number in its table and in points/point_NN)
+    #[arg(long, value_name = "N", requires = "front")]
+    pub point: Option<usize>,
     #[command(flatten)]
     pub system: SystemArgs,
     /// The plain-Rust reference loop instead of the FMUs (implied by --plant-file)
@@ -506,6 +513,10 @@ pub enum SspCommand {
         file: PathBuf,
         #[arg(long, value_enum, default_value = "2")]
         fmi: Fmi,
+        /// The controller's design (a design.toml) bound to its component as parameter values,
+        /// so that another SSP tool runs that closed loop [default: the passive rig]
+        #[arg(long, value_name = "FILE")]
+        design: Option<PathBuf>,
     },
 }
 

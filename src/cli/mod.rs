@@ -36,9 +36,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             })
         }
         Command::Fmu(c) => fmu(c),
-        Command::Ssp(SspCommand::Export { file, fmi }) => {
+        Command::Ssp(SspCommand::Export { file, fmi, design }) => {
             let dir = fmus::ensure_default_fmus()?;
-            let spec = codesign::evaluate::fmu::default_spec(&dir, fmi.number());
+            let mut spec = codesign::evaluate::fmu::default_spec(&dir, fmi.number());
+            if let Some(f) = design {
+                codesign::evaluate::fmu::bind_design(&mut spec, &Design::load(&f)?);
+            }
             master::ssp::write(&spec, &file)?;
             println!("wrote {}", file.display());
             Ok(())
@@ -195,9 +198,30 @@ fn native_alone(native: bool, s: &SystemArgs) -> anyhow::Result<()> {
 }
 
 fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
-    let design = match &a.design {
-        Some(f) => Design::load(f)?,
-        None => Design::default(),
+    let design = match (&a.design, &a.front, a.point) {
+        (Some(f), _, _) if f.extension().is_some_and(|e| e == "json") => anyhow::bail!(
+            "--design {}: a design file is TOML (a front point's design.toml); to simulate a point of a front use --front {} --point N",
+            f.display(),
+            f.display()
+        ),
+        (Some(f), _, _) => Design::load(f)?,
+        (None, Some(front), Some(n)) => {
+            let (p, run) = codesign::analysis::compare::front_point(front, n)?;
+            let made = run.as_ref().and_then(|r| serde_json::from_value::<codesign::report::record::Inputs>(r["inputs"].clone()).ok());
+            eprintln!(
+                "point {n} of {}: cost {:.1} %, FV {:.3} um/s^2 in its sweep{}",
+                front.display(),
+                p.cost_percent,
+                p.fv,
+                made.map(|m| format!(
+                    " (on {}; give the same --plant/--plant-file, --map and --catalogue to simulate it there)",
+                    m.describe()
+                ))
+                .unwrap_or_default()
+            );
+            p.design
+        }
+        _ => Design::default(),
     };
     native_alone(a.native, &a.system)?;
     let native = a.native || a.system.plant_file.is_some();

@@ -80,6 +80,16 @@ impl FmuLoop {
     }
 }
 
+/// `design`'s 18 parameters as start values of the system's design component, with their
+/// FMI types (an SSP export then binds them, so another tool runs that closed loop).
+pub fn bind_design(spec: &mut SystemSpec, design: &Design) {
+    let comp = spec.design.clone().unwrap_or_else(|| DESIGN_COMPONENT.into());
+    let Some(c) = spec.components.iter_mut().find(|c| c.name == comp) else { return };
+    for (k, v) in design.parameters() {
+        c.start.insert(k.into(), v);
+    }
+}
+
 /// A catalogue other than the paper's, as start values of the system's design component (the
 /// controller FMU's catalogue parameters); the paper's leaves the system as it is.
 pub fn apply_catalogue(spec: &mut SystemSpec, cat: &Catalogue) {
