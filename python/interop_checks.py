@@ -101,6 +101,74 @@ def renamed(codesign, fmu_dir):
     check("simulate --native --plant is refused with the reason", r.returncode != 0 and "--native runs the plain-Rust loop" in r.stderr, r.stderr.strip())
 
 
+def si_plant(codesign, fmu_dir):
+    """The surrogate as a Modelica tool exports a plant: inputs u1..u4 in N.m, outputs y1..y4
+    in m, m/s, m/s2, rad (C and D scaled from mm and mrad). The master converts at the
+    connections, so --map alone runs it, Co-Simulation and Model Exchange, and every command
+    on it gives the default plant's numbers."""
+    with open(os.path.join(ROOT, "models", "data", "surrogate_plant.json")) as f:
+        plant = json.load(f)["plant"]
+    plant = {k: plant[k] for k in ("A", "B", "C", "D", "state_names", "state_units")}
+    plant["C"] = [[1e-3 * x for x in row] for row in plant["C"]]
+    plant["D"] = [[1e-3 * x for x in row] for row in plant["D"]]
+    plant["input_names"], plant["input_units"] = ["u1", "u2", "u3", "u4"], ["N.m"] * 4
+    plant["output_names"], plant["output_units"] = ["y1", "y2", "y3", "y4"], ["m", "m/s", "m/s2", "rad"]
+    pf = os.path.join(OUT, "si_plant.json")
+    with open(pf, "w") as f:
+        json.dump(plant, f)
+    fmus = os.path.join(OUT, "si_fmu")
+    r = run([codesign, "--quiet", "fmu", "build", "--plant", pf, "--out", fmus, "--lib-dir", os.path.join(ROOT, "target", "release")])
+    check("the surrogate exported in SI units (m, m/s2, N.m) with inputs u1..u4, outputs y1..y4", r.returncode == 0, r.stderr.strip()[-300:])
+    active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
+    for version in (2, 3):
+        fmu = os.path.join(fmus, f"fmi{version}", "SuspensionPlant.fmu")
+        for interface in ("cs", "me"):
+            for label, extra in (("passive", []), ("active", ["--design", active])):
+                ref, _ = simulate(codesign, f"siref{version}{interface}_{label}", ["--fmu-dir", fmu_dir, "--fmi", str(version), "--interface", interface] + extra)
+                got, r = simulate(codesign, f"si{version}{interface}_{label}", ["--plant", fmu, "--fmi", str(version), "--interface", interface] + MAP + extra)
+                ok = ref is not None and got is not None and abs(got - ref) <= 1e-9 * ref
+                check(f"FMI {version}.0 {interface.upper()}, {label}: the SI plant with --map alone gives the default plant's FV (m -> mm converted)", ok,
+                      f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+                if label == "active" and ok:
+                    check(f"FMI {version}.0 {interface.upper()}: its linear closed loop is known in the loop's units", "linear closed loop: stable, spectral radius 0.99" in r.stdout, r.stdout.strip().splitlines()[-2])
+    fmu = os.path.join(fmus, "fmi2", "SuspensionPlant.fmu")
+    sweep = os.path.join(OUT, "si_sweep")
+    r = run([codesign, "--quiet", "pareto", "--caps", "3", "--plant", fmu, "--no-isolate", "--out", sweep] + MAP)
+    native = os.path.join(OUT, "sweep_native")
+    ok, detail = r.returncode == 0, r.stderr.strip()[-300:]
+    if ok:
+        # the same model in other units: each point's FV is the default plant's for its design
+        # (the optimiser's path may differ, its FVs differing in the last bits)
+        for p in [p for p in front_points(os.path.join(sweep, "pareto.json")) if p["nondominated"]]:
+            fv, _ = simulate(codesign, f"si_point{p['point']}", ["--front", os.path.join(sweep, "pareto.json"), "--point", str(p["point"]), "--fmu-dir", fmu_dir])
+            ok &= fv is not None and abs(fv - p["fv"]) <= 1e-6 * p["fv"]
+            detail += f" point {p['point']}: {p['fv']} / {fv};"
+        a = [p["fv"] for p in front_points(os.path.join(sweep, "pareto.json"))]
+        b = [p["fv"] for p in front_points(os.path.join(native, "pareto.json"))]
+        ok &= len(a) == len(b) and all(abs(x - y) <= 5e-3 * y for x, y in zip(a, b))
+    check("pareto --caps 3 on the SI plant with --map: each front point's FV is its design's on the default plant (1e-6), the front the native one's within 0.5 %", ok, detail)
+    front = os.path.join(sweep, "pareto.json")
+    r = run([codesign, "--quiet", "compare", "--front", front, "--plant", fmu] + MAP)
+    rows = list(csv.DictReader(open(os.path.join(sweep, "compare", "compare.csv")))) if r.returncode == 0 else []
+    run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json")])
+    ref = list(csv.DictReader(open(os.path.join(native, "compare", "compare.csv"))))
+    base = lambda rs: [x for x in rs if x["series"] != "co-design front"]
+    same = len(base(rows)) == len(base(ref)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"] for a, b in zip(base(rows), base(ref)))
+    md = open(os.path.join(sweep, "compare", "compare.md")).read() if r.returncode == 0 else ""
+    check("compare on the SI plant with --map: the 30 baselines as on the default plant (FV to 1e-6, verdicts), its own front not called another plant's",
+          r.returncode == 0 and same and "another plant" not in md, (r.stderr or "")[-300:])
+    r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, "si_validate")] + MAP)
+    vrows = list(csv.DictReader(open(os.path.join(OUT, "si_validate", "validate.csv")))) if r.returncode == 0 else []
+    check("validate of the default front on the SI plant with --map: ratio 1 at every point, the linear verdict known",
+          vrows and all(abs(float(x["ratio"]) - 1) <= 1e-6 and x["linear_verdict_other"] != "unknown" for x in vrows), (r.stderr or "")[-300:])
+    r = run([codesign, "report", "--sweep", sweep])
+    page = open(os.path.join(sweep, "report", "index.html")).read() if r.returncode == 0 else ""
+    check("report of the SI plant's sweep: its plant named, the baselines shown", "SuspensionPlant.fmu" in page and "P PM 30 [1,1]" in page and "Not shown" not in page, (r.stderr or "")[-300:])
+    bad = [x if x != "zddot=y3" else "zddot=y2" for x in MAP]
+    r = run([codesign, "simulate", "--plant", fmu, "--out", os.path.join(OUT, "si_bad")] + bad)
+    check("a connection of incommensurable units is refused naming both", r.returncode != 0 and "measure different things" in r.stderr, r.stderr.strip()[-300:])
+
+
 def reset_refusing(codesign):
     venv_bin = os.path.dirname(sys.executable)
     r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "reset_refusing_plant.py"), "-d", OUT])
@@ -135,6 +203,7 @@ def main():
     shutil.rmtree(OUT, ignore_errors=True)
     os.makedirs(OUT)
     renamed(codesign, fmu_dir)
+    si_plant(codesign, fmu_dir)
     reset_refusing(codesign)
     finish()
 

@@ -26,43 +26,6 @@ fn start_str(v: &Var, xs: &[f64]) -> String {
         .join(" ")
 }
 
-/// SI decomposition of the unit strings our models use: (kg, m, s, rad, factor).
-fn base_unit(u: &str) -> Option<(i32, i32, i32, i32, f64)> {
-    Some(match u {
-        "s" => (0, 0, 1, 0, 1.0),
-        "m" => (0, 1, 0, 0, 1.0),
-        "mm" => (0, 1, 0, 0, 1e-3),
-        "m/s" => (0, 1, -1, 0, 1.0),
-        "mm/s" => (0, 1, -1, 0, 1e-3),
-        "m/s^2" => (0, 1, -2, 0, 1.0),
-        "mm/s^2" => (0, 1, -2, 0, 1e-3),
-        "rad" => (0, 0, 0, 1, 1.0),
-        "mrad" => (0, 0, 0, 1, 1e-3),
-        "rad/s" => (0, 0, -1, 1, 1.0),
-        "rad/s^2" => (0, 0, -2, 1, 1.0),
-        "m/s^3" => (0, 1, -3, 0, 1.0),
-        "N/s^2" => (1, 1, -4, 0, 1.0),
-        "N m/s^2" => (1, 2, -4, 0, 1.0),
-        "kg" => (1, 0, 0, 0, 1.0),
-        "kg.m2" => (1, 2, 0, 0, 1.0),
-        "N" => (1, 1, -2, 0, 1.0),
-        "N/s" => (1, 1, -3, 0, 1.0),
-        "N/m" => (1, 0, -2, 0, 1.0),
-        "N.s/m" => (1, 0, -1, 0, 1.0),
-        "N m" | "Nm" => (1, 2, -2, 0, 1.0),
-        "N m/s" => (1, 2, -3, 0, 1.0),
-        "Nm/N" => (0, 1, 0, 0, 1.0),
-        "Nm/mm" => (1, 1, -2, 0, 1e3),
-        "Nm/(mm.s)" => (1, 1, -3, 0, 1e3),
-        "Nm.s/mm" => (1, 1, -1, 0, 1e3),
-        "Nm.s2/mm" => (1, 1, 0, 0, 1e3),
-        "Nm.s3/mm" => (1, 1, 1, 0, 1e3),
-        "1/m" => (0, -1, 0, 0, 1.0),
-        "%" => (0, 0, 0, 0, 1e-2),
-        _ => return None,
-    })
-}
-
 fn unit_definitions(info: &ModelInfo) -> String {
     let mut units: Vec<&str> = info.vars.iter().filter_map(|v| v.unit.as_deref()).collect();
     units.push("s");
@@ -70,16 +33,19 @@ fn unit_definitions(info: &ModelInfo) -> String {
     units.dedup();
     let mut out = String::from("  <UnitDefinitions>\n");
     for u in units {
-        match base_unit(u) {
-            Some((kg, m, s, rad, f)) => {
+        match fmi_units::Unit::parse(u) {
+            Some(b) => {
                 let mut attrs = String::new();
-                for (n, e) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+                for (n, e) in fmi_units::BASE.iter().zip(b.exp) {
                     if e != 0 {
                         write!(attrs, " {n}=\"{e}\"").unwrap();
                     }
                 }
-                if f != 1.0 {
-                    write!(attrs, " factor=\"{}\"", num(f)).unwrap();
+                if b.factor != 1.0 {
+                    write!(attrs, " factor=\"{}\"", num(b.factor)).unwrap();
+                }
+                if b.offset != 0.0 {
+                    write!(attrs, " offset=\"{}\"", num(b.offset)).unwrap();
                 }
                 writeln!(out, "    <Unit name=\"{}\">\n      <BaseUnit{attrs}/>\n    </Unit>", escape(u)).unwrap();
             }

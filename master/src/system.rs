@@ -410,9 +410,12 @@ impl SystemSpec {
             }
             let old = old.get_or_init(|| before.and_then(crate::import::peek_model_description));
             for w in unmatched {
-                let unit = old.as_ref().and_then(|o| o.variable(w)).and_then(|v| v.unit.as_ref());
-                let fits: Vec<&&String> =
-                    free.iter().filter(|n| unit.is_some() && md.variable(n).and_then(|v| v.unit.as_ref()) == unit).collect();
+                // the same quantity: m fits where mm was, the master converts
+                let base = |m: &crate::import::md::ModelDescription, n: &str| {
+                    m.variable(n)?.unit.as_deref().and_then(|u| m.unit(u)).map(|u| u.exp)
+                };
+                let was = old.as_ref().and_then(|o| base(o, w));
+                let fits: Vec<&&String> = free.iter().filter(|n| was.is_some() && base(&md, n) == was).collect();
                 if let [n] = fits[..] {
                     renames.push(format!("{w}={n}"));
                 }

@@ -14,6 +14,9 @@ pub struct Link {
     pub to: usize,
     pub to_vr: u32,
     pub feedthrough: Option<bool>,
+    /// `input = gain * output + bias` between the two variables' declared units; None when
+    /// the units are the same (or one side declares none)
+    pub scale: Option<(f64, f64)>,
 }
 
 pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
@@ -22,6 +25,7 @@ pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
     let comps = spec.components.iter().map(|c| component(spec, c)).collect::<Result<Vec<_>, _>>()?;
     let links = spec.connections.iter().map(|c| link(&comps, &c.from, &c.to)).collect::<Result<Vec<_>, _>>()?;
     let mut notes = vec![];
+    unit_notes(spec, &comps, &mut notes)?;
     let order = order(&comps, &links, &mut notes)?;
     let (exchange, step, slot) = schedule::schedule(&comps, &order, &links, spec.order == Order::Jacobi);
     let n = comps.len();
@@ -125,12 +129,53 @@ fn link(comps: &[Component], from: &str, to: &str) -> Result<Link, BuildError> {
     if s.ty != VarType::Float64 {
         return Err(bad(format!("only Float64 (FMI 2.0 Real) connections are supported, this one is {:?}", s.ty)));
     }
-    if let (Some(a), Some(b)) = (&s.unit, &d.unit) {
-        if a != b {
-            return Err(bad(format!("unit mismatch, '{from}' is in {a} but '{to}' is in {b}")));
+    let scale = match (&s.unit, &d.unit) {
+        (Some(a), Some(b)) if a != b => conversion(&comps[si].fmu, a, &comps[di].fmu, b).map_err(bad)?,
+        _ => None,
+    };
+    Ok(Link { from: si, from_vr: s.vr, to: di, to_vr: d.vr, feedthrough: comps[si].fmu.md.feedthrough(s.vr), scale })
+}
+
+/// From unit `a` of FMU `fa` into unit `b` of FMU `fb`: each as its FMU defines it, else as
+/// its name reads (`import::units`). None when the two are the same unit.
+fn conversion(fa: &Fmu, a: &str, fb: &Fmu, b: &str) -> Result<Option<(f64, f64)>, String> {
+    let known = |f: &Fmu, u: &str| {
+        f.md.unit(u).ok_or_else(|| {
+            format!(
+                "cannot convert {a} into {b}: {} neither defines unit '{u}' (UnitDefinitions) nor is it a unit name this master reads",
+                f.path.display()
+            )
+        })
+    };
+    let (ua, ub) = (known(fa, a)?, known(fb, b)?);
+    match ua.conversion(&ub) {
+        Some((g, o)) if g == 1.0 && o == 0.0 => Ok(None),
+        Some(k) => Ok(Some(k)),
+        None => Err(format!("units that measure different things, {a} ({}) and {b} ({})", ua.base(), ub.base())),
+    }
+}
+
+/// The connections one side of which declares no unit: they pass values as they are, which
+/// is the master's rule, said once per system.
+fn unit_notes(spec: &SystemSpec, comps: &[Component], notes: &mut Vec<String>) -> Result<(), BuildError> {
+    let mut bare = vec![];
+    for c in &spec.connections {
+        let ((sc, sv), (dc, dv)) = (split(&c.from)?, split(&c.to)?);
+        let unit =
+            |comp: &str, var: &str| comps.iter().find(|x| x.name == comp).and_then(|x| x.fmu.md.variable(var)).and_then(|v| v.unit.clone());
+        match (unit(sc, sv), unit(dc, dv)) {
+            (None, Some(u)) => bare.push(format!("{} (read as {u})", c.from)),
+            (Some(u), None) => bare.push(format!("{} (given values in {u})", c.to)),
+            _ => {}
         }
     }
-    Ok(Link { from: si, from_vr: s.vr, to: di, to_vr: d.vr, feedthrough: comps[si].fmu.md.feedthrough(s.vr) })
+    if !bare.is_empty() {
+        notes.push(format!(
+            "note: no unit declared on {}: where one side of a connection declares no unit, values pass unconverted",
+            bare.join(", ")
+        ));
+    }
+    Ok(())
 }
 
 /// Declared feedthrough orders the components; undeclared feedthrough too, unless that makes

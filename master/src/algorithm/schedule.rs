@@ -7,8 +7,9 @@ use super::{BuildError, Component, SimError, TIME_EPS};
 /// One thing the master does at a communication point. The connection values live in
 /// `System::buf`, one slot per connection, the slots a `Get` fills side by side.
 pub enum Op {
-    /// outputs `vrs` of `comp` into `buf[at..at + vrs.len()]`
-    Get { comp: usize, vrs: Vec<u32>, at: usize },
+    /// outputs `vrs` of `comp` into `buf[at..at + vrs.len()]`, each then converted into its
+    /// input's unit by `scale` (gain, bias; empty when no connection needs it)
+    Get { comp: usize, vrs: Vec<u32>, at: usize, scale: Vec<(f64, f64)> },
     /// inputs `vrs` of `comp` from `buf[at..at + vrs.len()]`
     Set { comp: usize, vrs: Vec<u32>, at: usize },
     /// time events of a Model Exchange `comp` due at t (not during initialisation)
@@ -40,7 +41,9 @@ pub fn schedule(comps: &[Component], order: &[usize], links: &[Link], jacobi: bo
                 slot[i] = next + j;
                 set_vrs.push(links[i].to_vr);
             }
-            dest_gets.push(Op::Get { comp: si, vrs: group.iter().map(|&i| links[i].from_vr).collect(), at: next });
+            let scale: Vec<(f64, f64)> = group.iter().map(|&i| links[i].scale.unwrap_or((1.0, 0.0))).collect();
+            let scale = if group.iter().any(|&i| links[i].scale.is_some()) { scale } else { vec![] };
+            dest_gets.push(Op::Get { comp: si, vrs: group.iter().map(|&i| links[i].from_vr).collect(), at: next, scale });
             next += group.len();
         }
         let set = (!into.is_empty()).then_some(Op::Set { comp: dest, vrs: set_vrs, at: first });
@@ -78,9 +81,13 @@ pub fn perform(
     let skipped = |c: usize| skip.is_some_and(|s| s[c]);
     for op in ops {
         match op {
-            Op::Get { comp, vrs, at } => {
+            Op::Get { comp, vrs, at, scale } => {
                 if !skipped(*comp) {
-                    comps[*comp].slave.get_real(vrs, &mut buf[*at..*at + vrs.len()])?;
+                    let slots = &mut buf[*at..*at + vrs.len()];
+                    comps[*comp].slave.get_real(vrs, slots)?;
+                    for (x, (g, b)) in slots.iter_mut().zip(scale) {
+                        *x = *g * *x + *b;
+                    }
                 }
             }
             Op::Set { comp, vrs, at } => comps[*comp].slave.set_real(vrs, &buf[*at..*at + vrs.len()])?,

@@ -239,6 +239,8 @@ pub enum MdError {
 #[derive(Clone, Debug, Default)]
 pub struct ModelDescription {
     pub fmi_version: u8,
+    /// the `<UnitDefinitions>` with a `<BaseUnit>`, by name
+    pub units: HashMap<String, super::units::Unit>,
     pub model_name: String,
     pub token: String,
     pub cs_identifier: Option<String>,
@@ -321,6 +323,8 @@ struct Parse {
     /// the FMI 3.0 aliases of the variable being read, pushed after it
     aliases: Vec<Variable>,
     fmi2: Fmi2Refs,
+    /// the `<Unit>` of `<UnitDefinitions>` being read
+    unit: Option<String>,
     saw_root: bool,
     scheduled_execution: bool,
 }
@@ -344,6 +348,11 @@ impl ModelDescription {
             }
         }
         p.finish()
+    }
+
+    /// A unit by name: its definition here, else as its name reads ([`super::units`]).
+    pub fn unit(&self, name: &str) -> Option<super::units::Unit> {
+        self.units.get(name).copied().or_else(|| super::units::Unit::parse(name))
     }
 
     pub fn variable(&self, name: &str) -> Option<&Variable> {
@@ -398,6 +407,12 @@ impl Parse {
             "ModelVariables" => self.in_variables = true,
             "ModelStructure" => self.in_structure = true,
             "SimpleType" => self.simple_type = a.get("name"),
+            "Unit" if !self.in_variables => self.unit = a.get("name"),
+            "BaseUnit" => {
+                if let Some(name) = self.unit.clone() {
+                    self.md.units.insert(name, super::units::Unit::from_attributes(&|k| a.get(k)));
+                }
+            }
             name if self.in_structure => self.structure(name, &a)?,
             "ScalarVariable" => {
                 self.current = Some(variable(&a)?);
@@ -542,6 +557,7 @@ impl Parse {
             "ModelStructure" => self.in_structure = false,
             "ModelVariables" => self.in_variables = false,
             "SimpleType" => self.simple_type = None,
+            "Unit" => self.unit = None,
             _ => {}
         }
     }

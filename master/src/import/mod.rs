@@ -37,6 +37,8 @@ mod libpython;
 mod log;
 pub mod md;
 pub mod platform;
+/// Units as the standards define them (the `fmi-units` crate, shared with the export side).
+pub use fmi_units as units;
 pub mod value;
 
 pub use md::{Causality, Experiment, ModelDescription, VarType, Variability, Variable};
