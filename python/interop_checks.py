@@ -164,6 +164,12 @@ def si_plant(codesign, fmu_dir):
     r = run([codesign, "report", "--sweep", sweep])
     page = open(os.path.join(sweep, "report", "index.html")).read() if r.returncode == 0 else ""
     check("report of the SI plant's sweep: its plant named, the baselines shown", "SuspensionPlant.fmu" in page and "P PM 30 [1,1]" in page and "Not shown" not in page, (r.stderr or "")[-300:])
+    tuned = []
+    for name, extra in (("si_bode", ["--plant", fmu] + MAP), ("default_bode", ["--fmu-dir", fmu_dir])):
+        r = run([codesign, "--quiet", "bode", "--out", os.path.join(OUT, name)] + extra)
+        tuned.append([l.split("->")[1].strip() for l in r.stdout.splitlines() if "PM" in l and "->" in l] if r.returncode == 0 else None)
+    check("bode on the SI plant with --map: the default plant's phase-margin gains (the response read in the loop's units)",
+          tuned[0] is not None and len(tuned[0]) == 6 and tuned[0] == tuned[1], f"{tuned[0]} against {tuned[1]}")
     bad = [x if x != "zddot=y3" else "zddot=y2" for x in MAP]
     r = run([codesign, "simulate", "--plant", fmu, "--out", os.path.join(OUT, "si_bad")] + bad)
     check("a connection of incommensurable units is refused naming both", r.returncode != 0 and "measure different things" in r.stderr, r.stderr.strip()[-300:])

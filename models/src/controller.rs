@@ -17,6 +17,12 @@ use std::path::Path;
 
 pub const MAX_DELAY: usize = 100;
 
+/// The units of the controller's sensor inputs (z, zddot): its gains are per these, so a
+/// plant in other units is converted into them at the connections.
+pub const SENSOR_UNITS: [(&str, &str); 2] = [("z", "mm"), ("zddot", "mm/s^2")];
+/// The unit of the controller's efforts (u_fr ... u_rl) and of the road's disturbances.
+pub const EFFORT_UNIT: &str = "Nm";
+
 /// Discrete PID state shared by front and rear loops (they see the same error signals).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PidState {
@@ -168,8 +174,9 @@ impl Controller {
             "SuspensionController",
             "PID control architecture of the Haemers et al. active suspension (actuator class per axle, sensor and loop switches, 12 gains, saturation, delay)",
         );
-        let z = info.add(Var::real("z").input(0.0).unit("mm").desc("measured heave of the platform (position sensor)"));
-        let zddot = info.add(Var::real("zddot").input(0.0).unit("mm/s^2").desc("measured heave acceleration (acceleration sensor)"));
+        let z = info.add(Var::real("z").input(0.0).unit(SENSOR_UNITS[0].1).desc("measured heave of the platform (position sensor)"));
+        let zddot =
+            info.add(Var::real("zddot").input(0.0).unit(SENSOR_UNITS[1].1).desc("measured heave acceleration (acceleration sensor)"));
         let corners = ["fr", "fl", "rr", "rl"];
         let d = corners.map(|c| {
             info.add(

@@ -44,6 +44,52 @@ pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
     Ok(Some(PlantSpec::load(&p)?))
 }
 
+/// The plant matrices our plant FMUs carry, under the system's names (`map`: system name ->
+/// FMU name; `--map z=y1` makes the FMU's y1 the loop's z) and in the loop's units: what
+/// the master's converted connections make of the plant.
+pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
+    let Some(mut p) = lti_of(fmu)? else { return Ok(None) };
+    for names in [&mut p.input_names, &mut p.output_names] {
+        for n in names.iter_mut() {
+            if let Some((system, _)) = map.iter().find(|(_, f)| f == n) {
+                *n = system.clone();
+            }
+        }
+    }
+    Ok(in_loop_units(p))
+}
+
+/// `p` with its z and zddot rows and its input columns scaled into the loop's units (as the
+/// master converts a plant in SI units at its connections); None when a unit does not read
+/// as one commensurable with the loop's.
+fn in_loop_units(mut p: suspension_models::PlantSpec) -> Option<suspension_models::PlantSpec> {
+    use suspension_models::controller::{EFFORT_UNIT, SENSOR_UNITS};
+    let gain = |from: &str, to: &str| frf::unit_gain(from, to).ok();
+    for (name, unit) in SENSOR_UNITS {
+        let Some(i) = p.output_names.iter().position(|n| n == name) else { continue };
+        let g = match p.output_units.get(i).filter(|u| !u.is_empty()) {
+            Some(u) => gain(u, unit)?,
+            None => 1.0,
+        };
+        if g != 1.0 {
+            p.c[i].iter_mut().chain(p.d[i].iter_mut()).for_each(|x| *x *= g);
+            p.output_units[i] = unit.into();
+        }
+    }
+    for j in 0..p.m() {
+        // an input in kN.m is 1000 Nm: a column per Nm is the column per input unit / 1000
+        let g = match p.input_units.get(j).filter(|u| !u.is_empty()) {
+            Some(u) => 1.0 / gain(u, EFFORT_UNIT)?,
+            None => 1.0,
+        };
+        if g != 1.0 {
+            p.b.iter_mut().chain(p.d.iter_mut()).for_each(|row| row[j] *= g);
+            p.input_units[j] = EFFORT_UNIT.into();
+        }
+    }
+    Some(p)
+}
+
 /// The largest relative difference between the two analysed periods for a response to count
 /// as settled (a linear, stable plant gives about 1e-9).
 pub const SETTLED: f64 = 1e-3;
@@ -59,12 +105,12 @@ pub fn run(o: &BodeOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Bo
     }
     let f = frf::grid(o.f_lo, o.f_hi, o.points, o.sim.df);
     let sim = frf::simulate_with(&o.fmu, &inputs, &outputs, &f, &o.sim, progress)?;
-    let analytic = match lti_of(&o.fmu)? {
+    let analytic = match lti_in_loop_terms(&o.fmu, &o.map)? {
         Some(spec) => {
             let outs = spec.outputs();
-            let missing = |n: &String| AnalysisError::Fmu { fmu: o.fmu.clone(), why: format!("resources/plant.json has no output '{n}'") };
+            let missing = |n: &str| AnalysisError::Fmu { fmu: o.fmu.clone(), why: format!("resources/plant.json has no output '{n}'") };
             let idx: Vec<usize> =
-                outputs.iter().map(|n| outs.iter().position(|o| o == n).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
+                ["zddot", "z"].iter().map(|n| outs.iter().position(|o| o == n).ok_or_else(|| missing(n))).collect::<Result<_, _>>()?;
             Some((frf::analytic(&spec, &idx, &f, Some(o.sim.ts)), frf::analytic(&spec, &idx, &f, None)))
         }
         None => None,

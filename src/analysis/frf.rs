@@ -186,25 +186,37 @@ fn period_of(f_hz: &[f64], s: &SimSettings) -> Result<usize, AnalysisError> {
     Ok(period)
 }
 
-/// The units the analysis works in (the controller's gains are per these units), with the
-/// spellings that mean the same.
-const UNITS: [(&str, &[&str]); 3] = [("u_", &["Nm", "N.m", "N m", "N*m"]), ("zddot", &["mm/s^2", "mm/s2", "mm.s-2"]), ("z", &["mm"])];
+/// `y = gain * x` from unit `from` into `to` (both read as `fmi_master::import::units` reads
+/// names); an error saying why when they measure different things, do not read as units, or
+/// differ by an offset (no linear response then).
+pub fn unit_gain(from: &str, to: &str) -> Result<f64, String> {
+    use fmi_master::import::units::Unit;
+    let read = |u: &str| Unit::parse(u).ok_or_else(|| format!("'{u}' does not read as a unit"));
+    let (a, b) = (read(from)?, read(to)?);
+    match a.conversion(&b) {
+        Some((g, o)) if o == 0.0 => Ok(g),
+        Some(_) => Err(format!("{from} and {to} differ by an offset")),
+        None => Err(format!("{from} ({}) and {to} ({}) measure different things", a.base(), b.base())),
+    }
+}
 
-/// A declared unit other than the one the analysis works in is refused (no unit: assumed
-/// right). The role is the name before `--map`.
-fn check_units<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a String>) -> Result<(), AnalysisError> {
+/// Per name, the gain from its declared unit into the one the analysis works in (the
+/// controller's: its gains are per those units; no unit: taken as that one). The role is the
+/// name before `--map`.
+fn unit_gains<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a String>) -> Result<Vec<f64>, AnalysisError> {
+    use suspension_models::controller::{EFFORT_UNIT, SENSOR_UNITS};
+    let mut out = vec![];
     for (n, role) in names.zip(["u_fr", "u_fl", "u_rr", "u_rl", "zddot", "z"]) {
         let (_, v) = sys.variable(n)?;
-        let Some(unit) = &v.unit else { continue };
-        let want =
-            UNITS.iter().find(|(r, _)| if r.ends_with('_') { role.starts_with(r) } else { role == *r }).map(|(_, w)| *w).unwrap_or(&[]);
-        if !want.is_empty() && !want.contains(&unit.as_str()) {
-            let why =
-                format!("'{n}' ({role}) is in {unit}; the analysis works in {} (export the plant in those units, or scale it)", want[0]);
-            return Err(AnalysisError::Fmu { fmu: fmu.into(), why });
-        }
+        let want = SENSOR_UNITS.iter().find(|(r, _)| *r == role).map_or(EFFORT_UNIT, |(_, u)| u);
+        out.push(match &v.unit {
+            Some(unit) => {
+                unit_gain(unit, want).map_err(|why| AnalysisError::Fmu { fmu: fmu.into(), why: format!("'{n}' ({role}): {why}") })?
+            }
+            None => 1.0,
+        });
     }
-    Ok(())
+    Ok(out)
 }
 
 /// `fmu` alone as a system, stepped `samples` times by `ts` from its start values.
@@ -265,7 +277,10 @@ pub fn simulate_with(
     let mut sys = one_fmu(fmu, samples, s.ts, &s.starts, s.interface, s.solver)?;
     check_causality(&sys, fmu, inputs, Causality::Input)?;
     check_causality(&sys, fmu, outputs, Causality::Output)?;
-    check_units(&sys, fmu, inputs.iter().chain(outputs))?;
+    // the response per the loop's units: inputs driven in the FMU's (an effort of 1 Nm is
+    // 1 / k of a unit k Nm), outputs read back into the loop's
+    let gains = unit_gains(&sys, fmu, inputs.iter().chain(outputs))?;
+    let (in_gain, out_gain) = gains.split_at(4);
     let roles = ["u_fr", "u_fl", "u_rr", "u_rl"];
     let mut vrs: Vec<(u32, &str, &String)> =
         inputs.iter().zip(roles).map(|(n, r)| sys.variable(n).map(|(_, v)| (v.vr, r, n))).collect::<Result<_, _>>()?;
@@ -287,7 +302,7 @@ pub fn simulate_with(
             let e = multisine(freqs, s, period);
             let ex = |t: f64| {
                 let k = (t / s.ts).round() as usize % period;
-                w.iter().map(|wi| wi * e[k]).collect::<Vec<f64>>()
+                w.iter().zip(in_gain).map(|(wi, g)| wi * e[k] / g).collect::<Vec<f64>>()
             };
             let mut held = Held { inputs: &driven, values: &ex };
             let mut rec = Recorder::new(signals.clone());
@@ -295,7 +310,7 @@ pub fn simulate_with(
             done += 1;
             progress(done, CHANNELS.len() * runs.len());
             for (oi, o) in outputs.iter().enumerate() {
-                let y: Vec<f64> = rec.rows.iter().map(|r| r[oi + 1]).collect();
+                let y: Vec<f64> = rec.rows.iter().map(|r| r[oi + 1] * out_gain[oi]).collect();
                 if let Some(k) = y.iter().position(|v| !v.is_finite()) {
                     return Err(AnalysisError::Fmu {
                         fmu: fmu.into(),

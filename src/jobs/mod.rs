@@ -124,52 +124,5 @@ pub fn linear_plant(spec: &SystemSpec, map: &[(String, String)]) -> Result<Optio
     if !c.start.is_empty() {
         return Ok(None);
     }
-    let Some(mut p) = crate::analysis::bode::lti_of(&spec.fmu_path(c))? else { return Ok(None) };
-    for names in [&mut p.input_names, &mut p.output_names] {
-        for n in names.iter_mut() {
-            if let Some((system, _)) = map.iter().find(|(_, fmu)| fmu == n) {
-                *n = system.clone();
-            }
-        }
-    }
-    Ok(in_loop_units(p))
-}
-
-/// The units the loop's signals are in (the controller's): the plant's z and zddot outputs,
-/// its inputs.
-pub const LOOP_UNITS: [(&str, &str); 2] = [("z", "mm"), ("zddot", "mm/s^2")];
-pub const EFFORT_UNIT: &str = "Nm";
-
-/// `p` with its z and zddot rows and its input columns scaled into the loop's units (as the
-/// master converts a plant in SI units at its connections); None when a unit does not read
-/// as one commensurable with the loop's.
-fn in_loop_units(mut p: suspension_models::PlantSpec) -> Option<suspension_models::PlantSpec> {
-    use fmi_master::import::units::Unit;
-    let gain = |from: &str, to: &str| -> Option<f64> {
-        let (g, b) = Unit::parse(from)?.conversion(&Unit::parse(to)?)?;
-        (b == 0.0).then_some(g)
-    };
-    for (name, unit) in LOOP_UNITS {
-        let Some(i) = p.output_names.iter().position(|n| n == name) else { continue };
-        let g = match p.output_units.get(i).filter(|u| !u.is_empty()) {
-            Some(u) => gain(u, unit)?,
-            None => 1.0,
-        };
-        if g != 1.0 {
-            p.c[i].iter_mut().chain(p.d[i].iter_mut()).for_each(|x| *x *= g);
-            p.output_units[i] = unit.into();
-        }
-    }
-    for j in 0..p.m() {
-        // an input in kN.m is 1000 Nm: a column per Nm is the column per input unit / 1000
-        let g = match p.input_units.get(j).filter(|u| !u.is_empty()) {
-            Some(u) => 1.0 / gain(u, EFFORT_UNIT)?,
-            None => 1.0,
-        };
-        if g != 1.0 {
-            p.b.iter_mut().chain(p.d.iter_mut()).for_each(|row| row[j] *= g);
-            p.input_units[j] = EFFORT_UNIT.into();
-        }
-    }
-    Some(p)
+    Ok(crate::analysis::bode::lti_in_loop_terms(&spec.fmu_path(c), map)?)
 }
