@@ -194,7 +194,7 @@ pub fn unit_gain(from: &str, to: &str) -> Result<f64, String> {
     let read = |u: &str| Unit::parse(u).ok_or_else(|| format!("'{u}' does not read as a unit"));
     let (a, b) = (read(from)?, read(to)?);
     match a.conversion(&b) {
-        Some((g, o)) if o == 0.0 => Ok(g),
+        Some((g, 0.0)) => Ok(g),
         Some(_) => Err(format!("{from} and {to} differ by an offset")),
         None => Err(format!("{from} ({}) and {to} ({}) measure different things", a.base(), b.base())),
     }
