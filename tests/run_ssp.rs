@@ -107,3 +107,33 @@ fn bad_ssp_and_run_inputs_are_named() {
         .to_string();
     assert!(e.contains("u_fr = abc is not a number"), "{e}");
 }
+
+/// `run --output-variables`: a comma inside brackets belongs to the name, the flag repeats,
+/// an unknown name is refused with the nearest ones, an unclosed bracket is refused.
+#[test]
+fn output_variables_take_bracketed_names_and_suggest_near_ones() {
+    let fmu = fmu_dir().join("fmi2").join("SuspensionPlant.fmu");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.csv");
+    let run = |vars: &[&str]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_codesign"));
+        c.args(["run", fmu.to_str().unwrap(), "--stop-time", "0.01", "--output", out.to_str().unwrap()]);
+        for v in vars {
+            c.args(["--output-variables", v]);
+        }
+        c.output().unwrap()
+    };
+    let o = run(&["A[1,2],zddot", "z"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    // the name with its comma quoted, as CSV readers expect
+    assert_eq!(csv.lines().next().unwrap(), "\"time\",\"A[1,2]\",\"zddot\",\"z\"");
+    let first: Vec<f64> = csv.lines().nth(1).unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(first[1], PlantSpec::surrogate().a[0][1], "A[1,2] is the plant's A[0][1]");
+    let o = run(&["zddt"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("no variable 'zddt' (nearest: zddot, zdot;"), "{err}");
+    let o = run(&["A[1,1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("an unclosed bracket"), "{err}");
+}

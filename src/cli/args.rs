@@ -296,10 +296,11 @@ pub struct RunArgs {
     /// Model Exchange integrator [default: dopri5]
     #[arg(long, value_enum)]
     pub solver: Option<Solver>,
-    /// Variables to record, any causality, comma-separated (arrays: every element)
+    /// Variables to record, any causality: comma-separated or the flag repeated; a comma inside
+    /// brackets stays in the name (A[1,2]); an array named whole gives every element
     /// [default: every output of a number or Boolean type]
-    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
-    pub output_variables: Option<Vec<String>>,
+    #[arg(long, value_name = "NAME,...", value_parser = name_list)]
+    pub output_variables: Vec<NameList>,
     /// Communication steps a run may take at most
     #[arg(long, default_value_t = system::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,
@@ -704,5 +705,39 @@ fn pair(s: &str) -> Result<(String, String), String> {
     match s.split_once('=') {
         Some((a, b)) if !a.is_empty() => Ok((a.to_string(), b.to_string())),
         _ => Err(format!("'{s}' is not of the form A=B")),
+    }
+}
+
+/// Names given in one flag.
+#[derive(Clone, Debug)]
+pub struct NameList(pub Vec<String>);
+
+/// Comma-separated names; commas inside brackets or quotes belong to the name (`A[1,2]`,
+/// `"a,b"`).
+fn name_list(s: &str) -> Result<NameList, String> {
+    let (mut out, mut cur, mut depth, mut quoted) = (vec![], String::new(), 0i32, false);
+    for c in s.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            '[' if !quoted => {
+                depth += 1;
+                cur.push(c);
+            }
+            ']' if !quoted => {
+                depth -= 1;
+                cur.push(c);
+            }
+            ',' if depth == 0 && !quoted => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    if quoted || depth != 0 {
+        return Err(format!("'{s}': an unclosed {}", if quoted { "quote" } else { "bracket" }));
+    }
+    out.push(cur);
+    let names: Vec<String> = out.into_iter().map(|n| n.trim().to_string()).collect();
+    match names.iter().find(|n| n.is_empty()) {
+        Some(_) => Err(format!("'{s}': an empty name (two commas, or one at an end)")),
+        None => Ok(NameList(names)),
     }
 }

@@ -96,7 +96,7 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
         tolerance: a.tolerance,
         interface: a.interface.map(Into::into),
         solver: a.solver.map(Into::into),
-        output_variables: a.output_variables,
+        output_variables: (!a.output_variables.is_empty()).then(|| a.output_variables.into_iter().flat_map(|l| l.0).collect()),
         max_steps: Some(a.max_steps),
         input: a.input,
     };

@@ -136,7 +136,7 @@ pub enum LoadError {
     Instantiate { path: PathBuf, call: &'static str, messages: Vec<String> },
     #[error("{path}: {what} contains a NUL character")]
     Nul { path: PathBuf, what: &'static str },
-    #[error("{path}: no variable '{name}' (inputs, outputs and parameters: {known})")]
+    #[error("{path}: no variable '{name}' ({known})")]
     NoVariable { path: PathBuf, name: String, known: String },
     #[error("{path}: this FMU's binary needs libpython, which could not be loaded ({reason}); set CODESIGN_LIBPYTHON=/path/to/libpython3.X.so, or start the program with LD_PRELOAD set to it")]
     LibPython { path: PathBuf, reason: String },
@@ -288,13 +288,28 @@ impl Fmu {
         &self.md.model_name
     }
 
-    /// Resolves a variable by name, with a clear error listing what exists.
+    /// Resolves a variable by name, with a clear error: the names nearest to it, an array's
+    /// element named of an FMI 3.0 array, and the first of what exists.
     pub fn var(&self, name: &str) -> Result<&Variable, LoadError> {
         self.md.variable(name).ok_or_else(|| {
+            let all: Vec<&str> = self.md.variables.iter().map(|v| v.name.as_str()).collect();
+            let mut known = String::new();
+            if let Some(v) = name.split_once('[').and_then(|(base, _)| self.md.variable(base)).filter(|v| !v.dims.is_empty()) {
+                known.push_str(&format!("'{}' is an array: name it whole, which gives a column per element; ", v.name));
+            }
+            let near = nearest(name, &all);
+            if !near.is_empty() {
+                known.push_str(&format!("nearest: {}; ", near.join(", ")));
+            }
             let mut names: Vec<&str> =
                 self.md.variables.iter().filter(|v| v.causality != Causality::Local).map(|v| v.name.as_str()).collect();
+            let more = names.len().saturating_sub(30);
             names.truncate(30);
-            LoadError::NoVariable { path: self.path.clone(), name: name.into(), known: names.join(", ") }
+            known.push_str(&format!("inputs, outputs and parameters: {}", names.join(", ")));
+            if more > 0 {
+                known.push_str(&format!(" and {more} more"));
+            }
+            LoadError::NoVariable { path: self.path.clone(), name: name.into(), known }
         })
     }
 
@@ -437,4 +452,49 @@ pub(crate) fn arguments(instance: &str, call: &'static str, reason: String) -> F
 /// A C string of `s` for an FMI call, or the error naming what held a NUL.
 pub(crate) fn c_string(s: &str, path: &Path, what: &'static str) -> Result<std::ffi::CString, LoadError> {
     std::ffi::CString::new(s).map_err(|_| LoadError::Nul { path: path.to_path_buf(), what })
+}
+
+/// Up to 5 of `names` nearest to `name` (edit distance at most a third of its length, at
+/// least 1; case ignored), nearest first.
+fn nearest<'a>(name: &str, names: &[&'a str]) -> Vec<&'a str> {
+    let lower = |s: &str| s.to_lowercase().chars().collect::<Vec<char>>();
+    let want = lower(name);
+    let limit = (want.len() / 3).max(1);
+    let mut scored: Vec<(usize, &str)> = names
+        .iter()
+        .filter_map(|n| {
+            let d = edit_distance(&want, &lower(n));
+            (d <= limit).then_some((d, *n))
+        })
+        .collect();
+    scored.sort();
+    scored.dedup_by(|a, b| a.1 == b.1);
+    scored.into_iter().take(5).map(|(_, n)| n).collect()
+}
+
+/// Levenshtein distance.
+fn edit_distance(a: &[char], b: &[char]) -> usize {
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod near_tests {
+    use super::nearest;
+
+    #[test]
+    fn the_nearest_names_come_first_and_far_ones_not_at_all() {
+        let names = ["zddot", "zdot", "z", "theta", "u_fr", "A[1,1]"];
+        assert_eq!(nearest("zddt", &names), ["zddot", "zdot"]);
+        assert_eq!(nearest("U_FR", &names), ["u_fr"]);
+        assert_eq!(nearest("a[1,2]", &names), ["A[1,1]"]);
+        assert!(nearest("pressure", &names).is_empty());
+    }
 }
