@@ -160,7 +160,7 @@ fn bad_systems_give_one_clear_error() {
         s.connections.retain(|c| c.to != "controller.z");
         s.connections[0].to = "controller.z".into();
     });
-    assert!(e.contains("unit mismatch, 'road.d_fr' is in Nm but 'controller.z' is in mm"), "{e}");
+    assert!(e.contains("road.d_fr -> controller.z: units that measure different things, Nm (kg.m2.s-2) and mm (m)"), "{e}");
     let e = system_err(|s| s.components[2].start.insert("nope".into(), toml::Value::Float(1.0)).map(|_| ()).unwrap_or(()));
     assert!(e.contains("no variable 'nope'"), "{e}");
     let e = system_err(|s| s.components[0].fmu = "missing.fmu".into());
