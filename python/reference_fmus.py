@@ -318,6 +318,31 @@ def structural(codesign, fixtures):
             check(f"StateSpace (setUInt64 fixed) {interface.upper()} with m = n = r = 2: columns {cols}, y = u (e^t - 1)", e <= tol, f"relative error {e:.1e} (tolerance {tol})")
 
 
+def without_outputs(codesign, fixtures):
+    """VanDerPol with its outputs made local (as a Dymola pendulum declares none): run records
+    its continuous states, as FMPy does, and says so."""
+    import re
+    import tempfile
+    import zipfile
+    src = os.path.join(fixtures, "fmi2", "VanDerPol.fmu")
+    fmu = os.path.join(tempfile.mkdtemp(), "VanDerPol_no_outputs.fmu")
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(fmu, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                text = data.decode().replace('causality="output"', 'causality="local"')
+                data = re.sub(r"<Outputs>.*?</Outputs>", "", text, flags=re.S).encode()
+            zout.writestr(item, data)
+    for interface in ("cs", "me"):
+        label = f"FMI 2.0 VanDerPol without outputs {interface.upper()}"
+        rc, out, err = run(codesign, [fmu, "--interface", interface, "--stop-time", "5", "--step", "0.05"])
+        check(f"{label}: records its continuous states, with a note", rc == 0 and "has no outputs: its continuous states are recorded instead (x0, x1" in err, err.strip()[-200:])
+        if rc:
+            continue
+        res = simulate_fmu(fmu, fmi_type="CoSimulation" if interface == "cs" else "ModelExchange", stop_time=5.0, output_interval=0.05, relative_tolerance=RTOL, solver="CVode", record_events=False)
+        compare(label, table(out), fmpy_columns(res), 5.0)
+
+
 def main():
     codesign = sys.argv[1]
     fixtures = sys.argv[2] if len(sys.argv) > 2 else FIXTURES
@@ -336,6 +361,7 @@ def main():
     stop_time(codesign, fixtures)
     grid_ends_on_the_stop_time(codesign, fixtures)
     every_solver_without_states(codesign, fixtures)
+    without_outputs(codesign, fixtures)
     structural(codesign, fixtures)
     finish()
 

@@ -327,17 +327,7 @@ impl System {
         let mut skipped = vec![];
         let wanted: Vec<(usize, u32, String)> = match names {
             Some(list) => list.iter().map(|n| self.variable(n).map(|(ci, v)| (ci, v.vr, v.name.clone()))).collect::<Result<_, _>>()?,
-            None => (0..self.comps.len())
-                .flat_map(|ci| {
-                    self.comps[ci]
-                        .fmu
-                        .md
-                        .variables
-                        .iter()
-                        .filter(|v| v.causality == Causality::Output)
-                        .map(move |v| (ci, v.vr, v.name.clone()))
-                })
-                .collect(),
+            None => (0..self.comps.len()).flat_map(|ci| self.default_columns(ci)).collect(),
         };
         for (ci, _, vname) in wanted {
             let c = &self.comps[ci];
@@ -361,6 +351,33 @@ impl System {
             self.pin(ci);
         }
         Ok(out)
+    }
+
+    /// What a component records by default: its outputs, else (as FMPy does) its continuous
+    /// states, said in a note: an FMU without outputs (a Dymola pendulum) is still seen.
+    fn default_columns(&mut self, ci: usize) -> Vec<(usize, u32, String)> {
+        let md = &self.comps[ci].fmu.md;
+        let outputs: Vec<(usize, u32, String)> =
+            md.variables.iter().filter(|v| v.causality == Causality::Output).map(|v| (ci, v.vr, v.name.clone())).collect();
+        if !outputs.is_empty() {
+            return outputs;
+        }
+        let states: Vec<(usize, u32, String)> = md
+            .derivatives
+            .iter()
+            .filter_map(|d| md.by_vr(*d)?.derivative_of)
+            .filter_map(|s| md.by_vr(s))
+            .map(|v| (ci, v.vr, v.name.clone()))
+            .collect();
+        if !states.is_empty() {
+            let names: Vec<&str> = states.iter().map(|(_, _, n)| n.as_str()).collect();
+            self.notes.push(format!(
+                "note: {} has no outputs: its continuous states are recorded instead ({}; name others with --output-variables)",
+                self.comps[ci].name,
+                names.join(", ")
+            ));
+        }
+        states
     }
 
     fn pin(&mut self, ci: usize) {
