@@ -279,7 +279,7 @@ def run_misuse():
 
 def bode_misuse():
     case("bode: two channels on one input", ["bode", "--map", "u_fl=u_fr", "--out", path("b1")], err("plant.u_fr", "connected twice"))
-    case("bode: an output in other units", ["bode", "--map", "zddot=zdot", "--out", path("b2")], err("is in mm/s", "works in mm/s^2"))
+    case("bode: an output in other units", ["bode", "--map", "zddot=zdot", "--out", path("b2")], err("'zdot' (zddot): mm/s (m.s-1) and mm/s^2 (m.s-2) measure different things"))
     unstable = json.dumps({"A": [[0.5]], "B": [[1.0, 1.0, 1.0, 1.0]], "C": [[1.0], [1.0], [1.0], [1.0]], "D": [[0.0] * 4] * 4, "input_names": ["u_fr", "u_fl", "u_rr", "u_rl"], "input_units": ["Nm"] * 4, "output_names": ["z", "zdot", "zddot", "theta"], "output_units": ["mm", "mm/s", "mm/s^2", "mrad"]})
     f = write("unstable.json", unstable)
     out = path("unstable_fmu")
