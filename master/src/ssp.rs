@@ -42,7 +42,7 @@ fn local(name: &[u8]) -> String {
 
 /// Reads an `.ssp`; `step` is the communication step (SSP 1.0 has no standard place for it).
 pub fn read(path: &Path, step: f64) -> Result<Ssp, SspError> {
-    let dir = archive::extract(path, "SSP")?;
+    let dir = archive::extract(path, "SSP", None)?;
     let ssd = std::fs::read_to_string(dir.path().join("SystemStructure.ssd")).map_err(|_| SspError::NoSsd { path: path.into() })?;
     let spec = parse_ssd(&ssd, dir.path(), step).map_err(|e| match e {
         Parsed::Why(why) => SspError::Ssd { path: path.into(), why },

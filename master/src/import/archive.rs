@@ -92,8 +92,9 @@ pub fn remove_stale() -> usize {
 }
 
 /// Extracts `path` (a zip; `what` names it in errors, e.g. "FMU") into a new temporary folder,
-/// refusing entries that would land outside it.
-pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, ArchiveError> {
+/// refusing entries that would land outside it; of the others only those `keep` accepts (by
+/// their path inside the archive; None: all).
+pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> bool>) -> Result<tempfile::TempDir, ArchiveError> {
     let p = || path.to_path_buf();
     let file = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
@@ -110,6 +111,9 @@ pub fn extract(path: &Path, what: &'static str) -> Result<tempfile::TempDir, Arc
         let Some(rel) = entry.enclosed_name() else {
             return Err(ArchiveError::Outside { path: p(), entry: entry.name().to_string(), what });
         };
+        if keep.is_some_and(|k| !k(&rel)) {
+            continue;
+        }
         let target = dir.path().join(&rel);
         let fail = |source: std::io::Error| ArchiveError::Write { path: p(), target: target.clone(), source };
         if entry.is_dir() {

@@ -247,10 +247,20 @@ pub fn peek_model_description(path: &Path) -> Option<ModelDescription> {
     ModelDescription::parse_bytes(&xml).ok()
 }
 
+/// What a run of an FMU needs from its archive: the model description, resources/ and this
+/// platform's binaries (not the sources, the documentation, other platforms' binaries, extra/).
+fn needed(rel: &Path) -> bool {
+    let bin = Path::new("binaries");
+    rel == Path::new("modelDescription.xml")
+        || rel.starts_with("resources")
+        || rel.starts_with(bin.join(platform::fmi2_folder()))
+        || rel.starts_with(bin.join(platform::fmi3_folder()))
+}
+
 impl Fmu {
     pub fn open(path: impl AsRef<Path>) -> Result<Fmu, LoadError> {
         let path = path.as_ref().to_path_buf();
-        let dir = archive::extract(&path, "FMU")?;
+        let dir = archive::extract(&path, "FMU", Some(&needed))?;
         let md_path = dir.path().join("modelDescription.xml");
         let size = std::fs::metadata(&md_path).map_err(|_| LoadError::NoModelDescription { path: path.clone() })?.len();
         let limit = archive::max_model_description();
@@ -496,5 +506,40 @@ mod near_tests {
         assert_eq!(nearest("U_FR", &names), ["u_fr"]);
         assert_eq!(nearest("a[1,2]", &names), ["A[1,1]"]);
         assert!(nearest("pressure", &names).is_empty());
+    }
+}
+
+#[cfg(test)]
+mod open_tests {
+    use super::*;
+    use std::io::Write;
+
+    /// An FMU opened for a run extracts its model description, resources/ and this platform's
+    /// binaries only: not the sources, the documentation, other platforms' binaries.
+    #[test]
+    fn only_what_a_run_needs_is_extracted() {
+        let dir = tempfile::tempdir().unwrap();
+        let fmu = dir.path().join("m.fmu");
+        let md = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g"><CoSimulation modelIdentifier="m"/>
+          <ModelVariables><ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable></ModelVariables>
+          <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure></fmiModelDescription>"#;
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+        let here = format!("binaries/{}/m.so", platform::fmi2_folder());
+        for (name, text) in [
+            ("modelDescription.xml", md),
+            ("resources/data.txt", "1"),
+            (here.as_str(), "ELF"),
+            ("binaries/win64/m.dll", "MZ"),
+            ("sources/model.c", "int x;"),
+            ("documentation/index.html", "<p/>"),
+        ] {
+            z.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+            z.write_all(text.as_bytes()).unwrap();
+        }
+        z.finish().unwrap();
+        let f = Fmu::open(&fmu).unwrap();
+        let there = |r: &str| f.dir().join(r).exists();
+        assert!(there("modelDescription.xml") && there("resources/data.txt") && there(&here));
+        assert!(!there("binaries/win64") && !there("sources") && !there("documentation"));
     }
 }
