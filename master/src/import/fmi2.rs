@@ -56,7 +56,7 @@ impl Inst {
             _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
         };
         let name = super::unique_name(base);
-        let sink = Box::<Sink>::default();
+        let sink = Box::new(Sink::named(&name));
         let callbacks = Box::new(b::fmi2CallbackFunctions {
             logger: FMI2_LOGGER,
             allocateMemory: Some(alloc),

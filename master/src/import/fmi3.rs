@@ -61,7 +61,7 @@ impl Inst {
             _ => return Err(LoadError::MissingFunctions { path: path.clone(), binary: fmu.binary_rel(id), kind, functions }),
         };
         let name = super::unique_name(base);
-        let sink = Box::<Sink>::default();
+        let sink = Box::new(Sink::named(&name));
         let env = sink.env();
         let cname = c_string(&name, path, "the instance name")?;
         let token = c_string(&fmu.md.token, path, "the instantiation token")?;

@@ -12,20 +12,48 @@ use std::sync::Mutex;
 /// Messages kept per instance (the most recent); errors carry them.
 const KEEP: usize = 32;
 
+/// Messages an FMU logged with a null environment pointer (a bug in the FMU, but its reason
+/// for an error all the same), with the instance name it gave (FMI 2.0; None in FMI 3.0,
+/// whose callback has no name): the only state shared between instances, read by
+/// [`Sink::all`] of the instance of that name (the master's names are unique per process).
+static ORPHANS: Mutex<VecDeque<(Option<String>, String)>> = Mutex::new(VecDeque::new());
+
 #[derive(Default)]
-pub struct Sink(Mutex<VecDeque<String>>);
+pub struct Sink {
+    messages: Mutex<VecDeque<String>>,
+    /// the instance's name, to claim its messages logged without the environment pointer
+    instance: String,
+}
+
+fn bounded<T>(q: &mut VecDeque<T>, x: T) {
+    if q.len() == KEEP {
+        q.pop_front();
+    }
+    q.push_back(x);
+}
 
 impl Sink {
-    pub fn push(&self, msg: String) {
-        let mut v = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        if v.len() == KEEP {
-            v.pop_front();
-        }
-        v.push_back(msg);
+    pub fn named(instance: &str) -> Sink {
+        Sink { messages: Mutex::default(), instance: instance.into() }
     }
 
+    pub fn push(&self, msg: String) {
+        bounded(&mut self.messages.lock().unwrap_or_else(|e| e.into_inner()), msg);
+    }
+
+    /// The instance's messages, and those logged without an environment pointer under its
+    /// name (or under none), marked as such.
     pub fn all(&self) -> Vec<String> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner()).iter().cloned().collect()
+        let mut out: Vec<String> = self.messages.lock().unwrap_or_else(|e| e.into_inner()).iter().cloned().collect();
+        let orphans = ORPHANS.lock().unwrap_or_else(|e| e.into_inner());
+        for (name, msg) in orphans.iter() {
+            match name {
+                Some(n) if *n == self.instance => out.push(format!("{msg} (logged with a null componentEnvironment)")),
+                None => out.push(format!("{msg} (logged by an FMU with a null instanceEnvironment)")),
+                Some(_) => {}
+            }
+        }
+        out
     }
 
     /// The pointer both standards hand back with every message.
@@ -51,9 +79,20 @@ unsafe fn line(category: *const c_char, message: *const c_char) -> String {
 }
 
 /// # Safety
-/// `env` is null or the [`Sink::env`] of a live instance.
-unsafe fn deliver(env: *mut c_void, category: *const c_char, message: *const c_char) {
-    if env.is_null() || message.is_null() {
+/// `env` is null or the [`Sink::env`] of a live instance; `instance` null or a NUL-terminated
+/// string valid for the call.
+unsafe fn deliver(env: *mut c_void, instance: *const c_char, category: *const c_char, message: *const c_char) {
+    if message.is_null() {
+        return;
+    }
+    if env.is_null() {
+        let _ = std::panic::catch_unwind(|| {
+            // SAFETY: the caller's contract
+            let name = (!instance.is_null()).then(|| unsafe { CStr::from_ptr(instance) }.to_string_lossy().into_owned());
+            // SAFETY: the standards pass NUL-terminated strings or null
+            let line = unsafe { line(category, message) };
+            bounded(&mut ORPHANS.lock().unwrap_or_else(|e| e.into_inner()), (name, line));
+        });
         return;
     }
     // a panic must not unwind into the FMU's C code; a message lost is the lesser harm
@@ -70,13 +109,13 @@ unsafe fn deliver(env: *mut c_void, category: *const c_char, message: *const c_c
 #[no_mangle]
 unsafe extern "C" fn fmi_master_fmi2_log(
     env: *mut c_void,
-    _instance: *const c_char,
+    instance: *const c_char,
     _status: c_int,
     category: *const c_char,
     message: *const c_char,
 ) {
-    // SAFETY: env is the sink pointer the master passed as componentEnvironment
-    unsafe { deliver(env, category, message) }
+    // SAFETY: env is the sink pointer the master passed as componentEnvironment (or null)
+    unsafe { deliver(env, instance, category, message) }
 }
 
 extern "C" {
@@ -103,6 +142,6 @@ unsafe extern "C" fn fmi3_log(
     category: b3::fmi3String,
     message: b3::fmi3String,
 ) {
-    // SAFETY: env is the sink pointer the master passed as instanceEnvironment
-    unsafe { deliver(env, category, message) }
+    // SAFETY: env is the sink pointer the master passed as instanceEnvironment (or null)
+    unsafe { deliver(env, std::ptr::null(), category, message) }
 }
