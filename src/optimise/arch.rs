@@ -315,11 +315,18 @@ pub fn combination_of(d: &Design) -> Combination {
 
 /// `d`'s gains refined by BOBYQA within its architecture, from `d` itself (its FV when known):
 /// the GA's hybrid step. Returns the better of `d` and what BOBYQA found.
-pub fn polish(d: &Design, fv: Option<f64>, cat: &Catalogue, s: &ArchSettings, passive_fv: f64, f: &mut Objective) -> Solved {
+pub fn polish(
+    d: &Design,
+    fv: Option<f64>,
+    cat: &Catalogue,
+    s: &ArchSettings,
+    passive_fv: f64,
+    f: &mut Objective,
+    feasible: &Feasible,
+) -> Solved {
     let p = Problem::new(combination_of(d), cat);
     let x = canonical(d).to_vec();
-    // the GA's objective already scores an infeasible design as unstable
-    solve(&p, vec![Candidate { x, fv }], s, passive_fv, f, &|_| true)
+    solve(&p, vec![Candidate { x, fv }], s, passive_fv, f, feasible)
 }
 
 /// What the method reports as it goes.

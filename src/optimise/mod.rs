@@ -136,10 +136,10 @@ impl Evaluator {
 
     /// Treats the designs `screen` finds linearly unstable as infeasible: saturation can hold
     /// such a loop in a bounded limit cycle whose FV looks good, and it is not a working
-    /// controller. [`Evaluator::fv`] scores them [`UNSTABLE_FV`] without simulating them, like
-    /// a cost over the cap; the per-architecture method simulates them
-    /// ([`Evaluator::fv_simulated`]: its model of the objective is smoother for it) and only
-    /// never reports one ([`Evaluator::feasible`]).
+    /// controller. [`Evaluator::fv`] (NSGA-II's) scores them [`UNSTABLE_FV`] without
+    /// simulating them; the sweep's methods search on the simulated FV
+    /// ([`Evaluator::fv_simulated`]: a cliff in the objective changed their path and cost up
+    /// to 3 % of the front) and never report one ([`Evaluator::feasible`]).
     pub fn with_screen(mut self, screen: Screen) -> Evaluator {
         self.screen = Some(screen);
         self

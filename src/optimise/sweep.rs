@@ -323,7 +323,9 @@ fn one_cap(
         // without loops do nothing and are not bought (the closed loop is the same)
         let viol: Vec<f64> = xs.iter().map(|x| (cat.cost_percent(&canonical(&design_of(x))) - cap).max(0.0)).collect();
         let feasible: Vec<Vec<f64>> = xs.iter().zip(&viol).filter(|(_, v)| **v <= 0.0).map(|(x, _)| x.clone()).collect();
-        let mut fv = match ev.fv(&feasible) {
+        // simulated, as the per-architecture method's: a linearly unstable design steers the
+        // search but is never reported (best_point, hybrid)
+        let mut fv = match ev.fv_simulated(&feasible) {
             Ok(f) => f.into_iter(),
             Err(e) => {
                 failure.get_or_insert(SweepError::Eval(e));
@@ -361,14 +363,16 @@ fn one_cap(
     })
 }
 
-/// The cap's point: the best feasible, stable design of the final population, or the passive
+/// The cap's point: the best design of the final population within the cap, stable and
+/// linearly stable ([`Evaluator::feasible`]), or the passive
 /// rig (cost 0, within every cap) when it is better or the GA found none. The FV reported is
 /// always that design's own, never a penalty.
 fn best_point(st: &GaState, ev: &mut Evaluator) -> Result<(Design, f64), SweepError> {
     let passive = Design::default();
     let passive_fv = ev.fv(&[passive.to_vec().to_vec()])?[0];
+    let ok = ev.feasible();
     let found = (0..st.scores.len())
-        .filter(|&i| st.scores[i].1 <= 0.0 && st.scores[i].0 < UNSTABLE_FV)
+        .filter(|&i| st.scores[i].1 <= 0.0 && st.scores[i].0 < UNSTABLE_FV && ok(&design_of(&st.population[i])))
         .min_by(|&a, &b| st.scores[a].0.total_cmp(&st.scores[b].0).then(a.cmp(&b)));
     Ok(match found {
         Some(i) if st.scores[i].0 <= passive_fv => (canonical(&design_of(&st.population[i])), st.scores[i].0),
@@ -411,8 +415,9 @@ fn hybrid(s: &SweepSettings, cap: f64, st: &GaState, ev: &mut Evaluator, best: (
     }
     let passive_fv = ev.fv(&[Design::default().to_vec().to_vec()])?[0];
     let mut failure = None;
+    let feasible = ev.feasible();
     let mut evaluate = |xs: &[Vec<f64>]| -> Vec<f64> {
-        ev.fv(xs).unwrap_or_else(|e| {
+        ev.fv_simulated(xs).unwrap_or_else(|e| {
             failure.get_or_insert(e);
             vec![]
         })
@@ -422,7 +427,9 @@ fn hybrid(s: &SweepSettings, cap: f64, st: &GaState, ev: &mut Evaluator, best: (
     let solvers: Vec<lockstep::Solver<arch::Solved>> = starts
         .into_iter()
         .map(|(d, fv)| {
-            Box::new(move |f: &mut lockstep::Objective| arch::polish(&d, fv, cat, arch_s, passive_fv, f)) as lockstep::Solver<arch::Solved>
+            let ok = feasible.clone();
+            Box::new(move |f: &mut lockstep::Objective| arch::polish(&d, fv, cat, arch_s, passive_fv, f, &*ok))
+                as lockstep::Solver<arch::Solved>
         })
         .collect();
     let polished = lockstep::run(solvers, &mut evaluate, &mut |_, _| {});
