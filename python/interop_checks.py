@@ -56,18 +56,24 @@ def simulate(codesign, name, extra):
     return (fv_of(out) if r.returncode == 0 else None), r
 
 
+def export(codesign, name, plant, what):
+    """A plant file written and built into FMUs (OUT/NAME_fmu/fmi2, fmi3), checked as `what`."""
+    pf = os.path.join(OUT, f"{name}_plant.json")
+    with open(pf, "w") as f:
+        json.dump(plant, f)
+    fmus = os.path.join(OUT, f"{name}_fmu")
+    r = run([codesign, "--quiet", "fmu", "build", "--plant", pf, "--out", fmus, "--lib-dir", os.path.join(ROOT, "target", "release")])
+    check(what, r.returncode == 0, r.stderr.strip()[-300:])
+    return fmus
+
+
 def renamed(codesign, fmu_dir):
     with open(os.path.join(ROOT, "models", "data", "surrogate_plant.json")) as f:
         plant = json.load(f)["plant"]
     plant = {k: plant[k] for k in ("A", "B", "C", "D", "state_names", "state_units", "input_units", "output_units")}
     plant["input_names"] = ["u1", "u2", "u3", "u4"]
     plant["output_names"] = ["y1", "y2", "y3", "y4"]
-    pf = os.path.join(OUT, "renamed_plant.json")
-    with open(pf, "w") as f:
-        json.dump(plant, f)
-    fmus = os.path.join(OUT, "renamed_fmu")
-    r = run([codesign, "--quiet", "fmu", "build", "--plant", pf, "--out", fmus, "--lib-dir", os.path.join(ROOT, "target", "release")])
-    check("the surrogate exported with inputs u1..u4 and outputs y1..y4", r.returncode == 0, r.stderr.strip()[-300:])
+    fmus = export(codesign, "renamed", plant, "the surrogate exported with inputs u1..u4 and outputs y1..y4")
     active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
     for version in (2, 3):
         fmu = os.path.join(fmus, f"fmi{version}", "SuspensionPlant.fmu")
@@ -113,12 +119,7 @@ def si_plant(codesign, fmu_dir):
     plant["D"] = [[1e-3 * x for x in row] for row in plant["D"]]
     plant["input_names"], plant["input_units"] = ["u1", "u2", "u3", "u4"], ["N.m"] * 4
     plant["output_names"], plant["output_units"] = ["y1", "y2", "y3", "y4"], ["m", "m/s", "m/s2", "rad"]
-    pf = os.path.join(OUT, "si_plant.json")
-    with open(pf, "w") as f:
-        json.dump(plant, f)
-    fmus = os.path.join(OUT, "si_fmu")
-    r = run([codesign, "--quiet", "fmu", "build", "--plant", pf, "--out", fmus, "--lib-dir", os.path.join(ROOT, "target", "release")])
-    check("the surrogate exported in SI units (m, m/s2, N.m) with inputs u1..u4, outputs y1..y4", r.returncode == 0, r.stderr.strip()[-300:])
+    fmus = export(codesign, "si", plant, "the surrogate exported in SI units (m, m/s2, N.m) with inputs u1..u4, outputs y1..y4")
     active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
     for version in (2, 3):
         fmu = os.path.join(fmus, f"fmi{version}", "SuspensionPlant.fmu")

@@ -51,24 +51,7 @@ pub fn write(
     write_front(&mut csv, &mut md, front, front_rows);
     for b in baselines {
         let g = gap(front, b);
-        let (gf, gp) = g.map(|(f, p)| (format!("{f:?}"), format!("{p:?}"))).unwrap_or_default();
-        writeln!(
-            csv,
-            "{},\"{}\",{:?},{:?},{},{:?},{:?},{},{:?},{:?},\"{}\",{},{gf},{gp}",
-            b.method,
-            b.label(),
-            b.cost_percent,
-            b.fv,
-            verdict(b),
-            b.linear,
-            b.spectral_radius,
-            b.simulated_settles,
-            b.peak_zddot,
-            b.rms_effort,
-            b.gains,
-            b.in_design_space as u8
-        )
-        .unwrap();
+        csv_row(&mut csv, b, &b.label(), b.cost_percent, b.in_design_space, g);
         let (mf, mg) = g.map(|(f, p)| (format!("{f:.0}"), format!("{p:+.1}"))).unwrap_or_default();
         let space = if b.in_design_space {
             "yes"
@@ -100,23 +83,30 @@ pub fn write(
     Ok(vec![csv_path, md_path, svg_path])
 }
 
+/// One row of compare.csv: a design evaluated as the baselines are, and its gap to the front.
+fn csv_row(csv: &mut String, b: &Baseline, label: &str, cost: f64, in_space: bool, gap: Option<(f64, f64)>) {
+    let (gf, gp) = gap.map(|(f, p)| (format!("{f:?}"), format!("{p:?}"))).unwrap_or_default();
+    writeln!(
+        csv,
+        "{},\"{label}\",{cost:?},{:?},{},{:?},{:?},{},{:?},{:?},\"{}\",{},{gf},{gp}",
+        b.method,
+        b.fv,
+        verdict(b),
+        b.linear,
+        b.spectral_radius,
+        b.simulated_settles,
+        b.peak_zddot,
+        b.rms_effort,
+        b.gains,
+        in_space as u8
+    )
+    .unwrap();
+}
+
 /// The front's rows of compare.csv and compare.md.
 fn write_front(csv: &mut String, md: &mut String, front: &[Point], front_rows: &[Baseline]) {
     for (p, b) in front.iter().zip(front_rows) {
-        writeln!(
-            csv,
-            "co-design front,point {},{:?},{:?},{},{:?},{:?},{},{:?},{:?},,1,,",
-            p.point,
-            p.cost_percent,
-            b.fv,
-            verdict(b),
-            b.linear,
-            b.spectral_radius,
-            b.simulated_settles,
-            b.peak_zddot,
-            b.rms_effort
-        )
-        .unwrap();
+        csv_row(csv, b, &format!("point {}", p.point), p.cost_percent, true, None);
         writeln!(
             md,
             "| co-design front | point {} (cap {:.1} %) | {:.1} | {:.0} | {} | {:.6} | in pareto.json | yes | | |",
