@@ -95,6 +95,8 @@ def renamed(codesign, fmu_dir):
         ok = len(a) == len(b) and all(abs(x - y) <= 1e-6 * y for x, y in zip(a, b))
     check("pareto --caps 3 on the renamed plant with --map: the native sweep's FVs to 1e-6", ok,
           r.stderr.strip()[-300:] if r.returncode else "")
+    got, r = simulate(codesign, "map_start", ["--plant", fmu, "--start", "u_fr=0", "--start", "plant.u_rl=0"] + MAP)
+    check("--map also renames start values: --start u_fr=0 and plant.u_rl=0 reach the plant's u1 and u4", got is not None, r.stderr.strip()[-300:])
     r = run([codesign, "simulate", "--plant", fmu, "--map", "zz=z", "--out", os.path.join(OUT, "zz")])
     check("--map zz=z (no such plant variable in use) is refused, listing what is used",
           r.returncode != 0 and "no connection or probe of component 'plant' uses 'zz'" in r.stderr and "zddot" in r.stderr, r.stderr.strip())

@@ -84,6 +84,17 @@ pub struct SystemOptions {
 pub const PLANT_COMPONENT: &str = "plant";
 
 impl SystemOptions {
+    /// A start value's name with `--map` applied where it names a plant variable by its
+    /// system name (`zddot`, `plant.zddot`): the FMU's name for it.
+    fn renamed(&self, name: &str) -> String {
+        let var = name.strip_prefix(&format!("{PLANT_COMPONENT}.")).unwrap_or(name);
+        match self.map.iter().find(|(system, _)| system == var) {
+            Some((_, fmu)) if var == name => fmu.clone(),
+            Some((_, fmu)) => format!("{PLANT_COMPONENT}.{fmu}"),
+            None => name.to_string(),
+        }
+    }
+
     pub fn spec(&self) -> Result<SystemSpec, JobError> {
         let mut spec = match &self.system {
             Some(f) => SystemSpec::load(f)?,
@@ -105,7 +116,7 @@ impl SystemOptions {
             spec.check_names(PLANT_COMPONENT, Some(&before))?;
         }
         for (name, value) in &self.starts {
-            spec.set_start(name, fmi_master::run::start_value(value), Some(PLANT_COMPONENT))?;
+            spec.set_start(&self.renamed(name), fmi_master::run::start_value(value), Some(PLANT_COMPONENT))?;
         }
         if let Some(cat) = &self.catalogue {
             crate::evaluate::fmu::apply_catalogue(&mut spec, cat);
