@@ -87,13 +87,20 @@ def fmpy_columns(res):
     return out
 
 
-def compare(label, ours, theirs, stop):
+def compare(label, ours, theirs, stop, event_atol=1e-9):
     """FMPy's rows against ours at the same times. Ours may have one more, the last: FMPy
     leaves out the stop time when the output grid misses it (ours ends there, the last step
-    shortened) and, in Model Exchange, the event at which the FMU asked to terminate."""
+    shortened) and, in Model Exchange, the event at which the FMU asked to terminate. Rows at
+    events (two at one time) may differ in time by `event_atol`: each integrator locates an
+    event to its own accuracy."""
     n, m = len(theirs["time"]), len(ours["time"])
     extra = m - n
-    t_ok = extra in (0, 1) and np.allclose(ours["time"][:n], theirs["time"], rtol=0, atol=1e-9)
+    tt, to = np.asarray(theirs["time"]), np.asarray(ours["time"][:n])
+    at_event = np.zeros(n, dtype=bool)
+    twice = np.isclose(tt[1:], tt[:-1], rtol=0, atol=1e-12)
+    at_event[1:] |= twice
+    at_event[:-1] |= twice
+    t_ok = extra in (0, 1) and len(to) == n and np.all(np.abs(to - tt) <= np.where(at_event, event_atol, 1e-9))
     detail = f"{m} rows, FMPy {n}; last t {ours['time'][-1]} vs {theirs['time'][-1]}"
     if extra == 1:
         detail += " (FMPy leaves out the last point)"
@@ -131,8 +138,9 @@ def case(codesign, fixtures, version, model, interface):
         return None
     ours = table(out)
     fmi_type = "CoSimulation" if interface == "cs" else "ModelExchange"
-    res = simulate_fmu(fmu, fmi_type=fmi_type, start_time=start, stop_time=stop, output_interval=step, relative_tolerance=RTOL, solver="CVode", record_events=False)
-    compare(label, ours, fmpy_columns(res), stop)
+    # Model Exchange: both record a row before and one after every event (ours by default)
+    res = simulate_fmu(fmu, fmi_type=fmi_type, start_time=start, stop_time=stop, output_interval=step, relative_tolerance=RTOL, solver="CVode", record_events=interface == "me")
+    compare(label, ours, fmpy_columns(res), stop, event_atol=AGREE * (stop - start))
     if model == "Stair":
         # counter reaches 10 at t = 9 s and the FMU asks to terminate there
         t, c = ours["time"][-1], ours["counter"][-1]
@@ -174,6 +182,14 @@ def bounces(codesign, fixtures):
         check(f"FMI {version}.0 BouncingBall ME: {len(want)} bounces within 1e-6 s of the analytic times", n and worst <= 1e-6, f"{len(got)} found, worst {worst:.1e} s")
         floor = np.min(r["h"])
         check(f"FMI {version}.0 BouncingBall ME: never below the floor", floor >= -1e-9, f"min h = {floor:.3e} m")
+        tt = r["time"]
+        pairs = [k for k in range(1, len(tt)) if tt[k] == tt[k - 1]]
+        flips = [k for k in pairs if r["v"][k - 1] < 0 < r["v"][k] and abs(r["h"][k]) < 1e-9]
+        check(f"FMI {version}.0 BouncingBall ME: a row before and one after each bounce, at its time (FMPy's record_events)",
+              len(flips) == len(want) - 1 and len(pairs) >= len(flips), f"{len(pairs)} event pairs, {len(flips)} with v turning up at h = 0")
+        rc, out, _ = run(codesign, [fmu, "--interface", "me", "--stop-time", "3", "--step", "0.01", "--no-event-rows"])
+        plain = table(out)["time"] if rc == 0 else []
+        check(f"FMI {version}.0 BouncingBall ME --no-event-rows: the plain grid", len(plain) == 301 and len(set(plain)) == 301, f"{len(plain)} rows")
 
 
 def stop_time(codesign, fixtures):
@@ -199,7 +215,8 @@ def grid_ends_on_the_stop_time(codesign, fixtures):
             for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
                 if not has:
                     continue
-                args = [fmu, "--interface", interface, "--start-time", "0", "--stop-time", "0.3", "--step", "0.02"]
+                # the grid alone: no rows at events
+                args = [fmu, "--interface", interface, "--start-time", "0", "--stop-time", "0.3", "--step", "0.02", "--no-event-rows"]
                 rc, out, err = run(codesign, args)
                 t = list(table(out)["time"]) if rc == 0 else []
                 ok = rc == 0 and len(t) == 16 and t[-1] == 0.3 and all(abs(t[k] - 0.02 * k) < 1e-12 for k in range(16))

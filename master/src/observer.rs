@@ -116,6 +116,15 @@ impl Observer for Table<'_> {
             return Ok(Flow::Stop);
         }
         self.line.clear();
+        let events = at.event_rows();
+        for (te, values) in &events {
+            self.line.push_str(&format!("{te:?}"));
+            for v in values {
+                self.line.push(',');
+                self.line.push_str(&v.csv());
+            }
+            self.line.push('\n');
+        }
         self.line.push_str(&format!("{t:?}"));
         for c in &self.columns {
             for (name, v) in c.names.iter().zip(at.read_column(c)?) {
@@ -129,7 +138,7 @@ impl Observer for Table<'_> {
         self.line.push('\n');
         match self.sink.write_all(self.line.as_bytes()) {
             Ok(()) => {
-                self.rows += 1;
+                self.rows += 1 + events.len();
                 self.last = Some(t);
                 Ok(if self.not_finite.is_some() { Flow::Stop } else { Flow::Continue })
             }

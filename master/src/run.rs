@@ -37,6 +37,9 @@ pub struct RunOptions {
     pub max_steps: Option<u64>,
     /// a CSV of inputs
     pub input: Option<PathBuf>,
+    /// no rows at events (by default a Model Exchange FMU run alone gets one before and one
+    /// after each event, at the event time, as FMPy's `record_events`)
+    pub no_event_rows: bool,
 }
 
 impl RunOptions {
@@ -268,6 +271,9 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
         None => vec![],
     };
     let columns = sys.columns(o.output_variables.as_deref())?;
+    if !o.no_event_rows {
+        sys.record_events(&columns);
+    }
     notes.append(&mut sys.notes);
     let values = |t: f64| table.as_ref().map(|tb| tb.at(t)).unwrap_or_default();
     let mut held = Held { inputs: &inputs, values: &values };

@@ -304,6 +304,10 @@ pub struct RunArgs {
     /// Communication steps a run may take at most
     #[arg(long, default_value_t = system::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,
+    /// No rows at events: by default a Model Exchange FMU gets a row before and one after
+    /// each event, at the event time (as FMPy's record_events), so a bounce shows where it was
+    #[arg(long)]
+    pub no_event_rows: bool,
     /// Inputs by name (CSV, time first; numbers or true/false; values hold until the next row)
     #[arg(long, value_name = "CSV")]
     pub input: Option<PathBuf>,

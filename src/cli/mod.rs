@@ -99,6 +99,7 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
         output_variables: (!a.output_variables.is_empty()).then(|| a.output_variables.into_iter().flat_map(|l| l.0).collect()),
         max_steps: Some(a.max_steps),
         input: a.input,
+        no_event_rows: a.no_event_rows,
     };
     let summary = match &a.output {
         Some(p) => {

@@ -20,7 +20,7 @@
 //! one, as FMPy does.
 
 use super::{SimError, TIME_EPS};
-use crate::import::{FmiError, Slave};
+use crate::import::{FmiError, Slave, Value, VarType};
 use crate::system::{ComponentSpec, Solver};
 
 /// Event times are located to within this, relative to max(1, |t|) [s].
@@ -44,6 +44,28 @@ pub struct Me {
     h_last: Option<f64>,
     /// the FMU asked to end the simulation
     pub terminated: bool,
+    /// rows at events for a recording (`System::record_events`)
+    pub tap: Option<Tap>,
+}
+
+/// What a recording wants at every event: the values of its columns (type, value reference,
+/// elements) at the event time before the event and after it, as FMPy's `record_events`.
+/// An event at a communication point gives the row before it only: the point's own row is
+/// the one after.
+pub struct Tap {
+    pub cols: Vec<(VarType, u32, usize)>,
+    pub rows: Vec<(f64, Vec<Value>)>,
+}
+
+impl Tap {
+    fn sample(&mut self, s: &mut dyn Slave, t: f64) -> Result<(), FmiError> {
+        let mut row = vec![];
+        for &(ty, vr, n) in &self.cols {
+            row.extend(s.get_typed(ty, &[vr], n)?);
+        }
+        self.rows.push((t, row));
+        Ok(())
+    }
 }
 
 /// Where an integration between two points ended.
@@ -75,6 +97,7 @@ impl Me {
             needs_step_call,
             h_last: None,
             terminated: false,
+            tap: None,
         }
     }
 
@@ -124,25 +147,33 @@ impl Me {
         Ok(())
     }
 
-    /// An event at t: event mode, the iteration, continuous-time mode, everything read again.
-    pub fn event(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
+    /// An event at t: event mode, the iteration, continuous-time mode, everything read again;
+    /// the tap's rows before it and, when `after`, after it.
+    pub fn event(&mut self, s: &mut dyn Slave, name: &str, t: f64, after: bool) -> Result<(), SimError> {
+        if let Some(tap) = self.tap.as_mut() {
+            tap.sample(s, t)?;
+        }
         s.enter_event_mode()?;
         self.iterate(s, name, t)?;
         s.enter_continuous_time_mode()?;
-        self.reread(s, true)
+        self.reread(s, true)?;
+        if let (Some(tap), true) = (self.tap.as_mut(), after) {
+            tap.sample(s, t)?;
+        }
+        Ok(())
     }
 
     /// At a communication point, after the inputs were set: a time event due now, or a state
     /// event the new inputs caused.
     pub fn at_point(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
         if self.next_event.is_some_and(|te| te <= t + TIME_EPS) {
-            return self.event(s, name, t);
+            return self.event(s, name, t, false);
         }
         if !self.z.is_empty() {
             let before = self.z.clone();
             s.get_event_indicators(&mut self.z)?;
             if crossed(&before, &self.z) {
-                return self.event(s, name, t);
+                return self.event(s, name, t, false);
             }
         }
         Ok(())
@@ -156,11 +187,13 @@ impl Me {
             let tend = te.unwrap_or(t1);
             let (reached, at) = self.advance(s, name, t, tend, t1 - t0)?;
             t = at;
+            // an event on the communication point: its row is the one after
+            let inside = t < t1 - TIME_EPS;
             match reached {
                 Reached::Terminated => self.terminated = true,
-                Reached::End if te.is_some() => self.event(s, name, t)?,
+                Reached::End if te.is_some() => self.event(s, name, t, inside)?,
                 Reached::End => {}
-                Reached::StateEvent | Reached::StepEvent => self.event(s, name, t)?,
+                Reached::StateEvent | Reached::StepEvent => self.event(s, name, t, inside)?,
             }
         }
         Ok(())

@@ -216,6 +216,12 @@ impl Point<'_> {
     pub fn read_column(&mut self, c: &Column) -> Result<Vec<Value>, FmiError> {
         self.comps[c.comp].slave.get_typed(c.ty, &[c.vr], c.names.len())
     }
+
+    /// The rows recorded at events since the last point ([`System::record_events`]): time and
+    /// every element of every column, in the columns' order.
+    pub fn event_rows(&mut self) -> Vec<(f64, Vec<Value>)> {
+        self.comps.iter_mut().filter_map(|c| c.me.as_mut()?.tap.as_mut()).flat_map(|t| std::mem::take(&mut t.rows)).collect()
+    }
 }
 
 impl System {
@@ -378,6 +384,16 @@ impl System {
             ));
         }
         states
+    }
+
+    /// Records `columns` before and after every event too (FMPy's `record_events`): for a
+    /// Model Exchange FMU run alone, whose columns are all its own (in a system, the other
+    /// components do not stand at an event inside a step). False when it does not apply.
+    pub fn record_events(&mut self, columns: &[Column]) -> bool {
+        let [c] = &mut self.comps[..] else { return false };
+        let Some(me) = c.me.as_mut() else { return false };
+        me.tap = Some(me::Tap { cols: columns.iter().map(|k| (k.ty, k.vr, k.names.len())).collect(), rows: vec![] });
+        true
     }
 
     fn pin(&mut self, ci: usize) {
