@@ -178,6 +178,37 @@ def si_plant(codesign, fmu_dir):
     check("a connection of incommensurable units is refused naming both", r.returncode != 0 and "measure different things" in r.stderr, r.stderr.strip()[-300:])
 
 
+def foreign_si_plant(codesign, fmu_dir):
+    """The surrogate in SI units with other names from another exporter (pythonfmu,
+    python/si_plant.py), its units added to the model description as a Modelica tool writes
+    them and without UnitDefinitions: --map alone runs it (the master reads the unit names)."""
+    import re
+    import zipfile
+    venv_bin = os.path.dirname(sys.executable)
+    r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "si_plant.py"), os.path.join(HERE, "nonlinear_plant.py"),
+             os.path.join(ROOT, "models", "data", "surrogate_plant.json"), "-d", OUT])
+    built = os.path.join(OUT, "SiPlant.fmu")
+    check("the SI plant built by pythonfmu", r.returncode == 0 and os.path.exists(built), r.stderr.strip()[-300:])
+    units = {"u1": "N.m", "u2": "N.m", "u3": "N.m", "u4": "N.m", "y1": "m", "y2": "m/s", "y3": "m/s2", "y4": "rad"}
+    fmu = os.path.join(OUT, "SiPlantWithUnits.fmu")
+    with zipfile.ZipFile(built) as zin, zipfile.ZipFile(fmu, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                for name, unit in units.items():
+                    text = re.sub(rf'(<ScalarVariable name="{name}"[^>]*>\s*<Real)', rf'\1 unit="{unit}"', text)
+                data = text.encode()
+            zout.writestr(item, data)
+    active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
+    for label, extra in (("passive", []), ("active", ["--design", active])):
+        ref, _ = simulate(codesign, f"foreign_ref_{label}", ["--fmu-dir", fmu_dir] + extra)
+        got, r = simulate(codesign, f"foreign_si_{label}", ["--plant", fmu] + MAP + extra)
+        ok = ref is not None and got is not None and abs(got - ref) <= 1e-6 * ref
+        check(f"pythonfmu's SI plant (no UnitDefinitions), {label}, with --map alone: the default plant's FV within 1e-6 (its RK4 step)", ok,
+              f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+
+
 def reset_refusing(codesign):
     venv_bin = os.path.dirname(sys.executable)
     r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "reset_refusing_plant.py"), "-d", OUT])
@@ -213,6 +244,7 @@ def main():
     os.makedirs(OUT)
     renamed(codesign, fmu_dir)
     si_plant(codesign, fmu_dir)
+    foreign_si_plant(codesign, fmu_dir)
     reset_refusing(codesign)
     finish()
 
