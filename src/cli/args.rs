@@ -30,7 +30,8 @@ pub struct Cli {
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// The paper's cost/performance sweep: one GA per cost cap (0..100 %)
+    /// The paper's cost/performance sweep: the best design at each cost cap (0..100 %), every
+    /// architecture's gains by BOBYQA (or one GA per cap with --method ga)
     Pareto(ParetoArgs),
     /// Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate
     Run(RunArgs),
