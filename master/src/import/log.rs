@@ -16,13 +16,18 @@ const KEEP: usize = 32;
 /// for an error all the same), with the instance name it gave (FMI 2.0; None in FMI 3.0,
 /// whose callback has no name): the only state shared between instances, read by
 /// [`Sink::all`] of the instance of that name (the master's names are unique per process).
-static ORPHANS: Mutex<VecDeque<(Option<String>, String)>> = Mutex::new(VecDeque::new());
+static ORPHANS: Mutex<VecDeque<(u64, Option<String>, String)>> = Mutex::new(VecDeque::new());
+/// Orphan messages so far: each is numbered, so that an instance claims the unnamed ones
+/// logged while it lived, not those of FMUs before it.
+static ORPHANS_SEEN: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 #[derive(Default)]
 pub struct Sink {
     messages: Mutex<VecDeque<String>>,
     /// the instance's name, to claim its messages logged without the environment pointer
     instance: String,
+    /// orphan messages logged before this instance
+    since: u64,
 }
 
 fn bounded<T>(q: &mut VecDeque<T>, x: T) {
@@ -34,7 +39,8 @@ fn bounded<T>(q: &mut VecDeque<T>, x: T) {
 
 impl Sink {
     pub fn named(instance: &str) -> Sink {
-        Sink { messages: Mutex::default(), instance: instance.into() }
+        let since = ORPHANS_SEEN.load(std::sync::atomic::Ordering::Relaxed);
+        Sink { messages: Mutex::default(), instance: instance.into(), since }
     }
 
     pub fn push(&self, msg: String) {
@@ -46,11 +52,11 @@ impl Sink {
     pub fn all(&self) -> Vec<String> {
         let mut out: Vec<String> = self.messages.lock().unwrap_or_else(|e| e.into_inner()).iter().cloned().collect();
         let orphans = ORPHANS.lock().unwrap_or_else(|e| e.into_inner());
-        for (name, msg) in orphans.iter() {
+        for (seq, name, msg) in orphans.iter() {
             match name {
                 Some(n) if *n == self.instance => out.push(format!("{msg} (logged with a null componentEnvironment)")),
-                None => out.push(format!("{msg} (logged by an FMU with a null instanceEnvironment)")),
-                Some(_) => {}
+                None if *seq >= self.since => out.push(format!("{msg} (logged by an FMU with a null instanceEnvironment)")),
+                _ => {}
             }
         }
         out
@@ -91,7 +97,8 @@ unsafe fn deliver(env: *mut c_void, instance: *const c_char, category: *const c_
             let name = (!instance.is_null()).then(|| unsafe { CStr::from_ptr(instance) }.to_string_lossy().into_owned());
             // SAFETY: the standards pass NUL-terminated strings or null
             let line = unsafe { line(category, message) };
-            bounded(&mut ORPHANS.lock().unwrap_or_else(|e| e.into_inner()), (name, line));
+            let seq = ORPHANS_SEEN.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            bounded(&mut ORPHANS.lock().unwrap_or_else(|e| e.into_inner()), (seq, name, line));
         });
         return;
     }
@@ -144,4 +151,31 @@ unsafe extern "C" fn fmi3_log(
 ) {
     // SAFETY: env is the sink pointer the master passed as instanceEnvironment (or null)
     unsafe { deliver(env, std::ptr::null(), category, message) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::CString;
+
+    fn orphan(instance: Option<&str>, msg: &str) {
+        let (i, m, c) = (instance.map(|s| CString::new(s).unwrap()), CString::new(msg).unwrap(), CString::new("logStatusError").unwrap());
+        // SAFETY: null environment; NUL-terminated strings that outlive the call
+        unsafe { deliver(std::ptr::null_mut(), i.as_ref().map_or(std::ptr::null(), |s| s.as_ptr()), c.as_ptr(), m.as_ptr()) };
+    }
+
+    /// A message logged with a null environment goes to the instance of its name (FMI 2.0);
+    /// one without a name (FMI 3.0) to the instances that lived when it was logged.
+    #[test]
+    fn null_environment_messages_are_claimed_by_their_instance() {
+        orphan(None, "before anyone");
+        let (a, b) = (Sink::named("log_test_a#0"), Sink::named("log_test_b#0"));
+        orphan(Some("log_test_a#0"), "a's reason");
+        orphan(None, "nameless");
+        let (ma, mb) = (a.all().join(" | "), b.all().join(" | "));
+        assert!(ma.contains("[logStatusError] a's reason (logged with a null componentEnvironment)"), "{ma}");
+        assert!(!mb.contains("a's reason") && mb.contains("nameless") && !mb.contains("before anyone"), "{mb}");
+        let later = Sink::named("log_test_c#0");
+        assert!(!later.all().iter().any(|m| m.contains("nameless")));
+    }
 }
