@@ -194,7 +194,7 @@ fn front_section(s: &mut String, src: &Sources, points: &[Point], marks: &[Marke
             .zip(d.to_vec())
             .skip(6)
             .filter(|(_, v)| *v != 0.0)
-            .map(|(k, v)| format!("{k} = {}", plot::tick_label(v)))
+            .map(|(k, v)| format!("{k} = {}", plot::significant(v, 4)))
             .collect();
         vec![
             format!("<a href=\"#point-{:02}\">{}</a>", p.point, p.point),

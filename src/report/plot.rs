@@ -127,6 +127,25 @@ fn decimate(t: &[f64], y: &[f64], n: usize) -> Vec<(f64, f64)> {
 }
 
 /// A tick label: the value rounded to 1e-9 of itself, without trailing zeros ("0.3", "85000").
+/// `v` to `n` significant digits for a person to read (trailing zeros dropped; powers of ten
+/// below 1e-3 and from 1e5 as exponents): a table's gains, whose full values are in the files.
+pub fn significant(v: f64, n: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = v.abs().log10().floor() as i32;
+    if !(-3..5).contains(&e) {
+        return format!("{v:.*e}", n.saturating_sub(1));
+    }
+    let decimals = (n as i32 - 1 - e).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 pub fn tick_label(v: f64) -> String {
     if v == 0.0 || v.abs() < 1e-12 {
         return "0".into();
@@ -373,6 +392,23 @@ mod tests {
         let d = decimate(&t, &y, 100);
         assert!(d.len() <= 102);
         assert!(d.contains(&(4321.0, 7.0)) && d.contains(&(8000.0, -3.0)));
+    }
+
+    #[test]
+    fn significant_digits_for_a_table() {
+        let cases = [
+            (0.038653602166, "0.03865"),
+            (0.05, "0.05"),
+            (0.00012299036311714802, "1.230e-4"),
+            (1.2e-14, "1.200e-14"),
+            (-2.345678, "-2.346"),
+            (12345.6, "12346"),
+            (123456.7, "1.235e5"),
+            (0.0, "0"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(significant(v, 4), want, "{v}");
+        }
     }
 
     #[test]
