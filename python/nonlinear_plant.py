@@ -58,13 +58,16 @@ class NonlinearPlant(Fmi2Slave):
     def do_step(self, current_time, step_size):
         u = [getattr(self, name) for name in INPUTS]
         h = step_size / SUBSTEPS
-        x = self.x
         for _ in range(SUBSTEPS):
-            k1 = self._f(x, u)
-            k2 = self._f([a + 0.5 * h * b for a, b in zip(x, k1)], u)
-            k3 = self._f([a + 0.5 * h * b for a, b in zip(x, k2)], u)
-            k4 = self._f([a + h * b for a, b in zip(x, k3)], u)
-            x = [a + h / 6.0 * (b + 2.0 * c + 2.0 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
-        self.x = x
+            self.x = rk4(self._f, self.x, u, h)
         self._outputs()
         return True
+
+
+def rk4(f, x, u, h):
+    """One classical Runge-Kutta step of dx/dt = f(x, u) with u held."""
+    k1 = f(x, u)
+    k2 = f([a + 0.5 * h * b for a, b in zip(x, k1)], u)
+    k3 = f([a + 0.5 * h * b for a, b in zip(x, k2)], u)
+    k4 = f([a + h * b for a, b in zip(x, k3)], u)
+    return [a + h / 6.0 * (b + 2.0 * c + 2.0 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]

@@ -41,12 +41,7 @@ class SiPlant(Fmi2Slave):
     _f = nonlinear_plant.NonlinearPlant._f
 
     def do_step(self, current_time, step_size):
-        u, h, x = [getattr(self, n) for n in INPUTS], step_size, self.x
-        k1 = self._f(x, u)
-        k2 = self._f([a + 0.5 * h * b for a, b in zip(x, k1)], u)
-        k3 = self._f([a + 0.5 * h * b for a, b in zip(x, k2)], u)
-        k4 = self._f([a + h * b for a, b in zip(x, k3)], u)
-        self.x = [a + h / 6.0 * (b + 2.0 * c + 2.0 * d + e) for a, b, c, d, e in zip(x, k1, k2, k3, k4)]
+        self.x = nonlinear_plant.rk4(self._f, self.x, [getattr(self, n) for n in INPUTS], step_size)
         for name, row in zip(OUTPUTS, self.C):
             setattr(self, name, TO_SI * sum(c * xi for c, xi in zip(row, self.x)))
         return True
