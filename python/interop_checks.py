@@ -122,6 +122,17 @@ def si_plant(codesign, fmu_dir):
     plant["input_names"], plant["input_units"] = ["u1", "u2", "u3", "u4"], ["N.m"] * 4
     plant["output_names"], plant["output_units"] = ["y1", "y2", "y3", "y4"], ["m", "m/s", "m/s2", "rad"]
     fmus = export(codesign, "si", plant, "the surrogate exported in SI units (m, m/s2, N.m) with inputs u1..u4, outputs y1..y4")
+    # the same plant file under the loop's own names runs natively in the controller's units
+    native_si = dict(plant, input_names=["u_fr", "u_fl", "u_rr", "u_rl"], output_names=["z", "zdot", "zddot", "theta"])
+    pf = os.path.join(OUT, "si_native_plant.json")
+    with open(pf, "w") as f:
+        json.dump(native_si, f)
+    for label, extra in (("passive", []), ("active", ["--design", design_file(os.path.join(OUT, "active.toml"), ACTIVE)])):
+        ref, _ = simulate(codesign, f"si_native_ref_{label}", ["--native"] + extra)
+        got, r = simulate(codesign, f"si_native_{label}", ["--plant-file", pf] + extra)
+        ok = ref is not None and got is not None and abs(got - ref) <= 1e-9 * ref
+        check(f"a plant file in SI units on the native loop, {label}: the surrogate's FV (its rows scaled into mm, mm/s^2)", ok,
+              f"{got} against {ref}; {r.stderr.strip()[-300:]}")
     active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
     for version in (2, 3):
         fmu = os.path.join(fmus, f"fmi{version}", "SuspensionPlant.fmu")

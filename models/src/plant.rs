@@ -52,6 +52,8 @@ pub enum PlantError {
     Fields { origin: String, message: String },
     #[error("{origin}: {problem}")]
     Invalid { origin: String, problem: Shape },
+    #[error("the plant's {variable} is in {unit}, which the loop cannot take: {why}")]
+    Unit { variable: String, unit: String, why: String },
 }
 
 /// What is wrong with a plant's matrices or names.
@@ -225,6 +227,39 @@ impl PlantSpec {
     pub fn inputs(&self) -> Vec<String> {
         pick(&self.input_names, self.m(), "u")
     }
+    /// The plant with its z and zddot rows and its input columns scaled into the controller's
+    /// units (mm, mm/s^2, Nm), as the master converts an FMU in other units at its
+    /// connections: a plant file in m and m/s2 drives the native loop as its FMU would. An
+    /// empty unit is taken as the controller's.
+    pub fn in_loop_units(&self) -> Result<PlantSpec, PlantError> {
+        use crate::controller::{EFFORT_UNIT, SENSOR_UNITS};
+        let mut p = self.clone();
+        let gain = |variable: &str, unit: Option<&String>, to: &str| -> Result<f64, PlantError> {
+            match unit.filter(|u| !u.is_empty()) {
+                Some(u) => fmi_units::gain(u, to).map_err(|why| PlantError::Unit { variable: variable.into(), unit: u.clone(), why }),
+                None => Ok(1.0),
+            }
+        };
+        let outputs = self.outputs();
+        for (name, unit) in SENSOR_UNITS {
+            let Some(i) = outputs.iter().position(|n| n == name) else { continue };
+            let g = gain(name, self.output_units.get(i), unit)?;
+            if g != 1.0 {
+                p.c[i].iter_mut().chain(p.d[i].iter_mut()).for_each(|x| *x *= g);
+                p.output_units[i] = unit.into();
+            }
+        }
+        for (j, name) in self.inputs().iter().enumerate() {
+            // an input in kN.m is 1000 Nm: a column per Nm is the column per input unit / 1000
+            let g = 1.0 / gain(name, self.input_units.get(j), EFFORT_UNIT)?;
+            if g != 1.0 {
+                p.b.iter_mut().chain(p.d.iter_mut()).for_each(|row| row[j] *= g);
+                p.input_units[j] = EFFORT_UNIT.into();
+            }
+        }
+        Ok(p)
+    }
+
     pub fn outputs(&self) -> Vec<String> {
         pick(&self.output_names, self.p(), "y")
     }

@@ -56,38 +56,7 @@ pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<
             }
         }
     }
-    Ok(in_loop_units(p))
-}
-
-/// `p` with its z and zddot rows and its input columns scaled into the loop's units (as the
-/// master converts a plant in SI units at its connections); None when a unit does not read
-/// as one commensurable with the loop's.
-fn in_loop_units(mut p: suspension_models::PlantSpec) -> Option<suspension_models::PlantSpec> {
-    use suspension_models::controller::{EFFORT_UNIT, SENSOR_UNITS};
-    let gain = |from: &str, to: &str| frf::unit_gain(from, to).ok();
-    for (name, unit) in SENSOR_UNITS {
-        let Some(i) = p.output_names.iter().position(|n| n == name) else { continue };
-        let g = match p.output_units.get(i).filter(|u| !u.is_empty()) {
-            Some(u) => gain(u, unit)?,
-            None => 1.0,
-        };
-        if g != 1.0 {
-            p.c[i].iter_mut().chain(p.d[i].iter_mut()).for_each(|x| *x *= g);
-            p.output_units[i] = unit.into();
-        }
-    }
-    for j in 0..p.m() {
-        // an input in kN.m is 1000 Nm: a column per Nm is the column per input unit / 1000
-        let g = match p.input_units.get(j).filter(|u| !u.is_empty()) {
-            Some(u) => 1.0 / gain(u, EFFORT_UNIT)?,
-            None => 1.0,
-        };
-        if g != 1.0 {
-            p.b.iter_mut().chain(p.d.iter_mut()).for_each(|row| row[j] *= g);
-            p.input_units[j] = EFFORT_UNIT.into();
-        }
-    }
-    Some(p)
+    Ok(p.in_loop_units().ok())
 }
 
 /// The largest relative difference between the two analysed periods for a response to count

@@ -186,20 +186,6 @@ fn period_of(f_hz: &[f64], s: &SimSettings) -> Result<usize, AnalysisError> {
     Ok(period)
 }
 
-/// `y = gain * x` from unit `from` into `to` (both read as `fmi_master::import::units` reads
-/// names); an error saying why when they measure different things, do not read as units, or
-/// differ by an offset (no linear response then).
-pub fn unit_gain(from: &str, to: &str) -> Result<f64, String> {
-    use fmi_master::import::units::Unit;
-    let read = |u: &str| Unit::parse(u).ok_or_else(|| format!("'{u}' does not read as a unit"));
-    let (a, b) = (read(from)?, read(to)?);
-    match a.conversion(&b) {
-        Some((g, 0.0)) => Ok(g),
-        Some(_) => Err(format!("{from} and {to} differ by an offset")),
-        None => Err(format!("{from} ({}) and {to} ({}) measure different things", a.base(), b.base())),
-    }
-}
-
 /// Per name, the gain from its declared unit into the one the analysis works in (the
 /// controller's: its gains are per those units; no unit: taken as that one). The role is the
 /// name before `--map`.
@@ -210,9 +196,8 @@ fn unit_gains<'a>(sys: &System, fmu: &Path, names: impl Iterator<Item = &'a Stri
         let (_, v) = sys.variable(n)?;
         let want = SENSOR_UNITS.iter().find(|(r, _)| *r == role).map_or(EFFORT_UNIT, |(_, u)| u);
         out.push(match &v.unit {
-            Some(unit) => {
-                unit_gain(unit, want).map_err(|why| AnalysisError::Fmu { fmu: fmu.into(), why: format!("'{n}' ({role}): {why}") })?
-            }
+            Some(unit) => fmi_master::import::units::gain(unit, want)
+                .map_err(|why| AnalysisError::Fmu { fmu: fmu.into(), why: format!("'{n}' ({role}): {why}") })?,
             None => 1.0,
         });
     }

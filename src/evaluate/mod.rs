@@ -181,6 +181,8 @@ pub enum LoopError {
     #[error(transparent)]
     Road(#[from] suspension_models::road::RoadError),
     #[error(transparent)]
+    Plant(#[from] suspension_models::plant::PlantError),
+    #[error(transparent)]
     Build(#[from] fmi_master::BuildError),
     #[error(transparent)]
     Spec(#[from] fmi_master::system::SpecError),

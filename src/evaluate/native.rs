@@ -100,6 +100,8 @@ pub struct Sampled {
 
 /// Refuses a plant without outputs z and zddot or without the loop's 4 inputs.
 pub fn sampled(plant: &PlantSpec, ts: f64) -> Result<Sampled, LoopError> {
+    // the loop computes in the controller's units, whatever units the plant file is in
+    let plant = &plant.in_loop_units()?;
     let outputs = plant.outputs();
     let find = |name: &'static str| {
         outputs.iter().position(|o| o == name).ok_or_else(|| LoopError::NoOutput { name, outputs: outputs.join(", ") })

@@ -76,6 +76,19 @@ impl Unit {
     }
 }
 
+/// `y = gain * x` from unit `from` into `to`, both read as [`Unit::parse`] reads names; why
+/// not when they measure different things, do not read as units, or differ by an offset (no
+/// gain then).
+pub fn gain(from: &str, to: &str) -> Result<f64, String> {
+    let read = |u: &str| Unit::parse(u).ok_or_else(|| format!("'{u}' does not read as a unit"));
+    let (a, b) = (read(from)?, read(to)?);
+    match a.conversion(&b) {
+        Some((g, 0.0)) => Ok(g),
+        Some(_) => Err(format!("{from} and {to} differ by an offset")),
+        None => Err(format!("{from} ({}) and {to} ({}) measure different things", a.base(), b.base())),
+    }
+}
+
 /// Units a product of symbols does not express: offsets, "1" variants, percent.
 fn special(s: &str) -> Option<Unit> {
     let u = |exp: Exponents, factor: f64, offset: f64| Some(Unit { exp, factor, offset });
