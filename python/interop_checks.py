@@ -171,6 +171,10 @@ def si_plant(codesign, fmu_dir):
     md = open(os.path.join(sweep, "compare", "compare.md")).read() if r.returncode == 0 else ""
     check("compare on the SI plant with --map: the 30 baselines as on the default plant (FV to 1e-6, verdicts), its own front not called another plant's",
           r.returncode == 0 and same and "another plant" not in md, (r.stderr or "")[-300:])
+    r = run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json"), "--plant-file", os.path.join(OUT, "si_native_plant.json"), "--out", os.path.join(OUT, "si_native_compare")])
+    rows = list(csv.DictReader(open(os.path.join(OUT, "si_native_compare", "compare.csv")))) if r.returncode == 0 else []
+    same = len(base(rows)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["gains"] == b["gains"] for a, b in zip(base(rows), base(ref)))
+    check("compare on the SI plant file: the 30 baselines, their tuned gains and FVs as on the default plant", r.returncode == 0 and same, (r.stderr or "")[-300:])
     r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, "si_validate")] + MAP)
     vrows = list(csv.DictReader(open(os.path.join(OUT, "si_validate", "validate.csv")))) if r.returncode == 0 else []
     check("validate of the default front on the SI plant with --map: ratio 1 at every point, the linear verdict known",

@@ -183,6 +183,8 @@ pub fn tunings(f_hz: &[f64], g: &[C64]) -> Vec<Result<Tuned, AnalysisError>> {
 
 /// The phase-margin gains from the sampled response u(all four) -> zddot of `plant`.
 pub fn tuned_gains(plant: &PlantSpec, ts: f64) -> Result<Vec<Tuned>, AnalysisError> {
+    // the gains are per the controller's units, whatever units the plant file is in
+    let plant = &plant.in_loop_units().map_err(crate::evaluate::LoopError::from)?;
     let outputs = plant.outputs();
     let no = || LoopError::NoOutput { name: "zddot", outputs: outputs.join(", ") };
     let ia = outputs.iter().position(|o| o == "zddot").ok_or_else(no)?;
