@@ -160,13 +160,14 @@ pub(crate) fn catalogue(a: &SystemArgs) -> anyhow::Result<Catalogue> {
     })
 }
 
-/// The LTI plant of `--plant-file`, or of the system's plant FMU when it carries its
-/// matrices (ours do); None for a plant FMU without them.
-pub(crate) fn lti_plant(a: &SystemArgs) -> anyhow::Result<Option<PlantSpec>> {
-    if let Some(f) = &a.plant_file {
-        return Ok(Some(PlantSpec::load(f)?));
-    }
-    Ok(jobs::linear_plant(&system_options(a)?.spec()?, &a.map)?)
+/// The LTI plant of `--plant-file`, or of the system's plant FMU (`spec`, the system the
+/// flags describe) when it carries its matrices (ours do); None for a plant FMU without them.
+pub(crate) fn lti_plant(a: &SystemArgs, spec: Option<&fmi_master::system::SystemSpec>) -> anyhow::Result<Option<PlantSpec>> {
+    Ok(match (&a.plant_file, spec) {
+        (Some(f), _) => Some(PlantSpec::load(f)?),
+        (None, Some(spec)) => jobs::linear_plant(spec, &a.map)?,
+        (None, None) => None,
+    })
 }
 
 /// The system's plant FMU and its start values as text (bode drives the plant alone).

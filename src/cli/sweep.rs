@@ -349,11 +349,12 @@ fn default_front(quiet: bool) -> anyhow::Result<PathBuf> {
     if !f.exists() {
         eprintln!("{} is missing: running the default sweep first (codesign pareto --out {})", f.display(), out.display());
         let mut settings = SweepConfig::default().settings(Catalogue::paper().clone())?;
-        settings.inputs = serde_json::to_value(codesign::report::record::Inputs::native_default()).expect("a record serialises");
+        let path = EvalPath::native();
+        settings.inputs = serde_json::to_value(path.record(&Default::default())?).expect("a record serialises");
         let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
         let dir = super::fmus::ensure_default_fmus()?;
         let verify = [2, 3].map(|v| EvalPath::default_fmus(&dir, v)).into();
-        let job = ParetoJob { out, settings, threads, path: EvalPath::native(), verify, resume: false, exact: false, nsga2: None };
+        let job = ParetoJob { out, settings, threads, path, verify, resume: false, exact: false, nsga2: None };
         let r = pareto::run(&job, &mut progress(quiet, job.settings.caps)).context("the default sweep")?;
         print_report(&job, &r);
     }
@@ -365,12 +366,13 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
         Some(f) => f,
         None => default_front(quiet)?,
     };
-    let plant = super::lti_plant(&a.system)?.ok_or_else(|| {
+    // the system the flags describe, built once: its plant's matrices and its record
+    let spec = if a.system.plant_file.is_none() { Some(super::system_options(&a.system)?.spec()?) } else { None };
+    let plant = super::lti_plant(&a.system, spec.as_ref())?.ok_or_else(|| {
         anyhow::anyhow!("compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file) or one of our plant FMUs, which carry their matrices")
     })?;
     let cat = super::catalogue(&a.system)?;
     let out = beside_front(&front, "compare", &a.out);
-    let spec = if a.system.plant_file.is_none() { Some(super::system_options(&a.system)?.spec()?) } else { None };
     let record = codesign::report::record::PlantRecord::of(a.system.plant_file.as_deref(), spec.as_ref())?;
     let r = codesign::jobs::compare::run(&front, &out, &plant, record, &cat)
         .with_context(|| format!("comparing the baselines with {}", front.display()))?;

@@ -200,19 +200,6 @@ impl Inputs {
         })
     }
 
-    /// The default sweep's: the native loop on the surrogate, the paper's catalogue.
-    pub fn native_default() -> Inputs {
-        Inputs {
-            plant: PlantRecord::Surrogate,
-            components: vec![],
-            system: None,
-            catalogue: suspension_models::Catalogue::paper().name.clone(),
-            catalogue_file: None,
-            starts: vec![],
-            map: vec![],
-        }
-    }
-
     /// The plant and catalogue in the fewest words, for a figure's title.
     pub fn short(&self) -> String {
         let plant = self.plant.short();
