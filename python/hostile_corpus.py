@@ -150,7 +150,9 @@ def archives():
 def model_descriptions():
     md = lambda name, edit, words: run_fmu(name, craft(f"md_{len(results)}.fmu", md=edit), err(*words))
     md("malformed XML", lambda t: t.replace("</ModelStructure>", "</ModelStruct>"), ["XML error"])
-    md("fmiVersion 1.0", lambda t: t.replace('fmiVersion="2.0"', 'fmiVersion="1.0"'), ["fmiVersion '1.0' is not supported"])
+    md("fmiVersion 4.0", lambda t: t.replace('fmiVersion="2.0"', 'fmiVersion="4.0"'), ["fmiVersion '4.0' is not supported (1.0, 2.0 or 3.0)"])
+    # read as FMI 1.0, which names the model identifier on the root
+    md("a 2.0 description labelled 1.0", lambda t: t.replace('fmiVersion="2.0"', 'fmiVersion="1.0"'), ["<fmiModelDescription> has no modelIdentifier"])
     md("neither CoSimulation nor ModelExchange", lambda t: re.sub(r"<(ModelExchange|CoSimulation) [^>]*/>", "", t), ["neither CoSimulation nor ModelExchange"])
     md("a duplicate variable name", lambda t: t.replace('name="u_fl"', 'name="u_fr"', 1), ["variable name u_fr is used twice"])
     md("two inputs on one value reference", lambda t: re.sub(r'(name="u_fl" valueReference=")\d+', r"\g<1>1", t, 1), ["two inputs", "used twice"])

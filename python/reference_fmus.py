@@ -1,7 +1,7 @@
 """`codesign run` on every Modelica Reference FMU against FMPy's simulate_fmu.
 
-For each FMU of the fixture set (FMI 2.0 and 3.0) and each interface it has (Co-Simulation,
-Model Exchange), both tools simulate with the same start, stop and output interval and tight
+For each FMU of the fixture set (FMI 1.0, 2.0 and 3.0) and each interface it has
+(Co-Simulation, Model Exchange; FMI 1.0 has one FMU per interface), both tools simulate with the same start, stop and output interval and tight
 tolerances (the master: Dopri5, or Rosenbrock for the stiff Roberts; FMPy: CVode). Checked:
 
 1. every output FMPy records is in our CSV, whatever its type (arrays as `y[1]`, ...), on the
@@ -58,6 +58,20 @@ CASES = {
 
 
 
+
+
+def fixture_fmus(fixtures, versions=(1, 2, 3)):
+    """(version, model, interface, path) of every Reference FMU and interface it has: FMI 1.0
+    keeps Co-Simulation and Model Exchange in separate FMUs (fmi1/cs, fmi1/me)."""
+    for version in versions:
+        folders = [("cs", "fmi1/cs"), ("me", "fmi1/me")] if version == 1 else [(None, f"fmi{version}")]
+        for only, folder in folders:
+            for name in sorted(os.listdir(os.path.join(fixtures, folder))):
+                fmu = os.path.join(fixtures, folder, name)
+                md = read_model_description(fmu)
+                for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
+                    if has and only in (None, interface):
+                        yield version, name[:-4], interface, fmu
 
 
 def run(codesign, args):
@@ -121,8 +135,7 @@ def compare(label, ours, theirs, stop, event_atol=1e-9):
     check(f"{label}: agrees within {AGREE} of each signal's range", worst <= AGREE, f"worst {worst:.2e} ({where or 'all exact'})")
 
 
-def case(codesign, fixtures, version, model, interface):
-    fmu = os.path.join(fixtures, f"fmi{version}", f"{model}.fmu")
+def case(codesign, fmu, version, model, interface):
     start, stop, step = CASES[model]
     solver = "rosenbrock" if model == "Roberts" else "dopri5"
     label = f"FMI {version}.0 {model} {interface.upper()}"
@@ -141,7 +154,12 @@ def case(codesign, fixtures, version, model, interface):
     # Model Exchange: both record a row before and one after every event (ours by default)
     res = simulate_fmu(fmu, fmi_type=fmi_type, start_time=start, stop_time=stop, output_interval=step, relative_tolerance=RTOL, solver="CVode", record_events=interface == "me")
     compare(label, ours, fmpy_columns(res), stop, event_atol=AGREE * (stop - start))
-    if model == "Stair":
+    if model == "Stair" and version == 1 and interface == "cs":
+        # an FMI 1.0 slave has no way to end the simulation (2.0 added fmi2Terminated): both
+        # tools step on to the stop time, where counter has passed its limit of 10
+        t, c = ours["time"][-1], ours["counter"][-1]
+        check(f"{label}: runs on to the stop time (FMI 1.0 cannot end it)", t == 10.0 and c == 11, f"last row t = {t}, counter = {c}")
+    elif model == "Stair":
         # counter reaches 10 at t = 9 s and the FMU asks to terminate there
         t, c = ours["time"][-1], ours["counter"][-1]
         check(f"{label}: ends where the FMU terminates", t == 9.0 and c == 10 and "ended the simulation at t = 9" in err, f"last row t = {t}, counter = {c}")
@@ -157,8 +175,8 @@ def bounces(codesign, fixtures):
         v *= e
         t += 2 * v / g
         want.append(t)
-    for version in (2, 3):
-        fmu = os.path.join(fixtures, f"fmi{version}", "BouncingBall.fmu")
+    for version in (1, 2, 3):
+        fmu = os.path.join(fixtures, "fmi1/me" if version == 1 else f"fmi{version}", "BouncingBall.fmu")
         rc, out, err = run(codesign, [fmu, "--interface", "me", "--stop-time", "3", "--step", "0.01", "--tolerance", "1e-10", "--output-variables", "h,v"])
         if rc:
             check(f"FMI {version}.0 BouncingBall ME bounces", False, err.strip())
@@ -205,42 +223,34 @@ def grid_ends_on_the_stop_time(codesign, fixtures):
     """`--stop-time 0.3 --step 0.02` on every Reference FMU (CS and ME): 0.28 + 0.02 is
     0.30000000000000004, past the stop time, so a constant step fails its last DoStep; each step
     is the difference of two communication points and the last ends on 0.3."""
-    for version in (2, 3):
-        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
-            model = name[:-4]
-            if model in ("Clocks", "StateSpace"):
-                continue  # Clocks is refused (Scheduled Execution); StateSpace: see structural()
-            fmu = os.path.join(fixtures, f"fmi{version}", name)
-            md = read_model_description(fmu)
-            for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
-                if not has:
-                    continue
-                # the grid alone: no rows at events
-                args = [fmu, "--interface", interface, "--start-time", "0", "--stop-time", "0.3", "--step", "0.02", "--no-event-rows"]
-                rc, out, err = run(codesign, args)
-                t = list(table(out)["time"]) if rc == 0 else []
-                ok = rc == 0 and len(t) == 16 and t[-1] == 0.3 and all(abs(t[k] - 0.02 * k) < 1e-12 for k in range(16))
-                check(f"FMI {version}.0 {model} ({interface}) --stop-time 0.3 --step 0.02: 16 rows, the last at 0.3", ok,
-                      f"exit {rc}, {len(t)} rows, last t = {t[-1] if t else None}; {err.strip()[:200]}")
+    for version, model, interface, fmu in fixture_fmus(fixtures):
+        if model in ("Clocks", "StateSpace"):
+            continue  # Clocks is refused (Scheduled Execution); StateSpace: see structural()
+        # the grid alone: no rows at events
+        args = [fmu, "--interface", interface, "--start-time", "0", "--stop-time", "0.3", "--step", "0.02", "--no-event-rows"]
+        rc, out, err = run(codesign, args)
+        t = list(table(out)["time"]) if rc == 0 else []
+        ok = rc == 0 and len(t) == 16 and t[-1] == 0.3 and all(abs(t[k] - 0.02 * k) < 1e-12 for k in range(16))
+        check(f"FMI {version}.0 {model} ({interface}) --stop-time 0.3 --step 0.02: 16 rows, the last at 0.3", ok,
+              f"exit {rc}, {len(t)} rows, last t = {t[-1] if t else None}; {err.strip()[:200]}")
 
 
 def every_solver_without_states(codesign, fixtures):
     """Model Exchange FMUs without continuous states (Stair, Feedthrough, Resource) with each
     integrator: nothing to integrate, so every solver gives RK4's table exactly (the
     Rosenbrock solver used to panic on its empty Jacobian)."""
-    for version in (2, 3):
-        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
-            fmu = os.path.join(fixtures, f"fmi{version}", name)
-            md = read_model_description(fmu)
-            if not md.modelExchange or md.derivatives or name[:-4] in ("Clocks", "StateSpace"):
-                continue
-            outs = {}
-            for solver in ("rk4", "dopri5", "rosenbrock"):
-                rc, out, err = run(codesign, [fmu, "--interface", "me", "--solver", solver, "--stop-time", "1"])
-                outs[solver] = out if rc == 0 else f"exit {rc}: {err.strip()[-200:]}"
-            same = outs["rk4"].count("\n") > 1 and outs["rk4"] == outs["dopri5"] == outs["rosenbrock"]
-            check(f"FMI {version}.0 {name[:-4]} (ME, no states): rk4, dopri5 and rosenbrock give the same table", same,
-                  "; ".join(f"{k}: {v[:120]!r}" for k, v in outs.items() if v != outs["rk4"]))
+    for version, model, interface, fmu in fixture_fmus(fixtures):
+        md = read_model_description(fmu)
+        states = md.numberOfContinuousStates if version == 1 else len(md.derivatives)
+        if interface != "me" or states or model in ("Clocks", "StateSpace"):
+            continue
+        outs = {}
+        for solver in ("rk4", "dopri5", "rosenbrock"):
+            rc, out, err = run(codesign, [fmu, "--interface", "me", "--solver", solver, "--stop-time", "1"])
+            outs[solver] = out if rc == 0 else f"exit {rc}: {err.strip()[-200:]}"
+        same = outs["rk4"].count("\n") > 1 and outs["rk4"] == outs["dopri5"] == outs["rosenbrock"]
+        check(f"FMI {version}.0 {model} (ME, no states): rk4, dopri5 and rosenbrock give the same table", same,
+              "; ".join(f"{k}: {v[:120]!r}" for k, v in outs.items() if v != outs["rk4"]))
 
 
 def typed_inputs(codesign, fixtures):
@@ -270,6 +280,31 @@ def typed_inputs(codesign, fixtures):
             got = [int(c[1]), int(c[2]), c[3] == "1", int(c[4]), float(c[5])]
             ok &= got == [w[1], w[2], w[3] == "true", w[4], w[5]] and c[6] == '"hi"' and c[7] == "0aff"
         check("Feedthrough (FMI 3.0) driven by an Int8/UInt16/Boolean/Enumeration/Float32 table; String and Binary recorded", ok, f"{len(cells)} rows; last {lines[-1]}")
+
+
+def typed_inputs_fmi1(codesign, fixtures):
+    """FMI 1.0 Feedthrough (Co-Simulation and Model Exchange) driven by an Integer, Boolean
+    (a C char in FMI 1.0), Enumeration and Real table, its String input set as a start value."""
+    names = ["Int32", "Boolean", "Enumeration", "Float64_discrete"]
+    rows = [(0.0, -5, "false", 1, 0.5), (0.5, 100000, "true", 2, -1.25)]
+    with tempfile.TemporaryDirectory() as tmp:
+        table_csv = os.path.join(tmp, "in.csv")
+        with open(table_csv, "w") as f:
+            f.write(",".join(['"time"'] + [f'"{n}_input"' for n in names]) + "\n")
+            for r in rows:
+                f.write(",".join(str(x) for x in r) + "\n")
+        outs = ",".join(f"{n}_output" for n in names) + ",String_output"
+        for interface in ("cs", "me"):
+            fmu = os.path.join(fixtures, "fmi1", interface, "Feedthrough.fmu")
+            rc, out, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.25", "--input", table_csv, "--output-variables", outs, "--start", "String_input=hi"])
+            lines = out.strip().splitlines() if rc == 0 else [err.strip()]
+            cells = [l.split(",") for l in lines[1:]]
+            ok = rc == 0 and len(cells) == 5
+            for c in cells if ok else []:
+                w = rows[1] if float(c[0]) >= 0.5 else rows[0]
+                got = [int(c[1]), c[2] == "1", int(c[3]), float(c[4])]
+                ok &= got == [w[1], w[2] == "true", w[3], w[4]] and c[5] == '"hi"'
+            check(f"Feedthrough (FMI 1.0 {interface.upper()}) driven by an Integer/Boolean/Enumeration/Real table; String recorded", ok, f"{len(cells)} rows; last {lines[-1]}")
 
 
 def clocks(codesign, fixtures):
@@ -395,17 +430,12 @@ def null_environment(codesign, fixtures, out):
 def main():
     codesign = sys.argv[1]
     fixtures = sys.argv[2] if len(sys.argv) > 2 else FIXTURES
-    for version in (2, 3):
-        for name in sorted(os.listdir(os.path.join(fixtures, f"fmi{version}"))):
-            model = name[:-4]
-            if model == "Clocks":
-                continue
-            md = read_model_description(os.path.join(fixtures, f"fmi{version}", name))
-            for interface, has in (("cs", md.coSimulation), ("me", md.modelExchange)):
-                if has:
-                    case(codesign, fixtures, version, model, interface)
+    for version, model, interface, fmu in fixture_fmus(fixtures):
+        if model != "Clocks":
+            case(codesign, fmu, version, model, interface)
     clocks(codesign, fixtures)
     typed_inputs(codesign, fixtures)
+    typed_inputs_fmi1(codesign, fixtures)
     bounces(codesign, fixtures)
     stop_time(codesign, fixtures)
     grid_ends_on_the_stop_time(codesign, fixtures)

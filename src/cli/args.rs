@@ -33,7 +33,7 @@ pub enum Command {
     /// The paper's cost/performance sweep: the best design at each cost cap (0..100 %), every
     /// architecture's gains by BOBYQA (or one GA per cap with --method ga)
     Pareto(ParetoArgs),
-    /// Simulate any single FMU (.fmu) or SSP system (.ssp), like fmpy simulate
+    /// Simulate any single FMU (.fmu; FMI 1.0, 2.0 or 3.0) or SSP system (.ssp), like fmpy simulate
     Run(RunArgs),
     /// Closed loop of one design; last line: FV = <value> um/s^2
     Simulate(SimulateArgs),

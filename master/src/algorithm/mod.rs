@@ -382,6 +382,12 @@ impl System {
                 self.comps[ci].name,
                 names.join(", ")
             ));
+        } else {
+            // FMI 1.0 has no model structure, and a 2.0 or 3.0 FMU may have no states
+            self.notes.push(format!(
+                "note: {} has no outputs and its model description names no continuous states: only time is recorded (name variables with --output-variables)",
+                self.comps[ci].name
+            ));
         }
         states
     }

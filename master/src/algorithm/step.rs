@@ -38,7 +38,10 @@ impl System {
                         source,
                     })
                 };
-                if c.reset_fails {
+                if !c.slave.can_reset() {
+                    // FMI 1.0: freed after its run, and another one made
+                    c.slave = fresh(c, None)?;
+                } else if c.reset_fails {
                     // a healthy instance after its run: freed, and another one made
                     c.slave = fresh(c, None)?;
                 } else if let Err(reset) = c.slave.reset() {

@@ -1,8 +1,8 @@
 //! FMI 2.0 instance on the `fmi` crate's raw bindings.
 
 use super::log::{Sink, FMI2_LOGGER};
-use super::value::{in_range, Value};
-use super::{c_string, EventUpdate, FmiError, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
+use super::value::Value;
+use super::{c_string, EventUpdate, FmiResult, Fmu, Kind, LoadError, Slave, StepResult, VarType};
 use fmi::fmi2::binding as b;
 
 pub struct Inst {
@@ -59,8 +59,8 @@ impl Inst {
         let sink = Box::new(Sink::named(&name));
         let callbacks = Box::new(b::fmi2CallbackFunctions {
             logger: FMI2_LOGGER,
-            allocateMemory: Some(alloc),
-            freeMemory: Some(free),
+            allocateMemory: Some(super::alloc),
+            freeMemory: Some(super::free),
             stepFinished: None,
             componentEnvironment: sink.env(),
         });
@@ -87,35 +87,14 @@ impl Inst {
         super::checked(s == b::fmi2Status_fmi2OK || s == b::fmi2Status_fmi2Warning, &self.name, &self.sink, call, s as i32)
     }
 
-    /// The FMI 2.0 C API takes one count for the value references and the values. Inlined
-    /// into every get and set (a call with its error path's frame cost 22 instructions).
     #[inline(always)]
     fn same_len(&self, call: &'static str, vrs: usize, values: usize) -> FmiResult<()> {
-        if vrs == values {
-            return Ok(());
-        }
-        Err(self.lengths_differ(call, vrs, values))
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn lengths_differ(&self, call: &'static str, vrs: usize, values: usize) -> FmiError {
-        super::arguments(&self.name, call, format!("{vrs} value references but room for {values} values"))
+        super::same_len(&self.name, call, vrs, values)
     }
 
     fn state(&self, call: &'static str, id: usize) -> FmiResult<b::fmi2FMUstate> {
         self.states.get(id).copied().ok_or_else(|| super::arguments(&self.name, call, format!("no FMU state {id}")))
     }
-}
-
-unsafe extern "C" fn alloc(n: usize, size: usize) -> *mut std::ffi::c_void {
-    // SAFETY: calloc with any sizes is defined (null on failure)
-    unsafe { libc::calloc(n, size) }
-}
-
-unsafe extern "C" fn free(p: *mut std::ffi::c_void) {
-    // SAFETY: the FMU frees only what `alloc` gave it (or null)
-    unsafe { libc::free(p) }
 }
 
 impl Drop for Inst {
@@ -153,6 +132,29 @@ impl Inst {
             unsafe { self.lib.fmi2GetRealStatus(self.c, b::fmi2StatusKind_fmi2LastSuccessfulTime, &mut last) };
         }
         Some(StepResult { terminate: true, last_time: last, ..Default::default() })
+    }
+}
+
+impl super::ScalarStrings for Inst {
+    const STANDARD: &'static str = "FMI 2.0";
+    const CALLS: [&'static str; 5] = ["fmi2Get*", "fmi2Set*", "fmi2SetReal", "fmi2SetInteger", "fmi2SetString"];
+    fn get_strings(&mut self, vrs: &[u32]) -> FmiResult<Vec<String>> {
+        let mut ptrs: Vec<b::fmi2String> = vec![std::ptr::null(); vrs.len()];
+        super::exported(&self.lib.fmi2GetString, &self.name, stringify!(fmi2GetString))?;
+        // SAFETY: ptrs has room for one pointer per value reference; the FMU keeps the
+        // strings valid until its next call
+        let s = unsafe { self.lib.fmi2GetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_mut_ptr()) };
+        self.check("fmi2GetString", s)?;
+        // SAFETY: each pointer is null or a NUL-terminated string the FMU just returned
+        Ok(ptrs.into_iter().map(|p| unsafe { super::c_text(p) }).collect())
+    }
+    fn set_strings(&mut self, vrs: &[u32], values: &[std::ffi::CString]) -> FmiResult<()> {
+        self.same_len("fmi2SetString", vrs.len(), values.len())?;
+        let ptrs: Vec<b::fmi2String> = values.iter().map(|c| c.as_ptr()).collect();
+        super::exported(&self.lib.fmi2SetString, &self.name, stringify!(fmi2SetString))?;
+        // SAFETY: ptrs point to NUL-terminated strings alive for the call, one per reference
+        let s = unsafe { self.lib.fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
+        self.check("fmi2SetString", s)
     }
 }
 
@@ -327,75 +329,10 @@ impl Slave for Inst {
         self.check(call, s)
     }
     fn get_typed(&mut self, ty: VarType, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
-        self.same_len("fmi2Get*", vrs.len(), n)?;
-        match ty {
-            VarType::Float64 => {
-                let mut b = vec![0.0; n];
-                self.get_real(vrs, &mut b)?;
-                Ok(b.into_iter().map(Value::Float).collect())
-            }
-            VarType::Int32 | VarType::Enumeration => {
-                let mut b = vec![0; n];
-                self.get_int(vrs, &mut b)?;
-                Ok(b.into_iter().map(|x| Value::Int(x as i64)).collect())
-            }
-            VarType::Boolean => {
-                let mut b = vec![false; n];
-                self.get_bool(vrs, &mut b)?;
-                Ok(b.into_iter().map(Value::Bool).collect())
-            }
-            VarType::String => {
-                let mut ptrs: Vec<b::fmi2String> = vec![std::ptr::null(); n];
-                super::exported(&self.lib.fmi2GetString, &self.name, stringify!(fmi2GetString))?;
-                // SAFETY: ptrs has room for n pointers; the FMU keeps the strings valid until its next call
-                let s = unsafe { self.lib.fmi2GetString(self.c, vrs.as_ptr(), n, ptrs.as_mut_ptr()) };
-                self.check("fmi2GetString", s)?;
-                // SAFETY: each pointer is null or a NUL-terminated string the FMU just returned
-                Ok(ptrs.into_iter().map(|p| Value::Str(unsafe { super::c_text(p) })).collect())
-            }
-            other => Err(super::arguments(&self.name, "fmi2Get*", format!("FMI 2.0 has no {other:?} variables"))),
-        }
+        super::scalar_get_typed(self, ty, vrs, n)
     }
     fn set_typed(&mut self, ty: VarType, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
-        let refuse = |call, why: String| super::arguments(&self.name, call, why);
-        match ty {
-            VarType::Float64 => {
-                let f = values
-                    .iter()
-                    .map(|v| v.as_f64().ok_or_else(|| refuse("fmi2SetReal", format!("{v:?} is not a number"))))
-                    .collect::<FmiResult<Vec<_>>>()?;
-                self.set_real(vrs, &f)
-            }
-            VarType::Int32 | VarType::Enumeration => {
-                let ints = values
-                    .iter()
-                    .map(|v| in_range(v, i32::MIN as i128, i32::MAX as i128, "an Integer").map(|x| x as i32))
-                    .collect::<Result<Vec<_>, _>>();
-                self.set_int(vrs, &ints.map_err(|e| refuse("fmi2SetInteger", e.to_string()))?)
-            }
-            VarType::Boolean => {
-                let b: Vec<bool> = values.iter().map(|v| v.as_f64().is_some_and(|x| x != 0.0)).collect();
-                self.set_bool(vrs, &b)
-            }
-            VarType::String => {
-                self.same_len("fmi2SetString", vrs.len(), values.len())?;
-                let owned = values
-                    .iter()
-                    .map(|v| match v {
-                        Value::Str(s) => {
-                            std::ffi::CString::new(s.as_str()).map_err(|_| refuse("fmi2SetString", format!("{s:?} contains a NUL")))
-                        }
-                        other => Err(refuse("fmi2SetString", format!("{other:?} is not text"))),
-                    })
-                    .collect::<FmiResult<Vec<_>>>()?;
-                let ptrs: Vec<b::fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
-                super::exported(&self.lib.fmi2SetString, &self.name, stringify!(fmi2SetString))?;
-                // SAFETY: ptrs point to the NUL-terminated strings in owned, alive for the call
-                let s = unsafe { self.lib.fmi2SetString(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
-                self.check("fmi2SetString", s)
-            }
-            other => Err(refuse("fmi2Set*", format!("FMI 2.0 has no {other:?} variables"))),
-        }
+        super::scalar_set_typed(self, ty, vrs, values)
     }
     fn enter_configuration_mode(&mut self) -> FmiResult<()> {
         Err(super::arguments(&self.name, "fmi3EnterConfigurationMode", "FMI 2.0 has no structural parameters".into()))

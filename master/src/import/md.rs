@@ -1,8 +1,13 @@
-//! The parts of `modelDescription.xml` (FMI 2.0 or 3.0) the master needs, read with quick-xml:
-//! the interfaces, the default experiment, every variable with its type, causality,
+//! The parts of `modelDescription.xml` (FMI 1.0, 2.0 or 3.0) the master needs, read with
+//! quick-xml: the interfaces, the default experiment, every variable with its type, causality,
 //! variability, unit (its own or its declared type's), start value, array dimensions and
 //! aliases, and the model structure (outputs and their dependencies, state derivatives,
 //! event indicators).
+//!
+//! FMI 1.0 is read into the same terms: its one `modelIdentifier` names a Model Exchange FMU,
+//! or a Co-Simulation one when `<Implementation>` is present; causality `internal` and `none`
+//! are local, variability `parameter` a fixed parameter; it has no model structure, so outputs
+//! are what their causality says and their dependencies are not declared.
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
@@ -32,11 +37,11 @@ impl VarType {
     fn from_element(name: &str, fmi_version: u8) -> Option<VarType> {
         use VarType::*;
         Some(match (fmi_version, name) {
-            (2, "Real") => Float64,
-            (2, "Integer") => Int32,
-            (2, "Boolean") => Boolean,
-            (2, "String") => String,
-            (2, "Enumeration") => Enumeration,
+            (1 | 2, "Real") => Float64,
+            (1 | 2, "Integer") => Int32,
+            (1 | 2, "Boolean") => Boolean,
+            (1 | 2, "String") => String,
+            (1 | 2, "Enumeration") => Enumeration,
             (3, "Float64") => Float64,
             (3, "Float32") => Float32,
             (3, "Int8") => Int8,
@@ -74,6 +79,16 @@ pub enum Causality {
 }
 
 impl Causality {
+    /// FMI 1.0's causality (`internal`, `none`: local); a parameter is said by its variability.
+    fn parse_fmi1(s: &str) -> Option<Causality> {
+        match s {
+            "input" => Some(Causality::Input),
+            "output" => Some(Causality::Output),
+            "internal" | "none" => Some(Causality::Local),
+            _ => None,
+        }
+    }
+
     fn parse(s: &str) -> Option<Causality> {
         use Causality::*;
         Some(match s {
@@ -118,6 +133,15 @@ pub enum Variability {
 }
 
 impl Variability {
+    /// FMI 1.0's variability (a `parameter` is set before initialisation only: fixed).
+    fn parse_fmi1(s: &str) -> Option<Variability> {
+        match s {
+            "parameter" => Some(Variability::Fixed),
+            "constant" | "discrete" | "continuous" => Variability::parse(s),
+            _ => None,
+        }
+    }
+
     fn parse(s: &str) -> Option<Variability> {
         use Variability::*;
         Some(match s {
@@ -173,6 +197,8 @@ pub struct Variable {
     pub derivative_of: Option<u32>,
     /// the variable this one is an alias of (FMI 3.0 `<Alias>`): same value reference
     pub alias_of: Option<String>,
+    /// FMI 1.0 `alias="negatedAlias"`: the value is minus that of its value reference
+    pub negated: bool,
 }
 
 impl Variable {
@@ -214,7 +240,7 @@ pub enum MdError {
     Utf8(#[from] std::str::Utf8Error),
     #[error("no <fmiModelDescription> element")]
     NoRoot,
-    #[error("fmiVersion '{0}' is not supported (2.0 or 3.0)")]
+    #[error("fmiVersion '{0}' is not supported (1.0, 2.0 or 3.0)")]
     Version(String),
     #[error("<{element}> has no {attribute}")]
     Missing { element: String, attribute: &'static str },
@@ -327,6 +353,9 @@ struct Parse {
     unit: Option<String>,
     saw_root: bool,
     scheduled_execution: bool,
+    /// FMI 1.0: the root's modelIdentifier, and whether `<Implementation>` (Co-Simulation) is there
+    fmi1_identifier: Option<String>,
+    implementation: bool,
 }
 
 impl ModelDescription {
@@ -407,6 +436,8 @@ impl Parse {
             "ModelVariables" => self.in_variables = true,
             "ModelStructure" => self.in_structure = true,
             "SimpleType" => self.simple_type = a.get("name"),
+            "Type" if self.md.fmi_version == 1 => self.simple_type = a.get("name"),
+            "Implementation" if self.md.fmi_version == 1 => self.implementation = true,
             "Unit" if !self.in_variables => self.unit = a.get("name"),
             "BaseUnit" => {
                 if let Some(name) = self.unit.clone() {
@@ -415,7 +446,7 @@ impl Parse {
             }
             name if self.in_structure => self.structure(name, &a)?,
             "ScalarVariable" => {
-                self.current = Some(variable(&a)?);
+                self.current = Some(variable(&a, self.md.fmi_version)?);
                 self.declared.push(None);
                 if empty {
                     self.push_current();
@@ -453,8 +484,14 @@ impl Parse {
             }
             return Ok(());
         }
+        if let Some(t) = n.strip_suffix("Type").filter(|_| self.md.fmi_version == 1 && self.current.is_none()) {
+            if let (Some(name), Some(unit), Some(_)) = (self.simple_type.clone(), a.get("unit"), VarType::from_element(t, 1)) {
+                self.type_units.insert(name, unit);
+            }
+            return Ok(());
+        }
         let Some(ty) = VarType::from_element(n, self.md.fmi_version) else { return Ok(()) };
-        if self.md.fmi_version == 2 {
+        if self.md.fmi_version <= 2 {
             if let Some(t) = self.simple_type.as_ref().filter(|_| self.current.is_none()) {
                 if let Some(unit) = a.get("unit") {
                     self.type_units.insert(t.clone(), unit);
@@ -473,7 +510,7 @@ impl Parse {
         if !self.in_variables {
             return Ok(());
         }
-        let mut v = variable(a)?;
+        let mut v = variable(a, 3)?;
         (v.ty, v.unit, v.start) = (ty, a.get("unit"), a.get("start"));
         v.derivative_of = a.get("derivative").and_then(|s| s.parse().ok());
         self.current = Some(v);
@@ -503,7 +540,9 @@ impl Parse {
     fn root(&mut self, a: &Attrs) -> Result<(), MdError> {
         self.saw_root = true;
         let ver = a.need("fmiVersion")?;
-        self.md.fmi_version = if ver.starts_with("2.") {
+        self.md.fmi_version = if ver == "1.0" {
+            1
+        } else if ver.starts_with("2.") {
             2
         } else if ver.starts_with("3.") {
             3
@@ -515,26 +554,22 @@ impl Parse {
             .get("guid")
             .or(a.get("instantiationToken"))
             .ok_or(MdError::Missing { element: a.element.clone(), attribute: "guid / instantiationToken" })?;
-        if self.md.fmi_version == 2 {
-            self.md.n_event_indicators = match a.get("numberOfEventIndicators") {
-                None => 0,
-                Some(v) => {
-                    v.parse().map_err(|_| MdError::Bad { element: a.element.clone(), attribute: "numberOfEventIndicators", value: v })?
-                }
-            };
+        let count = |k: &'static str| match a.get(k) {
+            None => Ok(0),
+            Some(v) => v.parse().map_err(|_| MdError::Bad { element: a.element.clone(), attribute: k, value: v }),
+        };
+        if self.md.fmi_version <= 2 {
+            self.md.n_event_indicators = count("numberOfEventIndicators")?;
+        }
+        if self.md.fmi_version == 1 {
+            self.md.n_states = count("numberOfContinuousStates")?;
+            self.fmi1_identifier = Some(plain_identifier(&a.element, a.need("modelIdentifier")?)?);
         }
         Ok(())
     }
 
     fn interface(&mut self, a: &Attrs) -> Result<(), MdError> {
-        let id = a.need("modelIdentifier")?;
-        // it names the binary: anything but a C identifier could reach outside the archive
-        let mut chars = id.chars();
-        let plain =
-            chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
-        if !plain {
-            return Err(MdError::Identifier { element: a.element.clone(), value: id });
-        }
+        let id = plain_identifier(&a.element, a.need("modelIdentifier")?)?;
         let key = if self.md.fmi_version == 2 { "canGetAndSetFMUstate" } else { "canGetAndSetFMUState" };
         if a.element == "CoSimulation" {
             self.md.cs_identifier = Some(id);
@@ -556,7 +591,7 @@ impl Parse {
         match name {
             "ModelStructure" => self.in_structure = false,
             "ModelVariables" => self.in_variables = false,
-            "SimpleType" => self.simple_type = None,
+            "SimpleType" | "Type" => self.simple_type = None,
             "Unit" => self.unit = None,
             _ => {}
         }
@@ -581,6 +616,16 @@ impl Parse {
     fn finish(mut self) -> Result<ModelDescription, MdError> {
         if !self.saw_root {
             return Err(MdError::NoRoot);
+        }
+        if let Some(id) = self.fmi1_identifier.take() {
+            // FMI 1.0: one interface per FMU, and every ME integrator step is reported
+            if self.implementation {
+                self.md.cs_identifier = Some(id);
+            } else {
+                self.md.me_identifier = Some(id);
+                self.md.needs_completed_integrator_step = true;
+            }
+            self.resolve_negated();
         }
         if self.md.cs_identifier.is_none() && self.md.me_identifier.is_none() {
             return Err(if self.scheduled_execution { MdError::ScheduledExecutionOnly } else { MdError::NoInterface });
@@ -607,6 +652,20 @@ impl Parse {
         Ok(self.md)
     }
 
+    /// An FMI 1.0 negated alias names the variable of its value reference and type.
+    fn resolve_negated(&mut self) {
+        let vars = &self.md.variables;
+        let base: Vec<Option<String>> = vars
+            .iter()
+            .map(|v| v.negated.then(|| vars.iter().find(|b| !b.negated && b.vr == v.vr && b.ty == v.ty)).flatten().map(|b| b.name.clone()))
+            .collect();
+        for (v, b) in self.md.variables.iter_mut().zip(base) {
+            if b.is_some() {
+                v.alias_of = b;
+            }
+        }
+    }
+
     /// FMI 2.0 names outputs, derivatives and derivative targets by 1-based variable index.
     fn resolve_fmi2(&mut self) -> Result<(), MdError> {
         let md = &mut self.md;
@@ -623,6 +682,18 @@ impl Parse {
             md.variables[pos].derivative_of = Some(vr_of("a derivative attribute", state)?);
         }
         Ok(())
+    }
+}
+
+/// The modelIdentifier of `element`: it names the binary, so anything but a C identifier
+/// could reach outside the archive.
+fn plain_identifier(element: &str, id: String) -> Result<String, MdError> {
+    let mut chars = id.chars();
+    let plain = chars.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if plain {
+        Ok(id)
+    } else {
+        Err(MdError::Identifier { element: element.into(), value: id })
     }
 }
 
@@ -677,14 +748,29 @@ fn enumerated<T>(a: &Attrs, name: &str, attr: &'static str, parse: fn(&str) -> O
     }
 }
 
-fn variable(a: &Attrs) -> Result<Variable, MdError> {
+fn variable(a: &Attrs, fmi_version: u8) -> Result<Variable, MdError> {
     let name = a.need("name")?;
     let vr = a.parsed("valueReference")?;
+    let (mut causality, variability, negated) = if fmi_version == 1 {
+        let c = enumerated(a, &name, "causality", Causality::parse_fmi1, Causality::Local)?;
+        let negated = enumerated(a, &name, "alias", |s| ["noAlias", "alias", "negatedAlias"].iter().position(|&k| k == s), 0)? == 2;
+        (c, enumerated(a, &name, "variability", Variability::parse_fmi1, Variability::Continuous)?, negated)
+    } else {
+        let c = enumerated(a, &name, "causality", Causality::parse, Causality::Local)?;
+        (c, enumerated(a, &name, "variability", Variability::parse, Variability::Continuous)?, false)
+    };
+    if fmi_version == 1 && causality == Causality::Local && variability == Variability::Fixed {
+        causality = Causality::Parameter;
+    }
+    if negated {
+        // never an input, output or parameter of its own: its value reference's variable is
+        causality = Causality::Local;
+    }
     Ok(Variable {
         vr,
         ty: VarType::Float64,
-        causality: enumerated(a, &name, "causality", Causality::parse, Causality::Local)?,
-        variability: enumerated(a, &name, "variability", Variability::parse, Variability::Continuous)?,
+        causality,
+        variability,
         unit: None,
         start: None,
         description: a.get("description").unwrap_or_default(),
@@ -692,6 +778,7 @@ fn variable(a: &Attrs) -> Result<Variable, MdError> {
         size: 1,
         derivative_of: None,
         alias_of: None,
+        negated,
         name,
     })
 }
@@ -747,6 +834,52 @@ mod tests {
         assert_eq!(a.element_names(&[2, 3])[..4], ["A[1,1]", "A[1,2]", "A[1,3]", "A[2,1]"]);
         assert_eq!(md.experiment, Experiment { start: Some(1e-5), stop: Some(2.0), tolerance: Some(1e-4), step: None });
         assert!(md.needs_completed_integrator_step);
+    }
+
+    /// FMI 1.0 in the 2.0 terms: Co-Simulation by `<Implementation>`, Model Exchange
+    /// otherwise; internal parameters are parameters; units of declared types; a negated
+    /// alias is local and names its variable.
+    #[test]
+    fn fmi1_reads_into_the_same_terms() {
+        let vars = r#"<TypeDefinitions><Type name="Modelica.SIunits.Length"><RealType quantity="Length" unit="m"/></Type></TypeDefinitions>
+          <DefaultExperiment startTime="0" stopTime="3" tolerance="1e-6"/>
+          <ModelVariables>
+            <ScalarVariable name="h" valueReference="1" causality="output"><Real declaredType="Modelica.SIunits.Length" start="1"/></ScalarVariable>
+            <ScalarVariable name="u" valueReference="2" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
+            <ScalarVariable name="g" valueReference="5" variability="parameter"><Real start="-9.81" unit="m/s2"/></ScalarVariable>
+            <ScalarVariable name="c" valueReference="6" variability="constant" causality="none"><Integer start="3"/></ScalarVariable>
+            <ScalarVariable name="minus_h" valueReference="1" alias="negatedAlias" causality="output"><Real/></ScalarVariable>
+            <ScalarVariable name="h_too" valueReference="1" alias="alias"><Real/></ScalarVariable>
+          </ModelVariables>"#;
+        let root = r#"<fmiModelDescription fmiVersion="1.0" modelName="B" modelIdentifier="B" guid="{g}" numberOfContinuousStates="2" numberOfEventIndicators="1">"#;
+        let me = ModelDescription::parse(&format!("{root}{vars}</fmiModelDescription>")).unwrap();
+        assert_eq!((me.fmi_version, me.me_identifier.as_deref(), me.cs_identifier.as_deref()), (1, Some("B"), None));
+        assert_eq!((me.n_states, me.n_event_indicators, me.needs_completed_integrator_step), (2, 1, true));
+        let v = |n: &str| me.variable(n).unwrap();
+        assert_eq!((v("h").causality, v("h").unit.as_deref(), v("h").start.as_deref()), (Causality::Output, Some("m"), Some("1")));
+        assert_eq!((v("u").ty, v("u").causality, v("u").variability), (VarType::Boolean, Causality::Input, Variability::Discrete));
+        assert_eq!(
+            (v("g").causality, v("g").variability, v("g").unit.as_deref()),
+            (Causality::Parameter, Variability::Fixed, Some("m/s2"))
+        );
+        assert_eq!((v("c").ty, v("c").causality, v("c").variability), (VarType::Int32, Causality::Local, Variability::Constant));
+        let minus = v("minus_h");
+        assert_eq!((minus.negated, minus.causality, minus.alias_of.as_deref()), (true, Causality::Local, Some("h")));
+        assert_eq!((v("h_too").negated, me.by_vr(1).unwrap().name.as_str()), (false, "h"));
+        assert_eq!(me.experiment.tolerance, Some(1e-6));
+        let cs = format!(
+            r#"{root}{vars}<Implementation><CoSimulation_StandAlone><Capabilities canHandleVariableCommunicationStepSize="true"/></CoSimulation_StandAlone></Implementation></fmiModelDescription>"#
+        );
+        let cs = ModelDescription::parse(&cs).unwrap();
+        assert_eq!((cs.cs_identifier.as_deref(), cs.me_identifier.as_deref()), (Some("B"), None));
+        let bad = ModelDescription::parse(&format!(
+            "{}{vars}</fmiModelDescription>",
+            root.replace(r#"modelIdentifier="B""#, r#"modelIdentifier="../B""#)
+        ));
+        assert!(bad.unwrap_err().to_string().contains("not a plain C identifier"));
+        let e =
+            ModelDescription::parse(&format!("{}{vars}</fmiModelDescription>", root.replace(r#"fmiVersion="1.0""#, r#"fmiVersion="1.1""#)));
+        assert!(e.unwrap_err().to_string().contains("'1.1' is not supported (1.0, 2.0 or 3.0)"));
     }
 
     #[test]

@@ -1,9 +1,10 @@
-//! Loading any FMU (FMI 2.0 or 3.0, Co-Simulation or Model Exchange).
+//! Loading any FMU (FMI 1.0, 2.0 or 3.0, Co-Simulation or Model Exchange).
 //!
 //! The archive is extracted by [`archive`] and its model description read by [`md`]; the C
-//! calls go through the `fmi` crate's raw bindings (generated from the standard's headers).
-//! [`fmi2`] and [`fmi3`] wrap one instance each behind the version-independent [`Slave`]
-//! trait, with the FMU's own log messages kept per instance ([`log`]) for every error.
+//! calls go through the `fmi` crate's raw bindings (generated from the standard's headers),
+//! and for FMI 1.0, which that crate lacks, through the few declarations of [`fmi1`].
+//! [`fmi1`], [`fmi2`] and [`fmi3`] wrap one instance each behind the version-independent
+//! [`Slave`] trait, with the FMU's own log messages kept per instance ([`log`]) for every error.
 
 /// Wrappers of C calls that take the instance and plain arguments and return only a status:
 /// one table per standard (`fmi2.rs`, `fmi3.rs`) instead of a hand-written copy of each.
@@ -31,6 +32,7 @@ pub(crate) use calls;
 
 pub mod archive;
 pub mod elf;
+mod fmi1;
 mod fmi2;
 mod fmi3;
 mod libpython;
@@ -131,13 +133,15 @@ pub enum LoadError {
     #[error("{path}: cannot load the binary of '{identifier}': {reason}")]
     Library { path: PathBuf, identifier: String, reason: String },
     #[error("{path}: the binary {} does not export {}, which {kind} needs (built without them, or with a function-name prefix?)", .binary.display(), .functions.join(", "))]
-    MissingFunctions { path: PathBuf, binary: PathBuf, kind: Kind, functions: Vec<&'static str> },
+    MissingFunctions { path: PathBuf, binary: PathBuf, kind: Kind, functions: Vec<String> },
     #[error("{path}: {call} failed{}", last_message(.messages))]
     Instantiate { path: PathBuf, call: &'static str, messages: Vec<String> },
     #[error("{path}: {what} contains a NUL character")]
     Nul { path: PathBuf, what: &'static str },
     #[error("{path}: no variable '{name}' ({known})")]
     NoVariable { path: PathBuf, name: String, known: String },
+    #[error("{path}: '{name}' is a negated alias (FMI 1.0) of '{of}', whose value is minus its own: name '{of}' instead")]
+    NegatedAlias { path: PathBuf, name: String, of: String },
     #[error("{path}: this FMU's binary needs libpython, which could not be loaded ({reason}); set CODESIGN_LIBPYTHON=/path/to/libpython3.X.so, or start the program with LD_PRELOAD set to it")]
     LibPython { path: PathBuf, reason: String },
 }
@@ -180,6 +184,12 @@ pub struct StepResult {
 pub trait Slave: Send {
     fn name(&self) -> &str;
     fn kind(&self) -> Kind;
+    /// Whether a run after the first resets this instance (FMI 2.0, 3.0) or needs a fresh one
+    /// (FMI 1.0: Model Exchange has no reset, and a Co-Simulation slave resets only before
+    /// it terminates).
+    fn can_reset(&self) -> bool {
+        true
+    }
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> FmiResult<()>;
     fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> FmiResult<()>;
     fn get_int(&mut self, vrs: &[u32], out: &mut [i32]) -> FmiResult<()>;
@@ -301,6 +311,10 @@ impl Fmu {
     /// Resolves a variable by name, with a clear error: the names nearest to it, an array's
     /// element named of an FMI 3.0 array, and the first of what exists.
     pub fn var(&self, name: &str) -> Result<&Variable, LoadError> {
+        if let Some(v) = self.md.variable(name).filter(|v| v.negated) {
+            let of = v.alias_of.clone().unwrap_or_else(|| format!("value reference {}", v.vr));
+            return Err(LoadError::NegatedAlias { path: self.path.clone(), name: name.into(), of });
+        }
         self.md.variable(name).ok_or_else(|| {
             let all: Vec<&str> = self.md.variables.iter().map(|v| v.name.as_str()).collect();
             let mut known = String::new();
@@ -334,6 +348,7 @@ impl Fmu {
             libpython::ensure_loaded().map_err(|reason| LoadError::LibPython { path: self.path.clone(), reason })?;
         }
         let inst = match self.md.fmi_version {
+            1 => fmi1::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
             2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
             _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
         }?;
@@ -443,8 +458,107 @@ pub(crate) fn not_exported(instance: &str, call: &'static str) -> FmiError {
 }
 
 /// The names of the functions in `found` (name, exported) that are missing.
-pub(crate) fn missing(found: &[(&'static str, bool)]) -> Vec<&'static str> {
-    found.iter().filter(|(_, ok)| !ok).map(|(n, _)| *n).collect()
+pub(crate) fn missing(found: &[(&'static str, bool)]) -> Vec<String> {
+    found.iter().filter(|(_, ok)| !ok).map(|(n, _)| n.to_string()).collect()
+}
+
+/// The memory callbacks of FMI 1.0 and 2.0.
+pub(crate) unsafe extern "C" fn alloc(n: usize, size: usize) -> *mut std::ffi::c_void {
+    // SAFETY: calloc with any sizes is defined (null on failure)
+    unsafe { libc::calloc(n, size) }
+}
+
+pub(crate) unsafe extern "C" fn free(p: *mut std::ffi::c_void) {
+    // SAFETY: the FMU frees only what `alloc` gave it (or null)
+    unsafe { libc::free(p) }
+}
+
+/// FMI 1.0 and 2.0 take one count for the value references and the values. Inlined into
+/// every get and set (a call with its error path's frame cost 22 instructions).
+#[inline(always)]
+pub(crate) fn same_len(instance: &str, call: &'static str, vrs: usize, values: usize) -> FmiResult<()> {
+    if vrs == values {
+        return Ok(());
+    }
+    Err(lengths_differ(instance, call, vrs, values))
+}
+
+#[cold]
+#[inline(never)]
+fn lengths_differ(instance: &str, call: &'static str, vrs: usize, values: usize) -> FmiError {
+    arguments(instance, call, format!("{vrs} value references but room for {values} values"))
+}
+
+/// The String calls of a standard with scalar variables only (FMI 1.0 and 2.0), for
+/// [`scalar_get_typed`] and [`scalar_set_typed`].
+pub(crate) trait ScalarStrings: Slave {
+    const STANDARD: &'static str;
+    /// the names errors give the calls: get (any type), set (any type), setReal,
+    /// setInteger, setString
+    const CALLS: [&'static str; 5];
+    fn get_strings(&mut self, vrs: &[u32]) -> FmiResult<Vec<String>>;
+    fn set_strings(&mut self, vrs: &[u32], values: &[std::ffi::CString]) -> FmiResult<()>;
+}
+
+/// `get_typed` of FMI 1.0 and 2.0: Real, Integer (and Enumeration), Boolean, String.
+pub(crate) fn scalar_get_typed<S: ScalarStrings>(s: &mut S, ty: VarType, vrs: &[u32], n: usize) -> FmiResult<Vec<Value>> {
+    same_len(s.name(), S::CALLS[0], vrs.len(), n)?;
+    match ty {
+        VarType::Float64 => {
+            let mut b = vec![0.0; n];
+            s.get_real(vrs, &mut b)?;
+            Ok(b.into_iter().map(Value::Float).collect())
+        }
+        VarType::Int32 | VarType::Enumeration => {
+            let mut b = vec![0; n];
+            s.get_int(vrs, &mut b)?;
+            Ok(b.into_iter().map(|x| Value::Int(x as i64)).collect())
+        }
+        VarType::Boolean => {
+            let mut b = vec![false; n];
+            s.get_bool(vrs, &mut b)?;
+            Ok(b.into_iter().map(Value::Bool).collect())
+        }
+        VarType::String => Ok(s.get_strings(vrs)?.into_iter().map(Value::Str).collect()),
+        other => Err(arguments(s.name(), S::CALLS[0], format!("{} has no {other:?} variables", S::STANDARD))),
+    }
+}
+
+/// `set_typed` of FMI 1.0 and 2.0.
+pub(crate) fn scalar_set_typed<S: ScalarStrings>(s: &mut S, ty: VarType, vrs: &[u32], values: &[Value]) -> FmiResult<()> {
+    let name = s.name().to_string();
+    let refuse = |call, why: String| arguments(&name, call, why);
+    match ty {
+        VarType::Float64 => {
+            let f = values
+                .iter()
+                .map(|v| v.as_f64().ok_or_else(|| refuse(S::CALLS[2], format!("{v:?} is not a number"))))
+                .collect::<FmiResult<Vec<_>>>()?;
+            s.set_real(vrs, &f)
+        }
+        VarType::Int32 | VarType::Enumeration => {
+            let ints = values
+                .iter()
+                .map(|v| value::in_range(v, i32::MIN as i128, i32::MAX as i128, "an Integer").map(|x| x as i32))
+                .collect::<Result<Vec<_>, _>>();
+            s.set_int(vrs, &ints.map_err(|e| refuse(S::CALLS[3], e.to_string()))?)
+        }
+        VarType::Boolean => {
+            let b: Vec<bool> = values.iter().map(|v| v.as_f64().is_some_and(|x| x != 0.0)).collect();
+            s.set_bool(vrs, &b)
+        }
+        VarType::String => {
+            let owned = values
+                .iter()
+                .map(|v| match v {
+                    Value::Str(t) => std::ffi::CString::new(t.as_str()).map_err(|_| refuse(S::CALLS[4], format!("{t:?} contains a NUL"))),
+                    other => Err(refuse(S::CALLS[4], format!("{other:?} is not text"))),
+                })
+                .collect::<FmiResult<Vec<_>>>()?;
+            s.set_strings(vrs, &owned)
+        }
+        other => Err(refuse(S::CALLS[1], format!("{} has no {other:?} variables", S::STANDARD))),
+    }
 }
 
 /// (name, exported) of each binding function named.
@@ -541,5 +655,26 @@ mod open_tests {
         let there = |r: &str| f.dir().join(r).exists();
         assert!(there("modelDescription.xml") && there("resources/data.txt") && there(&here));
         assert!(!there("binaries/win64") && !there("sources") && !there("documentation"));
+    }
+
+    /// An FMI 1.0 negated alias is refused by name, naming the variable to use instead (its
+    /// value would read with the wrong sign); its binary is in FMI 2.0's platform folder.
+    #[test]
+    fn a_negated_alias_is_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let fmu = dir.path().join("n.fmu");
+        let md = r#"<fmiModelDescription fmiVersion="1.0" modelName="n" modelIdentifier="n" guid="g" numberOfContinuousStates="0">
+          <ModelVariables><ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
+          <ScalarVariable name="minus_y" valueReference="1" alias="negatedAlias"><Real/></ScalarVariable></ModelVariables></fmiModelDescription>"#;
+        let mut z = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+        for (name, text) in [("modelDescription.xml", md), (&*format!("binaries/{}/n.so", platform::fmi2_folder()), "ELF")] {
+            z.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+            z.write_all(text.as_bytes()).unwrap();
+        }
+        z.finish().unwrap();
+        let f = Fmu::open(&fmu).unwrap();
+        assert_eq!(f.var("y").unwrap().vr, 1);
+        let e = f.var("minus_y").unwrap_err().to_string();
+        assert!(e.contains("'minus_y' is a negated alias (FMI 1.0) of 'y'") && e.contains("name 'y' instead"), "{e}");
     }
 }

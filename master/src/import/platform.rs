@@ -24,9 +24,9 @@ pub fn fmi3_folder() -> String {
     format!("{arch}-{os}")
 }
 
-/// The platform folder of FMI version `fmi_version`.
+/// The platform folder of FMI version `fmi_version` (FMI 1.0's are FMI 2.0's).
 pub fn folder(fmi_version: u8) -> String {
-    if fmi_version == 2 {
+    if fmi_version <= 2 {
         fmi2_folder()
     } else {
         fmi3_folder()
@@ -40,7 +40,7 @@ pub fn binary(fmi_version: u8, identifier: &str) -> PathBuf {
 
 /// The host as the standards' platform names put it, for messages.
 pub fn describe() -> String {
-    format!("{} (FMI 2.0) / {} (FMI 3.0)", fmi2_folder(), fmi3_folder())
+    format!("{} (FMI 1.0, 2.0) / {} (FMI 3.0)", fmi2_folder(), fmi3_folder())
 }
 
 #[cfg(test)]
@@ -48,6 +48,7 @@ mod tests {
     #[test]
     #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
     fn linux_x86_64_folders_are_the_standards_names() {
+        assert_eq!(super::binary(1, "M"), std::path::PathBuf::from("binaries/linux64/M.so"));
         assert_eq!(super::binary(2, "M"), std::path::PathBuf::from("binaries/linux64/M.so"));
         assert_eq!(super::binary(3, "M"), std::path::PathBuf::from("binaries/x86_64-linux/M.so"));
     }
