@@ -91,3 +91,25 @@ fn bad_bode_settings_are_named() {
     let e = frf::simulate(&ctrl, &inputs, &outputs, &[1.0], &s).err().unwrap().to_string();
     assert!(e.contains("'u_fr' is a continuous output, not an input") && e.contains("--map u_fr=NAME"), "{e}");
 }
+
+/// Our plant FMUs linearised as another tool's would be (their plant.json not read): through
+/// Model Exchange, A, B, C, D equal the surrogate's (the FMU's own state derivatives and outputs
+/// against the matrices it was built from), on both standards.
+#[test]
+fn a_plant_fmu_linearised_through_model_exchange_is_its_plant_file() {
+    let want = PlantSpec::surrogate();
+    for version in [2, 3] {
+        let fmu = common::fmu_dir().join(format!("fmi{version}/SuspensionPlant.fmu"));
+        let got = codesign::analysis::bode::linearised(&fmu, &[]).unwrap().expect("the plant FMU has Model Exchange");
+        assert_eq!(got.input_names, ["u_fr", "u_fl", "u_rr", "u_rl"], "FMI {version}");
+        assert_eq!(got.output_names, want.outputs(), "FMI {version}");
+        for (name, g, w) in [("A", &got.a, &want.a), ("B", &got.b, &want.b), ("C", &got.c, &want.c), ("D", &got.d, &want.d)] {
+            let scale = w.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert_eq!((g.len(), g[0].len()), (w.len(), w[0].len()), "FMI {version} {name}");
+            let worst = g.iter().flatten().zip(w.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f64, f64::max);
+            assert!(worst <= 1e-7 * scale, "FMI {version} {name}: off by {worst:e} (largest entry {scale:e})");
+        }
+        let how = codesign::analysis::bode::linearised_how(&got).unwrap();
+        assert!(how.contains("linearised at t = 0 by"), "{how}");
+    }
+}

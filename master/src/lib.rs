@@ -1,4 +1,4 @@
-//! A generic FMI 2.0 / 3.0 master, in the layers libcosim separates:
+//! A generic FMI 1.0 / 2.0 / 3.0 master, in the layers libcosim separates:
 //!
 //! - [`import`]: opening any FMU (archive, model description, binary) and calling it through
 //!   one version-independent [`import::Slave`];
@@ -7,6 +7,7 @@
 //!   replay of input-free components);
 //! - [`observer`]: what a run records and what drives its inputs;
 //! - [`run`]: one FMU or SSP from start to stop time, as a CSV table;
+//! - [`linear`]: the linear model of a Model Exchange FMU at its initial point;
 //! - [`files`]: outputs written whole or not at all, and output folders locked.
 //!
 //! Nothing here knows what the FMUs model.
@@ -14,6 +15,7 @@
 pub mod algorithm;
 pub mod files;
 pub mod import;
+pub mod linear;
 pub mod observer;
 pub mod run;
 pub mod ssp;

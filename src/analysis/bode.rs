@@ -44,11 +44,62 @@ pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
     Ok(Some(PlantSpec::load(&p)?))
 }
 
-/// The plant matrices our plant FMUs carry, under the system's names (`map`: system name ->
-/// FMU name; `--map z=y1` makes the FMU's y1 the loop's z) and in the loop's units: what
-/// the master's converted connections make of the plant.
+/// Another tool's plant: its linear model at the start of a run from its Model Exchange
+/// interface (`fmi_master::linear`), from the loop's four inputs (named by `map`, system name
+/// -> FMU name) to every scalar Float64 output. None for an FMU without Model Exchange (its
+/// state derivatives are hidden) or without the loop's inputs (the swap says which).
+pub fn linearised(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
+    let f = Fmu::open(fmu)?;
+    let name = |n: &str| map.iter().find(|(a, _)| a == n).map_or_else(|| n.to_string(), |(_, b)| b.clone());
+    let inputs: Vec<String> = CHANNELS[..frf::ALL].iter().map(|n| name(n)).collect();
+    if f.md.me_identifier.is_none() || inputs.iter().any(|n| f.md.variable(n).is_none()) {
+        return Ok(None);
+    }
+    let real = |v: &&fmi_master::import::Variable| v.ty == fmi_master::VarType::Float64 && v.size == 1 && !v.negated;
+    let outputs: Vec<&fmi_master::import::Variable> =
+        f.md.variables.iter().filter(|v| v.causality == fmi_master::Causality::Output).filter(real).collect();
+    let (ins, outs): (Vec<&str>, Vec<&str>) =
+        (inputs.iter().map(String::as_str).collect(), outputs.iter().map(|v| v.name.as_str()).collect());
+    let l = fmi_master::linear::linearise(&f, &ins, &outs, 0.0)?;
+    let unit = |n: &str| f.md.variable(n).and_then(|v| v.unit.clone()).unwrap_or_default();
+    Ok(Some(PlantSpec {
+        a: l.a,
+        b: l.b,
+        c: l.c,
+        d: l.d,
+        state_names: l.states.iter().map(|(n, _)| n.clone()).collect(),
+        state_units: l.states.iter().map(|(_, u)| u.clone().unwrap_or_default()).collect(),
+        state_desc: vec![],
+        input_units: inputs.iter().map(|n| unit(n)).collect(),
+        input_names: inputs,
+        output_names: outs.iter().map(|n| n.to_string()).collect(),
+        output_units: outs.iter().map(|n| unit(n)).collect(),
+        description: match l.note {
+            Some(note) => format!("{} {LINEARISED} {}; {note}", f.name(), l.method),
+            None => format!("{} {LINEARISED} {}", f.name(), l.method),
+        },
+    }))
+}
+
+/// How [`linearised`] names its models.
+const LINEARISED: &str = "linearised at t = 0 by";
+
+/// For a plant model [`linearised`] made: how it was made (its description), to say beside
+/// what is computed on it.
+pub fn linearised_how(p: &PlantSpec) -> Option<&str> {
+    p.description.contains(LINEARISED).then_some(p.description.as_str())
+}
+
+/// The plant's linear model under the system's names (`map`: system name -> FMU name;
+/// `--map z=y1` makes the FMU's y1 the loop's z) and in the loop's units, what the master's
+/// converted connections make of the plant: the matrices our plant FMUs carry, else another
+/// tool's plant linearised ([`linearised`]).
 pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
-    let Some(mut p) = lti_of(fmu)? else { return Ok(None) };
+    let found = match lti_of(fmu)? {
+        Some(p) => Some(p),
+        None => linearised(fmu, map)?,
+    };
+    let Some(mut p) = found else { return Ok(None) };
     for names in [&mut p.input_names, &mut p.output_names] {
         for n in names.iter_mut() {
             if let Some((system, _)) = map.iter().find(|(_, f)| f == n) {

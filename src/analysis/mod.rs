@@ -30,6 +30,8 @@ pub enum AnalysisError {
     Sim(#[from] fmi_master::SimError),
     #[error(transparent)]
     Plant(#[from] suspension_models::plant::PlantError),
+    #[error(transparent)]
+    Linear(#[from] fmi_master::linear::LinearError),
     #[error("{fmu}: {why}")]
     Fmu { fmu: PathBuf, why: String },
     #[error("{setting} = {value}: {why}")]

@@ -461,8 +461,9 @@ pub struct CompareArgs {
     /// A pareto.json [default: out/pareto/pareto.json; when missing the default sweep runs first]
     #[arg(long, value_name = "FILE")]
     pub front: Option<PathBuf>,
-    /// The plant the front was optimised on: an LTI one, a plant file (--plant-file) or one of
-    /// our plant FMUs (they carry their matrices); and the catalogue
+    /// The plant the front was optimised on: an LTI one, a plant file (--plant-file), one of our
+    /// plant FMUs (they carry their matrices) or an FMU with Model Exchange (linearised at
+    /// t = 0); and the catalogue
     #[command(flatten)]
     pub system: SystemArgs,
     /// Where compare.csv, compare.md and compare.svg go [default: compare/ beside the front,

@@ -165,9 +165,17 @@ pub(crate) fn catalogue(a: &SystemArgs) -> anyhow::Result<Catalogue> {
 pub(crate) fn lti_plant(a: &SystemArgs, spec: Option<&fmi_master::system::SystemSpec>) -> anyhow::Result<Option<PlantSpec>> {
     Ok(match (&a.plant_file, spec) {
         (Some(f), _) => Some(PlantSpec::load(f)?),
-        (None, Some(spec)) => jobs::linear_plant(spec, &a.map)?,
+        (None, Some(spec)) => said(jobs::linear_plant(spec, &a.map)?),
         (None, None) => None,
     })
+}
+
+/// A linear model, said where it came from when another tool's plant was linearised for it.
+pub(crate) fn said(linear: Option<PlantSpec>) -> Option<PlantSpec> {
+    if let Some(how) = linear.as_ref().and_then(codesign::analysis::bode::linearised_how) {
+        eprintln!("note: the plant's linear model: {how}");
+    }
+    linear
 }
 
 /// The system's plant FMU and its start values as text (bode drives the plant alone).
@@ -234,9 +242,9 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
         let (k, v) = if design.i_act_f as usize > cat.classes() { ("i_act_f", design.i_act_f) } else { ("i_act_r", design.i_act_r) };
         anyhow::bail!("design file {}: {k} = {v}: the catalogue has {} actuator classes", f.display(), cat.classes());
     }
-    // our LTI plant FMUs carry their matrices; another tool's plant has no linear verdict
+    // our LTI plant FMUs carry their matrices; another tool's plant is linearised when it can be
     let linear = match &source {
-        Source::Fmu(o) => o.spec().ok().and_then(|spec| jobs::linear_plant(&spec, &a.system.map).ok().flatten()),
+        Source::Fmu(o) => said(o.spec().ok().and_then(|spec| jobs::linear_plant(&spec, &a.system.map).ok().flatten())),
         Source::Native { .. } => None,
     };
     let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone(), linear })?;
@@ -261,7 +269,9 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
             "linear closed loop: stable, spectral radius {rho:.6} without the eigenvalue at z = 1 of an integral on zddot (a constant zddot cannot see)"
         ),
         Some((rho, Verdict::Stable)) => println!("linear closed loop: stable, spectral radius {rho:.6}"),
-        None => println!("linear closed loop: unknown (the plant FMU carries no matrices, as ours do, or start values change them)"),
+        None => println!(
+            "linear closed loop: unknown (the plant FMU carries no matrices, as ours do, and has no Model Exchange interface to linearise; or start values change it)"
+        ),
     }
     println!("FV = {:.3} um/s^2", tr.fv());
     Ok(())
@@ -311,7 +321,7 @@ fn bode(a: BodeArgs, quiet: bool) -> anyhow::Result<()> {
     }
     match r.difference {
         Some((db, deg)) => println!("bode: simulated vs analytic (sampled), 1-100 Hz: max {db:.2e} dB, {deg:.2e} deg"),
-        None => println!("bode: the plant FMU carries no matrices (not one of ours); simulated response only"),
+        None => println!("bode: the plant's linear model is not known (no matrices, as ours carry, and no Model Exchange interface to linearise); simulated response only"),
     }
     Ok(())
 }

@@ -148,7 +148,7 @@ fn limits(s: &SystemArgs) -> anyhow::Result<Option<Box<Catalogue>>> {
 #[allow(clippy::type_complexity)]
 fn limits_and_linear(s: &SystemArgs, spec: &SystemSpec) -> anyhow::Result<(Option<Box<Catalogue>>, Option<Box<PlantSpec>>)> {
     let limits = limits(s)?;
-    let linear = if limits.is_some() { codesign::jobs::linear_plant(spec, &s.map)?.map(Box::new) } else { None };
+    let linear = if limits.is_some() { super::said(codesign::jobs::linear_plant(spec, &s.map)?).map(Box::new) } else { None };
     Ok((limits, linear))
 }
 
@@ -369,7 +369,9 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     // the system the flags describe, built once: its plant's matrices and its record
     let spec = if a.system.plant_file.is_none() { Some(super::system_options(&a.system)?.spec()?) } else { None };
     let plant = super::lti_plant(&a.system, spec.as_ref())?.ok_or_else(|| {
-        anyhow::anyhow!("compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file) or one of our plant FMUs, which carry their matrices")
+        anyhow::anyhow!(
+            "compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file), one of our plant FMUs, which carry their matrices, or a plant FMU with Model Exchange, which is linearised; this one has none of them (or start values change it). For a Co-Simulation-only plant, identify one from a multisine through it (`codesign excite --plant FMU --inputs ... --outputs ...`, then `codesign identify`) and pass it as --plant-file"
+        )
     })?;
     let cat = super::catalogue(&a.system)?;
     let out = beside_front(&front, "compare", &a.out);

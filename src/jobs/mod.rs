@@ -125,9 +125,10 @@ impl SystemOptions {
     }
 }
 
-/// The linear model of `spec`'s plant under the system's names, when the plant is one of our
-/// LTI plant FMUs (they carry their matrices) and no start value changes it; None otherwise
-/// (another tool's plant, or start values on ours: the matrices may not be the FMU's).
+/// The linear model of `spec`'s plant under the system's names, when no start value changes
+/// it: the matrices our LTI plant FMUs carry, else another tool's plant linearised through its
+/// Model Exchange interface at the start of a run; None for a plant with neither, or with start
+/// values (the model may not be the FMU's then).
 /// `map` is the swap's renames (system name -> FMU name): `--map z=y1` makes the FMU's output
 /// y1 the loop's z.
 pub fn linear_plant(spec: &SystemSpec, map: &[(String, String)]) -> Result<Option<suspension_models::PlantSpec>, JobError> {

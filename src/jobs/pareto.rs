@@ -473,7 +473,7 @@ pub fn screen(job: &ParetoJob) -> &'static str {
     match (job.path.linear().is_some(), job.settings.allow_unstable) {
         (_, true) => "allowed (--allow-unstable): they compete on their simulated FV",
         (true, false) => "infeasible: the plant's linear model is known, and no such design is reported",
-        (false, false) => "not screened: the plant's linear model is not known (another tool's plant, or a controller not ours)",
+        (false, false) => "not screened: the plant's linear model is not known (another tool's plant without Model Exchange to linearise, or a controller not ours)",
     }
 }
 

@@ -24,8 +24,9 @@ pub struct SimulateJob {
     pub catalogue: Catalogue,
     /// where simulation.csv and simulation.svg go
     pub out: PathBuf,
-    /// the plant as an LTI model when it is one (a plant file, the surrogate, or one of our
-    /// plant FMUs, which carry their matrices): the linear verdict is computed on it
+    /// the plant as an LTI model when it is known (a plant file, the surrogate, one of our plant
+    /// FMUs, which carry their matrices, or another tool's linearised): the linear verdict is
+    /// computed on it
     pub linear: Option<PlantSpec>,
 }
 

@@ -28,7 +28,7 @@
 
 mod build;
 mod grid;
-mod me;
+pub(crate) mod me;
 mod replay;
 mod schedule;
 mod step;

@@ -274,6 +274,8 @@ pub struct ModelDescription {
     pub can_get_set_state: bool,
     /// ME: the FMU needs completedIntegratorStep after every integrator step
     pub needs_completed_integrator_step: bool,
+    /// ME: the FMU provides directional derivatives (FMI 2.0 and 3.0)
+    pub me_directional_derivatives: bool,
     pub variables: Vec<Variable>,
     /// value references of the state derivatives, in the model structure's order
     pub derivatives: Vec<u32>,
@@ -578,6 +580,7 @@ impl Parse {
             let flag = |k: &str| a.get(k).as_deref() == Some("true");
             self.md.needs_completed_integrator_step =
                 if self.md.fmi_version == 2 { !flag("completedIntegratorStepNotNeeded") } else { flag("needsCompletedIntegratorStep") };
+            self.md.me_directional_derivatives = flag("providesDirectionalDerivative") || flag("providesDirectionalDerivatives");
         }
         self.md.can_get_set_state |= a.get(key).as_deref() == Some("true");
         Ok(())
