@@ -12,6 +12,12 @@
    `simulate` runs (no Reset before an instance's first run), and `validate` of a 3-point front
    on it, one thread, so that every later point meets a failing Reset and gets a fresh
    instance, gives each point exactly the FV of `simulate` of it in a process of its own.
+3. Plants in SI units (m, m/s2, N.m) under other names: ours (`fmu build`), pythonfmu's
+   (Co-Simulation, simulate) and CasADi's (PyPI `casadi`, FMI 3.0 Model Exchange, units and
+   directional derivatives from the exporter): with `--map` alone simulate gives the default
+   plant's FV, and pareto, compare, validate, report and bode give the default plant's
+   numbers (`every_command`); CasADi's plant has no matrices, so its linear model is its own,
+   linearised at t = 0 (the default plant's spectral radius 0.998206 for the active design).
 
 Usage: python python/interop_checks.py CODESIGN FMU_DIR
 Exits non-zero on any failure; the last line is 'N passed, N failed'.
@@ -109,6 +115,58 @@ def renamed(codesign, fmu_dir):
     check("simulate --native --plant is refused with the reason", r.returncode != 0 and "--native runs the plain-Rust loop" in r.stderr, r.stderr.strip())
 
 
+def every_command(codesign, fmu_dir, fmu, name, flags, sweep_flags, native):
+    """pareto, compare, validate, report and bode on the plant `fmu` (the surrogate in other
+    names and units) with `flags` (--map alone, and the interface): a sweep whose every front
+    point's FV is its design's on the default plant (1e-6) and whose front is the native
+    sweep's of the same settings (`native`, made here when missing) within 0.5 %; compare's 30
+    baselines, validate's ratios and bode's gains as on the default plant."""
+    label = name.upper() if len(name) <= 3 else name
+    name = name.lower()
+    sweep = os.path.join(OUT, f"{name}_sweep")
+    r = run([codesign, "--quiet", "pareto", "--plant", fmu, "--no-isolate", "--out", sweep] + sweep_flags + flags, timeout=3000)
+    if not os.path.exists(os.path.join(native, "pareto.json")):
+        run([codesign, "--quiet", "pareto", "--no-verify", "--out", native] + sweep_flags)
+    ok, detail = r.returncode == 0, r.stderr.strip()[-300:]
+    if ok:
+        # the same model in other units: each point's FV is the default plant's for its design
+        # (the optimiser's path may differ, its FVs differing in the last bits)
+        for p in [p for p in front_points(os.path.join(sweep, "pareto.json")) if p["nondominated"]]:
+            fv, _ = simulate(codesign, f"{name}_point{p['point']}", ["--front", os.path.join(sweep, "pareto.json"), "--point", str(p["point"]), "--fmu-dir", fmu_dir])
+            ok &= fv is not None and abs(fv - p["fv"]) <= 1e-6 * p["fv"]
+            detail += f" point {p['point']}: {p['fv']} / {fv};"
+        a = [p["fv"] for p in front_points(os.path.join(sweep, "pareto.json"))]
+        b = [p["fv"] for p in front_points(os.path.join(native, "pareto.json"))]
+        ok &= len(a) == len(b) and all(abs(x - y) <= 5e-3 * y for x, y in zip(a, b))
+    check(f"pareto {' '.join(sweep_flags)} on the {label} plant with --map: each front point's FV is its design's on the default plant (1e-6), the front the native one's within 0.5 %", ok, detail)
+    front = os.path.join(sweep, "pareto.json")
+    r = run([codesign, "--quiet", "compare", "--front", front, "--plant", fmu] + flags)
+    rows = list(csv.DictReader(open(os.path.join(sweep, "compare", "compare.csv")))) if r.returncode == 0 else []
+    if not os.path.exists(os.path.join(native, "compare", "compare.csv")):
+        run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json")])
+    ref = list(csv.DictReader(open(os.path.join(native, "compare", "compare.csv"))))
+    base = lambda rs: [x for x in rs if x["series"] != "co-design front"]
+    same = len(base(rows)) == len(base(ref)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"] for a, b in zip(base(rows), base(ref)))
+    md = open(os.path.join(sweep, "compare", "compare.md")).read() if r.returncode == 0 else ""
+    check(f"compare on the {label} plant with --map: the 30 baselines as on the default plant (FV to 1e-6, verdicts), its own front not called another plant's",
+          r.returncode == 0 and same and "another plant" not in md, (r.stderr or "")[-300:])
+    r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, f"{name}_validate")] + flags)
+    vrows = list(csv.DictReader(open(os.path.join(OUT, f"{name}_validate", "validate.csv")))) if r.returncode == 0 else []
+    check(f"validate of the default front on the {label} plant with --map: ratio 1 at every point, the linear verdict known",
+          vrows and all(abs(float(x["ratio"]) - 1) <= 1e-6 and x["linear_verdict_other"] != "unknown" for x in vrows), (r.stderr or "")[-300:])
+    r = run([codesign, "report", "--sweep", sweep])
+    page = open(os.path.join(sweep, "report", "index.html")).read() if r.returncode == 0 else ""
+    check(f"report of the {label} plant's sweep: its plant named, the baselines shown", os.path.basename(fmu) in page and "P PM 30 [1,1]" in page and "Not shown" not in page, (r.stderr or "")[-300:])
+    tuned = []
+    for out, extra in ((f"{name}_bode", ["--plant", fmu] + flags), ("default_bode", ["--fmu-dir", fmu_dir])):
+        r = run([codesign, "--quiet", "bode", "--out", os.path.join(OUT, out)] + extra)
+        tuned.append([l.split("->")[1].strip() for l in r.stdout.splitlines() if "PM" in l and "->" in l] if r.returncode == 0 else None)
+        if out != "default_bode":
+            analytic = "simulated vs analytic" in r.stdout
+    check(f"bode on the {label} plant with --map: the default plant's phase-margin gains (the response read in the loop's units), and its analytic curve",
+          tuned[0] is not None and len(tuned[0]) == 6 and tuned[0] == tuned[1] and analytic, f"{tuned[0]} against {tuned[1]}")
+
+
 def si_plant(codesign, fmu_dir):
     """The surrogate as a Modelica tool exports a plant: inputs u1..u4 in N.m, outputs y1..y4
     in m, m/s, m/s2, rad (C and D scaled from mm and mrad). The master converts at the
@@ -146,48 +204,14 @@ def si_plant(codesign, fmu_dir):
                 if label == "active" and ok:
                     check(f"FMI {version}.0 {interface.upper()}: its linear closed loop is known in the loop's units", "linear closed loop: stable, spectral radius 0.99" in r.stdout, r.stdout.strip().splitlines()[-2])
     fmu = os.path.join(fmus, "fmi2", "SuspensionPlant.fmu")
-    sweep = os.path.join(OUT, "si_sweep")
-    r = run([codesign, "--quiet", "pareto", "--caps", "3", "--plant", fmu, "--no-isolate", "--out", sweep] + MAP)
+    every_command(codesign, fmu_dir, fmu, "si", MAP, ["--caps", "3"], os.path.join(OUT, "sweep_native"))
     native = os.path.join(OUT, "sweep_native")
-    ok, detail = r.returncode == 0, r.stderr.strip()[-300:]
-    if ok:
-        # the same model in other units: each point's FV is the default plant's for its design
-        # (the optimiser's path may differ, its FVs differing in the last bits)
-        for p in [p for p in front_points(os.path.join(sweep, "pareto.json")) if p["nondominated"]]:
-            fv, _ = simulate(codesign, f"si_point{p['point']}", ["--front", os.path.join(sweep, "pareto.json"), "--point", str(p["point"]), "--fmu-dir", fmu_dir])
-            ok &= fv is not None and abs(fv - p["fv"]) <= 1e-6 * p["fv"]
-            detail += f" point {p['point']}: {p['fv']} / {fv};"
-        a = [p["fv"] for p in front_points(os.path.join(sweep, "pareto.json"))]
-        b = [p["fv"] for p in front_points(os.path.join(native, "pareto.json"))]
-        ok &= len(a) == len(b) and all(abs(x - y) <= 5e-3 * y for x, y in zip(a, b))
-    check("pareto --caps 3 on the SI plant with --map: each front point's FV is its design's on the default plant (1e-6), the front the native one's within 0.5 %", ok, detail)
-    front = os.path.join(sweep, "pareto.json")
-    r = run([codesign, "--quiet", "compare", "--front", front, "--plant", fmu] + MAP)
-    rows = list(csv.DictReader(open(os.path.join(sweep, "compare", "compare.csv")))) if r.returncode == 0 else []
-    run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json")])
     ref = list(csv.DictReader(open(os.path.join(native, "compare", "compare.csv"))))
     base = lambda rs: [x for x in rs if x["series"] != "co-design front"]
-    same = len(base(rows)) == len(base(ref)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"] for a, b in zip(base(rows), base(ref)))
-    md = open(os.path.join(sweep, "compare", "compare.md")).read() if r.returncode == 0 else ""
-    check("compare on the SI plant with --map: the 30 baselines as on the default plant (FV to 1e-6, verdicts), its own front not called another plant's",
-          r.returncode == 0 and same and "another plant" not in md, (r.stderr or "")[-300:])
     r = run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json"), "--plant-file", os.path.join(OUT, "si_native_plant.json"), "--out", os.path.join(OUT, "si_native_compare")])
     rows = list(csv.DictReader(open(os.path.join(OUT, "si_native_compare", "compare.csv")))) if r.returncode == 0 else []
     same = len(base(rows)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["gains"] == b["gains"] for a, b in zip(base(rows), base(ref)))
     check("compare on the SI plant file: the 30 baselines, their tuned gains and FVs as on the default plant", r.returncode == 0 and same, (r.stderr or "")[-300:])
-    r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, "si_validate")] + MAP)
-    vrows = list(csv.DictReader(open(os.path.join(OUT, "si_validate", "validate.csv")))) if r.returncode == 0 else []
-    check("validate of the default front on the SI plant with --map: ratio 1 at every point, the linear verdict known",
-          vrows and all(abs(float(x["ratio"]) - 1) <= 1e-6 and x["linear_verdict_other"] != "unknown" for x in vrows), (r.stderr or "")[-300:])
-    r = run([codesign, "report", "--sweep", sweep])
-    page = open(os.path.join(sweep, "report", "index.html")).read() if r.returncode == 0 else ""
-    check("report of the SI plant's sweep: its plant named, the baselines shown", "SuspensionPlant.fmu" in page and "P PM 30 [1,1]" in page and "Not shown" not in page, (r.stderr or "")[-300:])
-    tuned = []
-    for name, extra in (("si_bode", ["--plant", fmu] + MAP), ("default_bode", ["--fmu-dir", fmu_dir])):
-        r = run([codesign, "--quiet", "bode", "--out", os.path.join(OUT, name)] + extra)
-        tuned.append([l.split("->")[1].strip() for l in r.stdout.splitlines() if "PM" in l and "->" in l] if r.returncode == 0 else None)
-    check("bode on the SI plant with --map: the default plant's phase-margin gains (the response read in the loop's units)",
-          tuned[0] is not None and len(tuned[0]) == 6 and tuned[0] == tuned[1], f"{tuned[0]} against {tuned[1]}")
     bad = [x if x != "zddot=y3" else "zddot=y2" for x in MAP]
     r = run([codesign, "simulate", "--plant", fmu, "--out", os.path.join(OUT, "si_bad")] + bad)
     check("a connection of incommensurable units is refused naming both", r.returncode != 0 and "measure different things" in r.stderr, r.stderr.strip()[-300:])
@@ -222,6 +246,32 @@ def foreign_si_plant(codesign, fmu_dir):
         ok = ref is not None and got is not None and abs(got - ref) <= 1e-6 * ref
         check(f"pythonfmu's SI plant (no UnitDefinitions), {label}, with --map alone: the default plant's FV within 1e-6 (its RK4 step)", ok,
               f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+
+
+def casadi_si_plant(codesign, fmu_dir):
+    """The surrogate in SI units with other names from another exporter installed from PyPI:
+    CasADi's DaeBuilder (python/casadi_plant.py), FMI 3.0 Model Exchange, its units declared
+    by the exporter, generated C compiled here. --map alone runs every command on it, and its
+    linear model (the verdict, compare's baselines, bode's analytic curve) comes from the FMU
+    itself: linearised at t = 0 through its directional derivatives."""
+    from reference_fmus import fmi3_headers
+    r = run([sys.executable, os.path.join(HERE, "casadi_plant.py"), os.path.join(ROOT, "models", "data", "surrogate_plant.json"), fmi3_headers(), os.path.join(OUT, "casadi")])
+    fmu = r.stdout.strip().splitlines()[-1] if r.returncode == 0 and r.stdout.strip() else ""
+    check("the SI plant exported by CasADi (FMI 3.0 Model Exchange)", os.path.exists(fmu), r.stderr.strip()[-300:])
+    if not os.path.exists(fmu):
+        return
+    flags = MAP + ["--interface", "me", "--solver", "dopri5"]
+    active = design_file(os.path.join(OUT, "active.toml"), ACTIVE)
+    for label, extra in (("passive", []), ("active", ["--design", active])):
+        ref, _ = simulate(codesign, f"casadi_ref_{label}", ["--fmu-dir", fmu_dir] + extra)
+        got, r = simulate(codesign, f"casadi_{label}", ["--plant", fmu] + flags + extra)
+        ok = ref is not None and got is not None and abs(got - ref) <= 1e-6 * ref
+        check(f"CasADi's SI plant (ME), {label}, with --map alone: the default plant's FV within 1e-6", ok, f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+    r = run([codesign, "simulate", "--plant", fmu, "--out", os.path.join(OUT, "casadi_verdict"), "--design", active] + flags)
+    check("CasADi's SI plant: its linear closed loop known, from its own directional derivatives (the default plant's radius 0.998206)",
+          "linear closed loop: stable, spectral radius 0.998206" in r.stdout and "linearised at t = 0 by the FMU's directional derivatives" in r.stderr,
+          (r.stdout + r.stderr).strip()[-300:])
+    every_command(codesign, fmu_dir, fmu, "CasADi", flags, ["--caps", "2", "--budget", "8"], os.path.join(OUT, "sweep_native_small"))
 
 
 def reset_refusing(codesign):
@@ -260,6 +310,7 @@ def main():
     renamed(codesign, fmu_dir)
     si_plant(codesign, fmu_dir)
     foreign_si_plant(codesign, fmu_dir)
+    casadi_si_plant(codesign, fmu_dir)
     reset_refusing(codesign)
     finish()
 

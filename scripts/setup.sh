@@ -45,9 +45,10 @@ done
 
 VENV=${CODESIGN_VENV:-.venv}
 need_venv() {
-  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib" >/dev/null 2>&1; then
-    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib"
+  # casadi: another exporter (FMI 3.0 Model Exchange), pinned: its FMU export is new
+  if ! "$VENV/bin/python" -c "import fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib, casadi; assert casadi.__version__ == '3.8.2'" >/dev/null 2>&1; then
+    step "creating the Python venv $VENV with fmpy, scipy, numpy, pythonfmu, libcosimpy, nfoursid, matplotlib, casadi"
     python3 -m venv "$VENV"
-    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu libcosimpy nfoursid matplotlib
+    "$VENV/bin/pip" install -q --disable-pip-version-check fmpy scipy numpy pythonfmu libcosimpy nfoursid matplotlib casadi==3.8.2
   fi
 }
