@@ -38,7 +38,7 @@ pub enum ExportError {
     Package(#[from] fmu_template::package::PackageError),
     #[error(transparent)]
     Write(#[from] fmi_master::run::WriteError),
-    #[error("{}\nregenerate with: cargo run --release -- fmu descriptions", .0.join("\n"))]
+    #[error("{}; regenerate with: cargo run --release -- fmu descriptions", .0.join("; "))]
     Differ(Vec<String>),
 }
 

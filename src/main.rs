@@ -38,7 +38,7 @@ fn main() -> ExitCode {
             let said = matches!(e.downcast_ref::<RanksError>(), Some(RanksError::Command(_) | RanksError::NotBuilt { .. }));
             if !(said && rank.is_some_and(|r| r > 0)) {
                 let who = rank.filter(|&r| r > 0).map(|r| format!("MPI rank {r}: ")).unwrap_or_default();
-                eprintln!("{who}error: {}", chain(&e));
+                eprintln!("{who}error: {}", cli::printable(&chain(&e)));
             }
             ExitCode::from(2)
         }

@@ -15,6 +15,40 @@ pub enum FileError {
     Write { path: PathBuf, source: std::io::Error },
     #[error("{path} is in use by another run (process {pid}); wait for it to finish or choose another output folder")]
     Locked { path: PathBuf, pid: String },
+    #[error("{path} is a symbolic link: the program writes only files of its own there; remove it")]
+    Symlink { path: PathBuf },
+    #[error("{path} would be written over the {role} it is made from; choose another output file")]
+    OwnInput { path: PathBuf, role: &'static str },
+}
+
+/// Opens `path` for writing without following a symbolic link at its end (one planted there
+/// would point the write at another file): a link is refused by name.
+fn open_own(path: &Path, o: &mut std::fs::OpenOptions) -> Result<File, FileError> {
+    use std::os::unix::fs::OpenOptionsExt;
+    o.custom_flags(libc::O_NOFOLLOW).open(path).map_err(|source| {
+        if source.raw_os_error() == Some(libc::ELOOP) || std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+            FileError::Symlink { path: path.to_path_buf() }
+        } else {
+            FileError::Write { path: path.to_path_buf(), source }
+        }
+    })
+}
+
+/// Refuses an output that is one of the files it is made from (`inputs`: (path, what it is)):
+/// `run bb.fmu --output bb.fmu` would replace the FMU with its own table.
+pub fn not_an_input(output: &Path, inputs: &[(&Path, &'static str)]) -> Result<(), FileError> {
+    let canonical = |p: &Path| -> Option<PathBuf> {
+        let parent = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        Some(std::fs::canonicalize(parent).ok()?.join(p.file_name()?))
+    };
+    let out = canonical(output);
+    for (input, role) in inputs {
+        let same = std::fs::canonicalize(input).ok().is_some_and(|i| out.as_ref() == Some(&i));
+        if same {
+            return Err(FileError::OwnInput { path: output.to_path_buf(), role });
+        }
+    }
+    Ok(())
 }
 
 fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
@@ -45,7 +79,8 @@ impl AtomicFile {
             std::fs::create_dir_all(d).map_err(write_err(d))?;
         }
         let tmp = temporary(path);
-        let f = File::create(&tmp).map_err(write_err(path))?;
+        // a new file of our own: never one that exists, nor a link planted under its name
+        let f = open_own(&tmp, std::fs::OpenOptions::new().write(true).create_new(true))?;
         Ok(AtomicFile { path: path.into(), tmp, file: Some(std::io::BufWriter::new(f)) })
     }
 
@@ -108,8 +143,7 @@ impl FolderLock {
     pub fn acquire(dir: &Path) -> Result<FolderLock, FileError> {
         std::fs::create_dir_all(dir).map_err(write_err(dir))?;
         let path = dir.join(".codesign.lock");
-        let mut file =
-            std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true).open(&path).map_err(write_err(&path))?;
+        let mut file = open_own(&path, std::fs::OpenOptions::new().create(true).truncate(false).read(true).write(true))?;
         use std::os::fd::AsRawFd;
         // SAFETY: flock on a descriptor this function owns; LOCK_NB never blocks
         let r = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
@@ -126,6 +160,38 @@ impl FolderLock {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A lock file or a temporary name planted as a link to another file: refused, naming it,
+    /// and the other file untouched.
+    #[test]
+    fn links_planted_in_an_output_folder_are_not_followed() {
+        let d = tempfile::tempdir().unwrap();
+        let victim = d.path().join("victim.txt");
+        std::fs::write(&victim, "keep me").unwrap();
+        let out = d.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        std::os::unix::fs::symlink(&victim, out.join(".codesign.lock")).unwrap();
+        let e = FolderLock::acquire(&out).err().expect("refused").to_string();
+        assert!(e.contains(".codesign.lock is a symbolic link"), "{e}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+        let mut o = std::fs::OpenOptions::new();
+        let e = open_own(&out.join(".codesign.lock"), o.write(true).create_new(true)).err().unwrap().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+    }
+
+    /// An output that is its own input is refused, by whatever path it is named.
+    #[test]
+    fn an_output_may_not_be_its_input() {
+        let d = tempfile::tempdir().unwrap();
+        let fmu = d.path().join("bb.fmu");
+        std::fs::write(&fmu, "zip").unwrap();
+        let again = d.path().join("sub/../bb.fmu");
+        std::fs::create_dir(d.path().join("sub")).unwrap();
+        let e = not_an_input(&again, &[(&fmu, "FMU")]).unwrap_err().to_string();
+        assert!(e.contains("would be written over the FMU it is made from"), "{e}");
+        assert!(not_an_input(&d.path().join("bb.csv"), &[(&fmu, "FMU")]).is_ok());
+        assert_eq!(std::fs::read_to_string(&fmu).unwrap(), "zip");
+    }
 
     #[test]
     fn a_file_is_whole_or_the_old_one_stays() {

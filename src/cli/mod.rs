@@ -101,6 +101,11 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
         input: a.input,
         no_event_rows: a.no_event_rows,
     };
+    if let Some(p) = &a.output {
+        let mut inputs = vec![(o.file.as_path(), "FMU or SSP")];
+        inputs.extend(o.input.as_deref().map(|i| (i, "input table")));
+        master::files::not_an_input(p, &inputs)?;
+    }
     let summary = match &a.output {
         Some(p) => {
             // a failed run never replaces a good table: its rows go to OUTPUT.partial
@@ -123,7 +128,7 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
         None => master::run::run(&o, &mut std::io::BufWriter::new(std::io::stdout().lock()))?,
     };
     for n in &summary.notes {
-        eprintln!("{n}");
+        eprintln!("{}", printable(n));
     }
     if let Some(p) = &a.output {
         eprintln!("wrote {} ({} rows)", p.display(), summary.rows);
@@ -170,10 +175,17 @@ pub(crate) fn lti_plant(a: &SystemArgs, spec: Option<&fmi_master::system::System
     })
 }
 
+/// `s` safe to print on a terminal, on one line: control characters from an FMU, a model
+/// description or a data file (line breaks too) shown as escapes (`\u{1b}`, `\n`), so that
+/// none can move the cursor, retitle the window or forge a line of its own.
+pub(crate) fn printable(s: &str) -> String {
+    s.chars().flat_map(|c| if c.is_control() && c != '\t' { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
+}
+
 /// A linear model, said where it came from when another tool's plant was linearised for it.
 pub(crate) fn said(linear: Option<PlantSpec>) -> Option<PlantSpec> {
     if let Some(how) = linear.as_ref().and_then(codesign::analysis::bode::linearised_how) {
-        eprintln!("note: the plant's linear model: {how}");
+        eprintln!("note: the plant's linear model: {}", printable(how));
     }
     linear
 }
@@ -249,7 +261,7 @@ fn simulate(a: SimulateArgs) -> anyhow::Result<()> {
     };
     let r = jobs::simulate::run(&jobs::simulate::SimulateJob { design, source, catalogue: cat.clone(), out: a.out.clone(), linear })?;
     for n in &r.notes {
-        eprintln!("{n}");
+        eprintln!("{}", printable(n));
     }
     for p in &r.files {
         println!("wrote {}", p.display());

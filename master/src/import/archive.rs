@@ -51,6 +51,16 @@ fn temp_prefix() -> String {
     format!("codesign-{}-", std::process::id())
 }
 
+/// The file inside each extraction folder that says it is one, holding its process id: only
+/// folders with it are ever removed (a user's `codesign-2025-results` looks like ours by name).
+const MARKER: &str = ".codesign-extraction";
+
+/// Whether `dir` (a real folder, not a link) is an extraction folder of process `pid`.
+fn ours(dir: &Path, pid: i32) -> bool {
+    let real = std::fs::symlink_metadata(dir).is_ok_and(|m| m.is_dir());
+    real && std::fs::read_to_string(dir.join(MARKER)).is_ok_and(|s| s.trim() == pid.to_string())
+}
+
 /// Held while an extraction folder is created or an entry written into one, and for good by
 /// [`remove_own`]: a thread extracting when a signal came would otherwise leave a folder behind
 /// (created after the listing, or refilled while it was being removed; seen as 1 of 3 folders
@@ -64,16 +74,17 @@ pub fn remove_own() -> usize {
     std::mem::forget(CREATING.lock().unwrap_or_else(|p| p.into_inner()));
     let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return 0 };
     let prefix = temp_prefix();
+    let me = std::process::id() as i32;
     entries
         .flatten()
-        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix) && ours(&e.path(), me))
         .filter(|e| std::fs::remove_dir_all(e.path()).is_ok())
         .count()
 }
 
 /// Removes the extraction folders of processes that no longer exist (left by a kill, a
-/// signal or a crash); returns how many. Folders of live processes, and anything not named
-/// by this program, are left alone.
+/// signal or a crash); returns how many. Folders of live processes, and anything this program
+/// did not make (no marker file of that process inside), are left alone.
 pub fn remove_stale() -> usize {
     let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else { return 0 };
     let mut removed = 0;
@@ -84,7 +95,7 @@ pub fn remove_stale() -> usize {
         };
         // SAFETY: kill with signal 0 only asks whether the process exists
         let gone = pid > 0 && unsafe { libc::kill(pid, 0) } != 0 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH);
-        if gone && e.file_type().is_ok_and(|t| t.is_dir()) && std::fs::remove_dir_all(e.path()).is_ok() {
+        if gone && e.file_type().is_ok_and(|t| t.is_dir()) && ours(&e.path(), pid) && std::fs::remove_dir_all(e.path()).is_ok() {
             removed += 1;
         }
     }
@@ -100,7 +111,11 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
     let dir = {
         let _creating = CREATING.lock().unwrap_or_else(|p| p.into_inner());
-        tempfile::Builder::new().prefix(&temp_prefix()).tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?
+        let dir =
+            tempfile::Builder::new().prefix(&temp_prefix()).tempdir().map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+        std::fs::write(dir.path().join(MARKER), std::process::id().to_string())
+            .map_err(|source| ArchiveError::TempDir { path: p(), source })?;
+        dir
     };
     let limit = MAX_EXTRACTED.load(Ordering::Relaxed);
     let mut left = limit;
@@ -136,4 +151,27 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
         left -= n;
     }
     Ok(dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Only folders this program made (with the marker of a process that is gone) are removed:
+    /// a user's folder named like ours survives, with its files.
+    #[test]
+    fn only_our_own_stale_folders_are_removed() {
+        let tmp = std::env::temp_dir();
+        // beyond any pid_max: no such process
+        let (dead, user) = (tmp.join("codesign-999999999-extract-test"), tmp.join("codesign-999999998-results"));
+        for d in [&dead, &user] {
+            std::fs::create_dir_all(d).unwrap();
+            std::fs::write(d.join("data.csv"), "1").unwrap();
+        }
+        std::fs::write(dead.join(MARKER), "999999999").unwrap();
+        remove_stale();
+        assert!(!dead.exists(), "a stale extraction folder is removed");
+        assert!(user.join("data.csv").exists(), "a folder without our marker is left alone");
+        std::fs::remove_dir_all(&user).unwrap();
+    }
 }

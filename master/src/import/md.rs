@@ -256,6 +256,12 @@ pub enum MdError {
     Duplicate { what: &'static str, value: String },
     #[error("<ModelStructure> names value reference {0}, which no variable has")]
     UnknownReference(u32),
+    #[error("{what}: {n} is more than the {limit} values --max-model-description-mb allows (8 bytes each); raise it if it is meant to")]
+    TooMany { what: String, n: u128, limit: usize },
+    #[error("{variable}: a <Dimension> names value reference {vr}, which no variable has")]
+    DimensionReference { variable: String, vr: u32 },
+    #[error("{variable}: its dimension '{parameter}' has the start value '{start}', which is not a size (a whole number from 0)")]
+    DimensionStart { variable: String, parameter: String, start: String },
     #[error("the model description declares neither CoSimulation nor ModelExchange")]
     NoInterface,
     #[error("this FMU supports only FMI 3.0 Scheduled Execution (clocks), which this master does not run; it needs Co-Simulation or Model Exchange")]
@@ -288,6 +294,12 @@ pub struct ModelDescription {
     /// Per output value reference: the value references it depends on directly (`None`:
     /// not declared, which means "depends on everything").
     pub output_deps: Vec<(u32, Option<Vec<u32>>)>,
+}
+
+/// The values a count or an array read from a model description may have at most: as many
+/// 8-byte values as the model description may have bytes (`--max-model-description-mb`).
+pub fn max_values() -> usize {
+    (super::archive::max_model_description() / 8) as usize
 }
 
 /// A start tag's attributes by name.
@@ -421,6 +433,33 @@ impl ModelDescription {
     fn start_size(&self, vr: u32) -> Option<usize> {
         self.by_vr(vr)?.start.as_ref()?.trim().parse().ok()
     }
+
+    /// The number of elements of `v` with the structural parameters at their start values,
+    /// each dimension naming a variable with a whole start value, the product bounded by
+    /// [`max_values`] (a size read from a file is bounded before memory is taken for it).
+    fn checked_size(&self, v: &Variable) -> Result<usize, MdError> {
+        let mut n: u128 = 1;
+        for d in &v.dims {
+            let k = match *d {
+                Dim::Fixed(k) => k,
+                Dim::Parameter(vr) => {
+                    let p = self.by_vr(vr).ok_or(MdError::DimensionReference { variable: v.name.clone(), vr })?;
+                    let start = p.start.clone().unwrap_or_default();
+                    start.trim().parse().map_err(|_| MdError::DimensionStart {
+                        variable: v.name.clone(),
+                        parameter: p.name.clone(),
+                        start,
+                    })?
+                }
+            };
+            n = n.saturating_mul(k as u128);
+        }
+        let limit = max_values();
+        if n > limit as u128 {
+            return Err(MdError::TooMany { what: format!("elements of '{}'", v.name), n, limit });
+        }
+        Ok(n as usize)
+    }
 }
 
 impl Parse {
@@ -456,9 +495,10 @@ impl Parse {
             }
             "Dimension" => {
                 if let Some(v) = self.current.as_mut() {
-                    let d = match (a.get("start").and_then(|s| s.parse().ok()), a.get("valueReference").and_then(|s| s.parse().ok())) {
-                        (Some(n), _) => Dim::Fixed(n),
-                        (None, Some(vr)) => Dim::Parameter(vr),
+                    let bad = |attribute, value: String| MdError::Bad { element: format!("Dimension of '{}'", v.name), attribute, value };
+                    let d = match (a.get("start"), a.get("valueReference")) {
+                        (Some(s), _) => Dim::Fixed(s.trim().parse().map_err(|_| bad("start", s))?),
+                        (None, Some(r)) => Dim::Parameter(r.trim().parse().map_err(|_| bad("valueReference", r))?),
                         _ => return Err(MdError::Dimension { variable: v.name.clone() }),
                     };
                     v.dims.push(d);
@@ -643,7 +683,7 @@ impl Parse {
         }
         check_unique(&self.md)?;
         let md = &mut self.md;
-        let sizes: Vec<usize> = md.variables.iter().map(|v| md.dims_of(v, &|_| None).iter().product()).collect();
+        let sizes = md.variables.iter().map(|v| md.checked_size(v)).collect::<Result<Vec<usize>, _>>()?;
         for (v, n) in md.variables.iter_mut().zip(sizes) {
             v.size = n;
         }
@@ -651,6 +691,12 @@ impl Parse {
             let size = |vr: u32| md.by_vr(vr).map_or(1, |v| v.size);
             let (nx, nz) = (md.derivatives.iter().map(|&d| size(d)).sum(), md.event_indicator_vrs.iter().map(|&z| size(z)).sum());
             (md.n_states, md.n_event_indicators) = (nx, nz);
+        }
+        let limit = max_values();
+        for (what, n) in [("continuous states", md.n_states), ("event indicators", md.n_event_indicators)] {
+            if n > limit {
+                return Err(MdError::TooMany { what: what.into(), n: n as u128, limit });
+            }
         }
         Ok(self.md)
     }
@@ -883,6 +929,38 @@ mod tests {
         let e =
             ModelDescription::parse(&format!("{}{vars}</fmiModelDescription>", root.replace(r#"fmiVersion="1.0""#, r#"fmiVersion="1.1""#)));
         assert!(e.unwrap_err().to_string().contains("'1.1' is not supported (1.0, 2.0 or 3.0)"));
+    }
+
+    /// Counts and sizes read from a model description are bounded before memory is taken for
+    /// them, and a dimension that names nothing, or no size, is refused by name.
+    #[test]
+    fn counts_and_sizes_are_bounded_and_dimensions_checked() {
+        let fmi2 = r#"<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g" numberOfEventIndicators="4000000000"><ModelExchange modelIdentifier="m"/>
+          <ModelVariables><ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable></ModelVariables>
+          <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure></fmiModelDescription>"#;
+        let e = ModelDescription::parse(fmi2).unwrap_err().to_string();
+        assert!(e.contains("event indicators: 4000000000 is more than the") && e.contains("--max-model-description-mb"), "{e}");
+        let fmi3 = |var: &str| {
+            format!(
+                r#"<fmiModelDescription fmiVersion="3.0" modelName="m" instantiationToken="t"><CoSimulation modelIdentifier="m"/><ModelVariables>
+              <UInt64 name="n" valueReference="1" causality="structuralParameter" variability="fixed" start="1e400"/>{var}</ModelVariables></fmiModelDescription>"#
+            )
+        };
+        let err = |var: &str| ModelDescription::parse(&fmi3(var)).unwrap_err().to_string();
+        let e = err(
+            r#"<Float64 name="y" valueReference="2" causality="output"><Dimension start="100000"/><Dimension start="100000"/></Float64>"#,
+        );
+        assert!(e.contains("elements of 'y': 10000000000 is more than"), "{e}");
+        let e = err(
+            r#"<Float64 name="y" valueReference="2" causality="output"><Dimension start="4294967296"/><Dimension start="4294967296"/><Dimension start="4294967296"/></Float64>"#,
+        );
+        assert!(e.contains("elements of 'y': 79228162514264337593543950336 is more than"), "no wrap to 0: {e}");
+        let e = err(r#"<Float64 name="y" valueReference="2" causality="output"><Dimension valueReference="99"/></Float64>"#);
+        assert!(e.contains("y: a <Dimension> names value reference 99, which no variable has"), "{e}");
+        let e = err(r#"<Float64 name="y" valueReference="2" causality="output"><Dimension valueReference="1"/></Float64>"#);
+        assert!(e.contains("its dimension 'n' has the start value '1e400', which is not a size"), "{e}");
+        let e = err(r#"<Float64 name="y" valueReference="2" causality="output"><Dimension start="-1"/></Float64>"#);
+        assert!(e.contains("<Dimension of 'y'> start = '-1' is not valid"), "{e}");
     }
 
     #[test]
