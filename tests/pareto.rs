@@ -357,3 +357,38 @@ fn simulate_runs_a_point_of_a_front() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains(&format!("--front {f} --point N")), "{err}");
 }
+
+/// Markup planted in what the report reads (a compare.csv cell, an SVG in the bode folder or a
+/// point's folder, a validate.csv cell) never reaches the page as markup: cells are escaped,
+/// figures are images (data URIs), in which a browser runs no script.
+#[test]
+fn markup_planted_in_a_sweeps_files_never_reaches_the_report() {
+    let d = tempfile::tempdir().unwrap();
+    assert!(arch(d.path(), &["--caps", "3"]).status.success());
+    let cli = |args: &[&str]| Command::new(BIN).args(args).output().unwrap();
+    let front = d.path().join("pareto.json");
+    assert!(cli(&["compare", "--front", front.to_str().unwrap()]).status.success());
+    let csv = d.path().join("compare/compare.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let row = lines.iter().position(|l| l.starts_with("P,")).expect("a P baseline");
+    // method,"label",cost,fv,...: the label is quoted and holds a comma
+    let (head, rest) = lines[row].split_once("\",").unwrap();
+    let mut cells: Vec<String> = rest.split(',').map(String::from).collect();
+    cells[1] = "<script>alert('csv')</script>".into();
+    lines[row] = format!("{head}\",{}", cells.join(","));
+    std::fs::write(&csv, lines.join("\n")).unwrap();
+    let evil = r#"<svg xmlns="http://www.w3.org/2000/svg" onload="alert('svg')"><script>alert('svg')</script></svg>"#;
+    std::fs::create_dir_all(d.path().join("bode")).unwrap();
+    std::fs::write(d.path().join("bode/bode.svg"), evil).unwrap();
+    std::fs::write(d.path().join("points/point_01/simulation.svg"), evil).unwrap();
+    let o = cli(&["report", "--sweep", d.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = std::fs::read_to_string(d.path().join("report/index.html")).unwrap();
+    assert!(!page.contains("<script") && !page.contains("onload="), "markup reached the page");
+    assert!(
+        page.contains("&lt;script&gt;alert(&#39;csv&#39;)") || page.contains("&lt;script&gt;alert('csv')"),
+        "the cell is shown, escaped"
+    );
+    assert!(page.contains("<img alt=\"bode.svg\" src=\"data:image/svg+xml;base64,"), "figures are images");
+}

@@ -491,7 +491,9 @@ fn per_second(u: &str) -> String {
 fn documentation(spec: &PlantSpec) -> String {
     let (n, m, p) = (spec.n(), spec.m(), spec.p());
     let row = |names: Vec<String>, units: &[String]| -> String {
-        names.iter().enumerate().map(|(i, s)| format!("<code>{s}</code> [{}]", unit(units, i))).collect::<Vec<_>>().join(", ")
+        // names and units come from a plant file (or a rig's CSV header through identify)
+        let esc = fmu_template::xml::escape;
+        names.iter().enumerate().map(|(i, s)| format!("<code>{}</code> [{}]", esc(s), esc(unit(units, i)))).collect::<Vec<_>>().join(", ")
     };
     format!(
         "<h2>Equations</h2>\n<pre>dx/dt = A x + B u\n    y = C x + D u</pre>\n\
@@ -617,6 +619,17 @@ impl Model for Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Names and units from a plant file reach the FMU's documentation escaped.
+    #[test]
+    fn the_documentation_escapes_what_a_plant_file_says() {
+        let mut p = PlantSpec::surrogate();
+        p.output_units[0] = "mm</code><script>alert(1)</script>".into();
+        p.input_names[0] = "u<b>".into();
+        let html = documentation(&p);
+        assert!(!html.contains("<script") && !html.contains("<b>"), "{html}");
+        assert!(html.contains("[mm&lt;/code&gt;&lt;script&gt;alert(1)&lt;/script&gt;]") && html.contains("<code>u&lt;b&gt;</code>"));
+    }
 
     #[test]
     fn surrogate_has_the_documented_shape() {

@@ -55,10 +55,26 @@ fn csv_rows(text: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// An SVG file to inline, without its XML declaration.
+/// An SVG file found in a folder, put in the page as an image (a data URI): a browser runs no
+/// script and loads nothing an SVG image holds, so a file planted or edited there cannot act
+/// in the page, as it could inlined.
 fn inline_svg(path: &Path) -> Option<String> {
-    let s = std::fs::read_to_string(path).ok()?;
-    Some(s.find("<svg").map(|i| s[i..].to_string()).unwrap_or(s))
+    let bytes = std::fs::read(path).ok()?;
+    let alt = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    Some(format!("<img alt=\"{}\" src=\"data:image/svg+xml;base64,{}\">", esc(&alt), base64(&bytes)))
+}
+
+/// Standard base64 (RFC 4648, with padding).
+fn base64(bytes: &[u8]) -> String {
+    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let n = (u32::from(c[0]) << 16) | (u32::from(*c.get(1).unwrap_or(&0)) << 8) | u32::from(*c.get(2).unwrap_or(&0));
+        for k in 0..4 {
+            out.push(if k <= c.len() { A[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+        }
+    }
+    out
 }
 
 /// The baselines of a compare.csv.
@@ -253,7 +269,7 @@ fn compare_section(s: &mut String, src: &Sources, rows: &Option<Vec<Vec<String>>
     };
     let body = rows.iter().skip(1).filter(|r| r.len() > 13 && r[0] != "co-design front").map(|r| {
         let fv =
-            r[3].parse::<f64>().map(|f| if f.is_finite() { format!("{f:.0}") } else { "diverges".into() }).unwrap_or_else(|_| r[3].clone());
+            r[3].parse::<f64>().map(|f| if f.is_finite() { format!("{f:.0}") } else { "diverges".into() }).unwrap_or_else(|_| esc(&r[3]));
         let gap = r[13].parse::<f64>().map(|g| format!("{g:+.1}")).unwrap_or_default();
         let cost = r[2].parse::<f64>().map(|c| format!("{c:.1}")).unwrap_or_default();
         vec![esc(&r[1]), cost, fv, esc(&r[4]), gap]
@@ -319,7 +335,7 @@ fn validate_section(s: &mut String, src: &Sources) {
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:960px;margin:24px auto;color:#222}\
 table{border-collapse:collapse;margin:8px 0 16px}td,th{border:1px solid #ccc;padding:3px 8px;font-size:13px;text-align:left}\
-th{background:#f3f3f3}.fig svg{max-width:100%;height:auto}nav a{margin-right:12px}";
+th{background:#f3f3f3}.fig svg,.fig img{max-width:100%;height:auto}nav a{margin-right:12px}";
 
 /// Writes `sweep/report/index.html`; returns its path.
 pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
@@ -348,4 +364,17 @@ pub fn write_report(src: &Sources) -> Result<PathBuf, ReportError> {
     std::fs::create_dir_all(src.sweep.join("report")).map_err(|source| ReportError::Read { path: src.sweep.join("report"), source })?;
     write(&out, &s)?;
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    /// RFC 4648's test vectors.
+    #[test]
+    fn base64_is_the_standards() {
+        for (plain, coded) in
+            [("", ""), ("f", "Zg=="), ("fo", "Zm8="), ("foo", "Zm9v"), ("foob", "Zm9vYg=="), ("fooba", "Zm9vYmE="), ("foobar", "Zm9vYmFy")]
+        {
+            assert_eq!(super::base64(plain.as_bytes()), coded);
+        }
+    }
 }
