@@ -387,13 +387,47 @@ def fmi_wrong_states(python):
     classify("FMPy calls the controller FMU: a parameter below its minimum", rc, out, e, ok(lambda o, e: "handled" in o))
 
 
+def round3():
+    """Issue #26's cases mended so far: links planted in an output folder, an output that is
+    its own input, folders that only look like ours, terminal escapes in names, counts that
+    would take more memory than the model description could describe."""
+    victim = write("victim.txt", "keep me")
+    out = path("linked")
+    os.makedirs(out)
+    os.symlink(victim, os.path.join(out, ".codesign.lock"))
+    case("the folder lock planted as a link to another file", ["simulate", "--native", "--out", out], err(".codesign.lock is a symbolic link"))
+    kept = open(victim).read() == "keep me"
+    counts["right result" if kept else "wrong"] += 1
+    results.append(kept)
+    print(f"{'ok  ' if kept else 'FAIL'} [{'right result' if kept else 'wrong'}] ... and the file it points to is untouched")
+    bb = shutil.copy(os.path.join(FIXTURES, "fmi3", "BouncingBall.fmu"), path("bb.fmu"))
+    case("run bb.fmu --output bb.fmu (an output that is its own input)", ["run", bb, "--output", bb], err("would be written over the FMU or SSP it is made from"))
+    whole = zipfile.is_zipfile(bb)
+    counts["right result" if whole else "wrong"] += 1
+    results.append(whole)
+    print(f"{'ok  ' if whole else 'FAIL'} [{'right result' if whole else 'wrong'}] ... and the FMU is still an FMU")
+    # a user's folder named like an extraction folder of a process that is gone
+    mine = os.path.join(tempfile.gettempdir(), "codesign-2025-results")
+    os.makedirs(mine, exist_ok=True)
+    with open(os.path.join(mine, "results.csv"), "w") as f:
+        f.write("1\n")
+    case("a folder in TMPDIR named like ours (codesign-2025-results) survives a command", ["run", bb, "--stop-time", "0.1"],
+         ok(lambda out, err: os.path.exists(os.path.join(mine, "results.csv"))))
+    shutil.rmtree(mine, ignore_errors=True)
+    escape = lambda t: t.replace('name="u_fr"', 'name="u_fr&#27;]0;pwned&#7;&#27;[2J&#10;error: fake"', 1)
+    case("terminal escapes and a forged error line in a variable name", ["run", craft("esc.fmu", md=escape), "--output-variables", "nothing"],
+         ("error", ["no variable 'nothing'", "\\u{1b}]0;pwned"]))
+    many = lambda t: t.replace('numberOfEventIndicators="0"', 'numberOfEventIndicators="4000000000"')
+    run_fmu("numberOfEventIndicators = 4000000000 (32 GB)", craft("many.fmu", md=many), err("event indicators: 4000000000 is more than"))
+
+
 def main():
     global CODESIGN, FMU_DIR, TMP
     CODESIGN = os.path.abspath(sys.argv[1])
     FMU_DIR = os.path.abspath(sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "target", "fmu"))
     with tempfile.TemporaryDirectory() as tmp:
         TMP = tmp
-        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps, signals):
+        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps, signals, round3):
             part()
         fmi_wrong_states(sys.executable)
     n = len(results)
