@@ -417,6 +417,26 @@ def round3():
     escape = lambda t: t.replace('name="u_fr"', 'name="u_fr&#27;]0;pwned&#7;&#27;[2J&#10;error: fake"', 1)
     case("terminal escapes and a forged error line in a variable name", ["run", craft("esc.fmu", md=escape), "--output-variables", "nothing"],
          ("error", ["no variable 'nothing'", "\\u{1b}]0;pwned"]))
+    design = {k: 0.0 for k in ["kp_z_f", "ki_z_f", "kd_z_f", "kp_z_r", "ki_z_r", "kd_z_r", "kp_zdd_f", "ki_zdd_f", "kd_zdd_f", "kp_zdd_r", "ki_zdd_r", "kd_zdd_r"]}
+    design.update(i_act_f=9, i_act_r=1, b_sen_z=False, b_sen_zdd=True, b_cl_z=False, b_cl_zdd=True, kp_zdd_f=-1e308)
+    front = write("bad_front.json", json.dumps([{"point": 1, "cap_percent": 100.0, "cost_percent": 50.0, "fv": 1.0, "nondominated": True, "design": design, "generations": 0}]))
+    plant4 = os.path.join(ROOT, "examples", "plant_4state.json")
+    case("validate --front with a class 9 and a gain of -1e308 (checked as a design file)", ["validate", "--front", front, "--plant-file", plant4, "--out", path("vbad")],
+         err("bad_front.json", "point 1", "i_act_f"))
+
+    ft = os.path.join(FIXTURES, "fmi3", "Feedthrough.fmu")
+    case("a UInt64 start value of 2^64 (one past its range)", ["run", ft, "--start", "UInt64_input=18446744073709551616", "--stop-time", "0.1"],
+         err("UInt64_input = 18446744073709551616", "up to 18446744073709551615"))
+    case("a UInt64 start value of 2^64 - 1 reaches the FMU exactly", ["run", ft, "--start", "UInt64_input=18446744073709551615", "--stop-time", "0.1", "--output-variables", "UInt64_output"],
+         ok(lambda out, err: out.strip().splitlines()[-1].endswith(",18446744073709551615")))
+
+    def small_files():
+        limit()
+        resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))
+    vdp = os.path.join(FIXTURES, "fmi3", "VanDerPol.fmu")
+    p = subprocess.run([CODESIGN, "run", vdp, "--stop-time", "100", "--step", "1e-3", "--output", path("big.csv")], capture_output=True, text=True,
+                       timeout=TIMEOUT, preexec_fn=small_files, cwd=TMP)
+    classify("ulimit -f 64 (a file-size limit) while writing a table", p.returncode, p.stdout, p.stderr, err("big", "File too large"))
     many = lambda t: t.replace('numberOfEventIndicators="0"', 'numberOfEventIndicators="4000000000"')
     run_fmu("numberOfEventIndicators = 4000000000 (32 GB)", craft("many.fmu", md=many), err("event indicators: 4000000000 is more than"))
 

@@ -395,36 +395,56 @@ def without_outputs(codesign, fixtures):
         compare(label, table(out), fmpy_columns(res), 5.0)
 
 
+def patched_feedthrough(fixtures, out, name, edits):
+    """Feedthrough (FMI 2.0) rebuilt from the sources it ships with `edits` ((file, old, new),
+    each `old` found once) into OUT/NAME.fmu, as another exporter's FMU might behave."""
+    import zipfile
+    src = os.path.join(out, name)
+    with zipfile.ZipFile(os.path.join(fixtures, "fmi2", "Feedthrough.fmu")) as z:
+        z.extractall(src)
+    for file, old, new in edits:
+        f = os.path.join(src, "sources", file)
+        text = open(f).read()
+        assert text.count(old) == 1, f"Feedthrough's {file} changed upstream: {old!r}"
+        open(f, "w").write(text.replace(old, new))
+    headers = os.path.join(os.path.dirname(fmi3_headers()), "..", "fmi-standard2", "headers")
+    lib = os.path.join(src, "binaries", "linux64", "Feedthrough.so")
+    subprocess.run(["cc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=2", "-DDISABLE_PREFIX", "-I", os.path.join(src, "sources"), "-I", headers, "-o", lib,
+                    os.path.join(src, "sources", "all.c"), "-lm"], check=True)
+    fmu = os.path.join(out, f"{name}.fmu")
+    with zipfile.ZipFile(fmu, "w") as z:
+        for f in ("modelDescription.xml", "binaries/linux64/Feedthrough.so"):
+            z.write(os.path.join(src, f), f)
+    return fmu
+
+
 def null_environment(codesign, fixtures, out):
     """Feedthrough (FMI 2.0) rebuilt from its sources with two changes: its logger is called
     with a null componentEnvironment (as some exporters' FMUs do), and its DoStep refuses the
     step at t >= 0.5 s, logging why. The error codesign prints must carry that reason,
     attributed to the instance."""
-    import zipfile
-    src = os.path.join(out, "null_env")
-    with zipfile.ZipFile(os.path.join(fixtures, "fmi2", "Feedthrough.fmu")) as z:
-        z.extractall(src)
-    cos = os.path.join(src, "sources", "cosimulation.c")
-    text = open(cos).read()
-    assert text.count("comp->logger(comp->componentEnvironment, comp->instanceName,") == 1, "Feedthrough's logger call changed upstream"
-    open(cos, "w").write(text.replace("comp->logger(comp->componentEnvironment, comp->instanceName,", "comp->logger(NULL, comp->instanceName,"))
-    fns = os.path.join(src, "sources", "fmi2Functions.c")
-    text = open(fns).read()
     marker = "    BEGIN_FUNCTION(DoStep);\n"
-    assert text.count(marker) == 1, "Feedthrough's fmi2DoStep changed upstream"
     refuse = marker + '    if (currentCommunicationPoint >= 0.5) { logError(S, "the test refuses the step at t = %g", currentCommunicationPoint); CALL(Error); }\n'
-    open(fns, "w").write(text.replace(marker, refuse))
-    headers = os.path.join(os.path.dirname(fmi3_headers()), "..", "fmi-standard2", "headers")
-    lib = os.path.join(src, "binaries", "linux64", "Feedthrough.so")
-    subprocess.run(["cc", "-shared", "-fPIC", "-O1", "-DFMI_VERSION=2", "-DDISABLE_PREFIX", "-I", os.path.join(src, "sources"), "-I", headers, "-o", lib,
-                    os.path.join(src, "sources", "all.c"), "-lm"], check=True)
-    fmu = os.path.join(out, "NullEnvironment.fmu")
-    with zipfile.ZipFile(fmu, "w") as z:
-        for f in ("modelDescription.xml", "binaries/linux64/Feedthrough.so"):
-            z.write(os.path.join(src, f), f)
+    fmu = patched_feedthrough(fixtures, out, "NullEnvironment", [
+        ("cosimulation.c", "comp->logger(comp->componentEnvironment, comp->instanceName,", "comp->logger(NULL, comp->instanceName,"),
+        ("fmi2Functions.c", marker, refuse),
+    ])
     rc, _, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.1"])
     check("an FMU logging with a null componentEnvironment: its reason for an error is shown, attributed to the instance",
           rc != 0 and "the test refuses the step at t = 0.5" in err and "null componentEnvironment" in err, err.strip()[-300:])
+
+
+def terminate_fails(codesign, fixtures, out):
+    """Feedthrough whose fmi2Terminate returns Error, logging why: the run is called terminated
+    by the master at its end, and that error fails it (it used to be dropped), the rows kept."""
+    marker = "    BEGIN_FUNCTION(Terminate)\n"
+    fail = marker + '    logError(S, "the test refuses to terminate"); CALL(Error);\n'
+    fmu = patched_feedthrough(fixtures, out, "TerminateFails", [("fmi2Functions.c", marker, fail)])
+    csv = os.path.join(out, "terminate.csv")
+    rc, _, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.1", "--output", csv])
+    kept = os.path.exists(os.path.join(out, "terminate.partial.csv"))
+    check("an FMU whose fmi2Terminate fails: the run fails naming the call and the FMU's reason, its rows kept as .partial.csv",
+          rc != 0 and "fmi2Terminate returned Error" in err and "the test refuses to terminate" in err and kept and not os.path.exists(csv), err.strip()[-300:])
 
 
 def main():
@@ -442,6 +462,7 @@ def main():
     every_solver_without_states(codesign, fixtures)
     without_outputs(codesign, fixtures)
     null_environment(codesign, fixtures, tempfile.mkdtemp())
+    terminate_fails(codesign, fixtures, tempfile.mkdtemp())
     structural(codesign, fixtures)
     finish()
 

@@ -23,6 +23,10 @@ fn main() -> ExitCode {
         }
     };
     clean_up_on_signals();
+    // a file-size limit (`ulimit -f`) makes a write fail with EFBIG, which is reported naming
+    // the file, instead of killing the process without a word
+    // SAFETY: setting a signal's disposition to ignore has no other effect
+    unsafe { libc::signal(libc::SIGXFSZ, libc::SIG_IGN) };
     quiet_on_closed_pipe(&args.command);
     // rank 0's MPI ends last: its drop tells the other ranks to stop
     let (_mpi, outcome) = match mpi(&args.command) {

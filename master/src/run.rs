@@ -87,9 +87,13 @@ pub enum RunError {
 /// number, or else the text itself (String variables; the type is checked when the system
 /// is built).
 pub fn start_value(s: &str) -> toml::Value {
+    let whole = |t: &str| t.strip_prefix('-').unwrap_or(t).bytes().all(|b| b.is_ascii_digit()) && !t.is_empty();
     match s {
         "true" => toml::Value::Boolean(true),
         "false" => toml::Value::Boolean(false),
+        // a whole number beyond i64 (a UInt64's top half) stays text, parsed for its type
+        // exactly: as a float it would lose its last digits
+        _ if whole(s.trim()) && s.trim().parse::<i64>().is_err() => toml::Value::String(s.into()),
         _ => s
             .parse::<i64>()
             .map(toml::Value::Integer)
@@ -131,6 +135,8 @@ impl InputTable {
     pub fn load(path: &Path) -> Result<InputTable, InputError> {
         let p = || path.to_path_buf();
         let text = std::fs::read_to_string(path).map_err(|source| InputError::Read { path: p(), source })?;
+        // a spreadsheet's UTF-8 byte-order mark is not part of the first column's name
+        let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let (_, header) = lines.next().ok_or_else(|| InputError::Empty { path: p() })?;
         let names: Vec<String> = header.split(',').map(|h| h.trim().trim_matches('"').to_string()).collect();

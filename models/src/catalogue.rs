@@ -126,6 +126,13 @@ impl Catalogue {
         if self.delay_samples > crate::controller::MAX_DELAY {
             return Err(format!("delay_samples = {} is more than {}", self.delay_samples, crate::controller::MAX_DELAY));
         }
+        if !self.full_cost().is_finite() {
+            // each cost finite, their sum not: every percentage would read NaN
+            return Err(format!(
+                "the full configuration costs {} (the costs add up past what a number holds): use smaller units",
+                self.full_cost()
+            ));
+        }
         if self.full_cost() <= 0.0 {
             return Err("every cost is 0: cost percentages need a configuration that costs something".into());
         }
@@ -240,5 +247,9 @@ mod tests {
         assert!(e.contains("loop_cost = -1 must be a finite number >= 0"), "{e}");
         let e = Catalogue::parse("name = 3\n", "c.toml").unwrap_err().to_string();
         assert!(e.contains("c.toml line 1"), "{e}");
+        // each cost finite, the total not
+        let huge = "sample_period = 0.001\ndelay_samples = 2\nsensor_z_cost = 1e308\nsensor_zdd_cost = 1e308\nloop_cost = 1\nactuator = [{limit_nm = 1, cost = 1e308}]\n[bounds]\nkp_z = 1\nki_z = 1\nkd_z = 1\nkp_zdd = 1\nki_zdd = 1\nkd_zdd = 1\n";
+        let e = Catalogue::parse(huge, "c.toml").unwrap_err().to_string();
+        assert!(e.contains("c.toml") && e.contains("the costs add up past what a number holds"), "{e}");
     }
 }

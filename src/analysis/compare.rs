@@ -38,6 +38,7 @@ pub fn read_front(path: &std::path::Path) -> Result<Vec<Point>, super::AnalysisE
     let bad = |why: String| super::AnalysisError::Front { path: path.into(), why };
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let (points, _) = crate::report::front::parse_front(&text).map_err(|e| bad(format!("not a pareto.json ({e})")))?;
+    checked(&points).map_err(bad)?;
     let mut front: Vec<Point> = points.into_iter().filter(|p| p.nondominated).collect();
     if front.is_empty() {
         return Err(bad("no nondominated points".into()));
@@ -46,12 +47,26 @@ pub fn read_front(path: &std::path::Path) -> Result<Vec<Point>, super::AnalysisE
     Ok(front)
 }
 
+/// A front file's points hold what a design file may (classes, gains finite and >= 0) and a
+/// finite cost: a hand-edited or foreign one is checked as a design file is before anything
+/// runs its designs.
+fn checked(points: &[Point]) -> Result<(), String> {
+    for p in points {
+        p.design.validate().map_err(|e| format!("point {}: {e}", p.point))?;
+        if !(p.cost_percent.is_finite() && p.cost_percent >= 0.0) {
+            return Err(format!("point {}: cost_percent = {} is not a cost", p.point, p.cost_percent));
+        }
+    }
+    Ok(())
+}
+
 /// Point `n` of the front file `path` (any of its points, dominated or not) and the file's
 /// run record when it has one.
 pub fn front_point(path: &std::path::Path, n: usize) -> Result<(Point, Option<serde_json::Value>), super::AnalysisError> {
     let bad = |why: String| super::AnalysisError::Front { path: path.into(), why };
     let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let (points, run) = crate::report::front::parse_front(&text).map_err(|e| bad(format!("not a front file like pareto.json ({e})")))?;
+    checked(&points).map_err(bad)?;
     match points.iter().find(|p| p.point == n) {
         Some(p) => Ok((p.clone(), run)),
         None => {

@@ -66,6 +66,8 @@ impl Data {
     /// Parses `text` as if read from `path` (the path is only for messages).
     pub fn parse(text: &str, path: &Path) -> Result<Data, DataError> {
         let p = || path.to_path_buf();
+        // a spreadsheet's UTF-8 byte-order mark is not part of the first column's name
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
         let (_, header) = lines.next().ok_or_else(|| DataError::Empty { path: p() })?;
         let (names, units): (Vec<String>, Vec<String>) = header.split(',').map(name_unit).unzip();
@@ -235,6 +237,8 @@ mod tests {
         assert!(e("time,u\n0,1\n0.001,x\n").contains("x.csv:3: column 'u': 'x' is not a number"));
         assert!(e("time,u\n0,1\n0.001,1\n0.003,1\n0.004,1\n").starts_with("x.csv:4: the time is not uniform: a step of 0.002"));
         assert!(e("u,y\n1,2\n").contains("no time column (columns: u, y)"));
+        let bom = Data::parse("\u{feff}time,u,y\n0,1,2\n0.001,1,2\n", Path::new("d.csv"));
+        assert!(bom.is_ok(), "a byte-order mark before the header: {:?}", bom.err());
         assert!(e("time,u\n0,1,2\n").contains("x.csv:2: 3 values, the header has 2 columns"));
         let d = parse("time,u\n0,1\n0.001,1\n").unwrap();
         assert_eq!(

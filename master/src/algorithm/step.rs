@@ -1,6 +1,6 @@
 //! One run of a system: reset (from the second run on; a fresh instance where Reset fails),
 //! start values (structural parameters in configuration mode), the caller's parameters,
-//! initialisation, then every communication point.
+//! initialisation, then every communication point, and Terminate at the end.
 
 use super::schedule::perform;
 use super::{Component, Outcome, Param, Point, SimError, Start, System};
@@ -141,6 +141,11 @@ impl System {
         }
         if recording && !out.stopped && !out.terminated {
             self.replay.valid = Some(self.replay_key());
+        }
+        // the run is over: every component is told so (an FMU may finish its work or write
+        // its files there), and an error it reports fails the run like any other call's
+        for c in &mut self.comps {
+            c.slave.terminate()?;
         }
         Ok(out)
     }

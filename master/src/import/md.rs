@@ -334,8 +334,14 @@ impl Attrs {
         v.parse().map_err(|_| MdError::Bad { element: self.element.clone(), attribute: k, value: v })
     }
 
-    fn number(&self, k: &str) -> Option<f64> {
-        self.get(k).and_then(|s| s.trim().parse().ok())
+    /// A finite number, None when absent; anything else refused by name (`stepSize="0x10"`
+    /// used to be dropped without a word).
+    fn finite(&self, k: &'static str) -> Result<Option<f64>, MdError> {
+        let Some(v) = self.get(k) else { return Ok(None) };
+        match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(MdError::Bad { element: self.element.clone(), attribute: k, value: v }),
+        }
     }
 }
 
@@ -472,7 +478,7 @@ impl Parse {
             "DefaultExperiment" => {
                 let x = &mut self.md.experiment;
                 (x.start, x.stop, x.tolerance, x.step) =
-                    (a.number("startTime"), a.number("stopTime"), a.number("tolerance"), a.number("stepSize"));
+                    (a.finite("startTime")?, a.finite("stopTime")?, a.finite("tolerance")?, a.finite("stepSize")?);
             }
             "ModelVariables" => self.in_variables = true,
             "ModelStructure" => self.in_structure = true,
@@ -961,6 +967,10 @@ mod tests {
         assert!(e.contains("its dimension 'n' has the start value '1e400', which is not a size"), "{e}");
         let e = err(r#"<Float64 name="y" valueReference="2" causality="output"><Dimension start="-1"/></Float64>"#);
         assert!(e.contains("<Dimension of 'y'> start = '-1' is not valid"), "{e}");
+        let e = err(
+            r#"<Float64 name="y" valueReference="2" causality="output"/></ModelVariables><DefaultExperiment stepSize="0x10"/><ModelVariables>"#,
+        );
+        assert!(e.contains("<DefaultExperiment> stepSize = '0x10' is not valid"), "{e}");
     }
 
     #[test]

@@ -61,9 +61,18 @@ impl Value {
             VarType::String => Value::Str(text.to_string()),
             VarType::Binary => Value::Bytes(hex(t).ok_or_else(|| bad("hex bytes"))?),
             VarType::UInt8 | VarType::UInt16 | VarType::UInt32 | VarType::UInt64 => {
-                Value::UInt(t.parse().map_err(|_| bad("a whole number >= 0"))?)
+                Value::UInt(t.parse().map_err(|e: std::num::ParseIntError| {
+                    bad(if *e.kind() == std::num::IntErrorKind::PosOverflow {
+                        "a whole number up to 18446744073709551615"
+                    } else {
+                        "a whole number >= 0"
+                    })
+                })?)
             }
-            _ => Value::Int(t.parse().map_err(|_| bad("a whole number"))?),
+            _ => Value::Int(t.parse().map_err(|e: std::num::ParseIntError| {
+                let overflow = matches!(e.kind(), std::num::IntErrorKind::PosOverflow | std::num::IntErrorKind::NegOverflow);
+                bad(if overflow { "a whole number within +-9223372036854775807" } else { "a whole number" })
+            })?),
         })
     }
 
