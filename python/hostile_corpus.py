@@ -430,6 +430,12 @@ def round3():
     case("a UInt64 start value of 2^64 - 1 reaches the FMU exactly", ["run", ft, "--start", "UInt64_input=18446744073709551615", "--stop-time", "0.1", "--output-variables", "UInt64_output"],
          ok(lambda out, err: out.strip().splitlines()[-1].endswith(",18446744073709551615")))
 
+    run_fmu("an attribute given twice", craft("twice.fmu", md=lambda t: t.replace('name="u_fr"', 'name="u_fr" name="u_fr2"', 1)),
+            err("has the attribute name twice"))
+    back = write("back.csv", "time [s],u_fr [Nm],z [mm]\n0.002,1,2\n0.001,1,2\n0,1,2\n")
+    case("identify on a record whose time runs backwards", ["identify", back, "--inputs", "u_fr", "--outputs", "z", "--out", path("idback")],
+         err("back.csv:3", "the time goes backwards"))
+
     def small_files():
         limit()
         resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))

@@ -447,6 +447,24 @@ def terminate_fails(codesign, fixtures, out):
           rc != 0 and "fmi2Terminate returned Error" in err and "the test refuses to terminate" in err and kept and not os.path.exists(csv), err.strip()[-300:])
 
 
+def prints_and_exits(codesign, fixtures, out):
+    """Feedthrough's DoStep printing to stdout (every step), and one calling exit(0) at
+    t = 0.5: the table on stdout stays a table (what the FMU prints goes to stderr), and an
+    exit inside the FMU is an error, not a silent success."""
+    marker = "    BEGIN_FUNCTION(DoStep);\n"
+    say = marker + '    { extern int printf(const char *, ...); printf("garbage from the FMU\\n"); }\n'
+    fmu = patched_feedthrough(fixtures, out, "Prints", [("fmi2Functions.c", marker, say)])
+    rc, table_text, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.1"])
+    rows = table_text.strip().splitlines()[1:]
+    clean = rc == 0 and len(rows) == 11 and all(all(c.strip().lstrip("-").replace(".", "", 1).replace("e-", "", 1).isdigit() for c in r.split(",")) for r in rows)
+    check("an FMU that prints on stdout: run's table on stdout stays a table, the FMU's text on stderr", clean and "garbage from the FMU" in err,
+          f"exit {rc}; {table_text[:200]!r}")
+    leave = marker + '    if (currentCommunicationPoint >= 0.5) { extern void exit(int); exit(0); }\n'
+    fmu = patched_feedthrough(fixtures, out, "Exits", [("fmi2Functions.c", marker, leave)])
+    rc, _, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.1"])
+    check("an FMU that calls exit(0) in its DoStep: an error, not exit 0", rc != 0 and "ended the process by calling exit()" in err, f"exit {rc}: {err.strip()[-200:]}")
+
+
 def main():
     codesign = sys.argv[1]
     fixtures = sys.argv[2] if len(sys.argv) > 2 else FIXTURES
@@ -463,6 +481,7 @@ def main():
     without_outputs(codesign, fixtures)
     null_environment(codesign, fixtures, tempfile.mkdtemp())
     terminate_fails(codesign, fixtures, tempfile.mkdtemp())
+    prints_and_exits(codesign, fixtures, tempfile.mkdtemp())
     structural(codesign, fixtures)
     finish()
 

@@ -23,6 +23,16 @@ fn main() -> ExitCode {
         }
     };
     clean_up_on_signals();
+    // SAFETY: registers a plain function; it only reads an atomic and writes to stderr
+    unsafe { libc::atexit(exit_before_the_end) };
+    // a panic of the main thread ends the process through exit() too: it is ours, not an FMU's
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() == Some("main") {
+            FINISHED.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+        report(info);
+    }));
     // a file-size limit (`ulimit -f`) makes a write fail with EFBIG, which is reported naming
     // the file, instead of killing the process without a word
     // SAFETY: setting a signal's disposition to ignore has no other effect
@@ -33,6 +43,7 @@ fn main() -> ExitCode {
         Ok(m) => (m, cli::run(args)),
         Err(e) => (None, Err(e)),
     };
+    FINISHED.store(true, std::sync::atomic::Ordering::SeqCst);
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -45,6 +56,23 @@ fn main() -> ExitCode {
                 eprintln!("{who}error: {}", cli::printable(&chain(&e)));
             }
             ExitCode::from(2)
+        }
+    }
+}
+
+/// Set when the command has finished (or a signal ends it): an exit before that is an FMU's.
+static FINISHED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// An FMU (or a library it loaded) that calls exit() would otherwise end the process with its
+/// status, often 0, and no output: a failed run that looks like a success.
+extern "C" fn exit_before_the_end() {
+    if !FINISHED.load(std::sync::atomic::Ordering::SeqCst) {
+        let msg = b"error: an FMU (or a library it loaded) ended the process by calling exit() before the command finished; nothing it was computing is complete\n";
+        // SAFETY: writing a static buffer to stderr, then ending at once (no further handlers:
+        // they would run in a process an FMU is tearing down)
+        unsafe {
+            libc::write(2, msg.as_ptr().cast(), msg.len());
+            libc::_exit(2);
         }
     }
 }
@@ -156,6 +184,7 @@ fn clean_up_on_signals() {
                      `codesign pareto --resume` with the same flags, with or without mpirun, continues from the last checkpoint"
                 );
             }
+            FINISHED.store(true, std::sync::atomic::Ordering::SeqCst);
             std::process::exit(128 + sig);
         }
     });

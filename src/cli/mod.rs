@@ -67,7 +67,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             };
             Ok(codesign::bench::run(&dir, a.rounds as usize, a.against.as_deref(), &mut step)?)
         }
-        Command::Worker => Ok(codesign::evaluate::isolated::serve(std::io::stdin().lock(), std::io::stdout().lock())?),
+        Command::Worker => {
+            // the protocol's pipe is ours alone: an FMU that prints would corrupt it
+            let out = own_stdout()?;
+            Ok(codesign::evaluate::isolated::serve(std::io::stdin().lock(), std::io::BufWriter::new(out))?)
+        }
         Command::Catalogue { catalogue } => {
             let c = match catalogue {
                 Some(f) => Catalogue::load(&f)?,
@@ -125,7 +129,8 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
                 }
             }
         }
-        None => master::run::run(&o, &mut std::io::BufWriter::new(std::io::stdout().lock()))?,
+        // the table is the only thing on stdout: what an FMU prints goes to stderr
+        None => master::run::run(&o, &mut std::io::BufWriter::new(own_stdout()?))?,
     };
     for n in &summary.notes {
         eprintln!("{}", printable(n));
@@ -173,6 +178,22 @@ pub(crate) fn lti_plant(a: &SystemArgs, spec: Option<&fmi_master::system::System
         (None, Some(spec)) => said(jobs::linear_plant(spec, &a.map)?),
         (None, None) => None,
     })
+}
+
+/// The process's standard output for this program alone: a copy of it, with descriptor 1
+/// (where an FMU's printf writes) pointed at standard error, so that what an FMU prints can
+/// neither corrupt a table nor a worker's replies.
+fn own_stdout() -> anyhow::Result<std::fs::File> {
+    use std::os::fd::FromRawFd;
+    std::io::Write::flush(&mut std::io::stdout())?;
+    // SAFETY: dup of a descriptor the process has; the copy is owned by the File below
+    let fd = unsafe { libc::dup(1) };
+    // SAFETY: dup2 onto descriptor 1 only redirects it; both descriptors are valid
+    if fd < 0 || unsafe { libc::dup2(2, 1) } < 0 {
+        anyhow::bail!("cannot separate standard output from the FMUs' own output: {}", std::io::Error::last_os_error());
+    }
+    // SAFETY: fd is a fresh descriptor nothing else owns
+    Ok(unsafe { std::fs::File::from_raw_fd(fd) })
 }
 
 /// `s` safe to print on a terminal, on one line: control characters from an FMU, a model

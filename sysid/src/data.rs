@@ -37,6 +37,8 @@ pub enum DataError {
         "{path}:{line}: the time is not uniform: a step of {step} s where the file's sample time is {ts} s (a dropped or repeated sample?)"
     )]
     NonUniform { path: PathBuf, line: usize, step: f64, ts: f64 },
+    #[error("{path}:{line}: the time goes backwards or stands still ({from} s, then {to} s): samples must be in time order")]
+    Backwards { path: PathBuf, line: usize, from: f64, to: f64 },
     #[error("{path}: column '{column}' is missing (columns: {columns}); name the right ones with --inputs/--outputs")]
     Missing { path: PathBuf, column: String, columns: String },
     #[error("{path}: {samples} samples; at least {needed} are needed ({why})")]
@@ -104,6 +106,9 @@ impl Data {
         units.remove(time);
         if t.len() < 2 {
             return Err(DataError::TooShort { path: p(), samples: t.len(), needed: 2, why: "a sample time needs two samples".into() });
+        }
+        if let Some(k) = (1..t.len()).find(|&k| t[k] <= t[k - 1]) {
+            return Err(DataError::Backwards { path: p(), line: at[k], from: t[k - 1], to: t[k] });
         }
         // the median step: one dropped sample must not move the grid it is checked against
         let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
@@ -237,6 +242,10 @@ mod tests {
         assert!(e("time,u\n0,1\n0.001,x\n").contains("x.csv:3: column 'u': 'x' is not a number"));
         assert!(e("time,u\n0,1\n0.001,1\n0.003,1\n0.004,1\n").starts_with("x.csv:4: the time is not uniform: a step of 0.002"));
         assert!(e("u,y\n1,2\n").contains("no time column (columns: u, y)"));
+        assert_eq!(
+            e("time,u\n0.002,1\n0.001,1\n0,1\n"),
+            "x.csv:3: the time goes backwards or stands still (0.002 s, then 0.001 s): samples must be in time order"
+        );
         let bom = Data::parse("\u{feff}time,u,y\n0,1,2\n0.001,1,2\n", Path::new("d.csv"));
         assert!(bom.is_ok(), "a byte-order mark before the header: {:?}", bom.err());
         assert!(e("time,u\n0,1,2\n").contains("x.csv:2: 3 values, the header has 2 columns"));

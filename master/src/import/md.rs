@@ -258,6 +258,8 @@ pub enum MdError {
     UnknownReference(u32),
     #[error("{what}: {n} is more than the {limit} values --max-model-description-mb allows (8 bytes each); raise it if it is meant to")]
     TooMany { what: String, n: u128, limit: usize },
+    #[error("<{element}> has the attribute {attribute} twice")]
+    TwiceAttribute { element: String, attribute: String },
     #[error("{variable}: a <Dimension> names value reference {vr}, which no variable has")]
     DimensionReference { variable: String, vr: u32 },
     #[error("{variable}: its dimension '{parameter}' has the start value '{start}', which is not a size (a whole number from 0)")]
@@ -312,11 +314,15 @@ impl Attrs {
     fn read(e: &BytesStart) -> Result<Attrs, MdError> {
         let element = String::from_utf8_lossy(e.name().as_ref()).into_owned();
         let mut map = HashMap::new();
-        for a in e.attributes() {
+        // duplicates found here, by name (the reader's own check says only "at byte 0")
+        for a in e.attributes().with_checks(false) {
             let a = a.map_err(|x| MdError::Xml { position: 0, message: format!("<{element}>: bad attribute: {x}") })?;
             let k = String::from_utf8_lossy(a.key.as_ref()).into_owned();
             let v = a.unescape_value().map_err(|x| MdError::Xml { position: 0, message: format!("<{element}> {k}: {x}") })?;
-            map.insert(k, v.into_owned());
+            if map.insert(k.clone(), v.into_owned()).is_some() {
+                let name = map.get("name").map(|n| format!(" '{n}'")).unwrap_or_default();
+                return Err(MdError::TwiceAttribute { element: format!("{element}{name}"), attribute: k });
+            }
         }
         Ok(Attrs { element, map })
     }
@@ -971,6 +977,8 @@ mod tests {
             r#"<Float64 name="y" valueReference="2" causality="output"/></ModelVariables><DefaultExperiment stepSize="0x10"/><ModelVariables>"#,
         );
         assert!(e.contains("<DefaultExperiment> stepSize = '0x10' is not valid"), "{e}");
+        let e = err(r#"<Float64 name="y" valueReference="2" causality="output" causality="input"/>"#);
+        assert!(e.contains("<Float64 'y'> has the attribute causality twice"), "{e}");
     }
 
     #[test]
