@@ -5,7 +5,8 @@ never crashes it and designs whose control adds more than about 1 Nm do.
 
     z'' = -w^2 z - 2 zeta w z' + g (u_fr + u_fl + u_rr + u_rl)     (z [mm])
 
-mode: 0 never crash, 1 segfault (SIGSEGV), 2 abort (SIGABRT), 3 hang (never return).
+mode: 0 never crash, 1 segfault (SIGSEGV), 2 abort (SIGABRT), 3 hang (never return), 4 NaN
+outputs from then on (a plant that diverges without saying so).
 
 Build:  pythonfmu build -f python/crash_plant.py
 """
@@ -46,10 +47,12 @@ class CrashPlant(Fmi2Slave):
         elif self.mode == 3:
             while True:
                 time.sleep(60)
+        elif self.mode == 4:
+            self.x = self.v = float("nan")
 
     def do_step(self, current_time, step_size):
         u = [getattr(self, name) for name in INPUTS]
-        if max(abs(x) for x in u) > self.threshold:
+        if max(abs(x) for x in u) > self.threshold or self.x != self.x:
             self.crash()
         a = -self.w * self.w * self.x - 2 * self.zeta * self.w * self.v + self.g * sum(u)
         self.v += step_size * a

@@ -65,6 +65,15 @@ def main():
             first = next(csv.DictReader(open(table))) if os.path.exists(table) else {}
             fv = float(first.get("fv_um_s2", "nan"))
             check(f"{name}: the 0 % cap is the passive rig, FV from a real run", first.get("cost_percent") == "0.0" and 1e3 < fv < 1e6, f"FV {fv}")
+        # a plant whose outputs turn NaN: the error blames it, not the controller that refuses them
+        design = os.path.join(tmp, "loud.toml")
+        with open(design, "w") as f:
+            f.write("i_act_f = 3\ni_act_r = 3\nb_sen_zdd = true\nb_cl_zdd = true\nkp_zdd_f = 0.05\nkp_zdd_r = 0.05\n")
+        p = subprocess.run([codesign, "simulate", "--system", system_file(tmp, fmu_dir, plant, 4), "--design", design, "--out", os.path.join(tmp, "nan")],
+                           capture_output=True, text=True, timeout=300)
+        last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+        check("a plant whose outputs turn NaN: the error names the plant's output, not the controller refusing it",
+              p.returncode != 0 and last.startswith("error: plant.") and " is NaN at t = " in last and "which it feeds, refused" in last, last[-300:])
         p = sweep(codesign, os.path.join(tmp, "inproc"), ["--plant", plant, "--no-isolate"])
         check("without isolation the same sweep dies of the FMU's segfault", p.returncode == -11, f"exit {p.returncode}")
     finish()

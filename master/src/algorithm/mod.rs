@@ -145,6 +145,10 @@ pub enum SimError {
     EventIteration { component: String, t: f64, iterations: usize },
     #[error("component '{component}': its Reset failed ({reset}), and so did a fresh instance: {source}")]
     Reinstantiate { component: String, reset: String, source: LoadError },
+    /// `slot` is the connection's place in the master's buffer; `from` and `to` name it once
+    /// the system has looked it up
+    #[error("{from} is {value} at t = {t} s: it diverged or failed there ({to}, which it feeds, refused the value: {refused})")]
+    NotFinite { slot: usize, from: String, to: String, value: f64, t: f64, refused: FmiError },
 }
 
 /// How a run ended.

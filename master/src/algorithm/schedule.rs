@@ -90,7 +90,18 @@ pub fn perform(
                     }
                 }
             }
-            Op::Set { comp, vrs, at } => comps[*comp].slave.set_real(vrs, &buf[*at..*at + vrs.len()])?,
+            Op::Set { comp, vrs, at } => {
+                let values = &buf[*at..*at + vrs.len()];
+                if let Err(refused) = comps[*comp].slave.set_real(vrs, values) {
+                    // a value that is not a number is its source's fault, not the refusing input's
+                    return Err(match values.iter().position(|v| !v.is_finite()) {
+                        Some(i) => {
+                            SimError::NotFinite { slot: *at + i, from: String::new(), to: String::new(), value: values[i], t, refused }
+                        }
+                        None => refused.into(),
+                    });
+                }
+            }
             Op::Events { comp } => {
                 let c = &mut comps[*comp];
                 if let Some(m) = c.me.as_mut().filter(|_| !init) {

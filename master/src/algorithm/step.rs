@@ -25,6 +25,21 @@ fn apply_starts(s: &mut dyn Slave, starts: &[Start]) -> Result<(), SimError> {
 }
 
 impl System {
+    /// A value that is not a number, named by its connection.
+    #[cold]
+    fn named(&self, e: SimError) -> SimError {
+        match e {
+            SimError::NotFinite { slot, value, t, refused, .. } => {
+                let (from, to) = match self.slot.iter().position(|&s| s == slot) {
+                    Some(i) => self.conn_names[i].clone(),
+                    None => ("an output".into(), "an input".into()),
+                };
+                SimError::NotFinite { slot, from, to, value, t, refused }
+            }
+            other => other,
+        }
+    }
+
     /// Reset, start values, `params`, initialisation with initial values propagated along
     /// the step order.
     fn initialize(&mut self, params: &[(Param, f64)]) -> Result<(), SimError> {
@@ -73,7 +88,7 @@ impl System {
         }
         // Jacobi: the connections carry zeros into the first step, as in fmpy.ssp
         self.buf.fill(0.0);
-        perform(&self.exchange, &mut self.comps, &mut self.buf, None, start, self.grid.h, true)?;
+        perform(&self.exchange, &mut self.comps, &mut self.buf, None, start, self.grid.h, true).map_err(|e| self.named(e))?;
         for c in &mut self.comps {
             c.slave.exit_init()?;
             if let Some(m) = c.me.as_mut() {
@@ -118,7 +133,8 @@ impl System {
             }
             if !out.terminated {
                 // an event at t may end the simulation: t is still observed, nothing after it
-                out.terminated = perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.grid.h, false)?;
+                out.terminated =
+                    perform(&self.exchange, &mut self.comps, &mut self.buf, skip, t, self.grid.h, false).map_err(|e| self.named(e))?;
             }
             if recording {
                 self.replay.table.extend(self.replay.conns.iter().map(|&c| self.buf[c]));
@@ -133,7 +149,8 @@ impl System {
             }
             if k < n {
                 // a component that asked to terminate ends the run after one last observation
-                out.terminated = perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.grid.dt(k), false)?;
+                out.terminated =
+                    perform(&self.step, &mut self.comps, &mut self.buf, skip, t, self.grid.dt(k), false).map_err(|e| self.named(e))?;
                 if out.terminated && (!end_point || self.comps.iter().any(|c| c.short)) {
                     break;
                 }
