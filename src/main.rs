@@ -44,6 +44,13 @@ fn main() -> ExitCode {
         Err(e) => (None, Err(e)),
     };
     FINISHED.store(true, std::sync::atomic::Ordering::SeqCst);
+    if SIGNALLED.load(std::sync::atomic::Ordering::SeqCst) {
+        // a signal came: its thread removes the extraction folders and ends the process with
+        // 128 + the signal; what the command made of the folders vanishing under it is moot
+        loop {
+            std::thread::park();
+        }
+    }
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -59,6 +66,9 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// Set when a signal came: the program ends with 128 + it, whatever the command was doing.
+static SIGNALLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// Set when the command has finished (or a signal ends it): an exit before that is an FMU's.
 static FINISHED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
@@ -176,6 +186,7 @@ fn clean_up_on_signals() {
         let mut sig = 0;
         // SAFETY: set holds the blocked signals; sig is a valid place for the one received
         if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
+            SIGNALLED.store(true, std::sync::atomic::Ordering::SeqCst);
             codesign::master::import::archive::remove_own();
             if codesign::evaluate::ranks::rank() == Some(0) {
                 // mpirun ends every rank this way when one of them dies or the job is cancelled
