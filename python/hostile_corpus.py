@@ -436,6 +436,14 @@ def round3():
     case("identify on a record whose time runs backwards", ["identify", back, "--inputs", "u_fr", "--outputs", "z", "--out", path("idback")],
          err("back.csv:3", "the time goes backwards"))
 
+    # the local header names an entry otherwise than the central directory (the first
+    # occurrence of the name in the file is the local header's)
+    two = craft("twonames.fmu", add={"resources/aaaa.txt": "x"})
+    data = open(two, "rb").read()
+    with open(two, "wb") as f:
+        f.write(data.replace(b"resources/aaaa.txt", b"resources/bbbb.txt", 1))
+    run_fmu("an entry named differently in its local header and the central directory", two, err("'resources/aaaa.txt' is named 'resources/bbbb.txt' in its own header"))
+
     def small_files():
         limit()
         resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))

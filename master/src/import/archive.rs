@@ -43,6 +43,21 @@ pub enum ArchiveError {
     Write { path: PathBuf, target: PathBuf, source: std::io::Error },
     #[error("{path}: the archive extracts to more than {limit_mb} MB (at '{entry}'); raise --max-extract-mb if it is meant to")]
     TooLarge { path: PathBuf, entry: String, limit_mb: u64 },
+    #[error("{path}: archive entry '{central}' is named '{local}' in its own header: a tampered archive (Python's zipfile, and so FMPy, refuse it too)")]
+    NameMismatch { path: PathBuf, central: String, local: String },
+}
+
+/// The name an entry's local header gives it (the central directory may say otherwise: two
+/// tools would then read two different archives from one file).
+fn local_name(file: &mut std::fs::File, header_start: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut fixed = [0u8; 30];
+    file.seek(SeekFrom::Start(header_start))?;
+    file.read_exact(&mut fixed)?;
+    let n = u16::from_le_bytes([fixed[26], fixed[27]]) as usize;
+    let mut name = vec![0u8; n];
+    file.read_exact(&mut name)?;
+    Ok(name)
 }
 
 /// Extraction folders are named `codesign-PID-...` so that a later process can tell the
@@ -119,10 +134,16 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
     };
     let limit = MAX_EXTRACTED.load(Ordering::Relaxed);
     let mut left = limit;
+    let mut headers = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     for index in 0..zip.len() {
         // an entry written while remove_own empties the folder would make it non-empty again
         let _writing = CREATING.lock().unwrap_or_else(|p| p.into_inner());
         let mut entry = zip.by_index(index).map_err(|source| ArchiveError::Entry { path: p(), index, source })?;
+        let local = local_name(&mut headers, entry.header_start()).map_err(|source| ArchiveError::Open { path: p(), source })?;
+        if local != entry.name_raw() {
+            let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+            return Err(ArchiveError::NameMismatch { path: p(), central: text(entry.name_raw()), local: text(&local) });
+        }
         let Some(rel) = entry.enclosed_name() else {
             return Err(ArchiveError::Outside { path: p(), entry: entry.name().to_string(), what });
         };
