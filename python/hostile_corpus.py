@@ -175,6 +175,18 @@ def ssp_files():
         with zipfile.ZipFile(f, "w") as z:
             z.writestr("SystemStructure.ssd", ssd(src))
         run_fmu(label, f, err(*words))
+    # 40 components naming one inner FMU: each fits the limit, 40 copies do not (the limit is
+    # the run's, not an archive's)
+    with zipfile.ZipFile(PLANT2()) as z:
+        one = sum(i.file_size for i in z.infolist() if i.filename == "modelDescription.xml" or i.filename.startswith(("binaries/linux64/", "resources/")))
+    many = "".join(f'<ssd:Component name="p{k}" source="resources/plant.fmu"/>' for k in range(40))
+    f = path("forty.ssp")
+    with zipfile.ZipFile(f, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd("resources/plant.fmu").replace('<ssd:Component name="p" source="resources/plant.fmu"/>', many))
+        z.write(PLANT2(), "resources/plant.fmu")
+    limit_mb = 3 * one // (1 << 20) + 2
+    case(f"an SSP whose 40 components name one inner FMU, under --max-extract-mb {limit_mb} (3 copies' worth)", ["--max-extract-mb", str(limit_mb), "run", f, "--stop-time", "0.01"],
+         err("this run has extracted already", "--max-extract-mb"))
 
 
 # ---------------------------------------------------------------- system files

@@ -32,7 +32,7 @@ pub enum SspError {
 /// An opened `.ssp`: the system, and the folder it was extracted to (kept alive with it).
 pub struct Ssp {
     pub spec: SystemSpec,
-    pub dir: tempfile::TempDir,
+    pub dir: crate::import::archive::Extracted,
 }
 
 fn local(name: &[u8]) -> String {

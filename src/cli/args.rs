@@ -20,7 +20,8 @@ pub struct Cli {
     /// No progress output (results and files are still printed)
     #[arg(long, short, global = true)]
     pub quiet: bool,
-    /// Megabytes an FMU or SSP archive may extract to at most
+    /// Megabytes this run may have extracted at once, every FMU and SSP archive together (an SSP
+    /// whose components name one FMU extracts it for each)
     #[arg(long, global = true, default_value_t = 1024, value_parser = clap::value_parser!(u64).range(1..=1_048_576))]
     pub max_extract_mb: u64,
     /// Megabytes a model description may have at most

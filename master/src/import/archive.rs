@@ -3,9 +3,31 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Bytes an archive may extract to at most, all entries together (1 GiB unless raised): a
-/// small archive can otherwise fill the disk (a "zip bomb").
+/// Bytes this process may have extracted at once, every archive's entries together (1 GiB
+/// unless raised): a small archive can otherwise fill the disk (a "zip bomb"), and so can an
+/// SSP whose many components name one inner FMU, each extracted on its own.
 static MAX_EXTRACTED: AtomicU64 = AtomicU64::new(1 << 30);
+/// Bytes extracted into the folders that exist now (each [`Extracted`] gives its own back).
+static LIVE: AtomicU64 = AtomicU64::new(0);
+
+/// An extraction folder, removed on drop, its bytes counted against the process's limit while
+/// it exists.
+pub struct Extracted {
+    dir: tempfile::TempDir,
+    bytes: u64,
+}
+
+impl Extracted {
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for Extracted {
+    fn drop(&mut self) {
+        LIVE.fetch_sub(self.bytes, Ordering::SeqCst);
+    }
+}
 /// Bytes a model description may have at most (256 MiB unless raised); it is read whole.
 static MAX_MODEL_DESCRIPTION: AtomicU64 = AtomicU64::new(256 << 20);
 
@@ -41,10 +63,18 @@ pub enum ArchiveError {
     TempDir { path: PathBuf, source: std::io::Error },
     #[error("{path}: extracting {target}: {source}")]
     Write { path: PathBuf, target: PathBuf, source: std::io::Error },
-    #[error("{path}: the archive extracts to more than {limit_mb} MB (at '{entry}'); raise --max-extract-mb if it is meant to")]
-    TooLarge { path: PathBuf, entry: String, limit_mb: u64 },
+    #[error("{path}: the archive extracts to more than {limit_mb} MB (at '{entry}'){}; raise --max-extract-mb if it is meant to", already(*.before_mb))]
+    TooLarge { path: PathBuf, entry: String, limit_mb: u64, before_mb: u64 },
     #[error("{path}: archive entry '{central}' is named '{local}' in its own header: a tampered archive (Python's zipfile, and so FMPy, refuse it too)")]
     NameMismatch { path: PathBuf, central: String, local: String },
+}
+
+fn already(mb: u64) -> String {
+    if mb > 0 {
+        format!(" with the {mb} MB this run has extracted already")
+    } else {
+        String::new()
+    }
 }
 
 /// The name an entry's local header gives it (the central directory may say otherwise: two
@@ -120,7 +150,7 @@ pub fn remove_stale() -> usize {
 /// Extracts `path` (a zip; `what` names it in errors, e.g. "FMU") into a new temporary folder,
 /// refusing entries that would land outside it; of the others only those `keep` accepts (by
 /// their path inside the archive; None: all).
-pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> bool>) -> Result<tempfile::TempDir, ArchiveError> {
+pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> bool>) -> Result<Extracted, ArchiveError> {
     let p = || path.to_path_buf();
     let file = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|source| ArchiveError::NotZip { path: p(), what, source })?;
@@ -133,7 +163,10 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
         dir
     };
     let limit = MAX_EXTRACTED.load(Ordering::Relaxed);
-    let mut left = limit;
+    // what this process has extracted already counts: the limit is the run's, not an archive's
+    let before = LIVE.load(Ordering::SeqCst);
+    let mut left = limit.saturating_sub(before);
+    let start = left;
     let mut headers = std::fs::File::open(path).map_err(|source| ArchiveError::Open { path: p(), source })?;
     for index in 0..zip.len() {
         // an entry written while remove_own empties the folder would make it non-empty again
@@ -159,7 +192,8 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
         if let Some(parent) = target.parent() {
             std::fs::create_dir_all(parent).map_err(fail)?;
         }
-        let too_large = || ArchiveError::TooLarge { path: p(), entry: rel.display().to_string(), limit_mb: limit >> 20 };
+        let too_large =
+            || ArchiveError::TooLarge { path: p(), entry: rel.display().to_string(), limit_mb: limit >> 20, before_mb: before >> 20 };
         // the declared size may lie: the bytes are counted as they are written too
         if entry.size() > left {
             return Err(too_large());
@@ -171,7 +205,9 @@ pub fn extract(path: &Path, what: &'static str, keep: Option<&dyn Fn(&Path) -> b
         }
         left -= n;
     }
-    Ok(dir)
+    let bytes = start - left;
+    LIVE.fetch_add(bytes, Ordering::SeqCst);
+    Ok(Extracted { dir, bytes })
 }
 
 #[cfg(test)]

@@ -239,7 +239,7 @@ pub trait Slave: Send {
 pub struct Fmu {
     pub path: PathBuf,
     pub md: ModelDescription,
-    dir: tempfile::TempDir,
+    dir: archive::Extracted,
 }
 
 /// The model description of the FMU archive at `path`, read without extracting anything else
