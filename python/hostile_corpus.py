@@ -456,6 +456,16 @@ def round3():
         f.write(data.replace(b"resources/aaaa.txt", b"resources/bbbb.txt", 1))
     run_fmu("an entry named differently in its local header and the central directory", two, err("'resources/aaaa.txt' is named 'resources/bbbb.txt' in its own header"))
 
+    # a record of values near the float range: nalgebra's SVD used to loop for ever on it
+    subprocess.run([CODESIGN, "excite", "--out", path("ex.csv"), "--periods", "3"], capture_output=True, check=True)
+    rows = open(path("ex.csv")).read().strip().splitlines()
+    rng = __import__("random").Random(1)
+    with open(path("huge.csv"), "w") as f:
+        f.write(rows[0] + ",z [mm],zddot [mm/s^2]\n")
+        for r in rows[1:]:
+            f.write(f"{r},{1e308 * rng.uniform(-1, 1)!r},{1e308 * rng.uniform(-1, 1)!r}\n")
+    case("identify on a record of values near 1e308", ["identify", path("huge.csv"), "--out", path("idhuge")], err("huge.csv", "SVD", "scale"))
+
     def small_files():
         limit()
         resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))

@@ -144,7 +144,8 @@ fn check_directions(sp: &Spectra, names: &[String]) -> Result<(), IdError> {
             }
         }
     }
-    let ev = h.symmetric_eigen().eigenvalues;
+    // capped like the SVDs (nalgebra's own default has no limit); not converging reads as NaN
+    let ev = h.try_symmetric_eigen(f64::EPSILON, 100_000).map_or_else(|| nalgebra::DVector::from_element(1, f64::NAN), |e| e.eigenvalues);
     let (lo, hi) = (ev.min(), ev.max());
     if lo.is_nan() || lo <= 1e-10 * hi {
         return Err(IdError::Collinear {

@@ -30,8 +30,26 @@ pub struct Problem<'a> {
     pub feedthrough: bool,
 }
 
+/// Iterations nalgebra's SVD may take (its own default is no limit: data near the float range
+/// made it loop for ever).
+const MAX_SVD_ITERATIONS: usize = 100_000;
+
+/// The SVD of `a`, or an error naming `step` when it does not converge.
+fn svd(a: DMatrix<f64>, compute_v: bool, step: &'static str) -> Result<nalgebra::SVD<f64, nalgebra::Dyn, nalgebra::Dyn>, IdError> {
+    let finite = a.iter().all(|x| x.is_finite());
+    let why = if finite {
+        format!("the SVD did not converge in {MAX_SVD_ITERATIONS} iterations (values near the float range? scale the record)")
+    } else {
+        "a value is not finite (the record's values overflow the computation: scale them)".to_string()
+    };
+    if !finite {
+        return Err(IdError::Numerical { step, why });
+    }
+    a.try_svd(true, compute_v, f64::EPSILON, MAX_SVD_ITERATIONS).ok_or(IdError::Numerical { step, why })
+}
+
 fn lstsq(a: &DMatrix<f64>, b: &DMatrix<f64>, step: &'static str) -> Result<DMatrix<f64>, IdError> {
-    let svd = a.clone().svd(true, true);
+    let svd = svd(a.clone(), true, step)?;
     let tol = svd.singular_values.max() * 1e-12 * a.nrows().max(a.ncols()) as f64;
     svd.solve(b, tol).map_err(|why| IdError::Numerical { step, why: why.into() })
 }
@@ -91,7 +109,7 @@ pub fn estimate(pb: &Problem, n: usize, q: usize) -> Result<Estimate, IdError> {
     }
     let r = h.qr().r();
     let r22 = r.view((q * m, q * m), (q * p, q * p)).transpose();
-    let svd = r22.svd(true, false);
+    let svd = svd(r22.into_owned(), false, "subspace SVD")?;
     let u = svd.u.ok_or(IdError::Numerical { step: "subspace SVD", why: "no left singular vectors".into() })?;
     // nalgebra's SVD is not sorted: order the directions by singular value
     let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
