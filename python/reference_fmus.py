@@ -465,6 +465,18 @@ def prints_and_exits(codesign, fixtures, out):
     check("an FMU that calls exit(0) in its DoStep: an error, not exit 0", rc != 0 and "ended the process by calling exit()" in err, f"exit {rc}: {err.strip()[-200:]}")
 
 
+def crash_at_free(codesign, fixtures, out):
+    """Feedthrough whose fmi2FreeInstance segfaults: the run's table is committed before the
+    instances are freed, so the crash at teardown loses nothing."""
+    old = "void fmi2FreeInstance(fmi2Component c) {\n"
+    fmu = patched_feedthrough(fixtures, out, "CrashAtFree", [("fmi2Functions.c", old, old + "    *(volatile int *)0 = 0;\n")])
+    csv = os.path.join(out, "free.csv")
+    p = subprocess.run([codesign, "run", fmu, "--stop-time", "1", "--step", "0.1", "--output", csv], capture_output=True, text=True, timeout=120)
+    rows = open(csv).read().strip().splitlines() if os.path.exists(csv) else []
+    check("an FMU that segfaults in fmi2FreeInstance: the finished table is in place (the crash comes after it)",
+          p.returncode == -11 and len(rows) == 12, f"exit {p.returncode}, {len(rows)} lines in {csv}")
+
+
 def main():
     codesign = sys.argv[1]
     fixtures = sys.argv[2] if len(sys.argv) > 2 else FIXTURES
@@ -482,6 +494,7 @@ def main():
     null_environment(codesign, fixtures, tempfile.mkdtemp())
     terminate_fails(codesign, fixtures, tempfile.mkdtemp())
     prints_and_exits(codesign, fixtures, tempfile.mkdtemp())
+    crash_at_free(codesign, fixtures, tempfile.mkdtemp())
     structural(codesign, fixtures)
     finish()
 

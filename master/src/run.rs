@@ -241,6 +241,18 @@ pub struct RunSummary {
     pub outcome: Outcome,
     /// what the master decided on the user's behalf
     pub notes: Vec<String>,
+    /// the system, its instances not yet freed: the caller keeps its result (commits the
+    /// table) first, so that an FMU that crashes in its FreeInstance cannot lose a finished run
+    pub teardown: Teardown,
+}
+
+/// A finished run's instances, freed when this is dropped.
+pub struct Teardown(#[allow(dead_code)] Option<System>);
+
+impl std::fmt::Debug for Teardown {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("Teardown")
+    }
 }
 
 /// Simulates `o.file` and writes the table to `sink` as the run goes (a run that fails keeps
@@ -294,7 +306,7 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
     if outcome.terminated {
         notes.push(format!("note: the FMU ended the simulation at t = {} s", last.unwrap_or(spec.start)));
     }
-    Ok(RunSummary { rows: written, outcome, notes })
+    Ok(RunSummary { rows: written, outcome, notes, teardown: Teardown(Some(sys)) })
 }
 
 /// `--start NAME=VALUE`: "component.variable", or "variable" in a one-component system.

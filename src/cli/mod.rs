@@ -138,6 +138,8 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.output {
         eprintln!("wrote {} ({} rows)", p.display(), summary.rows);
     }
+    // the table is in place: now the FMUs may be freed (one that crashes there loses nothing)
+    drop(summary.teardown);
     Ok(())
 }
 
