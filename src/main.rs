@@ -188,6 +188,7 @@ fn clean_up_on_signals() {
         if unsafe { libc::sigwait(&set, &mut sig) } == 0 {
             SIGNALLED.store(true, std::sync::atomic::Ordering::SeqCst);
             codesign::master::import::archive::remove_own();
+            codesign::master::files::remove_temporaries();
             if codesign::evaluate::ranks::rank() == Some(0) {
                 // mpirun ends every rank this way when one of them dies or the job is cancelled
                 eprintln!(

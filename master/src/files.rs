@@ -57,6 +57,27 @@ fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
+/// The temporaries being written now, for [`remove_temporaries`] when a signal ends the
+/// process (no destructor runs then).
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn forget_temporary(tmp: &Path) {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != tmp);
+}
+
+/// Removes the temporaries being written (on a signal that ends the process mid-write, e.g.
+/// a SIGTERM while a checkpoint is written); returns how many.
+pub fn remove_temporaries() -> usize {
+    remove_live(&|_| true)
+}
+
+fn remove_live(which: &dyn Fn(&Path) -> bool) -> usize {
+    let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+    let (gone, kept): (Vec<PathBuf>, Vec<PathBuf>) = std::mem::take(&mut *live).into_iter().partition(|p| which(p));
+    *live = kept;
+    gone.iter().filter(|p| std::fs::remove_file(p).is_ok()).count()
+}
+
 /// A temporary name beside `path`: hidden, and unique per process and call.
 fn temporary(path: &Path) -> PathBuf {
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -81,6 +102,7 @@ impl AtomicFile {
         let tmp = temporary(path);
         // a new file of our own: never one that exists, nor a link planted under its name
         let f = open_own(&tmp, std::fs::OpenOptions::new().write(true).create_new(true))?;
+        LIVE.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.clone());
         Ok(AtomicFile { path: path.into(), tmp, file: Some(std::io::BufWriter::new(f)) })
     }
 
@@ -88,9 +110,18 @@ impl AtomicFile {
     pub fn commit(mut self) -> Result<(), FileError> {
         let path = self.path.clone();
         let w = self.file.take().expect("committed once");
-        let f = w.into_inner().map_err(|e| e.into_error()).map_err(write_err(&path))?;
-        f.sync_all().map_err(write_err(&path))?;
-        std::fs::rename(&self.tmp, &self.path).map_err(write_err(&path))
+        let done = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&self.tmp, &self.path))
+            .map_err(write_err(&path));
+        // a full disk or a file-size limit fails the flush: the temporary goes too
+        if done.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        forget_temporary(&self.tmp);
+        done
     }
 
     /// Renames what was written to `other` (e.g. a `.partial` beside the target) instead;
@@ -99,12 +130,16 @@ impl AtomicFile {
         if let Some(mut w) = self.file.take() {
             let _ = w.flush();
         }
+        forget_temporary(&self.tmp);
         if std::fs::metadata(&self.tmp).is_ok_and(|m| m.len() == 0) {
             let _ = std::fs::remove_file(&self.tmp);
             return Ok(false);
         }
-        std::fs::rename(&self.tmp, other).map_err(write_err(other))?;
-        Ok(true)
+        let kept = std::fs::rename(&self.tmp, other).map_err(write_err(other));
+        if kept.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        kept.map(|()| true)
     }
 }
 
@@ -121,6 +156,7 @@ impl Drop for AtomicFile {
     fn drop(&mut self) {
         if self.file.take().is_some() {
             let _ = std::fs::remove_file(&self.tmp);
+            forget_temporary(&self.tmp);
         }
     }
 }
@@ -210,6 +246,22 @@ mod tests {
         f.write_all(b"new\n").unwrap();
         f.commit().unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"new\n");
+    }
+
+    /// What a signal's cleanup removes: the temporaries being written, nothing committed.
+    #[test]
+    fn a_signal_mid_write_leaves_no_temporary() {
+        let d = tempfile::tempdir().unwrap();
+        let (done, busy) = (d.path().join("done.json"), d.path().join("checkpoint.json"));
+        write(&done, b"kept").unwrap();
+        let mut f = AtomicFile::create(&busy).unwrap();
+        f.write_all(b"half a checkpoint").unwrap();
+        f.flush().unwrap();
+        // (the tests run at once: only this test's folder)
+        assert_eq!(remove_live(&|p| p.starts_with(d.path())), 1);
+        let names: Vec<_> = std::fs::read_dir(d.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, ["done.json"], "only the committed file is left");
+        std::mem::forget(f);
     }
 
     #[test]
