@@ -229,6 +229,7 @@ def design_files():
     design("a gain beyond the search space: simulated with a note", "i_act_f = 3\ni_act_r = 3\nb_sen_zdd = true\nb_cl_zdd = true\nkp_zdd_f = 0.17\nkp_zdd_r = 0.17\n",
            ok(lambda out, e: "outside the co-design search space" in e and "FV =" in out))
     design("not TOML", "this is not toml\n", err("design file"))
+    design("a gain written as a string", 'kp_zdd_f = "0.1"\n', err('kp_zdd_f = "0.1"', "a gain is a number"))
 
 
 def plant_files():
@@ -246,6 +247,7 @@ def plant_files():
     plant("a name FMI tools refuse", one(input_names=["u fr", "u_fl", "u_rr", "u_rl"]), err("'u fr' is not a plain identifier"), build=True)
     plant("a name used twice", one(output_names=["z", "z", "zddot", "theta"]), err("'z' is used twice"))
     plant("fewer names than inputs", one(input_names=["u_fr"]), err("input_names has 1 entries, expected 4"))
+    plant("the key A twice (JSON keeps the last)", one().replace('"A":', '"A": [[-2.0]], "A":', 1), err("the key A appears twice"))
     n = 1000
     big = json.dumps({"A": [[-1.0 if i == j else 0.0 for j in range(n)] for i in range(n)], "B": [[0.0] * 4] * n, "C": [[0.0] * n] * 4, "D": [[0.0] * 4] * 4})
     plant("1000 states for fmu build", big, err("1000 states is more than 100"), build=True)

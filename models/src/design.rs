@@ -240,6 +240,21 @@ impl Design {
                 table.insert(key.into(), toml::Value::Boolean(b));
             }
         }
+        // a value of the wrong type, named by its key (the deserialiser's own error names none)
+        let defaults = Design::default().parameters();
+        for (key, value) in &table {
+            let Some((_, want)) = defaults.iter().find(|(k, _)| k == key) else { continue };
+            let fits = matches!((want, value), (toml::Value::Float(_), toml::Value::Float(_) | toml::Value::Integer(_)))
+                || std::mem::discriminant(want) == std::mem::discriminant(value);
+            if !fits {
+                let kind = match want {
+                    toml::Value::Float(_) => "a gain is a number (no quotes)",
+                    toml::Value::Integer(_) => "an actuator class is a whole number",
+                    _ => "a switch is true or false (or 1 or 0)",
+                };
+                return Err(DesignError::Fields { path: path.into(), why: format!("{key} = {value}: {kind}") });
+            }
+        }
         let d: Design =
             table.try_into().map_err(|e: toml::de::Error| DesignError::Fields { path: path.into(), why: e.message().to_string() })?;
         d.validate().map_err(|e| DesignError::File { path: path.into(), source: Box::new(e) })?;

@@ -115,7 +115,12 @@ impl PlantSpec {
     pub fn parse(text: &str, origin: &str) -> Result<PlantSpec, PlantError> {
         let fields = |e: &dyn std::fmt::Display| PlantError::Fields { origin: origin.into(), message: e.to_string() };
         let value: serde_json::Value = match serde_json::from_str(text) {
-            Ok(v) => v,
+            Ok(v) => {
+                // JSON lets a key appear twice (the last one wins): a plant file may not
+                use serde::de::DeserializeSeed;
+                Unique(String::new()).deserialize(&mut serde_json::Deserializer::from_str(text)).map_err(|e| fields(&e))?;
+                v
+            }
             Err(json_err) => {
                 let t: toml::Value = toml::from_str(text).map_err(|e| PlantError::Syntax {
                     origin: origin.into(),
@@ -477,6 +482,59 @@ fn state_nominals(spec: &PlantSpec) -> Vec<f64> {
         .collect()
 }
 
+/// Walks a JSON document and refuses an object with a key twice, naming where.
+struct Unique(String);
+
+impl<'de> serde::de::DeserializeSeed<'de> for Unique {
+    type Value = ();
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for Unique {
+    type Value = ();
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("any JSON value")
+    }
+    fn visit_map<M: serde::de::MapAccess<'de>>(self, mut m: M) -> Result<(), M::Error> {
+        let mut seen = std::collections::HashSet::new();
+        while let Some(k) = m.next_key::<String>()? {
+            let at = if self.0.is_empty() { k.clone() } else { format!("{}.{k}", self.0) };
+            if !seen.insert(k) {
+                return Err(serde::de::Error::custom(format!("the key {at} appears twice (which one is meant?)")));
+            }
+            m.next_value_seed(Unique(at))?;
+        }
+        Ok(())
+    }
+    fn visit_seq<S: serde::de::SeqAccess<'de>>(self, mut s: S) -> Result<(), S::Error> {
+        let mut i = 0;
+        while s.next_element_seed(Unique(format!("{}[{i}]", self.0)))?.is_some() {
+            i += 1;
+        }
+        Ok(())
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_str<E>(self, _: &str) -> Result<(), E> {
+        Ok(())
+    }
+    fn visit_unit<E>(self) -> Result<(), E> {
+        Ok(())
+    }
+}
+
 /// Unit of d/dt of a quantity in `u`.
 fn per_second(u: &str) -> String {
     match u {
@@ -619,6 +677,16 @@ impl Model for Plant {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A key given twice is refused by name (JSON itself keeps the last one).
+    #[test]
+    fn a_key_twice_is_refused() {
+        let json = PlantSpec::surrogate().to_json();
+        let twice = json.replacen("\"A\":", "\"A\": [[0.0]], \"A\":", 1);
+        let e = PlantSpec::parse(&twice, "p.json").unwrap_err().to_string();
+        assert!(e.contains("p.json") && e.contains("the key A appears twice"), "{e}");
+        assert!(PlantSpec::parse(&json, "p.json").is_ok());
+    }
 
     /// Names and units from a plant file reach the FMU's documentation escaped.
     #[test]
