@@ -253,6 +253,15 @@ def every_solver_without_states(codesign, fixtures):
               "; ".join(f"{k}: {v[:120]!r}" for k, v in outs.items() if v != outs["rk4"]))
 
 
+def input_table(path, names, rows):
+    """A `run --input` table: time, then `NAME_input` per name; `rows` of (time, values...)."""
+    with open(path, "w") as f:
+        f.write(",".join(['"time"'] + [f'"{n}_input"' for n in names]) + "\n")
+        for r in rows:
+            f.write(",".join(str(x) for x in r) + "\n")
+    return path
+
+
 def typed_inputs(codesign, fixtures):
     """Feedthrough's outputs follow its inputs: a table of Int8, UInt16, Boolean, Enumeration and
     Float32 inputs drives it (values hold until the next row), and --output-variables records a
@@ -260,11 +269,7 @@ def typed_inputs(codesign, fixtures):
     names = ["Int8", "UInt16", "Boolean", "Enumeration", "Float32_discrete"]
     rows = [(0.0, -5, 7, "false", 1, 0.5), (0.5, 100, 65535, "true", 2, -1.25)]
     with tempfile.TemporaryDirectory() as tmp:
-        table_csv = os.path.join(tmp, "in.csv")
-        with open(table_csv, "w") as f:
-            f.write(",".join(['"time"'] + [f'"{n}_input"' for n in names]) + "\n")
-            for r in rows:
-                f.write(",".join(str(x) for x in r) + "\n")
+        table_csv = input_table(os.path.join(tmp, "in.csv"), names, rows)
         fmu = os.path.join(fixtures, "fmi3", "Feedthrough.fmu")
         outs = ",".join(f"{n}_output" for n in names) + ",String_output,Binary_output"
         rc, out, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.25", "--input", table_csv, "--output-variables", outs, "--start", "String_input=hi", "--start", "Binary_input=0aff"])
@@ -288,11 +293,7 @@ def typed_inputs_fmi1(codesign, fixtures):
     names = ["Int32", "Boolean", "Enumeration", "Float64_discrete"]
     rows = [(0.0, -5, "false", 1, 0.5), (0.5, 100000, "true", 2, -1.25)]
     with tempfile.TemporaryDirectory() as tmp:
-        table_csv = os.path.join(tmp, "in.csv")
-        with open(table_csv, "w") as f:
-            f.write(",".join(['"time"'] + [f'"{n}_input"' for n in names]) + "\n")
-            for r in rows:
-                f.write(",".join(str(x) for x in r) + "\n")
+        table_csv = input_table(os.path.join(tmp, "in.csv"), names, rows)
         outs = ",".join(f"{n}_output" for n in names) + ",String_output"
         for interface in ("cs", "me"):
             fmu = os.path.join(fixtures, "fmi1", interface, "Feedthrough.fmu")

@@ -176,14 +176,9 @@ unsafe impl Send for Inst {}
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
         let path = &fmu.path;
-        super::elf::check(&fmu.library(id)).map_err(|why| LoadError::Binary { path: path.clone(), binary: fmu.binary_rel(id), why })?;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
-        // the folder it was extracted to, and its header was checked above.
-        let lib = unsafe { libloading::Library::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
-            path: path.clone(),
-            identifier: id.into(),
-            reason: e.to_string(),
-        })?;
+        // the folder it was extracted to, and load_binary checked its header first.
+        let lib = super::load_binary(fmu, id, |p| unsafe { libloading::Library::new(p) })?;
         let lib = Lib::resolve(lib, id);
         let own = if kind == Kind::CoSimulation { CS } else { ME };
         let functions: Vec<String> = lib.exports(id, &[COMMON, own].concat()).into_iter().filter(|(_, ok)| !ok).map(|(n, _)| n).collect();

@@ -34,14 +34,9 @@ type Hot = super::Hot<GetReal, SetReal, DoStep>;
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
         let path = &fmu.path;
-        super::elf::check(&fmu.library(id)).map_err(|why| LoadError::Binary { path: path.clone(), binary: fmu.binary_rel(id), why })?;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
-        // the folder it was extracted to, and its header was checked above.
-        let lib = unsafe { b::Fmi2Binding::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
-            path: path.clone(),
-            identifier: id.into(),
-            reason: e.to_string(),
-        })?;
+        // the folder it was extracted to, and load_binary checked its header first.
+        let lib = super::load_binary(fmu, id, |p| unsafe { b::Fmi2Binding::new(p) })?;
         let common = super::exports!(lib; fmi2Instantiate, fmi2FreeInstance, fmi2SetupExperiment, fmi2EnterInitializationMode,
             fmi2ExitInitializationMode, fmi2Terminate, fmi2Reset, fmi2GetReal, fmi2SetReal);
         let own: &[(&str, bool)] = match kind {

@@ -39,14 +39,9 @@ type Hot = super::Hot<GetFloat64, SetFloat64, DoStep>;
 impl Inst {
     pub fn new(fmu: &Fmu, id: &str, base: &str, kind: Kind, logging: bool) -> Result<Inst, LoadError> {
         let path = &fmu.path;
-        super::elf::check(&fmu.library(id)).map_err(|why| LoadError::Binary { path: path.clone(), binary: fmu.binary_rel(id), why })?;
         // SAFETY: loading a library runs its initialisers; the binary is the FMU's own, from
-        // the folder it was extracted to, and its header was checked above.
-        let lib = unsafe { b::Fmi3Binding::new(fmu.library(id)) }.map_err(|e| LoadError::Library {
-            path: path.clone(),
-            identifier: id.into(),
-            reason: e.to_string(),
-        })?;
+        // the folder it was extracted to, and load_binary checked its header first.
+        let lib = super::load_binary(fmu, id, |p| unsafe { b::Fmi3Binding::new(p) })?;
         let common = super::exports!(lib; fmi3FreeInstance, fmi3EnterInitializationMode, fmi3ExitInitializationMode, fmi3Terminate, fmi3Reset, fmi3GetFloat64, fmi3SetFloat64);
         let own: &[(&str, bool)] = match kind {
             Kind::CoSimulation => &super::exports!(lib; fmi3InstantiateCoSimulation, fmi3DoStep),

@@ -359,6 +359,18 @@ impl Fmu {
     }
 }
 
+/// The binary of `id`, its header checked (an ELF shared library for this platform), loaded
+/// by `open` (each standard's own loader).
+pub(crate) fn load_binary<T, E: std::fmt::Display>(
+    fmu: &Fmu,
+    id: &str,
+    open: impl FnOnce(PathBuf) -> Result<T, E>,
+) -> Result<T, LoadError> {
+    let path = &fmu.path;
+    elf::check(&fmu.library(id)).map_err(|why| LoadError::Binary { path: path.clone(), binary: fmu.binary_rel(id), why })?;
+    open(fmu.library(id)).map_err(|e| LoadError::Library { path: path.clone(), identifier: id.into(), reason: e.to_string() })
+}
+
 /// `file:` URI of a folder (FMI 2.0 resource location), percent-encoding what URIs reserve.
 pub(crate) fn file_uri(p: &Path) -> String {
     let mut s = String::from("file://");
