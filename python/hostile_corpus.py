@@ -468,6 +468,11 @@ def round3():
             f.write(f"{r},{1e308 * rng.uniform(-1, 1)!r},{1e308 * rng.uniform(-1, 1)!r}\n")
     case("identify on a record of values near 1e308", ["identify", path("huge.csv"), "--out", path("idhuge")], err("huge.csv", "SVD", "scale"))
 
+    design.update(i_act_f=5, kp_zdd_f=0.01)
+    front5 = write("front5.json", json.dumps([{"point": 1, "cap_percent": 100.0, "cost_percent": 50.0, "fv": 1.0, "nondominated": True, "design": design, "generations": 0}]))
+    case("validate --front with a class 5 on a catalogue of 3", ["validate", "--front", front5, "--plant-file", plant4, "--out", path("v5")],
+         err("front5.json", "point 1: classes [5, 1], but the catalogue has 3"))
+
     def small_files():
         limit()
         resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, 64 << 10))

@@ -48,6 +48,16 @@ pub struct Validated {
 pub fn run(front_file: &Path, other: &EvalPath, named: &Named, out: &Path, threads: usize) -> Result<Validated, JobError> {
     let _lock = fmi_master::files::FolderLock::acquire(out)?;
     let front: Vec<Point> = read_front(front_file)?.into_iter().filter(|p| p.nondominated).collect();
+    // a front of another catalogue's classes: checked as a design file is before it runs
+    let catalogue = match other {
+        EvalPath::Native { catalogue, .. } => Some(catalogue.as_ref()),
+        EvalPath::Fmu { limits, .. } => limits.as_deref(),
+    };
+    if let Some((p, cat)) = catalogue.and_then(|c| front.iter().find(|p| !c.has_classes(&p.design)).map(|p| (p, c))) {
+        let why =
+            format!("point {}: classes [{}, {}], but the catalogue has {}", p.point, p.design.i_act_f, p.design.i_act_r, cat.classes());
+        return Err(crate::analysis::AnalysisError::Front { path: front_file.into(), why }.into());
+    }
     let designs: Vec<_> = front.iter().map(|p| p.design).collect();
     let screen = other.linear().map(|(plant, cat)| Screen::new(&plant, cat)).transpose()?;
     let mut rows = vec![];
