@@ -466,6 +466,21 @@ def prints_and_exits(codesign, fixtures, out):
     check("an FMU that calls exit(0) in its DoStep: an error, not exit 0", rc != 0 and "ended the process by calling exit()" in err, f"exit {rc}: {err.strip()[-200:]}")
 
 
+def hangs(codesign, fixtures, out):
+    """Feedthrough whose DoStep never returns from t = 0.5 s: `run --timeout 2` ends with an
+    error naming the FMU and the limit, its extraction folder removed."""
+    import time
+    marker = "    BEGIN_FUNCTION(DoStep);\n"
+    spin = marker + "    if (currentCommunicationPoint >= 0.5) { volatile int forever = 1; while (forever) {} }\n"
+    fmu = patched_feedthrough(fixtures, out, "Hangs", [("fmi2Functions.c", marker, spin)])
+    t = time.time()
+    p = subprocess.run([codesign, "run", fmu, "--stop-time", "1", "--step", "0.1", "--timeout", "2"], capture_output=True, text=True, timeout=120)
+    took = time.time() - t
+    left = [d for d in os.listdir(tempfile.gettempdir()) if d.startswith("codesign-") and os.path.exists(os.path.join(tempfile.gettempdir(), d, "binaries", "linux64", "Feedthrough.so"))]
+    check("an FMU whose DoStep never returns: run --timeout 2 ends with an error naming it, in about 2 s, no folder left",
+          p.returncode == 2 and "did not finish within --timeout 2 s" in p.stderr and "Hangs.fmu" in p.stderr and took < 20 and not left, f"exit {p.returncode} after {took:.1f} s: {p.stderr.strip()[-200:]}")
+
+
 def crash_at_free(codesign, fixtures, out):
     """Feedthrough whose fmi2FreeInstance segfaults: the run's table is committed before the
     instances are freed, so the crash at teardown loses nothing."""
@@ -496,6 +511,7 @@ def main():
     terminate_fails(codesign, fixtures, tempfile.mkdtemp())
     prints_and_exits(codesign, fixtures, tempfile.mkdtemp())
     crash_at_free(codesign, fixtures, tempfile.mkdtemp())
+    hangs(codesign, fixtures, tempfile.mkdtemp())
     structural(codesign, fixtures)
     finish()
 

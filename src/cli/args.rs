@@ -306,6 +306,10 @@ pub struct RunArgs {
     /// Communication steps a run may take at most
     #[arg(long, default_value_t = system::DEFAULT_MAX_STEPS)]
     pub max_steps: u64,
+    /// Wall-clock seconds the run may take at most: an FMU call that never returns ends it
+    /// with an error (as pareto's --eval-timeout ends an evaluation) [default: no limit]
+    #[arg(long, value_name = "SECONDS", value_parser = positive, allow_negative_numbers = true)]
+    pub timeout: Option<f64>,
     /// No rows at events: by default a Model Exchange FMU gets a row before and one after
     /// each event, at the event time (as FMPy's record_events), so a bounce shows where it was
     #[arg(long)]

@@ -90,7 +90,27 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
+/// Ends the process after `seconds` unless `done` is set first: an FMU call that never returns
+/// cannot be interrupted from inside the process, only left. Its extraction folders and the
+/// temporaries being written are removed first.
+fn watchdog(seconds: f64, file: PathBuf, done: std::sync::Arc<std::sync::atomic::AtomicBool>) {
+    std::thread::spawn(move || {
+        std::thread::sleep(std::time::Duration::from_secs_f64(seconds));
+        if !done.load(std::sync::atomic::Ordering::SeqCst) {
+            eprintln!("error: {}: the run did not finish within --timeout {seconds} s (an FMU call that never returns?)", file.display());
+            master::import::archive::remove_own();
+            master::files::remove_temporaries();
+            // SAFETY: ends the process at once; the FMU's thread is stuck in its own code
+            unsafe { libc::_exit(2) };
+        }
+    });
+}
+
 fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    if let Some(s) = a.timeout {
+        watchdog(s, a.file.clone(), done.clone());
+    }
     let o = master::run::RunOptions {
         file: a.file,
         start: a.start,
@@ -140,6 +160,7 @@ fn run_fmu(a: RunArgs) -> anyhow::Result<()> {
     }
     // the table is in place: now the FMUs may be freed (one that crashes there loses nothing)
     drop(summary.teardown);
+    done.store(true, std::sync::atomic::Ordering::SeqCst);
     Ok(())
 }
 
