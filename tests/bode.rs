@@ -100,6 +100,7 @@ fn a_plant_fmu_linearised_through_model_exchange_is_its_plant_file() {
     let want = PlantSpec::surrogate();
     for version in [2, 3] {
         let fmu = common::fmu_dir().join(format!("fmi{version}/SuspensionPlant.fmu"));
+        let fmu = codesign::master::Fmu::open(&fmu).unwrap();
         let got = codesign::analysis::bode::linearised(&fmu, &[]).unwrap().expect("the plant FMU has Model Exchange");
         assert_eq!(got.input_names, ["u_fr", "u_fl", "u_rr", "u_rl"], "FMI {version}");
         assert_eq!(got.output_names, want.outputs(), "FMI {version}");

@@ -186,9 +186,8 @@ struct State {
 fn states(fmu: &Fmu, nx: usize) -> Vec<State> {
     let md = &fmu.md;
     let named: Vec<State> = md
-        .derivatives
-        .iter()
-        .filter_map(|&d| Some((md.by_vr(md.by_vr(d)?.derivative_of?)?, d)))
+        .states()
+        .into_iter()
         .filter(|(v, _)| v.size == 1 && v.causality != Causality::Independent)
         .map(|(v, d)| State { vrs: Some((v.vr, d)), name: v.name.clone(), unit: v.unit.clone() })
         .collect();

@@ -34,9 +34,8 @@ pub struct BodeResult {
     pub tuned: Vec<tuning::Tuned>,
 }
 
-/// The plant matrices our plant FMUs carry, if `fmu` is one.
-pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
-    let f = Fmu::open(fmu)?;
+/// The plant matrices our plant FMUs carry, if `f` is one.
+pub fn lti_of(f: &Fmu) -> Result<Option<PlantSpec>, AnalysisError> {
     let p = f.resources().join(suspension_models::plant::RESOURCE);
     if !p.exists() {
         return Ok(None);
@@ -48,10 +47,8 @@ pub fn lti_of(fmu: &Path) -> Result<Option<PlantSpec>, AnalysisError> {
 /// interface (`fmi_master::linear`), from the loop's four inputs (named by `map`, system name
 /// -> FMU name) to every scalar Float64 output. None for an FMU without Model Exchange (its
 /// state derivatives are hidden) or without the loop's inputs (the swap says which).
-pub fn linearised(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
-    let f = Fmu::open(fmu)?;
-    let name = |n: &str| map.iter().find(|(a, _)| a == n).map_or_else(|| n.to_string(), |(_, b)| b.clone());
-    let inputs: Vec<String> = CHANNELS[..frf::ALL].iter().map(|n| name(n)).collect();
+pub fn linearised(f: &Fmu, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
+    let inputs: Vec<String> = CHANNELS[..frf::ALL].iter().map(|n| fmu_name(map, n)).collect();
     if f.md.me_identifier.is_none() || inputs.iter().any(|n| f.md.variable(n).is_none()) {
         return Ok(None);
     }
@@ -60,7 +57,7 @@ pub fn linearised(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSp
         f.md.variables.iter().filter(|v| v.causality == fmi_master::Causality::Output).filter(real).collect();
     let (ins, outs): (Vec<&str>, Vec<&str>) =
         (inputs.iter().map(String::as_str).collect(), outputs.iter().map(|v| v.name.as_str()).collect());
-    let l = fmi_master::linear::linearise(&f, &ins, &outs, 0.0)?;
+    let l = fmi_master::linear::linearise(f, &ins, &outs, 0.0)?;
     let unit = |n: &str| f.md.variable(n).and_then(|v| v.unit.clone()).unwrap_or_default();
     Ok(Some(PlantSpec {
         a: l.a,
@@ -81,6 +78,11 @@ pub fn linearised(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSp
     }))
 }
 
+/// The FMU's name for the loop's signal `n` under `map` (system name -> FMU name).
+fn fmu_name(map: &[(String, String)], n: &str) -> String {
+    map.iter().find(|(a, _)| a == n).map_or_else(|| n.to_string(), |(_, b)| b.clone())
+}
+
 /// How [`linearised`] names its models.
 const LINEARISED: &str = "linearised at t = 0 by";
 
@@ -95,9 +97,11 @@ pub fn linearised_how(p: &PlantSpec) -> Option<&str> {
 /// converted connections make of the plant: the matrices our plant FMUs carry, else another
 /// tool's plant linearised ([`linearised`]).
 pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<PlantSpec>, AnalysisError> {
-    let found = match lti_of(fmu)? {
+    // opened once for both (another tool's plant is read, then linearised)
+    let f = Fmu::open(fmu)?;
+    let found = match lti_of(&f)? {
         Some(p) => Some(p),
-        None => linearised(fmu, map)?,
+        None => linearised(&f, map)?,
     };
     let Some(mut p) = found else { return Ok(None) };
     for names in [&mut p.input_names, &mut p.output_names] {
@@ -116,7 +120,7 @@ pub const SETTLED: f64 = 1e-3;
 
 /// `progress(run, runs)` after each of the simulations (see [`frf::simulate_with`]).
 pub fn run(o: &BodeOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<BodeResult, AnalysisError> {
-    let name = |n: &str| o.map.iter().find(|(a, _)| a == n).map(|(_, b)| b.clone()).unwrap_or_else(|| n.to_string());
+    let name = |n: &str| fmu_name(&o.map, n);
     let inputs = [name("u_fr"), name("u_fl"), name("u_rr"), name("u_rl")];
     let outputs = vec![name("zddot"), name("z")];
     if !(o.f_lo > 0.0 && o.f_hi > o.f_lo) {

@@ -372,13 +372,7 @@ impl System {
         if !outputs.is_empty() {
             return outputs;
         }
-        let states: Vec<(usize, u32, String)> = md
-            .derivatives
-            .iter()
-            .filter_map(|d| md.by_vr(*d)?.derivative_of)
-            .filter_map(|s| md.by_vr(s))
-            .map(|v| (ci, v.vr, v.name.clone()))
-            .collect();
+        let states: Vec<(usize, u32, String)> = md.states().into_iter().map(|(v, _)| (ci, v.vr, v.name.clone())).collect();
         if !states.is_empty() {
             let names: Vec<&str> = states.iter().map(|(_, _, n)| n.as_str()).collect();
             self.notes.push(format!(

@@ -419,6 +419,12 @@ impl ModelDescription {
         self.variables.iter().find(|v| v.vr == vr && v.alias_of.is_none())
     }
 
+    /// The continuous states the model structure names, in the state vector's order: each
+    /// state's variable with its derivative's value reference (none in FMI 1.0).
+    pub fn states(&self) -> Vec<(&Variable, u32)> {
+        self.derivatives.iter().filter_map(|&d| Some((self.by_vr(self.by_vr(d)?.derivative_of?)?, d))).collect()
+    }
+
     /// Does output `vr` depend directly on an input (an algebraic path through the FMU)?
     /// `Some(true/false)` when the model structure says so, `None` when it does not say.
     pub fn feedthrough(&self, vr: u32) -> Option<bool> {
