@@ -194,7 +194,8 @@ pub(crate) fn catalogue(a: &SystemArgs) -> anyhow::Result<Catalogue> {
 }
 
 /// The LTI plant of `--plant-file`, or of the system's plant FMU (`spec`, the system the
-/// flags describe) when it carries its matrices (ours do); None for a plant FMU without them.
+/// flags describe): the matrices ours carry, else another tool's linearised through Model
+/// Exchange; None for a plant FMU with neither.
 pub(crate) fn lti_plant(a: &SystemArgs, spec: Option<&fmi_master::system::SystemSpec>) -> anyhow::Result<Option<PlantSpec>> {
     Ok(match (&a.plant_file, spec) {
         (Some(f), _) => Some(PlantSpec::load(f)?),
