@@ -636,9 +636,13 @@ pub struct IdentifyArgs {
     /// The experiment: CSV with a time column and the inputs and outputs (codesign excite's
     /// format; a header may give units as `name [unit]`)
     pub data: PathBuf,
-    /// Model order (states); the report's singular values help choose it
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u64).range(1..=50))]
-    pub order: u64,
+    /// Model order (states) [default: chosen among 1..=--max-order, the least Akaike
+    /// criterion; identify.md tabulates every order tried]
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=50))]
+    pub order: Option<u64>,
+    /// The highest order tried when --order is not given
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=50), conflicts_with = "order")]
+    pub max_order: u64,
     /// What the model is refined on after the subspace step
     #[arg(long, value_enum, default_value = "oe")]
     pub criterion: Criterion,

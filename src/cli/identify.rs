@@ -66,7 +66,7 @@ pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
 
 pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     let settings = sysid::identify::Settings {
-        order: a.order as usize,
+        order: a.order.unwrap_or(1) as usize,
         criterion: match a.criterion {
             Criterion::Oe => sysid::identify::Criterion::OutputError,
             Criterion::Pem => sysid::identify::Criterion::Prediction,
@@ -86,6 +86,7 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         ts: a.ts,
         period: a.period,
         settings,
+        choose_from: if a.order.is_some() { vec![] } else { (1..=a.max_order as usize).collect() },
         out: a.out.clone(),
     };
     // a high order takes a while: a bar on a terminal, a line every 5 s in a log
@@ -97,7 +98,8 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     })?;
     drop(bars);
     let id = &r.id;
-    let sv: Vec<String> = id.subspace.singular_values.iter().take(2 * a.order as usize + 2).map(|v| format!("{v:.3e}")).collect();
+    let order = id.continuous.a.nrows();
+    let sv: Vec<String> = id.subspace.singular_values.iter().take(2 * order + 2).map(|v| format!("{v:.3e}")).collect();
     println!(
         "{} samples every {} s, period {} samples, {} excited lines; estimation periods {:?}, validation {:?}",
         r.data.len(),
@@ -108,9 +110,21 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         id.validation
     );
     println!("singular values: {}", sv.join(" "));
+    if !r.scores.is_empty() {
+        println!("order chosen among {}..={}: the least AIC (weighted cost + 2 parameters); --order overrides", 1, a.max_order);
+        for sc in &r.scores {
+            let mark = if sc.order == order { "  <- chosen" } else { "" };
+            match &sc.outcome {
+                sysid::identify::Outcome::Fitted { cost_per_dof, aic, .. } => {
+                    println!("  order {:>2}: cost per dof {cost_per_dof:>12.4}, AIC {aic:.6e}{mark}", sc.order)
+                }
+                sysid::identify::Outcome::Failed(why) => println!("  order {:>2}: no model ({})", sc.order, super::printable(why)),
+            }
+        }
+    }
     println!(
         "order {}: {} LM iterations, cost per degree of freedom {:.3} (about 1: only noise left)",
-        a.order, id.refined.iterations, id.refined.cost_per_dof
+        order, id.refined.iterations, id.refined.cost_per_dof
     );
     if let Some(p) = &id.predictor {
         let rms: Vec<String> = a.outputs.iter().zip(&p.rms_error).map(|(o, e)| format!("{o} {e:.4e}")).collect();

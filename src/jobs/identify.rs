@@ -5,7 +5,7 @@ use super::JobError;
 use std::path::PathBuf;
 use suspension_models::PlantSpec;
 use sysid::data::Data;
-use sysid::identify::{identify, Identified, Settings};
+use sysid::identify::{identify, identify_best, Identified, OrderScore, Settings};
 use sysid::IdError;
 
 pub struct IdentifyJob {
@@ -16,7 +16,10 @@ pub struct IdentifyJob {
     pub ts: Option<f64>,
     /// the excitation's period [s] (None: found from the inputs)
     pub period: Option<f64>,
+    /// `settings.order` is used when `choose_from` is empty; else the order is chosen among
+    /// these ([`sysid::identify::identify_best`])
     pub settings: Settings,
+    pub choose_from: Vec<usize>,
     pub out: PathBuf,
 }
 
@@ -27,6 +30,8 @@ pub struct IdentifyResult {
     pub data: Data,
     pub id: Identified,
     pub plant: PlantSpec,
+    /// every order tried when the order was chosen (empty when it was given)
+    pub scores: Vec<OrderScore>,
     pub files: Vec<PathBuf>,
 }
 
@@ -82,10 +87,17 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
         }
         settings.period = Some(samples as usize);
     }
-    let id = identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress)
-        .map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
+    let (id, scores) = if job.choose_from.is_empty() {
+        (identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress), vec![])
+    } else {
+        match identify_best(&inputs, &outputs, &job.inputs, data.ts, &settings, &job.choose_from, progress) {
+            Ok((id, scores)) => (Ok(id), scores),
+            Err(e) => (Err(e), vec![]),
+        }
+    };
+    let id = id.map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
     let plant = plant_spec(&data, job, &id);
     plant.validate().map_err(|problem| suspension_models::plant::PlantError::Invalid { origin: "the identified plant".into(), problem })?;
-    let files = crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &plant)?;
-    Ok(IdentifyResult { data, id, plant, files })
+    let files = crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &scores, &plant)?;
+    Ok(IdentifyResult { data, id, plant, scores, files })
 }

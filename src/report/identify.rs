@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use suspension_models::PlantSpec;
 use sysid::data::Data;
-use sysid::identify::Identified;
+use sysid::identify::{Identified, OrderScore, Outcome};
 use sysid::periodic::{Channel, FrfLine};
 use sysid::C64;
 
@@ -40,13 +40,14 @@ pub fn write(
     inputs: &[String],
     outputs: &[String],
     id: &Identified,
+    scores: &[OrderScore],
     plant: &PlantSpec,
 ) -> Result<Vec<PathBuf>, ReportError> {
     write_all(
         out,
         &[
             ("plant.json", plant.to_json()),
-            ("identify.md", markdown(data, inputs, outputs, id)),
+            ("identify.md", markdown(data, inputs, outputs, id, scores)),
             ("frf.csv", table(inputs, outputs, id)),
             ("figure4.svg", figure(data, inputs, outputs, id)),
         ],
@@ -80,7 +81,7 @@ fn table(inputs: &[String], outputs: &[String], id: &Identified) -> String {
     s
 }
 
-fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -> String {
+fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified, scores: &[OrderScore]) -> String {
     let sp = &id.spectra;
     let mut s = String::new();
     let unit = |n: &String| {
@@ -124,6 +125,7 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified)
     )
     .unwrap();
     let n = id.continuous.a.nrows();
+    s.push_str(&orders(outputs, n, scores));
     writeln!(s, "\n## Order\n\nOrder {n}. Singular values of the subspace step ({} block rows), largest first; a gap after the n-th suggests order n:\n", id.subspace.q).unwrap();
     writeln!(s, "| index | singular value | relative to the first |\n|---|---|---|").unwrap();
     let first = id.subspace.singular_values.first().copied().unwrap_or(1.0);
@@ -138,6 +140,29 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified)
         "\nFiles: plant.json (the model: `codesign fmu build --plant plant.json`, or `--plant-file plant.json`), frf.csv, figure4.svg."
     )
     .unwrap();
+    s
+}
+
+/// The orders tried and the one chosen, when the order was not given.
+fn orders(outputs: &[String], chosen: usize, scores: &[OrderScore]) -> String {
+    let mut s = String::new();
+    if scores.is_empty() {
+        return s;
+    }
+    writeln!(s, "\n## Choice of order\n\nOrder {chosen}, of {} tried: the least Akaike criterion, the weighted cost plus twice the parameters (the cost falls by about one per parameter once only noise is left; `--order` overrides).\n", scores.len()).unwrap();
+    writeln!(s, "| order | parameters | cost per dof | AIC | validation fit [%] ({}) |\n|---|---|---|---|---|", outputs.join(", "))
+        .unwrap();
+    for sc in scores {
+        let mark = if sc.order == chosen { " (chosen)" } else { "" };
+        match &sc.outcome {
+            Outcome::Fitted { cost_per_dof, aic, fit_validation, .. } => {
+                let fits =
+                    fit_validation.as_ref().map_or("-".into(), |v| v.iter().map(|f| format!("{f:.2}")).collect::<Vec<_>>().join(", "));
+                writeln!(s, "| {}{mark} | {} | {cost_per_dof:.4} | {aic:.6e} | {fits} |", sc.order, sc.parameters).unwrap();
+            }
+            Outcome::Failed(why) => writeln!(s, "| {} | {} | no model: {} | | |", sc.order, sc.parameters, why.replace('|', "/")).unwrap(),
+        }
+    }
     s
 }
 

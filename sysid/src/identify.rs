@@ -217,6 +217,32 @@ fn frf_errors(
     Ok(errors)
 }
 
+/// The experiment's spectra and noise weights, shared by every order tried on it.
+struct Prepared {
+    period: usize,
+    estimation: Range<usize>,
+    validation: Range<usize>,
+    spectra: Spectra,
+    weights: Vec<DVector<f64>>,
+}
+
+fn prepare(inputs: &[&[f64]], outputs: &[&[f64]], names: &[String], ts: f64, s: &Settings) -> Result<Prepared, IdError> {
+    if !(0.0..1.0).contains(&s.validation_fraction) {
+        return Err(setting("--validation-fraction", s.validation_fraction, "must be in [0, 1)".into()));
+    }
+    let (period, estimation, validation) = split(inputs, s)?;
+    let spectra = spectra(inputs, outputs, ts, period, estimation.clone())?;
+    check_directions(&spectra, names)?;
+    let weights = noise_weights(&spectra);
+    Ok(Prepared { period, estimation, validation, spectra, weights })
+}
+
+/// The parameters of an order-`n` model of `sp`'s channels (B, C and D where estimated; A's
+/// n^2 less the n^2 of the state basis).
+fn parameters(sp: &Spectra, n: usize, feedthrough: bool) -> usize {
+    n * (sp.m() + sp.p()) + if feedthrough { sp.m() * sp.p() } else { 0 }
+}
+
 /// Identifies an order-`s.order` model of `outputs` driven by `inputs` (named for messages).
 /// `progress(iteration, cost)` is called after each step of the refinement.
 pub fn identify(
@@ -230,15 +256,94 @@ pub fn identify(
     if s.order == 0 {
         return Err(setting("--order", 0, "must be at least 1".into()));
     }
-    if !(0.0..1.0).contains(&s.validation_fraction) {
-        return Err(setting("--validation-fraction", s.validation_fraction, "must be in [0, 1)".into()));
+    let p = prepare(inputs, outputs, names, ts, s)?;
+    fit_order(&p, inputs, outputs, s, progress)
+}
+
+/// One order tried by [`identify_best`].
+#[derive(Clone, Debug)]
+pub struct OrderScore {
+    pub order: usize,
+    pub parameters: usize,
+    pub outcome: Outcome,
+}
+
+#[derive(Clone, Debug)]
+pub enum Outcome {
+    Fitted {
+        /// the weighted output-error cost and that per degree of freedom
+        cost: f64,
+        cost_per_dof: f64,
+        /// Akaike's criterion for a fit weighted by the measured noise: cost + 2 parameters
+        aic: f64,
+        /// the time-domain fit [%] per output on the validation periods
+        fit_validation: Option<Vec<f64>>,
+    },
+    /// the order gave no model (the message says why)
+    Failed(String),
+}
+
+/// Every order in `orders` fitted to the same experiment, and the one chosen: the least
+/// Akaike criterion, the weighted cost plus twice the parameters. The cost is a sum of squares
+/// each divided by its measured noise variance, so it falls by about one per parameter once
+/// only noise is left: the criterion then rises, and an order that explains no more than
+/// noise is not chosen. Errors when no order gives a model (the last order's reason).
+pub fn identify_best(
+    inputs: &[&[f64]],
+    outputs: &[&[f64]],
+    names: &[String],
+    ts: f64,
+    s: &Settings,
+    orders: &[usize],
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<(Identified, Vec<OrderScore>), IdError> {
+    let p = prepare(inputs, outputs, names, ts, s)?;
+    let mut scores = vec![];
+    let mut best: Option<(f64, Identified)> = None;
+    let mut last_error = None;
+    for &order in orders.iter().filter(|&&n| n > 0) {
+        let parameters = parameters(&p.spectra, order, s.feedthrough);
+        let outcome = match fit_order(&p, inputs, outputs, &Settings { order, ..s.clone() }, progress) {
+            Ok(id) => {
+                let aic = id.refined.cost + 2.0 * parameters as f64;
+                let outcome = Outcome::Fitted {
+                    cost: id.refined.cost,
+                    cost_per_dof: id.refined.cost_per_dof,
+                    aic,
+                    fit_validation: id.fit_validation.clone(),
+                };
+                if best.as_ref().is_none_or(|(b, _)| aic < *b) {
+                    best = Some((aic, id));
+                }
+                outcome
+            }
+            Err(e) => {
+                let why = e.to_string();
+                last_error = Some(e);
+                Outcome::Failed(why)
+            }
+        };
+        scores.push(OrderScore { order, parameters, outcome });
     }
-    let (period, estimation, validation) = split(inputs, s)?;
-    let sp = spectra(inputs, outputs, ts, period, estimation.clone())?;
-    check_directions(&sp, names)?;
-    let weights = noise_weights(&sp);
-    let pb = Problem { spectra: &sp, weights: &weights, feedthrough: s.feedthrough };
-    let params = s.order * (sp.m() + sp.p()) + if s.feedthrough { sp.m() * sp.p() } else { 0 };
+    match (best, last_error) {
+        (Some((_, id)), _) => Ok((id, scores)),
+        (None, Some(e)) => Err(e),
+        (None, None) => Err(setting("--order", "none", "no order to try".into())),
+    }
+}
+
+/// The chain from the subspace step on, for the order `s.order`.
+fn fit_order(
+    p: &Prepared,
+    inputs: &[&[f64]],
+    outputs: &[&[f64]],
+    s: &Settings,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Result<Identified, IdError> {
+    let Prepared { period, estimation, validation, spectra: sp, weights } = p;
+    let (period, estimation, validation) = (*period, estimation.clone(), validation.clone());
+    let pb = Problem { spectra: sp, weights, feedthrough: s.feedthrough };
+    let params = parameters(sp, s.order, s.feedthrough);
     if 2 * sp.lines() * sp.p() <= params {
         let why = format!("{} excited lines give {} equations for {params} parameters", sp.lines(), 2 * sp.lines() * sp.p());
         return Err(IdError::TooShort { order: s.order, why });
@@ -261,16 +366,16 @@ pub fn identify(
         outputs.iter().zip(&sim).map(|(y, yh)| crate::model::fit_percent(&y[span.clone()], &yh[span.clone()])).collect()
     };
     let frf = sp.frf();
-    let frf_error = frf_errors(&model, &sp, &weights, &frf, s.band)?;
+    let frf_error = frf_errors(&model, sp, weights, &frf, s.band)?;
     Ok(Identified {
         period,
         fit_estimation: fit_on(&estimation),
         fit_validation: (!validation.is_empty()).then(|| fit_on(&validation)),
         estimation,
         validation,
-        weights,
+        weights: weights.clone(),
         frf,
-        spectra: sp,
+        spectra: sp.clone(),
         subspace: sub,
         refined,
         predictor,

@@ -108,3 +108,71 @@ fn recovered(criterion: Criterion) {
     let worst = poles.iter().zip(&truth).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0, f64::max);
     assert!(poles.len() == 4 && worst < 5e-3, "pole magnitudes {poles:?} against the heave block's {truth:?}");
 }
+
+/// Three decoupled modes (3, 12 and 40 Hz, damping 0.1 to 0.2), each seen by both outputs
+/// and driven by every input: a minimal order of 6, not the surrogate's 4.
+fn three_modes(ts: f64) -> Discrete {
+    let (n, m) = (6, 4);
+    let mut a = vec![0.0; n * n];
+    for (k, (f, zeta)) in [(3.0, 0.1), (12.0, 0.15), (40.0, 0.2)].into_iter().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let (i, j) = (2 * k, 2 * k + 1);
+        a[i * n + j] = 1.0;
+        a[j * n + i] = -w * w;
+        a[j * n + j] = -2.0 * zeta * w;
+    }
+    let b: Vec<f64> = (0..n * m).map(|k| if (k / m) % 2 == 1 { 1.0 + 0.3 * (k % m) as f64 } else { 0.0 }).collect();
+    let (ad, bd) = suspension_models::linalg::zoh(&a, &b, n, m, ts);
+    Discrete {
+        a: DMatrix::from_row_slice(n, n, &ad),
+        b: DMatrix::from_row_slice(n, m, &bd),
+        c: DMatrix::from_row_slice(2, n, &[1e3, 0.0, 2e2, 0.0, 5e1, 0.0, 1e3, 1.0, -4e2, 0.5, 3e1, 0.2]),
+        d: DMatrix::zeros(2, m),
+        ts,
+    }
+}
+
+/// The order chosen among 1..=10 by `identify_best` for data of `truth`, with `snr_db` of
+/// output noise (None: none, as a simulated experiment gives).
+fn chosen(truth: &Discrete, snr_db: Option<f64>) -> (usize, Vec<sysid::identify::OrderScore>) {
+    let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout: Layout::Disjoint, seed: 3 };
+    let ms = design(&ex).unwrap();
+    let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
+    let uref: Vec<&[f64]> = u.iter().map(Vec::as_slice).collect();
+    let mut y = truth.simulate(&uref);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for yi in y.iter_mut() {
+        if let Some(db) = snr_db {
+            sysid::data::add_noise(yi, db, &mut rng);
+        }
+    }
+    let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
+    let names: Vec<String> = ["u1", "u2", "u3", "u4"].map(String::from).to_vec();
+    let orders: Vec<usize> = (1..=10).collect();
+    let (id, scores) =
+        sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap();
+    (id.model.a.nrows(), scores)
+}
+
+#[test]
+fn the_order_is_chosen_as_the_minimal_one_with_noise_and_without() {
+    for (label, truth, want) in [("three modes", three_modes(1e-3), 6), ("the surrogate's z and zddot", surrogate(1e-3), 4)] {
+        for snr in [Some(40.0), None] {
+            let (got, scores) = chosen(&truth, snr);
+            assert_eq!(got, want, "{label}, noise {snr:?}: {scores:#?}");
+            // with noise, what the chosen order leaves is noise (cost per dof about 1) and every
+            // lower order leaves more
+            let per_dof = |order: usize| match scores.iter().find(|s| s.order == order).map(|s| &s.outcome) {
+                Some(sysid::identify::Outcome::Fitted { cost_per_dof, .. }) => Some(*cost_per_dof),
+                _ => None,
+            };
+            let at = per_dof(want).unwrap();
+            if snr.is_some() {
+                assert!((0.9..1.1).contains(&at), "{label}: order {want} cost per dof {at}");
+            }
+            for lower in 1..want {
+                assert!(per_dof(lower).is_none_or(|c| c > at), "{label}, noise {snr:?}: order {lower} {:?} against {at}", per_dof(lower));
+            }
+        }
+    }
+}
