@@ -13,11 +13,13 @@
    on it, one thread, so that every later point meets a failing Reset and gets a fresh
    instance, gives each point exactly the FV of `simulate` of it in a process of its own.
 3. Plants in SI units (m, m/s2, N.m) under other names: ours (`fmu build`), pythonfmu's
-   (Co-Simulation, simulate) and CasADi's (PyPI `casadi`, FMI 3.0 Model Exchange, units and
+   (FMI 2.0 Co-Simulation only) and CasADi's (PyPI `casadi`, FMI 3.0 Model Exchange, units and
    directional derivatives from the exporter): with `--map` alone simulate gives the default
    plant's FV, and pareto, compare, validate, report and bode give the default plant's
    numbers (`every_command`); CasADi's plant has no matrices, so its linear model is its own,
-   linearised at t = 0 (the default plant's spectral radius 0.998206 for the active design).
+   linearised at t = 0 (the default plant's spectral radius 0.998206 for the active design);
+   pythonfmu's hides its derivatives too, so compare identifies its model from a multisine
+   through it (one actuator class there: a Python FMU takes 1.5 s an evaluation).
 
 Usage: python python/interop_checks.py CODESIGN FMU_DIR
 Exits non-zero on any failure; the last line is 'N passed, N failed'.
@@ -25,7 +27,9 @@ Exits non-zero on any failure; the last line is 'N passed, N failed'.
 
 import csv
 import json
+import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -37,6 +41,29 @@ ROOT = os.path.dirname(HERE)
 OUT = os.path.join(ROOT, "target", "interop")
 MAP = ["--map", "u_fr=u1", "--map", "u_fl=u2", "--map", "u_rr=u3", "--map", "u_rl=u4", "--map", "z=y1", "--map", "zddot=y3"]
 ACTIVE = {"i_act_f": 2, "i_act_r": 1, "b_sen_zdd": True, "b_cl_zdd": True, "kp_zdd_f": 0.02, "ki_zdd_f": 0.001, "kp_zdd_r": 0.015}
+
+
+# one actuator class: 10 architectures where the paper's catalogue has 46
+ONE_CLASS = """name = "one actuator class (interop checks)"
+sample_period = 0.001
+delay_samples = 2
+sensor_z_cost = 2.0
+sensor_zdd_cost = 3.0
+loop_cost = 1.0
+
+[[actuator]]
+name = "only"
+limit_nm = 3.0
+cost = 20.0
+
+[bounds]
+kp_z = 2.0
+ki_z = 0.01
+kd_z = 0.01
+kp_zdd = 0.1
+ki_zdd = 0.01
+kd_zdd = 0.01
+"""
 
 
 def run(args, timeout=900):
@@ -115,45 +142,69 @@ def renamed(codesign, fmu_dir):
     check("simulate --native --plant is refused with the reason", r.returncode != 0 and "--native runs the plain-Rust loop" in r.stderr, r.stderr.strip())
 
 
-def every_command(codesign, fmu_dir, fmu, name, flags, sweep_flags, native):
+def every_command(codesign, fmu_dir, fmu, name, flags, sweep_flags, native, shared=(), cs_only=False):
     """pareto, compare, validate, report and bode on the plant `fmu` (the surrogate in other
     names and units) with `flags` (--map alone, and the interface): a sweep whose every front
     point's FV is its design's on the default plant (1e-6) and whose front is the native
-    sweep's of the same settings (`native`, made here when missing) within 0.5 %; compare's 30
-    baselines, validate's ratios and bode's gains as on the default plant."""
+    sweep's of the same settings (`native`, made here when missing) within 0.5 %; compare's
+    baselines, validate's ratios and bode's gains as on the default plant. `shared` flags (a
+    catalogue) go to every command, the default plant's too.
+
+    `cs_only`: a Co-Simulation-only plant, its matrices and derivatives hidden. Its sweep runs
+    in isolated workers (one interpreter each for a Python FMU); compare's model is identified
+    through it, so the PID baselines' gains are the default plant's to 1e-4 and their FVs to
+    1e-3 (the model's fit), the LQR rows present but not compared (their state weights act on
+    the identified model's balanced states), and the front not called another plant's (its
+    run record names this FMU); validate's and the sweep's linear verdicts are "unknown", said
+    so; bode has no analytic curve to draw."""
+    shared = list(shared)
     label = name.upper() if len(name) <= 3 else name
     name = name.lower()
     sweep = os.path.join(OUT, f"{name}_sweep")
-    r = run([codesign, "--quiet", "pareto", "--plant", fmu, "--no-isolate", "--out", sweep] + sweep_flags + flags, timeout=3000)
+    isolation = [] if cs_only else ["--no-isolate"]
+    r = run([codesign, "--quiet", "pareto", "--plant", fmu, "--out", sweep] + isolation + sweep_flags + flags + shared, timeout=3000)
     if not os.path.exists(os.path.join(native, "pareto.json")):
-        run([codesign, "--quiet", "pareto", "--no-verify", "--out", native] + sweep_flags)
+        run([codesign, "--quiet", "pareto", "--no-verify", "--out", native] + sweep_flags + shared)
     ok, detail = r.returncode == 0, r.stderr.strip()[-300:]
     if ok:
         # the same model in other units: each point's FV is the default plant's for its design
         # (the optimiser's path may differ, its FVs differing in the last bits)
         for p in [p for p in front_points(os.path.join(sweep, "pareto.json")) if p["nondominated"]]:
-            fv, _ = simulate(codesign, f"{name}_point{p['point']}", ["--front", os.path.join(sweep, "pareto.json"), "--point", str(p["point"]), "--fmu-dir", fmu_dir])
+            fv, _ = simulate(codesign, f"{name}_point{p['point']}", ["--front", os.path.join(sweep, "pareto.json"), "--point", str(p["point"]), "--fmu-dir", fmu_dir] + shared)
             ok &= fv is not None and abs(fv - p["fv"]) <= 1e-6 * p["fv"]
             detail += f" point {p['point']}: {p['fv']} / {fv};"
         a = [p["fv"] for p in front_points(os.path.join(sweep, "pareto.json"))]
         b = [p["fv"] for p in front_points(os.path.join(native, "pareto.json"))]
         ok &= len(a) == len(b) and all(abs(x - y) <= 5e-3 * y for x, y in zip(a, b))
-    check(f"pareto {' '.join(sweep_flags)} on the {label} plant with --map: each front point's FV is its design's on the default plant (1e-6), the front the native one's within 0.5 %", ok, detail)
+        if cs_only:
+            ok &= "not screened: the plant's linear model is not known" in r.stdout
+    check(f"pareto {' '.join(sweep_flags + shared)} on the {label} plant with --map: each front point's FV is its design's on the default plant (1e-6), the front the native one's within 0.5 %", ok, detail)
     front = os.path.join(sweep, "pareto.json")
-    r = run([codesign, "--quiet", "compare", "--front", front, "--plant", fmu] + flags)
+    r = run([codesign, "--quiet", "compare", "--front", front, "--plant", fmu] + flags + shared)
     rows = list(csv.DictReader(open(os.path.join(sweep, "compare", "compare.csv")))) if r.returncode == 0 else []
     if not os.path.exists(os.path.join(native, "compare", "compare.csv")):
-        run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json")])
+        run([codesign, "--quiet", "compare", "--front", os.path.join(native, "pareto.json")] + shared)
     ref = list(csv.DictReader(open(os.path.join(native, "compare", "compare.csv"))))
     base = lambda rs: [x for x in rs if x["series"] != "co-design front"]
-    same = len(base(rows)) == len(base(ref)) == 30 and all(abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"] for a, b in zip(base(rows), base(ref)))
+    numbers = lambda g: [float(v) for v in re.findall(r"=([-+0-9.e]+)", g)]
+    def same_row(a, b):
+        if not cs_only:
+            return abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-6 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"]
+        if a["series"].startswith("LQR"):
+            return a["label"] == b["label"] and math.isfinite(float(a["fv_um_s2"]))
+        gains = all(abs(x - y) <= 1e-4 * abs(y) for x, y in zip(numbers(a["gains"]), numbers(b["gains"])))
+        return gains and abs(float(a["fv_um_s2"]) - float(b["fv_um_s2"])) <= 1e-3 * float(b["fv_um_s2"]) and a["linear_verdict"] == b["linear_verdict"]
+    same = len(base(ref)) > 0 and len(base(rows)) == len(base(ref)) and all(same_row(a, b) for a, b in zip(base(rows), base(ref)))
     md = open(os.path.join(sweep, "compare", "compare.md")).read() if r.returncode == 0 else ""
-    check(f"compare on the {label} plant with --map: the 30 baselines as on the default plant (FV to 1e-6, verdicts), its own front not called another plant's",
-          r.returncode == 0 and same and "another plant" not in md, (r.stderr or "")[-300:])
-    r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, f"{name}_validate")] + flags)
+    said = not cs_only or ("identified from a multisine played through" in r.stderr and "front's own plant FMU" in md)
+    tolerance = "PID gains 1e-4, FV 1e-3 on the model identified through it; LQR rows present" if cs_only else "FV to 1e-6, verdicts"
+    check(f"compare on the {label} plant with --map: the {len(base(ref))} baselines as on the default plant ({tolerance}), its own front not called another plant's",
+          r.returncode == 0 and same and said and "another plant" not in md, (r.stderr or "")[-300:])
+    r = run([codesign, "--quiet", "validate", "--front", os.path.join(native, "pareto.json"), "--plant", fmu, "--out", os.path.join(OUT, f"{name}_validate")] + flags + shared)
     vrows = list(csv.DictReader(open(os.path.join(OUT, f"{name}_validate", "validate.csv")))) if r.returncode == 0 else []
-    check(f"validate of the default front on the {label} plant with --map: ratio 1 at every point, the linear verdict known",
-          vrows and all(abs(float(x["ratio"]) - 1) <= 1e-6 and x["linear_verdict_other"] != "unknown" for x in vrows), (r.stderr or "")[-300:])
+    known = lambda v: (v == "unknown") if cs_only else (v != "unknown")
+    check(f"validate of the default front on the {label} plant with --map: ratio 1 at every point, the linear verdict {'unknown, said so' if cs_only else 'known'}",
+          vrows and all(abs(float(x["ratio"]) - 1) <= 1e-6 and known(x["linear_verdict_other"]) for x in vrows), (r.stderr or "")[-300:])
     r = run([codesign, "report", "--sweep", sweep])
     page = open(os.path.join(sweep, "report", "index.html")).read() if r.returncode == 0 else ""
     check(f"report of the {label} plant's sweep: its plant named, the baselines shown", os.path.basename(fmu) in page and "P PM 30 [1,1]" in page and "Not shown" not in page, (r.stderr or "")[-300:])
@@ -162,8 +213,8 @@ def every_command(codesign, fmu_dir, fmu, name, flags, sweep_flags, native):
         r = run([codesign, "--quiet", "bode", "--out", os.path.join(OUT, out)] + extra)
         tuned.append([l.split("->")[1].strip() for l in r.stdout.splitlines() if "PM" in l and "->" in l] if r.returncode == 0 else None)
         if out != "default_bode":
-            analytic = "simulated vs analytic" in r.stdout
-    check(f"bode on the {label} plant with --map: the default plant's phase-margin gains (the response read in the loop's units), and its analytic curve",
+            analytic = ("simulated vs analytic" in r.stdout) != cs_only
+    check(f"bode on the {label} plant with --map: the default plant's phase-margin gains (the response read in the loop's units), and {'no' if cs_only else 'its'} analytic curve",
           tuned[0] is not None and len(tuned[0]) == 6 and tuned[0] == tuned[1] and analytic, f"{tuned[0]} against {tuned[1]}")
 
 
@@ -224,7 +275,7 @@ def foreign_si_plant(codesign, fmu_dir):
     import re
     import zipfile
     venv_bin = os.path.dirname(sys.executable)
-    r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "si_plant.py"), os.path.join(HERE, "nonlinear_plant.py"),
+    r = run([os.path.join(venv_bin, "pythonfmu"), "build", "-f", os.path.join(HERE, "si_plant.py"),
              os.path.join(ROOT, "models", "data", "surrogate_plant.json"), "-d", OUT])
     built = os.path.join(OUT, "SiPlant.fmu")
     check("the SI plant built by pythonfmu", r.returncode == 0 and os.path.exists(built), r.stderr.strip()[-300:])
@@ -243,9 +294,16 @@ def foreign_si_plant(codesign, fmu_dir):
     for label, extra in (("passive", []), ("active", ["--design", active])):
         ref, _ = simulate(codesign, f"foreign_ref_{label}", ["--fmu-dir", fmu_dir] + extra)
         got, r = simulate(codesign, f"foreign_si_{label}", ["--plant", fmu] + MAP + extra)
-        ok = ref is not None and got is not None and abs(got - ref) <= 1e-6 * ref
-        check(f"pythonfmu's SI plant (no UnitDefinitions), {label}, with --map alone: the default plant's FV within 1e-6 (its RK4 step)", ok,
+        ok = ref is not None and got is not None and abs(got - ref) <= 1e-9 * ref
+        check(f"pythonfmu's SI plant (no UnitDefinitions), {label}, with --map alone: the default plant's FV within 1e-9 (its exact step)", ok,
               f"{got} against {ref}; {r.stderr.strip()[-300:]}")
+    # a catalogue of one actuator class keeps the sweep through a Python FMU (1.5 s an
+    # evaluation) to 138 evaluations
+    catalogue = os.path.join(OUT, "one_class.toml")
+    with open(catalogue, "w") as f:
+        f.write(ONE_CLASS)
+    every_command(codesign, fmu_dir, fmu, "pythonfmu", MAP, ["--caps", "2", "--budget", "8"], os.path.join(OUT, "sweep_native_one_class"),
+                  shared=["--catalogue", catalogue], cs_only=True)
 
 
 def casadi_si_plant(codesign, fmu_dir):

@@ -110,7 +110,7 @@ fn a_plant_fmu_linearised_through_model_exchange_is_its_plant_file() {
             let worst = g.iter().flatten().zip(w.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f64, f64::max);
             assert!(worst <= 1e-7 * scale, "FMI {version} {name}: off by {worst:e} (largest entry {scale:e})");
         }
-        let how = codesign::analysis::bode::linearised_how(&got).unwrap();
+        let how = codesign::analysis::bode::derived_how(&got).unwrap();
         assert!(how.contains("linearised at t = 0 by"), "{how}");
     }
 }

@@ -78,18 +78,15 @@ pub fn linearised(f: &Fmu, map: &[(String, String)]) -> Result<Option<PlantSpec>
     }))
 }
 
-/// The FMU's name for the loop's signal `n` under `map` (system name -> FMU name).
-fn fmu_name(map: &[(String, String)], n: &str) -> String {
-    map.iter().find(|(a, _)| a == n).map_or_else(|| n.to_string(), |(_, b)| b.clone())
-}
-
 /// How [`linearised`] names its models.
 const LINEARISED: &str = "linearised at t = 0 by";
+/// How a model identified through an FMU (`jobs::identify::through_fmu`) is named.
+pub const IDENTIFIED: &str = "identified from a multisine played through";
 
-/// For a plant model [`linearised`] made: how it was made (its description), to say beside
-/// what is computed on it.
-pub fn linearised_how(p: &PlantSpec) -> Option<&str> {
-    p.description.contains(LINEARISED).then_some(p.description.as_str())
+/// For a plant model made from an FMU without matrices ([`linearised`], or identified
+/// through it): how it was made (its description), to say beside what is computed on it.
+pub fn derived_how(p: &PlantSpec) -> Option<&str> {
+    (p.description.contains(LINEARISED) || p.description.contains(IDENTIFIED)).then_some(p.description.as_str())
 }
 
 /// The plant's linear model under the system's names (`map`: system name -> FMU name;
@@ -103,7 +100,12 @@ pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<
         Some(p) => Some(p),
         None => linearised(&f, map)?,
     };
-    let Some(mut p) = found else { return Ok(None) };
+    Ok(found.and_then(|p| in_loop_terms(p, map)))
+}
+
+/// A model in the FMU's names and units (`p`) under the system's names and in the loop's
+/// units; None when its units cannot be the loop's.
+pub fn in_loop_terms(mut p: PlantSpec, map: &[(String, String)]) -> Option<PlantSpec> {
     for names in [&mut p.input_names, &mut p.output_names] {
         for n in names.iter_mut() {
             if let Some((system, _)) = map.iter().find(|(_, f)| f == n) {
@@ -111,7 +113,12 @@ pub fn lti_in_loop_terms(fmu: &Path, map: &[(String, String)]) -> Result<Option<
             }
         }
     }
-    Ok(p.in_loop_units().ok())
+    p.in_loop_units().ok()
+}
+
+/// The FMU's name for the loop's signal `n` under `map` (system name -> FMU name).
+pub fn fmu_name(map: &[(String, String)], n: &str) -> String {
+    map.iter().find(|(a, _)| a == n).map_or_else(|| n.to_string(), |(_, b)| b.clone())
 }
 
 /// The largest relative difference between the two analysed periods for a response to count

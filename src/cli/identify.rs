@@ -110,18 +110,7 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         id.validation
     );
     println!("singular values: {}", sv.join(" "));
-    if !r.scores.is_empty() {
-        println!("order chosen among {}..={}: the least AIC (weighted cost + 2 parameters); --order overrides", 1, a.max_order);
-        for sc in &r.scores {
-            let mark = if sc.order == order { "  <- chosen" } else { "" };
-            match &sc.outcome {
-                sysid::identify::Outcome::Fitted { cost_per_dof, aic, .. } => {
-                    println!("  order {:>2}: cost per dof {cost_per_dof:>12.4}, AIC {aic:.6e}{mark}", sc.order)
-                }
-                sysid::identify::Outcome::Failed(why) => println!("  order {:>2}: no model ({})", sc.order, super::printable(why)),
-            }
-        }
-    }
+    print_scores(&r.scores, order, a.max_order);
     println!(
         "order {}: {} LM iterations, cost per degree of freedom {:.3} (about 1: only noise left)",
         order, id.refined.iterations, id.refined.cost_per_dof
@@ -148,4 +137,22 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         println!("wrote {}", f.display());
     }
     Ok(())
+}
+
+/// The orders tried when the order was chosen, the chosen one marked.
+fn print_scores(scores: &[sysid::identify::OrderScore], order: usize, max_order: u64) {
+    if scores.is_empty() {
+        return;
+    }
+    println!("order chosen among 1..={max_order}: the least AIC (weighted cost + 2 parameters); --order overrides");
+    for sc in scores {
+        let mark = if sc.order == order { "  <- chosen" } else { "" };
+        match &sc.outcome {
+            sysid::identify::Outcome::Fitted { cost_per_dof, aic, .. } => {
+                let per_dof = if *cost_per_dof < 1e5 { format!("{cost_per_dof:.4}") } else { format!("{cost_per_dof:.3e}") };
+                println!("  order {:>2}: cost per dof {per_dof:>10}, AIC {aic:.6e}{mark}", sc.order)
+            }
+            sysid::identify::Outcome::Failed(why) => println!("  order {:>2}: no model ({})", sc.order, super::printable(why)),
+        }
+    }
 }

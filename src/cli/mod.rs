@@ -229,7 +229,7 @@ pub(crate) fn printable(s: &str) -> String {
 
 /// A linear model, said where it came from when another tool's plant was linearised for it.
 pub(crate) fn said(linear: Option<PlantSpec>) -> Option<PlantSpec> {
-    if let Some(how) = linear.as_ref().and_then(codesign::analysis::bode::linearised_how) {
+    if let Some(how) = linear.as_ref().and_then(codesign::analysis::bode::derived_how) {
         eprintln!("note: the plant's linear model: {}", printable(how));
     }
     linear
@@ -243,11 +243,7 @@ fn plant_fmu(a: &SystemArgs) -> anyhow::Result<(PathBuf, Vec<(String, String)>)>
         .iter()
         .find(|c| c.name == jobs::PLANT_COMPONENT)
         .ok_or_else(|| anyhow::anyhow!("the system has no component '{}' (the plant)", jobs::PLANT_COMPONENT))?;
-    let text = |v: &toml::Value| match v {
-        toml::Value::String(s) => s.clone(),
-        other => other.to_string(),
-    };
-    Ok((spec.fmu_path(c), c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()))
+    Ok((spec.fmu_path(c), jobs::start_texts(c)))
 }
 
 /// `--native` runs the plain-Rust loop on an LTI plant file: the flags that name another

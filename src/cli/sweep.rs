@@ -368,12 +368,16 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     };
     // the system the flags describe, built once: its plant's matrices and its record
     let spec = if a.system.plant_file.is_none() { Some(super::system_options(&a.system)?.spec()?) } else { None };
-    let plant = super::lti_plant(&a.system, spec.as_ref())?.ok_or_else(|| {
-        anyhow::anyhow!(
-            "compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues): a plant file (--plant-file), one of our plant FMUs, which carry their matrices, or a plant FMU with Model Exchange, which is linearised; this one has none of them (or start values change it). For a Co-Simulation-only plant, identify one from a multisine through it (`codesign excite --plant FMU --inputs ... --outputs ...`, then `codesign identify`) and pass it as --plant-file"
-        )
-    })?;
     let cat = super::catalogue(&a.system)?;
+    let plant = match (super::lti_plant(&a.system, spec.as_ref())?, &spec) {
+        (Some(p), _) => p,
+        // matrices and derivatives hidden (Co-Simulation only): the paper's route, a model
+        // identified from a multisine through it
+        (None, Some(spec)) => super::said(codesign::jobs::identify::through_fmu(spec, &a.system.map, cat.sample_period)?).ok_or_else(|| {
+            anyhow::anyhow!("compare needs a linear plant for its baselines (LQR, closed-loop eigenvalues), and the model identified through the plant FMU does not have the loop's units: give one as --plant-file (`codesign excite --plant FMU`, then `codesign identify`)")
+        })?,
+        (None, None) => anyhow::bail!("compare needs a linear plant for its baselines: the system has no plant component"),
+    };
     let out = beside_front(&front, "compare", &a.out);
     let record = codesign::report::record::PlantRecord::of(a.system.plant_file.as_deref(), spec.as_ref())?;
     let r = codesign::jobs::compare::run(&front, &out, &plant, record, &cat)
@@ -388,7 +392,7 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     for f in &r.files {
         println!("wrote {}", f.display());
     }
-    if r.recorded_difference > codesign::jobs::compare::SAME_PLANT {
+    if r.other_plant {
         println!(
             "note: {} was made on another plant (recorded FVs differ by up to {:.2} % from this plant's): the front below is re-simulated on this one",
             front.display(),
@@ -402,9 +406,7 @@ pub fn compare(a: CompareArgs, quiet: bool) -> anyhow::Result<()> {
     }
     println!("compare: {}", r.summary);
     match front.parent() {
-        Some(sweep) if sweep.join("pareto.json") == front && r.recorded_difference <= codesign::jobs::compare::SAME_PLANT => {
-            report(sources(sweep, Some(&out)))
-        }
+        Some(sweep) if sweep.join("pareto.json") == front && !r.other_plant => report(sources(sweep, Some(&out))),
         Some(sweep) if sweep.join("pareto.json") == front => {
             println!("the sweep's report in {} left as it was: this comparison is on another plant", sweep.display());
             Ok(())

@@ -16,7 +16,8 @@ pub fn run(o: &BodeOptions, out: &Path, progress: &mut dyn FnMut(usize, usize)) 
     let mut files = crate::report::bode::write(out, &title, &r.simulated, r.analytic.as_ref())?;
     let how = |x: Option<String>| x.unwrap_or_else(|| "the FMU's default".into());
     let plant = FmuRecord::of_file(&o.fmu, &how(o.sim.interface.map(|i| format!("{i:?}"))), &how(o.sim.solver.map(|s| format!("{s:?}"))))?;
-    let source = Source { command: "bode".into(), front: None, plant: PlantRecord::Fmu(plant), recorded_difference: None };
+    let source =
+        Source { command: "bode".into(), front: None, plant: PlantRecord::Fmu(plant), recorded_difference: None, same_plant: None };
     files.push(source.write(out)?);
     Ok((r, files))
 }

@@ -138,3 +138,13 @@ pub fn linear_plant(spec: &SystemSpec, map: &[(String, String)]) -> Result<Optio
     }
     Ok(crate::analysis::bode::lti_in_loop_terms(&spec.fmu_path(c), map)?)
 }
+
+/// A component's start values as text, as FMU-level settings take them (a TOML string
+/// unquoted).
+pub fn start_texts(c: &fmi_master::system::ComponentSpec) -> Vec<(String, String)> {
+    let text = |v: &toml::Value| match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    };
+    c.start.iter().map(|(k, v)| (k.clone(), text(v))).collect()
+}

@@ -77,7 +77,8 @@ pub fn run(front_file: &Path, other: &EvalPath, named: &Named, out: &Path, threa
     }
     let mut files = write(out, &rows, &other.name())?;
     let front = Some(FileRecord::of(front_file)?);
-    let source = Source { command: "validate".into(), front, plant: other.record(named)?.plant, recorded_difference: None };
+    let source =
+        Source { command: "validate".into(), front, plant: other.record(named)?.plant, recorded_difference: None, same_plant: None };
     files.push(source.write(out)?);
     Ok(Validated { rows, files, path: other.name() })
 }

@@ -113,8 +113,9 @@ fn of_this_sweep(dir: &Path, src: &Sources) -> Result<Option<String>, String> {
         }
         _ => {}
     }
+    let other = source.same_plant.map_or_else(|| source.recorded_difference.is_some_and(|d| d > SAME_PLANT), |same| !same);
     match source.recorded_difference {
-        Some(d) if d > SAME_PLANT => Err(format!(
+        Some(d) if other => Err(format!(
             "{} holds {}'s results on another plant ({}) than the one this front was made on (its FVs differ by up to {:.2} %)",
             dir.display(),
             source.command,

@@ -137,6 +137,11 @@ pub struct Source {
     /// compare: the largest relative difference between the front's recorded FVs and those on
     /// its plant (above 1e-6: the front was made on another plant)
     pub recorded_difference: Option<f64>,
+    /// compare: whether the front was made on this plant, where that is not read off
+    /// `recorded_difference` (a model identified through the front's own plant FMU differs
+    /// from it by its fit); absent: by the difference
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub same_plant: Option<bool>,
 }
 
 impl Source {

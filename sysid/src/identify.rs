@@ -359,7 +359,9 @@ fn fit_order(
         }
     };
     let model = predictor.as_ref().map_or_else(|| refined.model.clone(), |p| p.model.clone());
+    // in its balanced basis where it has one: the fit's own basis may scale states by 1e11
     let continuous = crate::d2c::d2c(&model)?;
+    let continuous = crate::balance::balanced(&continuous).unwrap_or(continuous);
     let sim = model.simulate(inputs);
     let fit_on = |r: &Range<usize>| -> Vec<f64> {
         let span = r.start * period..r.end * period;

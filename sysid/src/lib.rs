@@ -14,10 +14,12 @@
 //!   with measurement noise);
 //! - [`pem`]: optionally, the time-domain prediction-error method on the innovations form
 //!   (a Kalman gain for coloured noise), started from that fit;
-//! - [`d2c`]: the continuous-time model consistent with the zero-order hold of the samples.
+//! - [`d2c`]: the continuous-time model consistent with the zero-order hold of the samples;
+//! - [`balance`]: that model in its balanced basis.
 //!
 //! Knows nothing of suspensions or FMI: numbers in, a model out.
 
+pub mod balance;
 pub mod d2c;
 pub mod data;
 pub mod fit;
