@@ -268,6 +268,38 @@ def cli():
     case("run a .txt", ["run", write("x.txt", "x")], err("expected a .fmu or .ssp"))
     case("pareto --resume with no checkpoint", ["pareto", "--resume", "--out", path("nocp")], err("--resume", "checkpoint.json"))
     case("a file where the output folder should be", ["simulate", "--native", "--out", write("afile", "x")], err("afile"))
+    inconsistent_checkpoints()
+
+
+def inconsistent_checkpoints():
+    """A checkpoint edited (or of another build) into what no sweep writes: --resume refuses it
+    naming the point and the value, rather than reporting a point at cap 150 % or of a class
+    the catalogue lacks as part of the front."""
+    good = path("cp_good")
+    base = ["--quiet", "pareto", "--caps", "4", "--no-verify"]
+    rc, _, e, _ = execute([CODESIGN] + base + ["--out", good])
+    if rc != 0:
+        classify("a 4-cap sweep to edit the checkpoint of", rc, "", e, ok(lambda out, err: False))
+        return
+    cp = json.load(open(os.path.join(good, "checkpoint.json")))
+    edits = [
+        ("a 5th point at cap 150 % with FV -5", lambda c: c["done"].append(dict(c["done"][-1], point=5, cap_percent=150.0, fv=-5.0)), ["5 points for 4 caps"]),
+        ("a point at cap 150 %", lambda c: c["done"][1].update(cap_percent=150.0), ["point 2", "cap 150 %"]),
+        ("a point with FV -5", lambda c: c["done"][1].update(fv=-5.0), ["point 2", "FV -5"]),
+        ("a point of class 200", lambda c: c["done"][1]["design"].update(i_act_f=200), ["point 2", "i_act_f = 200"]),
+        ("a point of class 4 in a 3-class catalogue", lambda c: c["done"][3]["design"].update(i_act_f=4), ["point 4", "classes [4,", "has 3"]),
+        ("a point whose cost is not its design's", lambda c: c["done"][1].update(cost_percent=1.0), ["point 2", "cost 1 %"]),
+        ("an architecture with a gain above its bound", lambda c: c["solved"][0]["design"].update(kp_zdd_f=1e308), ["kp_zdd_f", "above its bound"]),
+    ]
+    for i, (label, edit, words) in enumerate(edits):
+        d = path(f"cp_bad{i}")
+        shutil.rmtree(d, ignore_errors=True)
+        shutil.copytree(good, d)
+        c = json.loads(json.dumps(cp))
+        edit(c)
+        with open(os.path.join(d, "checkpoint.json"), "w") as f:
+            json.dump(c, f)
+        case(f"--resume on a checkpoint with {label}", base + ["--resume", "--out", d], err("--resume", "checkpoint.json", *words))
 
 
 def run_misuse():

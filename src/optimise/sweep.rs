@@ -161,7 +161,55 @@ fn load(path: &Path, s: &SweepSettings, ev: &Evaluator) -> Result<Checkpoint, Sw
         let show = |x: Option<&serde_json::Value>| x.map_or("none".to_string(), |x| abbreviate(&x.to_string()));
         return Err(mismatch(&key, show(a), show(b)));
     }
+    consistent(&cp).map_err(|why| SweepError::ResumeParse {
+        path: path.into(),
+        why: format!("{why} (edited, or of another build?); rerun without --resume"),
+    })?;
     Ok(cp)
+}
+
+/// What a checkpoint holds is what this sweep could have written: points at its caps, no
+/// more of them than caps, each design one of its catalogue with its cost, within its cap,
+/// and a finite FV (or the unstable mark); the architectures solved likewise.
+fn consistent(cp: &Checkpoint) -> Result<(), String> {
+    let cat = &cp.settings.catalogue;
+    let grid = super::caps(cp.settings.caps);
+    if cp.done.len() > grid.len() {
+        return Err(format!("{} points for {} caps", cp.done.len(), grid.len()));
+    }
+    let design = |d: &Design, what: &str| -> Result<(), String> {
+        d.validate().map_err(|e| format!("{what}: {e}"))?;
+        if !cat.has_classes(d) {
+            return Err(format!("{what}: actuator classes [{}, {}] where the catalogue has {}", d.i_act_f, d.i_act_r, cat.classes()));
+        }
+        match cat.outside(d) {
+            Some((key, v, hi)) => Err(format!("{what}: {key} = {v:e} above its bound {hi}")),
+            None => Ok(()),
+        }
+    };
+    let fv_ok = |fv: f64| fv.is_finite() && (0.0..=super::UNSTABLE_FV).contains(&fv);
+    for (i, p) in cp.done.iter().enumerate() {
+        let what = format!("point {}", p.point);
+        if p.cap_percent != grid[i] {
+            return Err(format!("{what}: cap {} % where cap {} of the sweep is {} %", p.cap_percent, i + 1, grid[i]));
+        }
+        design(&p.design, &what)?;
+        let cost = cat.cost_percent(&p.design);
+        if (p.cost_percent - cost).abs() > 1e-9 * cost.max(1.0) || p.cost_percent > p.cap_percent + 1e-9 {
+            return Err(format!("{what}: cost {} % (its design costs {cost} %) under a cap of {} %", p.cost_percent, p.cap_percent));
+        }
+        if !fv_ok(p.fv) {
+            return Err(format!("{what}: FV {}", p.fv));
+        }
+    }
+    for a in &cp.solved {
+        let what = format!("architecture [{}, {}]", a.design.i_act_f, a.design.i_act_r);
+        design(&a.design, &what)?;
+        if !fv_ok(a.fv) {
+            return Err(format!("{what}: FV {}", a.fv));
+        }
+    }
+    Ok(())
 }
 
 /// The first setting (a dotted key: `arch.budget`) whose value differs between two
