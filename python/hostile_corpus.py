@@ -175,6 +175,22 @@ def ssp_files():
         with zipfile.ZipFile(f, "w") as z:
             z.writestr("SystemStructure.ssd", ssd(src))
         run_fmu(label, f, err(*words))
+    # a component's FMU broken, missing or without a valid model description: the error names
+    # the SSP and the component, not the temporary folder it was extracted to
+    import io
+    inner = io.BytesIO()
+    with zipfile.ZipFile(inner, "w") as z:
+        z.writestr("modelDescription.xml", "<fmiModelDescription fmiVersion='2.0' modelName='x'/>")
+    for label, data in [("not a zip", b"nope"), ("without a guid", inner.getvalue()), ("missing", None)]:
+        f = path(f"comp{len(results)}.ssp")
+        with zipfile.ZipFile(f, "w") as z:
+            z.writestr("SystemStructure.ssd", ssd("resources/plant.fmu"))
+            if data is not None:
+                z.writestr("resources/plant.fmu", data)
+        case(f"an SSP whose component's FMU is {label}: the SSP and the component named", ["run", f, "--stop-time", "0.01"],
+             err(os.path.basename(f), "component 'p'", "resources/plant.fmu"))
+        _, _, e, _ = execute([CODESIGN, "run", f, "--stop-time", "0.01"])
+        classify(f"an SSP whose component's FMU is {label}: no temporary folder in the message", 0, "", e, ok(lambda out, err: "codesign-" not in err))
     # 40 components naming one inner FMU: each fits the limit, 40 copies do not (the limit is
     # the run's, not an archive's)
     with zipfile.ZipFile(PLANT2()) as z:

@@ -226,6 +226,7 @@ pub fn single_fmu_spec(o: &RunOptions) -> Result<(SystemSpec, Vec<String>), RunE
         order: Order::GaussSeidel,
         replay: true,
         base: PathBuf::new(),
+        archive: None,
     };
     let mut notes = vec![];
     timing(o, &md.experiment, &mut spec, &mut notes);

@@ -44,10 +44,11 @@ fn local(name: &[u8]) -> String {
 pub fn read(path: &Path, step: f64) -> Result<Ssp, SspError> {
     let dir = archive::extract(path, "SSP", None)?;
     let ssd = std::fs::read_to_string(dir.path().join("SystemStructure.ssd")).map_err(|_| SspError::NoSsd { path: path.into() })?;
-    let spec = parse_ssd(&ssd, dir.path(), step).map_err(|e| match e {
+    let mut spec = parse_ssd(&ssd, dir.path(), step).map_err(|e| match e {
         Parsed::Why(why) => SspError::Ssd { path: path.into(), why },
         Parsed::Invalid(problem) => SspError::Invalid { path: path.into(), problem },
     })?;
+    spec.archive = Some(path.into());
     Ok(Ssp { spec, dir })
 }
 
@@ -200,6 +201,7 @@ fn parse_ssd(xml: &str, base: &Path, step: f64) -> Result<SystemSpec, Parsed> {
         order: Order::GaussSeidel,
         replay: true,
         base: base.to_path_buf(),
+        archive: None,
     };
     spec.validate().map_err(Parsed::Invalid)?;
     Ok(spec)

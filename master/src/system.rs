@@ -95,6 +95,11 @@ pub struct SystemSpec {
     /// Folder that relative FMU paths start from (the system file's folder).
     #[serde(skip)]
     pub base: PathBuf,
+    /// The SSP archive the system was read from, `base` being where it is extracted: errors
+    /// about a component's FMU name the archive and the FMU's place in it, not a temporary
+    /// folder
+    #[serde(skip)]
+    pub archive: Option<PathBuf>,
 }
 
 /// A run of more steps than this is refused unless the system allows it: a step of 1e-300

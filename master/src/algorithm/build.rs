@@ -19,6 +19,15 @@ pub struct Link {
     pub scale: Option<(f64, f64)>,
 }
 
+/// An error about a component of a system read from an SSP archive, told as the archive and
+/// the FMU's place in it: the folder it was extracted to is temporary, and gone by the time a
+/// user reads the message.
+fn in_archive(spec: &SystemSpec, c: &ComponentSpec, e: BuildError) -> BuildError {
+    let Some(archive) = &spec.archive else { return e };
+    let folder = format!("{}/", spec.base.display());
+    BuildError::InArchive { archive: archive.clone(), component: c.name.clone(), why: e.to_string().replace(&folder, "") }
+}
+
 pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
     // a spec built in code has not been through a file's checks
     spec.validate().map_err(|problem| SpecError::Invalid { origin: "the system".into(), problem })?;
@@ -50,10 +59,10 @@ pub fn build(spec: &SystemSpec) -> Result<System, BuildError> {
 }
 
 fn component(spec: &SystemSpec, c: &ComponentSpec) -> Result<Component, BuildError> {
-    let fmu = Fmu::open(spec.fmu_path(c))?;
+    let fmu = Fmu::open(spec.fmu_path(c)).map_err(|e| in_archive(spec, c, e.into()))?;
     let kind = if c.interface == Interface::Me { Kind::ModelExchange } else { Kind::CoSimulation };
-    let starts = start_values(&fmu, c)?;
-    let slave = fmu.instantiate(&c.name, kind, false)?;
+    let starts = start_values(&fmu, c).map_err(|e| in_archive(spec, c, e))?;
+    let slave = fmu.instantiate(&c.name, kind, false).map_err(|e| in_archive(spec, c, e.into()))?;
     let me = (kind == Kind::ModelExchange).then(|| me::Me::new(fmu.md.n_states, c, fmu.md.needs_completed_integrator_step));
     Ok(Component { name: c.name.clone(), fmu, slave, kind, used: false, reset_fails: false, starts, me, terminated: false, short: false })
 }

@@ -132,6 +132,8 @@ pub enum BuildError {
     Use { name: String, what: String, why: &'static str },
     #[error(transparent)]
     Value(#[from] crate::import::value::ValueError),
+    #[error("{archive}, component '{component}': {why}")]
+    InArchive { archive: std::path::PathBuf, component: String, why: String },
 }
 
 /// Why a run stopped with an error.
