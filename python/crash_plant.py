@@ -6,7 +6,9 @@ never crashes it and designs whose control adds more than about 1 Nm do.
     z'' = -w^2 z - 2 zeta w z' + g (u_fr + u_fl + u_rr + u_rl)     (z [mm])
 
 mode: 0 never crash, 1 segfault (SIGSEGV), 2 abort (SIGABRT), 3 hang (never return), 4 NaN
-outputs from then on (a plant that diverges without saying so).
+outputs from then on (a plant that diverges without saying so), 5 the C library's exit(0).
+With CRASH_PLANT_EXIT=instantiate in the environment, every instance calls exit(0) while it
+is being instantiated (as a tool's FMU that dislikes its host might).
 
 Build:  pythonfmu build -f python/crash_plant.py
 """
@@ -27,6 +29,8 @@ class CrashPlant(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        if os.environ.get("CRASH_PLANT_EXIT") == "instantiate":
+            ctypes.CDLL(None).exit(0)
         self.w, self.zeta, self.g = 2 * 3.14159 * 1.5, 0.3, 20.0
         self.mode, self.threshold = 1, 15.0
         self.x, self.v = 0.0, 0.0
@@ -49,6 +53,8 @@ class CrashPlant(Fmi2Slave):
                 time.sleep(60)
         elif self.mode == 4:
             self.x = self.v = float("nan")
+        elif self.mode == 5:
+            ctypes.CDLL(None).exit(0)
 
     def do_step(self, current_time, step_size):
         u = [getattr(self, name) for name in INPUTS]

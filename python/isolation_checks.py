@@ -1,11 +1,11 @@
 """A sweep survives a plant FMU that crashes its host (process isolation, `pareto --isolate`).
 
-The plant is python/crash_plant.py (pythonfmu): it segfaults, aborts or hangs as soon as an
-actuator command exceeds 15 Nm, which the passive rig never reaches and active designs do.
+The plant is python/crash_plant.py (pythonfmu): it segfaults, aborts, hangs or calls exit(0)
+as soon as an actuator command exceeds 15 Nm, which the passive rig never reaches and active designs do.
 For each mode a small sweep must finish (exit 0), list the failed designs in failed.csv with
-the cause (SIGSEGV, SIGABRT, the watchdog), print them in its log, and still report the
-passive rig's FV at the 0 % cap. Without isolation the same sweep dies with the signal, which
-shows the FMU really crashes.
+the cause (SIGSEGV, SIGABRT, the watchdog, the exit and the FMI call it was in), print them in its log, and still report the
+passive rig's FV at the 0 % cap. Without isolation the same sweep ends at the crash (128 + the
+signal, a line naming the FMU call it happened in), which shows the FMU really crashes.
 
 Usage: python python/isolation_checks.py CODESIGN CRASH_PLANT_FMU
 Exits non-zero on any failure; the last line is 'N passed, N failed'.
@@ -47,9 +47,10 @@ def main():
     fmu_dir = os.path.join(ROOT, "target", "fmu")
     with tempfile.TemporaryDirectory() as tmp:
         cases = [
-            ("segfault (--plant: isolated by default)", ["--plant", plant], "SIGSEGV"),
-            ("abort", ["--system", system_file(tmp, fmu_dir, plant, 2)], "SIGABRT"),
+            ("segfault (--plant: isolated by default)", ["--plant", plant], "crashed (SIGSEGV) in DoStep of instance 'plant' of CrashPlant.fmu"),
+            ("abort", ["--system", system_file(tmp, fmu_dir, plant, 2)], "crashed (SIGABRT) in DoStep of instance 'plant' of CrashPlant.fmu"),
             ("hang", ["--system", system_file(tmp, fmu_dir, plant, 3), "--eval-timeout", "5"], "watchdog"),
+            ("exit(0) in DoStep", ["--system", system_file(tmp, fmu_dir, plant, 5)], "calling exit() in DoStep of instance 'plant' of CrashPlant.fmu"),
         ]
         for name, extra, cause in cases:
             out = os.path.join(tmp, name.split()[0])
@@ -74,8 +75,18 @@ def main():
         last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
         check("a plant whose outputs turn NaN: the error names the plant's output, not the controller refusing it",
               p.returncode != 0 and last.startswith("error: plant.") and " is NaN at t = " in last and "which it feeds, refused" in last, last[-300:])
+        # exit(0) while being instantiated: the sweep (its worker) and simulate both fail,
+        # naming the call, the instance and the FMU, not "exited with code 0"
+        env = dict(os.environ, CRASH_PLANT_EXIT="instantiate")
+        for label, args in [("pareto --plant (isolated workers)", ["pareto", "--out", os.path.join(tmp, "exits")] + SMALL), ("simulate", ["simulate", "--out", os.path.join(tmp, "exits_sim")])]:
+            p = subprocess.run([codesign] + args + ["--plant", plant], capture_output=True, text=True, timeout=300, env=env)
+            last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+            check(f"an FMU that calls exit(0) in its instantiation, {label}: an error naming the call, the instance and the FMU",
+                  p.returncode != 0 and "calling exit() in Instantiate of instance 'plant' of CrashPlant.fmu" in last, f"exit {p.returncode}: {last[-300:]}")
         p = sweep(codesign, os.path.join(tmp, "inproc"), ["--plant", plant, "--no-isolate"])
-        check("without isolation the same sweep dies of the FMU's segfault", p.returncode == -11, f"exit {p.returncode}")
+        last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+        check("without isolation the same sweep ends at the FMU's segfault, 128 + 11, with a line naming the call, the instance and the FMU",
+              p.returncode == 139 and "error: an FMU crashed (SIGSEGV) in DoStep of instance 'plant' of CrashPlant.fmu" in last, f"exit {p.returncode}: {last[-300:]}")
     finish()
 
 

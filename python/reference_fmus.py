@@ -463,7 +463,8 @@ def prints_and_exits(codesign, fixtures, out):
     leave = marker + '    if (currentCommunicationPoint >= 0.5) { extern void exit(int); exit(0); }\n'
     fmu = patched_feedthrough(fixtures, out, "Exits", [("fmi2Functions.c", marker, leave)])
     rc, _, err = run(codesign, [fmu, "--stop-time", "1", "--step", "0.1"])
-    check("an FMU that calls exit(0) in its DoStep: an error, not exit 0", rc != 0 and "ended the process by calling exit()" in err, f"exit {rc}: {err.strip()[-200:]}")
+    check("an FMU that calls exit(0) in its DoStep: an error naming the call, the instance and its FMU, not exit 0",
+          rc != 0 and "ended the process by calling exit() in DoStep of instance '" in err and "' of Exits.fmu" in err, f"exit {rc}: {err.strip()[-200:]}")
 
 
 def hangs(codesign, fixtures, out):
@@ -483,14 +484,17 @@ def hangs(codesign, fixtures, out):
 
 def crash_at_free(codesign, fixtures, out):
     """Feedthrough whose fmi2FreeInstance segfaults: the run's table is committed before the
-    instances are freed, so the crash at teardown loses nothing."""
+    instances are freed, so the crash at teardown loses nothing, and the run ends with a line
+    that says so, naming the call and the instance, and 128 + 11 (no death by the signal)."""
     old = "void fmi2FreeInstance(fmi2Component c) {\n"
     fmu = patched_feedthrough(fixtures, out, "CrashAtFree", [("fmi2Functions.c", old, old + "    *(volatile int *)0 = 0;\n")])
     csv = os.path.join(out, "free.csv")
     p = subprocess.run([codesign, "run", fmu, "--stop-time", "1", "--step", "0.1", "--output", csv], capture_output=True, text=True, timeout=120)
     rows = open(csv).read().strip().splitlines() if os.path.exists(csv) else []
-    check("an FMU that segfaults in fmi2FreeInstance: the finished table is in place (the crash comes after it)",
-          p.returncode == -11 and len(rows) == 12, f"exit {p.returncode}, {len(rows)} lines in {csv}")
+    last = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
+    check("an FMU that segfaults in fmi2FreeInstance: the finished table is in place (the crash comes after it), the crash said as such",
+          p.returncode == 139 and len(rows) == 12 and "crashed (SIGSEGV) in FreeInstance of instance 'Feedthrough' of CrashAtFree.fmu" in last and "results were written" in last,
+          f"exit {p.returncode}, {len(rows)} lines in {csv}: {last[-300:]}")
 
 
 def main():

@@ -23,6 +23,7 @@ fn main() -> ExitCode {
         }
     };
     clean_up_on_signals();
+    report_fmu_crashes();
     // SAFETY: registers a plain function; it only reads an atomic and writes to stderr
     unsafe { libc::atexit(exit_before_the_end) };
     // a panic of the main thread ends the process through exit() too: it is ours, not an FMU's
@@ -77,13 +78,88 @@ static FINISHED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::
 /// status, often 0, and no output: a failed run that looks like a success.
 extern "C" fn exit_before_the_end() {
     if !FINISHED.load(std::sync::atomic::Ordering::SeqCst) {
-        let msg = b"error: an FMU (or a library it loaded) ended the process by calling exit() before the command finished; nothing it was computing is complete\n";
-        // SAFETY: writing a static buffer to stderr, then ending at once (no further handlers:
-        // they would run in a process an FMU is tearing down)
+        // exit() runs this on the thread that called it: the FMU call it is in, if any
+        let mut call = [0u8; 512];
+        // SAFETY: the master's call guards are never leaked
+        let n = unsafe { fmi_master::import::in_call(&mut call) };
+        let parts: [&[u8]; 3] = [
+            b"error: an FMU (or a library it loaded) ended the process by calling exit() ",
+            if n > 0 { &call[..n] } else { b"outside any FMI call" },
+            b", before the command finished; nothing it was computing is complete\n",
+        ];
+        // SAFETY: writing buffers to stderr, then ending at once (no further handlers: they
+        // would run in a process an FMU is tearing down)
         unsafe {
-            libc::write(2, msg.as_ptr().cast(), msg.len());
+            for p in parts {
+                libc::write(2, p.as_ptr().cast(), p.len());
+            }
             libc::_exit(2);
         }
+    }
+}
+
+/// The signals a crash inside an FMU raises.
+const CRASHES: [libc::c_int; 5] = [libc::SIGSEGV, libc::SIGBUS, libc::SIGILL, libc::SIGFPE, libc::SIGABRT];
+
+/// The handlers the crash signals had before [`report_fmu_crashes`] (the standard library's
+/// stack-overflow report among them), for a crash that is not an FMU's.
+static BEFORE: std::sync::OnceLock<Vec<(libc::c_int, libc::sigaction)>> = std::sync::OnceLock::new();
+
+/// A crash inside an FMU call (a segfault in its DoStep, an abort in its FreeInstance) ends the
+/// process with a line that names the call, the instance and its FMU, and 128 + the signal,
+/// where the shell would say "Segmentation fault" and nothing of which FMU. A crash anywhere
+/// else is left to the handler that was there before.
+fn report_fmu_crashes() {
+    let mut before = vec![];
+    for sig in CRASHES {
+        // SAFETY: sigaction structs are plain data; the handler only reads a thread-local and
+        // a set-once table, writes to stderr and ends the process (async-signal-safe calls)
+        unsafe {
+            let mut new: libc::sigaction = std::mem::zeroed();
+            new.sa_sigaction = fmu_crashed as *const () as usize;
+            new.sa_flags = libc::SA_SIGINFO | libc::SA_ONSTACK;
+            libc::sigemptyset(&mut new.sa_mask);
+            let mut old: libc::sigaction = std::mem::zeroed();
+            if libc::sigaction(sig, &new, &mut old) == 0 {
+                before.push((sig, old));
+            }
+        }
+    }
+    let _ = BEFORE.set(before);
+}
+
+extern "C" fn fmu_crashed(sig: libc::c_int, _info: *mut libc::siginfo_t, _ctx: *mut libc::c_void) {
+    let mut call = [0u8; 512];
+    // SAFETY: the master's call guards are never leaked
+    let n = unsafe { fmi_master::import::in_call(&mut call) };
+    if n == 0 {
+        // not an FMU's: the previous handler's, which the fault (or abort's raise) meets again
+        if let Some((_, old)) = BEFORE.get().and_then(|b| b.iter().find(|(s, _)| *s == sig)) {
+            // SAFETY: restoring a disposition this process had
+            unsafe { libc::sigaction(sig, old, std::ptr::null_mut()) };
+        }
+        return;
+    }
+    let name = codesign::evaluate::isolated::signal_name(sig).as_bytes();
+    let freeing = call[..n].starts_with(b"in FreeInstance");
+    let parts: [&[u8]; 5] = [
+        b"error: an FMU crashed (",
+        name,
+        b") ",
+        &call[..n],
+        if freeing {
+            b"; it was being freed after its run, whose results were written before\n"
+        } else {
+            b"; nothing it was computing is complete\n"
+        },
+    ];
+    // SAFETY: writing buffers to stderr and ending at once: nothing else is safe in a process
+    // an FMU has just corrupted
+    unsafe {
+        for p in parts {
+            libc::write(2, p.as_ptr().cast(), p.len());
+        }
+        libc::_exit(128 + sig);
     }
 }
 

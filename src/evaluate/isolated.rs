@@ -55,25 +55,29 @@ pub(crate) fn unhex(s: &str) -> Option<f64> {
     u64::from_str_radix(s, 16).ok().map(f64::from_bits)
 }
 
-/// How a child ended, in words: "killed by signal 11 (SIGSEGV)", "exited with code 3".
+/// A signal's name ("signal" for one a crash or a stop seldom is).
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        libc::SIGSEGV => "SIGSEGV",
+        libc::SIGABRT => "SIGABRT",
+        libc::SIGBUS => "SIGBUS",
+        libc::SIGFPE => "SIGFPE",
+        libc::SIGILL => "SIGILL",
+        libc::SIGKILL => "SIGKILL",
+        libc::SIGTERM => "SIGTERM",
+        _ => "signal",
+    }
+}
+
+/// How a child ended, in words: "killed by signal 11 (SIGSEGV)", "exited with code 3", and
+/// for 128 + a signal, the code a crash report ends with, the signal named.
 fn ended(status: std::process::ExitStatus) -> String {
     use std::os::unix::process::ExitStatusExt;
     match (status.code(), status.signal()) {
+        (Some(c), _) if (129..160).contains(&c) => format!("exited with code {c} (128 + {}, {})", c - 128, signal_name(c - 128)),
         (Some(c), _) => format!("exited with code {c}"),
-        (None, Some(sig)) => {
-            let name = match sig {
-                libc::SIGSEGV => "SIGSEGV",
-                libc::SIGABRT => "SIGABRT",
-                libc::SIGBUS => "SIGBUS",
-                libc::SIGFPE => "SIGFPE",
-                libc::SIGILL => "SIGILL",
-                libc::SIGKILL => "SIGKILL",
-                libc::SIGTERM => "SIGTERM",
-                _ => "signal",
-            };
-            format!("killed by signal {sig} ({name})")
-        }
-        _ => "ended".into(),
+        (None, Some(sig)) => format!("killed by signal {sig} ({})", signal_name(sig)),
+        (None, None) => "ended".into(),
     }
 }
 

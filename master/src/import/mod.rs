@@ -37,6 +37,8 @@ mod fmi2;
 mod fmi3;
 mod libpython;
 mod log;
+mod marked;
+pub use marked::in_call;
 pub mod md;
 pub mod platform;
 /// Units as the standards define them (the `fmi-units` crate, shared with the export side).
@@ -347,15 +349,20 @@ impl Fmu {
         if python {
             libpython::ensure_loaded().map_err(|reason| LoadError::LibPython { path: self.path.clone(), reason })?;
         }
-        let inst = match self.md.fmi_version {
-            1 => fmi1::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
-            2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
-            _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
-        }?;
+        let file = self.path.file_name().map_or_else(|| self.path.display().to_string(), |f| f.to_string_lossy().into_owned());
+        let label = format!("instance '{name}' of {file}").into_boxed_str();
+        let inst = {
+            let _in = marked::call(&label, "Instantiate");
+            match self.md.fmi_version {
+                1 => fmi1::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+                2 => fmi2::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+                _ => fmi3::Inst::new(self, id, name, kind, logging).map(|s| Box::new(s) as Box<dyn Slave>),
+            }?
+        };
         if python {
             libpython::attach_thread();
         }
-        Ok(inst)
+        Ok(Box::new(marked::Marked::new(inst, label)))
     }
 }
 
