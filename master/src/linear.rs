@@ -156,16 +156,8 @@ fn initial_point(s: &mut dyn Slave, t0: f64, path: &std::path::Path) -> Result<V
     let fmi = |source: FmiError| LinearError::Fmi { path: path.to_path_buf(), source };
     s.enter_init(t0, None, None).map_err(fmi)?;
     s.exit_init().map_err(fmi)?;
-    let iterations = crate::algorithm::me::MAX_EVENT_ITERATIONS;
-    let mut done = false;
-    for _ in 0..iterations {
-        if !s.update_discrete_states().map_err(fmi)?.needs_update {
-            done = true;
-            break;
-        }
-    }
-    if !done {
-        return Err(LinearError::Events { path: path.to_path_buf(), iterations });
+    if crate::algorithm::me::settle(s).map_err(fmi)?.is_none() {
+        return Err(LinearError::Events { path: path.to_path_buf(), iterations: crate::algorithm::me::MAX_EVENT_ITERATIONS });
     }
     s.enter_continuous_time_mode().map_err(fmi)?;
     s.set_time(t0).map_err(fmi)?;

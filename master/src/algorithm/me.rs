@@ -117,18 +117,10 @@ impl Me {
 
     /// The event iteration in event mode (the FMU is already there).
     fn iterate(&mut self, s: &mut dyn Slave, name: &str, t: f64) -> Result<(), SimError> {
-        for _ in 0..MAX_EVENT_ITERATIONS {
-            let ev = s.update_discrete_states()?;
-            self.next_event = ev.next_event;
-            if ev.terminate {
-                self.terminated = true;
-                return Ok(());
-            }
-            if !ev.needs_update {
-                return Ok(());
-            }
-        }
-        Err(SimError::EventIteration { component: name.into(), t, iterations: MAX_EVENT_ITERATIONS })
+        let ev = settle(s)?.ok_or_else(|| SimError::EventIteration { component: name.into(), t, iterations: MAX_EVENT_ITERATIONS })?;
+        self.next_event = ev.next_event;
+        self.terminated |= ev.terminate;
+        Ok(())
     }
 
     /// States (which an event may re-initialise), nominals and indicators, read again.
@@ -414,4 +406,16 @@ fn rosenbrock(s: &mut dyn Slave, t: f64, x: &[f64], h: f64, nominal: &[f64], sca
     let err_vec = (&k1 - &k2 * 2.0 + &k3) * (h / 6.0);
     let err = err_vec.iter().zip(scale).map(|(e, sc)| e.abs() / sc.max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
     Ok((x_new, err))
+}
+
+/// The event iteration: discrete states updated until they need no further update or the FMU
+/// asks to terminate; that last update, or None after [`MAX_EVENT_ITERATIONS`] without either.
+pub(crate) fn settle(s: &mut dyn Slave) -> crate::import::FmiResult<Option<crate::import::EventUpdate>> {
+    for _ in 0..MAX_EVENT_ITERATIONS {
+        let ev = s.update_discrete_states()?;
+        if ev.terminate || !ev.needs_update {
+            return Ok(Some(ev));
+        }
+    }
+    Ok(None)
 }
