@@ -117,11 +117,15 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified,
     )
     .unwrap();
     let (f0, f1) = (sp.f_hz.first().copied().unwrap_or(0.0), sp.f_hz.last().copied().unwrap_or(0.0));
+    let mut lines: Vec<usize> = id.frf.iter().map(|l| l.line).collect();
+    lines.dedup();
     writeln!(
         s,
-        "- excited lines: {} from {f0} to {f1} Hz; non-parametric FRF on {} of them (lines one input excites alone, or all together)",
+        "- excited lines: {} from {f0} to {f1} Hz; the measured FRF on {} of them, {} values of input and line (a line one input excites alone: Y / U; every input the same signal: the response to all; several inputs with their own phases: the local polynomial method over {} neighbouring lines)",
         sp.lines(),
-        id.frf.len()
+        lines.len(),
+        id.frf.len(),
+        sysid::periodic::LPM_WINDOW_PER_INPUT * sp.m() + sysid::periodic::LPM_SPARE
     )
     .unwrap();
     let n = id.continuous.a.nrows();

@@ -1,6 +1,7 @@
 //! Periodic data in the frequency domain: the period, the DFT of every period, their mean
 //! and the variance of that mean per line (the measurement noise, seen from the data alone),
-//! and the non-parametric FRF on lines where one input is excited alone.
+//! and the non-parametric FRF: on lines where one input is excited alone, and by the local
+//! polynomial method where several are.
 
 use crate::{IdError, C64};
 use nalgebra::DVector;
@@ -155,7 +156,9 @@ impl Spectra {
     }
 
     /// The non-parametric FRF on every line one input excites alone (all but 1e-6 of the
-    /// line's input power), or that every input excites with the same spectrum.
+    /// line's input power), or that every input excites with the same spectrum; on a line
+    /// several inputs excite with other spectra (random phases), by the local polynomial
+    /// method ([`Spectra::local_polynomial`]), one line per input.
     pub fn frf(&self) -> Vec<FrfLine> {
         let mut out = vec![];
         for l in 0..self.lines() {
@@ -167,6 +170,7 @@ impl Spectra {
             } else if u.iter().all(|v| (v - u[0]).norm() <= 1e-9 * u[0].norm()) {
                 Channel::All
             } else {
+                out.extend(self.local_polynomial(l));
                 continue;
             };
             let uj = u[j];
@@ -180,6 +184,71 @@ impl Spectra {
             });
         }
         out
+    }
+}
+
+/// Degree of the local polynomial of G over neighbouring lines ([`Spectra::local_polynomial`]).
+const LPM_DEGREE: usize = 2;
+/// Lines of a local polynomial's window per input (its unknowns per output and input).
+pub const LPM_WINDOW_PER_INPUT: usize = LPM_DEGREE + 1;
+/// Lines beyond the unknowns in a local polynomial's window (its residual's degrees of freedom).
+pub const LPM_SPARE: usize = 4;
+
+impl Spectra {
+    /// The FRF at line `l`, excited by several inputs at once (random phases on every input),
+    /// by the local polynomial method (Pintelon and Schoukens, System Identification, ch. 7,
+    /// for periodic data, whose averaged spectra carry no transient): over the window of
+    /// neighbouring lines l + r, `Y(l + r) = sum_d G_d r^d U(l + r)` for d up to
+    /// [`LPM_DEGREE`] is solved in least squares and G(l) = G_0, one line per input; its
+    /// standard deviation from the outputs' noise variance through the solution's covariance.
+    /// None when the window's inputs do not separate (the same signal on every input).
+    fn local_polynomial(&self, l: usize) -> Vec<FrfLine> {
+        let (m, p, n) = (self.m(), self.p(), self.lines());
+        let unknowns = m * LPM_WINDOW_PER_INPUT;
+        let width = unknowns + LPM_SPARE;
+        if n < width {
+            return vec![];
+        }
+        let half = width / 2;
+        let first = l.saturating_sub(half).min(n - width);
+        let rows: Vec<usize> = (first..first + width).collect();
+        let mut k = nalgebra::DMatrix::<C64>::zeros(width, unknowns);
+        for (row, &line) in rows.iter().enumerate() {
+            let r = self.bins[line] as f64 - self.bins[l] as f64;
+            for j in 0..m {
+                for d in 0..=LPM_DEGREE {
+                    k[(row, j * (LPM_DEGREE + 1) + d)] = self.u[line][j] * r.powi(d as i32);
+                }
+            }
+        }
+        let kh = k.adjoint();
+        let Some(inv) = (&kh * &k).try_inverse() else { return vec![] };
+        // a window whose inputs barely separate gives a covariance of noise, not an FRF
+        let scale = self.u[l].iter().map(|v| v.norm_sqr()).sum::<f64>() / m as f64;
+        if !(0..m).all(|j| {
+            let c = inv[(j * (LPM_DEGREE + 1), j * (LPM_DEGREE + 1))].re;
+            c.is_finite() && c > 0.0 && c * scale < 1e6
+        }) {
+            return vec![];
+        }
+        let solve = |i: usize| -> nalgebra::DVector<C64> {
+            let y = nalgebra::DVector::from_iterator(width, rows.iter().map(|&line| self.y[line][i]));
+            &inv * (&kh * y)
+        };
+        let coef: Vec<nalgebra::DVector<C64>> = (0..p).map(solve).collect();
+        (0..m)
+            .map(|j| {
+                let at = j * (LPM_DEGREE + 1);
+                FrfLine {
+                    line: l,
+                    f_hz: self.f_hz[l],
+                    channel: Channel::One(j),
+                    g: nalgebra::DVector::from_iterator(p, coef.iter().map(|c| c[at])),
+                    sigma: nalgebra::DVector::from_iterator(p, (0..p).map(|i| (self.y_var[l][i] * inv[(at, at)].re).max(0.0).sqrt())),
+                    u_norm: self.u[l][j].norm(),
+                }
+            })
+            .collect()
     }
 }
 

@@ -176,3 +176,54 @@ fn the_order_is_chosen_as_the_minimal_one_with_noise_and_without() {
         }
     }
 }
+
+/// Random phases on every input on every line (a rig's usual single experiment): the
+/// measured FRF on every line for every input (the local polynomial method), close to the
+/// true one where G is smooth over the method's window, and the model of the order chosen
+/// within half a dB and 5 degrees of the truth over 1-100 Hz.
+#[test]
+fn random_phases_on_every_input_give_the_frf_on_every_line_and_the_model() {
+    let truth = three_modes(1e-3);
+    let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout: Layout::Random, seed: 3 };
+    let ms = design(&ex).unwrap();
+    let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
+    let uref: Vec<&[f64]> = u.iter().map(Vec::as_slice).collect();
+    let mut y = truth.simulate(&uref);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    for yi in y.iter_mut() {
+        sysid::data::add_noise(yi, 40.0, &mut rng);
+    }
+    let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
+    let names: Vec<String> = ["u1", "u2", "u3", "u4"].map(String::from).to_vec();
+    let orders: Vec<usize> = (1..=10).collect();
+    let (id, _) = sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap();
+    assert_eq!(id.frf.len(), 4 * id.spectra.lines(), "an FRF line per input on every excited line");
+    // the measured FRF against the truth, within its own standard deviation where G changes
+    // little over the method's window (above 20 Hz), and the deviation itself: the rms of
+    // |measured - true| / sigma about 1 (it is the complex estimate's standard deviation)
+    let (mut sum, mut count) = (0.0, 0);
+    for line in id.frf.iter().filter(|l| l.f_hz >= 20.0 && l.f_hz <= 100.0) {
+        let sysid::periodic::Channel::One(j) = line.channel else { panic!("one input per line") };
+        let g = truth.frf(line.f_hz).unwrap();
+        for i in 0..2 {
+            sum += ((line.g[i] - g[(i, j)]).norm() / line.sigma[i]).powi(2);
+            count += 1;
+        }
+    }
+    let rms = (sum / count as f64).sqrt();
+    eprintln!("local polynomial FRF, 20-100 Hz: rms |error| / sigma {rms:.3} over {count} values");
+    assert!((0.7..1.4).contains(&rms), "rms of the local polynomial FRF's error over its sigma, 20-100 Hz: {rms}");
+    let mut w = (0.0f64, 0.0f64);
+    for k in 10..=1000 {
+        let f = k as f64 * 0.1;
+        let (gm, gt) = (id.model.frf(f).unwrap(), truth.frf(f).unwrap());
+        for i in 0..2 {
+            for j in 0..4 {
+                let r = gm[(i, j)] / gt[(i, j)];
+                w = (w.0.max((20.0 * r.norm().log10()).abs()), w.1.max(r.arg().to_degrees().abs()));
+            }
+        }
+    }
+    eprintln!("order {}: {:.3} dB, {:.3} deg against the truth, 1-100 Hz", id.model.a.nrows(), w.0, w.1);
+    assert!(id.model.a.nrows() == 6 && w.0 < 0.5 && w.1 < 5.0, "order {}: {} dB, {} deg", id.model.a.nrows(), w.0, w.1);
+}
