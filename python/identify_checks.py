@@ -199,12 +199,17 @@ def nfoursid_report(exp):
 
 def cubic_spring(codesign, pyfmu, tmp):
     """20 Nm peaks below 20 Hz move the body by millimetres, where k3 z^3 is a few percent of
-    the linear spring: the linear model is then stable but leaves more than the noise."""
-    cost = {}
+    the linear spring: the linear model is then stable but leaves more than the noise, and with
+    the order chosen the verdict says no linear model explains the record."""
+    cost, verdicts = {}, {}
     for k3 in ["0", "1e6"]:
         exp = os.path.join(tmp, f"nl{k3}.csv")
         run(codesign, "excite", "--plant", pyfmu, "--start", f"k3={k3}", "--snr-db", 40, "--amplitude", 20, "--fmax", 20, "--out", exp)
-        out = run(codesign, "identify", exp, "--order", 4, "--out", os.path.join(tmp, f"nl{k3}")).stdout
+        # pythonfmu writes no units: given on the command line (a plant file names every unit)
+        units = ["--units", "u_fr=Nm,u_fl=Nm,u_rr=Nm,u_rl=Nm,z=mm,zddot=mm/s^2"]
+        out = run(codesign, "identify", exp, "--order", 4, *units, "--out", os.path.join(tmp, f"nl{k3}")).stdout
+        chosen = run(codesign, "identify", exp, *units, "--out", os.path.join(tmp, f"nl{k3}_chosen")).stdout
+        verdicts[k3] = [l for l in chosen.splitlines() if l.startswith("verdict: ")]
         p = json.load(open(os.path.join(tmp, f"nl{k3}", "plant.json")))
         poles = np.linalg.eigvals(np.array(p["A"]))
         cost[k3] = float(out.split("cost per degree of freedom ")[1].split()[0])
@@ -213,6 +218,9 @@ def cubic_spring(codesign, pyfmu, tmp):
               f"slowest pole {np.max(poles.real):.3f} 1/s, cost per degree of freedom {cost[k3]:.2f}; " + " | ".join(f.split(";")[0] for f in fits))
     check("the cubic spring shows in the fit: the linear model leaves more than the noise with k3 = 1e6, only the noise with k3 = 0",
           cost["0"] < 1.5 < 5 < cost["1e6"], f"cost per degree of freedom {cost['0']:.2f} vs {cost['1e6']:.2f}")
+    check("the verdict in words, the order chosen: k3 = 1e6 not explained by any linear model up to order 10, k3 = 0 only noise left",
+          any("NOT explained by a linear time-invariant model at any order tried (1 to 10" in v for v in verdicts["1e6"])
+          and any("only noise left" in v for v in verdicts["0"]), f"{verdicts}")
 
 
 def bad_files(codesign, exp, tmp):
@@ -229,11 +237,28 @@ def bad_files(codesign, exp, tmp):
     for name, (text, words) in cases.items():
         path = os.path.join(tmp, name.replace(" ", "_") + ".csv")
         open(path, "w").write("\n".join(text) + "\n")
-        extra = ["--period", "10"] if name.startswith("too short") else []
+        extra = ["--period", "10", "--order", "4"] if name.startswith("too short") else []
         p = run(codesign, "identify", path, "--out", os.path.join(tmp, "bad"), *extra, ok=False)
         err = p.stderr.strip().splitlines()
         ok = p.returncode == 2 and len(err) == 1 and os.path.basename(path) in err[0] and all(w in err[0] for w in words)
         check(f"bad data ({name}): one error line naming the file and the problem", ok, err[0] if err else "(no message)")
+    # a header without units: refused naming the column and both fixes; --units supplies them
+    bare = [lines[0].replace(" [mm/s^2]", "", 1)] + lines[1:]
+    path = os.path.join(tmp, "no_unit.csv")
+    open(path, "w").write("\n".join(bare) + "\n")
+    p = run(codesign, "identify", path, "--order", 4, "--out", os.path.join(tmp, "bad"), ok=False)
+    err = p.stderr.strip().splitlines()
+    check("a header without a unit: one error naming the file, the column and the fixes (`zddot [unit]`, --units)",
+          p.returncode == 2 and len(err) == 1 and "no_unit.csv" in err[0] and "column 'zddot' has no unit" in err[0] and "--units zddot=UNIT" in err[0], err[0] if err else "(no message)")
+    out_dir = os.path.join(tmp, "units")
+    p = run(codesign, "identify", path, "--order", 4, "--units", "zddot=mm/s^2", "--out", out_dir)
+    plant = json.load(open(os.path.join(out_dir, "plant.json")))
+    plant = plant.get("plant", plant)
+    check("--units zddot=mm/s^2 gives the plant file its unit (no empty unit in it)",
+          plant["output_units"] == ["mm", "mm/s^2"] and all(plant["input_units"]), f"{plant['input_units']} {plant['output_units']}")
+    p = run(codesign, "identify", exp, "--order", 4, "--units", "zddot=m/s2", "--out", os.path.join(tmp, "bad"), ok=False)
+    err = p.stderr.strip().splitlines()
+    check("--units that contradicts the header is refused naming both", p.returncode == 2 and err and "zddot [mm/s^2]" in err[-1] and "zddot=m/s2" in err[-1], err[-1] if err else "")
 
 
 def main():

@@ -679,6 +679,10 @@ pub struct IdentifyArgs {
     /// The band of the reported FRF error [Hz]
     #[arg(long, value_name = "LO,HI", value_parser = band, default_value = "1,100")]
     pub band: (f64, f64),
+    /// Units of columns whose header gives none (`z [mm]` in the header is the other way):
+    /// NAME=UNIT, comma-separated or repeated
+    #[arg(long, value_name = "NAME=UNIT", value_parser = pair, value_delimiter = ',')]
+    pub units: Vec<(String, String)>,
 }
 
 fn number(s: &str) -> Result<f64, String> {

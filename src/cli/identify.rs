@@ -66,7 +66,8 @@ pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
 
 pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     let settings = sysid::identify::Settings {
-        order: a.order.unwrap_or(1) as usize,
+        // the order errors name when it is chosen: the highest tried
+        order: a.order.unwrap_or(a.max_order) as usize,
         criterion: match a.criterion {
             Criterion::Oe => sysid::identify::Criterion::OutputError,
             Criterion::Pem => sysid::identify::Criterion::Prediction,
@@ -87,6 +88,7 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
         period: a.period,
         settings,
         choose_from: if a.order.is_some() { vec![] } else { (1..=a.max_order as usize).collect() },
+        units: a.units.clone(),
         out: a.out.clone(),
     };
     // a high order takes a while: a bar on a terminal, a line every 5 s in a log
@@ -111,10 +113,10 @@ pub fn identify(a: IdentifyArgs, quiet: bool) -> anyhow::Result<()> {
     );
     println!("singular values: {}", sv.join(" "));
     print_scores(&r.scores, order, a.max_order);
-    println!(
-        "order {}: {} LM iterations, cost per degree of freedom {:.3} (about 1: only noise left)",
-        order, id.refined.iterations, id.refined.cost_per_dof
-    );
+    println!("order {}: {} LM iterations, cost per degree of freedom {:.3}", order, id.refined.iterations, id.refined.cost_per_dof);
+    for v in sysid::identify::verdict(id, &r.scores, a.max_iterations as usize) {
+        println!("verdict: {v}");
+    }
     if let Some(p) = &id.predictor {
         let rms: Vec<String> = a.outputs.iter().zip(&p.rms_error).map(|(o, e)| format!("{o} {e:.4e}")).collect();
         println!(

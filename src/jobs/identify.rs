@@ -24,6 +24,8 @@ pub struct IdentifyJob {
     /// these ([`sysid::identify::identify_best`])
     pub settings: Settings,
     pub choose_from: Vec<usize>,
+    /// units of columns whose header gives none (column, unit)
+    pub units: Vec<(String, String)>,
     pub out: PathBuf,
 }
 
@@ -162,9 +164,37 @@ pub fn through_fmu(spec: &SystemSpec, map: &[(String, String)], ts: f64) -> Resu
     Ok(in_loop_terms(p, map))
 }
 
+/// Every input and output column with its unit: the header's, or `--units`'; an empty one
+/// refused naming the column and the fix.
+fn with_units(data: &mut Data, job: &IdentifyJob) -> Result<(), JobError> {
+    let columns: Vec<&String> = job.inputs.iter().chain(&job.outputs).collect();
+    for (column, unit) in &job.units {
+        if !columns.contains(&column) {
+            let columns = columns.iter().map(|c| c.as_str()).collect::<Vec<_>>().join(", ");
+            return Err(JobError::UnitColumn { column: column.clone(), columns });
+        }
+        let Some(j) = data.names.iter().position(|n| n == column) else { continue };
+        let header = &data.units[j];
+        if !header.is_empty() && header != unit {
+            return Err(JobError::UnitClash {
+                path: data.path.clone(),
+                column: column.clone(),
+                header: header.clone(),
+                given: unit.clone(),
+            });
+        }
+        data.units[j] = unit.clone();
+    }
+    match columns.iter().find(|c| data.names.contains(c) && data.unit(c).is_empty()) {
+        Some(c) => Err(JobError::NoUnit { path: data.path.clone(), column: c.to_string() }),
+        None => Ok(()),
+    }
+}
+
 pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobError> {
     let _lock = fmi_master::files::FolderLock::acquire(&job.out)?;
-    let data = Data::read(&job.data)?;
+    let mut data = Data::read(&job.data)?;
+    with_units(&mut data, job)?;
     if let Some(ts) = job.ts.filter(|ts| (ts - data.ts).abs() > 1e-6 * ts) {
         let why = format!("the time column of {} has a sample time of {} s", job.data.display(), data.ts);
         return Err(IdError::Setting { setting: "--ts", value: ts.to_string(), why }.into());
@@ -197,6 +227,7 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
     let id = id.map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
     let plant = plant_spec(&data, job, &id);
     plant.validate().map_err(|problem| suspension_models::plant::PlantError::Invalid { origin: "the identified plant".into(), problem })?;
-    let files = crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &scores, &plant)?;
+    let files =
+        crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &scores, job.settings.max_iterations, &plant)?;
     Ok(IdentifyResult { data, id, plant, scores, files })
 }

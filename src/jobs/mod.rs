@@ -57,6 +57,12 @@ pub enum JobError {
     Identify(#[from] sysid::IdError),
     #[error("{path}: {source}")]
     IdentifyData { path: PathBuf, source: sysid::IdError },
+    #[error("{path}: column '{column}' has no unit, and a plant file names every unit (the loop converts by them): write its header as `{column} [unit]`, or give --units {column}=UNIT")]
+    NoUnit { path: PathBuf, column: String },
+    #[error("{path}: --units {column}={given}, where the header says {column} [{header}]")]
+    UnitClash { path: PathBuf, column: String, header: String, given: String },
+    #[error("--units {column}=...: '{column}' is none of the input and output columns ({columns})")]
+    UnitColumn { column: String, columns: String },
 }
 
 /// The system a command runs on: a system file or the embedded default system over the FMUs

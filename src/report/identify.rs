@@ -41,13 +41,14 @@ pub fn write(
     outputs: &[String],
     id: &Identified,
     scores: &[OrderScore],
+    max_iterations: usize,
     plant: &PlantSpec,
 ) -> Result<Vec<PathBuf>, ReportError> {
     write_all(
         out,
         &[
             ("plant.json", plant.to_json()),
-            ("identify.md", markdown(data, inputs, outputs, id, scores)),
+            ("identify.md", markdown(data, inputs, outputs, id, scores, max_iterations)),
             ("frf.csv", table(inputs, outputs, id)),
             ("figure4.svg", figure(data, inputs, outputs, id)),
         ],
@@ -81,7 +82,7 @@ fn table(inputs: &[String], outputs: &[String], id: &Identified) -> String {
     s
 }
 
-fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified, scores: &[OrderScore]) -> String {
+fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified, scores: &[OrderScore], max_iterations: usize) -> String {
     let sp = &id.spectra;
     let mut s = String::new();
     let unit = |n: &String| {
@@ -138,6 +139,9 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified,
         writeln!(s, "| {}{mark} | {v:.4e} | {:.2e} |", k + 1, v / first).unwrap();
     }
     s.push_str(&fit(outputs, id));
+    for v in sysid::identify::verdict(id, scores, max_iterations) {
+        writeln!(s, "\n**Verdict:** {v}.").unwrap();
+    }
     s.push_str(&poles(id));
     writeln!(
         s,

@@ -332,6 +332,41 @@ pub fn identify_best(
     }
 }
 
+/// Cost per degree of freedom up to which what a model leaves is taken for noise (noise
+/// alone gives about 1; a few thousand lines put its spread well below this).
+pub const NOISE_ONLY: f64 = 1.2;
+
+/// The identification's verdict in words: whether only noise is left, and if not, what the
+/// rest may be; whether the fit stopped at its iteration cap. `scores`: every order tried
+/// when the order was chosen (empty when it was given).
+pub fn verdict(id: &Identified, scores: &[OrderScore], max_iterations: usize) -> Vec<String> {
+    let mut out = vec![];
+    let r = &id.refined;
+    if max_iterations > 0 && r.iterations >= max_iterations {
+        out.push(format!(
+            "the fit stopped at its iteration cap ({max_iterations}) before converging: more iterations may improve the model"
+        ));
+    }
+    let least = scores
+        .iter()
+        .filter_map(|s| match s.outcome {
+            Outcome::Fitted { cost_per_dof, .. } => Some((s.order, cost_per_dof)),
+            Outcome::Failed(_) => None,
+        })
+        .fold(None, |a: Option<(usize, f64)>, b| if a.is_none_or(|a| b.1 < a.1) { Some(b) } else { a });
+    out.push(if r.cost_per_dof <= NOISE_ONLY {
+        format!("only noise left: the model explains the data to their measured noise (cost per degree of freedom {:.3}, noise alone about 1)", r.cost_per_dof)
+    } else if let Some((order, best)) = least.filter(|l| l.1 > NOISE_ONLY) {
+        format!(
+            "NOT explained by a linear time-invariant model at any order tried (1 to {}; the least cost per degree of freedom {best:.3}, at order {order}, where noise alone gives about 1): a nonlinearity, a plant that changes during the record, or noise that differs between periods; the model is the best linear approximation at this excitation",
+            scores.iter().map(|s| s.order).max().unwrap_or(order)
+        )
+    } else {
+        format!("more than noise left (cost per degree of freedom {:.3}, noise alone about 1): too low an order (let the order be chosen), a nonlinearity, or noise that differs between periods", r.cost_per_dof)
+    });
+    out
+}
+
 /// The chain from the subspace step on, for the order `s.order`.
 fn fit_order(
     p: &Prepared,

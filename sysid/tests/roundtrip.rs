@@ -132,10 +132,10 @@ fn three_modes(ts: f64) -> Discrete {
     }
 }
 
-/// The order chosen among 1..=10 by `identify_best` for data of `truth`, with `snr_db` of
-/// output noise (None: none, as a simulated experiment gives).
-fn chosen(truth: &Discrete, snr_db: Option<f64>) -> (usize, Vec<sysid::identify::OrderScore>) {
-    let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout: Layout::Disjoint, seed: 3 };
+/// `identify_best` among orders 1..=10 on 6 periods of 2 s of `truth` driven by a multisine
+/// of `layout`, with `snr_db` of output noise (None: none, as a simulated experiment gives).
+fn best_of(truth: &Discrete, layout: Layout, snr_db: Option<f64>) -> (sysid::identify::Identified, Vec<sysid::identify::OrderScore>) {
+    let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout, seed: 3 };
     let ms = design(&ex).unwrap();
     let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
     let uref: Vec<&[f64]> = u.iter().map(Vec::as_slice).collect();
@@ -149,8 +149,12 @@ fn chosen(truth: &Discrete, snr_db: Option<f64>) -> (usize, Vec<sysid::identify:
     let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
     let names: Vec<String> = ["u1", "u2", "u3", "u4"].map(String::from).to_vec();
     let orders: Vec<usize> = (1..=10).collect();
-    let (id, scores) =
-        sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap();
+    sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap()
+}
+
+/// The order chosen for disjoint lines ([`best_of`]).
+fn chosen(truth: &Discrete, snr_db: Option<f64>) -> (usize, Vec<sysid::identify::OrderScore>) {
+    let (id, scores) = best_of(truth, Layout::Disjoint, snr_db);
     (id.model.a.nrows(), scores)
 }
 
@@ -184,19 +188,7 @@ fn the_order_is_chosen_as_the_minimal_one_with_noise_and_without() {
 #[test]
 fn random_phases_on_every_input_give_the_frf_on_every_line_and_the_model() {
     let truth = three_modes(1e-3);
-    let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout: Layout::Random, seed: 3 };
-    let ms = design(&ex).unwrap();
-    let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
-    let uref: Vec<&[f64]> = u.iter().map(Vec::as_slice).collect();
-    let mut y = truth.simulate(&uref);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    for yi in y.iter_mut() {
-        sysid::data::add_noise(yi, 40.0, &mut rng);
-    }
-    let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
-    let names: Vec<String> = ["u1", "u2", "u3", "u4"].map(String::from).to_vec();
-    let orders: Vec<usize> = (1..=10).collect();
-    let (id, _) = sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap();
+    let (id, _) = best_of(&truth, Layout::Random, Some(40.0));
     assert_eq!(id.frf.len(), 4 * id.spectra.lines(), "an FRF line per input on every excited line");
     // the measured FRF against the truth, within its own standard deviation where G changes
     // little over the method's window (above 20 Hz), and the deviation itself: the rms of
