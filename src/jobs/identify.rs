@@ -227,7 +227,13 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
     let id = id.map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
     let plant = plant_spec(&data, job, &id);
     plant.validate().map_err(|problem| suspension_models::plant::PlantError::Invalid { origin: "the identified plant".into(), problem })?;
-    let files =
-        crate::report::identify::write(&job.out, &data, &job.inputs, &job.outputs, &id, &scores, job.settings.max_iterations, &plant)?;
+    let files = crate::report::identify::write(
+        &job.out,
+        &data,
+        &job.inputs,
+        &job.outputs,
+        &crate::report::identify::Found { id: &id, scores: &scores, max_iterations: job.settings.max_iterations },
+        &plant,
+    )?;
     Ok(IdentifyResult { data, id, plant, scores, files })
 }

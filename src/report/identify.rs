@@ -34,16 +34,24 @@ fn write_all(out: &Path, files: &[(&str, String)]) -> Result<Vec<PathBuf>, Repor
         .collect()
 }
 
+/// What identify found: the model, every order tried when the order was chosen (else none),
+/// and the fit's iteration cap (for the verdict).
+#[derive(Clone, Copy)]
+pub struct Found<'a> {
+    pub id: &'a Identified,
+    pub scores: &'a [OrderScore],
+    pub max_iterations: usize,
+}
+
 pub fn write(
     out: &Path,
     data: &Data,
     inputs: &[String],
     outputs: &[String],
-    id: &Identified,
-    scores: &[OrderScore],
-    max_iterations: usize,
+    found: &Found,
     plant: &PlantSpec,
 ) -> Result<Vec<PathBuf>, ReportError> {
+    let Found { id, scores, max_iterations } = *found;
     write_all(
         out,
         &[
