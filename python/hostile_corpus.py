@@ -449,6 +449,39 @@ def fmi_wrong_states(python):
     classify("FMPy calls the controller FMU: a parameter below its minimum", rc, out, e, ok(lambda o, e: "handled" in o))
 
 
+def injected_units():
+    """Markup and a terminal escape in a record's unit, end to end: identify, then fmu build
+    of the plant file it writes. No HTML, SVG or XML file either writes, inside the FMUs too,
+    holds the markup unescaped, and neither prints the escape."""
+    import zipfile
+    exp = path("inj.csv")
+    subprocess.run([CODESIGN, "excite", "--plant", os.path.join(FMU_DIR, "fmi2", "SuspensionPlant.fmu"), "--periods", "3", "--out", exp], capture_output=True, check=True)
+    text = open(exp).read()
+    html, esc = "</code><script>alert(1)</script>", "\x1b]0;pwned\x07"
+    assert "z [mm]" in text
+    open(exp, "w").write(text.replace("z [mm]", f"z [mm{html}{esc}]", 1))
+    ident, built = path("inj_id"), path("inj_fmu")
+    runs = [execute([CODESIGN, "identify", exp, "--order", "4", "--out", ident])]
+    runs.append(execute([CODESIGN, "fmu", "build", "--plant", os.path.join(ident, "plant.json"), "--out", built, "--lib-dir", os.path.join(ROOT, "target", "release")]))
+    texts = []
+    for top in (ident, built):
+        for d, _, files in os.walk(top):
+            for f in files:
+                full = os.path.join(d, f)
+                if f.endswith((".html", ".svg", ".xml")):
+                    texts.append((full, open(full, errors="replace").read()))
+                elif f.endswith(".fmu"):
+                    with zipfile.ZipFile(full) as z:
+                        texts += [(f"{full}!{n}", z.read(n).decode(errors="replace")) for n in z.namelist() if n.endswith((".html", ".svg", ".xml"))]
+    raw = [name for name, t in texts if "<script" in t]
+    printed = [i for i, r in enumerate(runs) if "\x1b" in r[1] + r[2]]
+    ok_ = runs[0][0] == 0 and len(texts) >= 3 and not raw and not printed
+    counts["right result" if ok_ else "wrong"] += 1
+    results.append(ok_)
+    print(f"{'ok  ' if ok_ else 'FAIL'} [{'right result' if ok_ else 'wrong'}] markup and an escape in a unit through identify and fmu build: {len(texts)} HTML/SVG/XML files read, "
+          f"markup raw in {raw}, the escape printed by run(s) {printed}; exits {[r[0] for r in runs]} {runs[1][2].strip()[-200:] if runs[1][0] else ''}")
+
+
 def round3():
     """Issue #26's cases mended so far: links planted in an output folder, an output that is
     its own input, folders that only look like ours, terminal escapes in names, counts that
@@ -540,7 +573,7 @@ def main():
     FMU_DIR = os.path.abspath(sys.argv[2] if len(sys.argv) > 2 else os.path.join(ROOT, "target", "fmu"))
     with tempfile.TemporaryDirectory() as tmp:
         TMP = tmp
-        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps, signals, round3):
+        for part in (archives, model_descriptions, ssp_files, system_files, design_files, plant_files, cli, run_misuse, bode_misuse, sweeps, signals, round3, injected_units):
             part()
         fmi_wrong_states(sys.executable)
     n = len(results)
