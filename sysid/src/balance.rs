@@ -5,7 +5,7 @@
 //! input-output behaviour alone (up to the states' signs), well conditioned, and the basis
 //! a state weight such as an LQR's Q = I means the same thing in on every identification.
 
-use crate::Continuous;
+use crate::{Continuous, Discrete};
 use nalgebra::DMatrix;
 
 /// The solution X of `A X + X A' + Q = 0` for a stable A (by its Kronecker form: the
@@ -43,6 +43,33 @@ fn equilibrated(c: &Continuous) -> Continuous {
     }
 }
 
+/// The solution X of the discrete `A X A' - X + Q = 0` for a stable A (Kronecker form).
+fn stein(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let k = DMatrix::<f64>::identity(n * n, n * n) - a.kronecker(a);
+    let x = k.lu().solve(&DMatrix::from_column_slice(n * n, 1, q.as_slice()))?;
+    let x = DMatrix::from_column_slice(n, n, x.as_slice());
+    Some((&x + x.transpose()) * 0.5)
+}
+
+/// The balancing transformation from the Gramians: (T, T^-1, Hankel singular values, largest
+/// first), so that `T^-1 A T` is balanced.
+fn transformation(wc: &DMatrix<f64>, wo: &DMatrix<f64>) -> Option<(DMatrix<f64>, DMatrix<f64>, Vec<f64>)> {
+    let lc = wc.clone().cholesky()?.l();
+    let lo = wo.clone().cholesky()?.l();
+    let svd = (lo.transpose() * &lc).try_svd(true, true, f64::EPSILON, 10_000)?;
+    let (u, vt, s) = (svd.u?, svd.v_t?, svd.singular_values);
+    if s.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
+        return None;
+    }
+    let root = DMatrix::from_diagonal(&s.map(|v| 1.0 / v.sqrt()));
+    Some((&lc * vt.transpose() * &root, &root * u.transpose() * lo.transpose(), s.iter().copied().collect()))
+}
+
+fn finite(m: &[&DMatrix<f64>]) -> bool {
+    m.iter().all(|m| m.iter().all(|v| v.is_finite()))
+}
+
 /// The balanced realisation of `c`, or None when it has none (A not stable, or a state
 /// neither controllable nor observable enough to factor its Gramian).
 pub fn balanced(c: &Continuous) -> Option<Continuous> {
@@ -52,18 +79,30 @@ pub fn balanced(c: &Continuous) -> Option<Continuous> {
     }
     let wc = lyapunov(&c.a, &(&c.b * c.b.transpose()))?;
     let wo = lyapunov(&c.a.transpose(), &(c.c.transpose() * &c.c))?;
-    let lc = wc.cholesky()?.l();
-    let lo = wo.cholesky()?.l();
-    let svd = (lo.transpose() * &lc).try_svd(true, true, f64::EPSILON, 10_000)?;
-    let (u, vt, s) = (svd.u?, svd.v_t?, svd.singular_values);
-    if s.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
+    let (t, tinv, _) = transformation(&wc, &wo)?;
+    let b = Continuous { a: &tinv * &c.a * &t, b: &tinv * &c.b, c: &c.c * &t, d: c.d.clone() };
+    finite(&[&b.a, &b.b, &b.c]).then_some(b)
+}
+
+/// A stable discrete model in its balanced basis with its Hankel singular values (largest
+/// first): the states in that order, so that keeping the first k is balanced truncation
+/// (Moore 1981; the error of the response bounded by twice the sum of those dropped).
+pub fn balanced_discrete(d: &Discrete) -> Option<(Discrete, Vec<f64>)> {
+    if d.a.complex_eigenvalues().iter().any(|p| p.norm() >= 1.0) {
         return None;
     }
-    let root = DMatrix::from_diagonal(&s.map(|v| 1.0 / v.sqrt()));
-    let t = &lc * vt.transpose() * &root;
-    let tinv = &root * u.transpose() * lo.transpose();
-    let b = Continuous { a: &tinv * &c.a * &t, b: &tinv * &c.b, c: &c.c * &t, d: c.d.clone() };
-    b.a.iter().chain(b.b.iter()).chain(b.c.iter()).all(|v| v.is_finite()).then_some(b)
+    // the Gramians of a badly scaled model do not factor: equilibrated first, as above
+    let e = equilibrated(&Continuous { a: d.a.clone(), b: d.b.clone(), c: d.c.clone(), d: d.d.clone() });
+    let wc = stein(&e.a, &(&e.b * e.b.transpose()))?;
+    let wo = stein(&e.a.transpose(), &(e.c.transpose() * &e.c))?;
+    let (t, tinv, hsv) = transformation(&wc, &wo)?;
+    let b = Discrete { a: &tinv * &e.a * &t, b: &tinv * &e.b, c: &e.c * &t, d: e.d.clone(), ts: d.ts };
+    finite(&[&b.a, &b.b, &b.c]).then_some((b, hsv))
+}
+
+/// The first `k` states of a balanced model ([`balanced_discrete`]).
+pub fn truncated(d: &Discrete, k: usize) -> Discrete {
+    Discrete { a: d.a.view((0, 0), (k, k)).into(), b: d.b.rows(0, k).into(), c: d.c.columns(0, k).into(), d: d.d.clone(), ts: d.ts }
 }
 
 #[cfg(test)]
@@ -100,6 +139,27 @@ mod tests {
             let g = |m: &Continuous| crate::model::transfer(&m.a, &m.b, &m.c, &m.d, s).unwrap();
             let (g0, g1) = (g(&c), g(&bal));
             assert!((&g0 - &g1).norm() < 1e-9 * g0.norm(), "{f} Hz: {g0} against {g1}");
+        }
+    }
+
+    /// An order-3 discrete model: one mode of the surrogate's kind and a spurious real pole at
+    /// -0.4 that barely reaches the output, as a fit above the minimal order leaves one. The
+    /// balanced truncation to 2 states drops it (the smallest Hankel singular value) and keeps
+    /// the response within twice that value.
+    #[test]
+    fn balanced_truncation_drops_a_weak_negative_real_pole() {
+        let (r, th) = (0.995f64, 0.02f64);
+        let a = DMatrix::from_row_slice(3, 3, &[r * th.cos(), -r * th.sin(), 0.0, r * th.sin(), r * th.cos(), 0.0, 0.0, 0.0, -0.4]);
+        let b = DMatrix::from_row_slice(3, 1, &[1e-3, 0.0, 1e-6]);
+        let c = DMatrix::from_row_slice(1, 3, &[1.0, 0.5, 1e-3]);
+        let d = Discrete { a, b, c, d: DMatrix::zeros(1, 1), ts: 1e-3 };
+        let (bal, hsv) = balanced_discrete(&d).unwrap();
+        assert!(hsv.windows(2).all(|w| w[0] >= w[1]) && hsv[2] < 1e-6 * hsv[0], "{hsv:?}");
+        let two = truncated(&bal, 2);
+        assert!(two.poles().iter().all(|p| p.re > 0.0), "the spurious pole is gone: {:?}", two.poles());
+        for f in [0.5, 5.0, 50.0, 400.0] {
+            let (g3, g2) = (d.frf(f).unwrap()[(0, 0)], two.frf(f).unwrap()[(0, 0)]);
+            assert!((g3 - g2).norm() <= 2.0 * hsv[2] * (1.0 + 1e-9), "{f} Hz: {g3} against {g2} (bound {})", 2.0 * hsv[2]);
         }
     }
 

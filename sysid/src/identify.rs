@@ -97,6 +97,8 @@ pub struct Identified {
     /// per line and output: 1 / the noise's standard deviation ([`noise_weights`]), the
     /// weights of the fit
     pub weights: Vec<DVector<f64>>,
+    /// when the model has fewer states than the order asked for, why
+    pub reduced: Option<Reduction>,
 }
 
 fn setting(setting: &'static str, value: impl ToString, why: String) -> IdError {
@@ -341,6 +343,12 @@ pub const NOISE_ONLY: f64 = 1.2;
 /// when the order was chosen (empty when it was given).
 pub fn verdict(id: &Identified, scores: &[OrderScore], max_iterations: usize) -> Vec<String> {
     let mut out = vec![];
+    if let Some(r) = &id.reduced {
+        out.push(format!(
+            "order {}'s model has a discrete pole at {:.4}, real and not positive (no continuous model holds it: a spare state of the fit): reduced to order {} by balanced truncation (the dropped states' Hankel singular values sum to {:.1e} of the largest)",
+            r.from, r.pole, r.to, r.dropped
+        ));
+    }
     let r = &id.refined;
     if max_iterations > 0 && r.iterations >= max_iterations {
         out.push(format!(
@@ -394,6 +402,7 @@ fn fit_order(
         }
     };
     let model = predictor.as_ref().map_or_else(|| refined.model.clone(), |p| p.model.clone());
+    let (model, reduced) = holdable(model);
     // in its balanced basis where it has one: the fit's own basis may scale states by 1e11
     let continuous = crate::d2c::d2c(&model)?;
     let continuous = crate::balance::balanced(&continuous).unwrap_or(continuous);
@@ -419,5 +428,43 @@ fn fit_order(
         model,
         continuous,
         frf_error,
+        reduced,
     })
+}
+
+/// Why an identified model has fewer states than asked for.
+#[derive(Clone, Debug)]
+pub struct Reduction {
+    pub from: usize,
+    pub to: usize,
+    /// the real, non-positive discrete pole no continuous model holds
+    pub pole: f64,
+    /// the dropped states' Hankel singular values, summed, over the largest
+    pub dropped: f64,
+}
+
+/// Balanced truncation may drop states whose Hankel singular values sum to this share of the
+/// largest: a mode that weak is a fit's spare state, not the plant's.
+const WEAK: f64 = 1e-2;
+
+/// `model`, or, when it has a real non-positive discrete pole (an order above the minimal
+/// one often puts its spare state there, and no continuous model holds it), its balanced
+/// truncation to the largest order a continuous model holds, when the states dropped are weak
+/// ([`WEAK`]); else `model` as it is, for the conversion to say why not.
+fn holdable(model: crate::Discrete) -> (crate::Discrete, Option<Reduction>) {
+    let bad = |d: &crate::Discrete| d.poles().into_iter().find(|p| p.re <= 0.0 && p.im.abs() <= 1e-9 * p.norm().max(1e-300));
+    let Some(pole) = bad(&model) else { return (model, None) };
+    let Some((bal, hsv)) = crate::balance::balanced_discrete(&model) else { return (model, None) };
+    let n = model.a.nrows();
+    for k in (1..n).rev() {
+        let dropped = hsv[k..].iter().sum::<f64>() / hsv[0];
+        if dropped > WEAK {
+            break;
+        }
+        let t = crate::balance::truncated(&bal, k);
+        if bad(&t).is_none() {
+            return (t, Some(Reduction { from: n, to: k, pole: pole.re, dropped }));
+        }
+    }
+    (model, None)
 }

@@ -132,9 +132,9 @@ fn three_modes(ts: f64) -> Discrete {
     }
 }
 
-/// `identify_best` among orders 1..=10 on 6 periods of 2 s of `truth` driven by a multisine
-/// of `layout`, with `snr_db` of output noise (None: none, as a simulated experiment gives).
-fn best_of(truth: &Discrete, layout: Layout, snr_db: Option<f64>) -> (sysid::identify::Identified, Vec<sysid::identify::OrderScore>) {
+/// 6 periods of 2 s of `truth` driven by a multisine of `layout`, with `snr_db` of output
+/// noise (None: none, as a simulated experiment gives): (inputs, outputs).
+fn record(truth: &Discrete, layout: Layout, snr_db: Option<f64>) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let ex = Excitation { inputs: 4, fmin: 0.5, fmax: 200.0, period: 2.0, ts: truth.ts, amplitude: 0.5, layout, seed: 3 };
     let ms = design(&ex).unwrap();
     let u: Vec<Vec<f64>> = (0..4).map(|j| ms.repeat(j, 6)).collect();
@@ -146,10 +146,61 @@ fn best_of(truth: &Discrete, layout: Layout, snr_db: Option<f64>) -> (sysid::ide
             sysid::data::add_noise(yi, db, &mut rng);
         }
     }
-    let yref: Vec<&[f64]> = y.iter().map(Vec::as_slice).collect();
-    let names: Vec<String> = ["u1", "u2", "u3", "u4"].map(String::from).to_vec();
+    (u, y)
+}
+
+const NAMES: [&str; 4] = ["u1", "u2", "u3", "u4"];
+
+/// `identify_best` among orders 1..=10 on a [`record`].
+fn best_of(truth: &Discrete, layout: Layout, snr_db: Option<f64>) -> (sysid::identify::Identified, Vec<sysid::identify::OrderScore>) {
+    let (u, y) = record(truth, layout, snr_db);
+    let (uref, yref): (Vec<&[f64]>, Vec<&[f64]>) = (u.iter().map(Vec::as_slice).collect(), y.iter().map(Vec::as_slice).collect());
+    let names: Vec<String> = NAMES.map(String::from).to_vec();
     let orders: Vec<usize> = (1..=10).collect();
     sysid::identify::identify_best(&uref, &yref, &names, truth.ts, &Settings::default(), &orders, &mut |_, _| {}).unwrap()
+}
+
+/// The largest |dB| and |deg| of `model` against `truth` over 1-100 Hz, every channel.
+fn against_truth(model: &Discrete, truth: &Discrete) -> (f64, f64) {
+    let mut w = (0.0f64, 0.0f64);
+    for k in 10..=1000 {
+        let f = k as f64 * 0.1;
+        let (gm, gt) = (model.frf(f).unwrap(), truth.frf(f).unwrap());
+        for i in 0..gt.nrows() {
+            for j in 0..gt.ncols() {
+                let r = gm[(i, j)] / gt[(i, j)];
+                w = (w.0.max((20.0 * r.norm().log10()).abs()), w.1.max(r.arg().to_degrees().abs()));
+            }
+        }
+    }
+    w
+}
+
+/// An order above the minimal one whose fit puts its spare state at a negative real discrete
+/// pole (no continuous model holds it; orders 7, 9 and 11 of this record all do): the model
+/// is reduced by balanced truncation, said so, and is within half a dB of the truth when kept
+/// at the minimal order (a dB above it, where its spare states fit some noise).
+#[test]
+fn an_order_with_a_negative_real_pole_is_reduced_not_refused() {
+    let truth = three_modes(1e-3);
+    let (u, y) = record(&truth, Layout::Random, Some(40.0));
+    let (uref, yref): (Vec<&[f64]>, Vec<&[f64]>) = (u.iter().map(Vec::as_slice).collect(), y.iter().map(Vec::as_slice).collect());
+    let names: Vec<String> = NAMES.map(String::from).to_vec();
+    let mut reduced = 0;
+    for order in [7, 9] {
+        let id = identify(&uref, &yref, &names, truth.ts, &Settings { order, ..Settings::default() }, &mut |_, _| {}).unwrap();
+        if let Some(r) = &id.reduced {
+            reduced += 1;
+            assert!(r.from == order && r.to < order && r.pole <= 0.0 && r.dropped < 1e-2, "{r:?}");
+            let words = sysid::identify::verdict(&id, &[], 100).join(" ");
+            assert!(words.contains("reduced to order") && words.contains("balanced truncation"), "{words}");
+        }
+        // kept at the minimal order 6, as good as it; above it, the spare states fit some noise
+        let (db, deg) = against_truth(&id.model, &truth);
+        let limit = if id.model.a.nrows() == 6 { 0.5 } else { 1.0 };
+        assert!(db < limit && deg < 5.0, "order {order} (kept {}): {db} dB, {deg} deg", id.model.a.nrows());
+    }
+    assert!(reduced > 0, "neither order needed reducing: the record no longer shows the case");
 }
 
 /// The order chosen for disjoint lines ([`best_of`]).
@@ -205,17 +256,7 @@ fn random_phases_on_every_input_give_the_frf_on_every_line_and_the_model() {
     let rms = (sum / count as f64).sqrt();
     eprintln!("local polynomial FRF, 20-100 Hz: rms |error| / sigma {rms:.3} over {count} values");
     assert!((0.7..1.4).contains(&rms), "rms of the local polynomial FRF's error over its sigma, 20-100 Hz: {rms}");
-    let mut w = (0.0f64, 0.0f64);
-    for k in 10..=1000 {
-        let f = k as f64 * 0.1;
-        let (gm, gt) = (id.model.frf(f).unwrap(), truth.frf(f).unwrap());
-        for i in 0..2 {
-            for j in 0..4 {
-                let r = gm[(i, j)] / gt[(i, j)];
-                w = (w.0.max((20.0 * r.norm().log10()).abs()), w.1.max(r.arg().to_degrees().abs()));
-            }
-        }
-    }
+    let w = against_truth(&id.model, &truth);
     eprintln!("order {}: {:.3} dB, {:.3} deg against the truth, 1-100 Hz", id.model.a.nrows(), w.0, w.1);
     assert!(id.model.a.nrows() == 6 && w.0 < 0.5 && w.1 < 5.0, "order {}: {} dB, {} deg", id.model.a.nrows(), w.0, w.1);
 }
