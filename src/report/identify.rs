@@ -227,6 +227,28 @@ fn poles(id: &Identified) -> String {
 
 /// Gain and phase per output: the measured FRF as markers (one colour per input), the model
 /// as lines on a dense grid, over the excited band.
+/// Markers per channel and panel at most: the lines of a 10 s period from 0.1 to 200 Hz are
+/// 2000, one per input on each with random phases, and drawn all they make a file of
+/// megabytes whose markers hide each other.
+const MARKERS: usize = 150;
+
+/// At most one line per log-spaced frequency bin of [`MARKERS`] over [lo, hi] (the first of
+/// each): as many markers per decade everywhere, the few low-frequency lines all kept.
+fn thinned(lines: Vec<&FrfLine>, lo: f64, hi: f64) -> Vec<&FrfLine> {
+    let (a, b) = (lo.max(1e-300).log10(), hi.max(lo * 1.0001).log10());
+    let bin = |f: f64| (((f.log10() - a) / (b - a)) * MARKERS as f64).floor() as i64;
+    let mut last = i64::MIN;
+    lines
+        .into_iter()
+        .filter(|l| {
+            let k = bin(l.f_hz);
+            let new = k != last;
+            last = k;
+            new
+        })
+        .collect()
+}
+
 fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -> String {
     let sp = &id.spectra;
     let (lo, hi) = (sp.f_hz.first().copied().unwrap_or(0.1), sp.f_hz.last().copied().unwrap_or(100.0));
@@ -247,6 +269,7 @@ fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -
             let name = channel_name(ch, inputs);
             // lines whose response is not three times their noise show mostly the noise
             let lines: Vec<&FrfLine> = id.frf.iter().filter(|l| l.channel == ch && l.above_noise(i, &id.weights[l.line], 3.0)).collect();
+            let lines = thinned(lines, lo, hi);
             let m = per(ch);
             let model_deg = unwrapped_deg(&m);
             // a measured phase is drawn on the model's branch at its frequency: unwrapping
@@ -267,12 +290,19 @@ fn figure(data: &Data, inputs: &[String], outputs: &[String], id: &Identified) -
             ));
             phase.push(plot::Layer::series(&format!("{name} model"), c, &dense, &model_deg, plot::Mark::Line));
         }
-        let per_unit = if unit.is_empty() { String::new() } else { format!(" ({unit} per input unit)") };
+        // the inputs' own unit when they share one (the actuators' Nm)
+        let input_unit = data.unit(&inputs[0]);
+        let shared = inputs.iter().all(|n| data.unit(n) == input_unit) && !input_unit.is_empty();
+        let per_unit = match (unit.is_empty(), shared) {
+            (true, _) => String::new(),
+            (false, true) => format!(" ({unit} per {input_unit})"),
+            (false, false) => format!(" ({unit} per input unit)"),
+        };
         panels.push(plot::Axes { ylabel: format!("|{o}/u| [dB]{per_unit}"), layers: gain });
         panels.push(plot::Axes { ylabel: format!("phase {o}/u [deg]"), layers: phase });
     }
     let title = format!(
-        "measured FRF (lines above the noise) and identified model (order {}), {}",
+        "measured FRF (lines above the noise; at most {MARKERS} log-spaced per input drawn, frf.csv has them all) and identified model (order {}), {}",
         id.continuous.a.nrows(),
         data.path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
     );
