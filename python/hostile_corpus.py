@@ -320,6 +320,24 @@ def inconsistent_checkpoints():
 
 def run_misuse():
     vdp = os.path.join(FIXTURES, "fmi3", "VanDerPol.fmu")
+    # excite's own table as run's input: `time [s]`, units on the inputs (converted)
+    table = path("excite.csv")
+    subprocess.run([CODESIGN, "excite", "--out", table, "--periods", "1"], capture_output=True, check=True)
+    plant = os.path.join(FMU_DIR, "fmi2", "SuspensionPlant.fmu")
+    text = open(table).read()
+    runs = {}
+    for label, header in [("Nm", text), ("kN.m", text.replace("u_fr [Nm]", "u_fr [kN.m]", 1))]:
+        f = write(f"excite_{label}.csv", header)
+        rc, out, e, _ = execute([CODESIGN, "run", plant, "--input", f, "--stop-time", "0.01", "--step", "0.001"])
+        runs[label] = (rc, out, e)
+    read = lambda out: [float(r.split(",")[3]) for r in out.strip().splitlines()[1:]]
+    scaled = runs["Nm"][0] == 0 and runs["kN.m"][0] == 0 and read(runs["kN.m"][1])[-1] > 100 * abs(read(runs["Nm"][1])[-1])
+    classify("run --input of excite's own table (time [s], u_fr [Nm]) accepted, and u_fr [kN.m] converted into the FMU's Nm", 0 if scaled else 1,
+             runs["Nm"][1], runs["kN.m"][2], ok(lambda out, err: scaled))
+    case("run --input with a column in an incommensurable unit", ["run", plant, "--input", write("excite_m.csv", text.replace("u_fr [Nm]", "u_fr [m]", 1)), "--stop-time", "0.01"],
+         err("excite_m.csv", "u_fr", "in m", "Nm", "measure different things"))
+    case("run --input with time in ms", ["run", plant, "--input", write("excite_ms.csv", text.replace("time [s]", "time [ms]", 1)), "--stop-time", "0.01"],
+         err("excite_ms.csv", "time [s]"))
     case("run --stop-time 1e12 --step 1e-6", ["run", vdp, "--stop-time", "1e12", "--step", "1e-6"], err("more than max_steps"))
     case("a start value of the wrong type", ["run", vdp, "--start", "mu=abc"], err("mu = abc", "not a number"))
     case("a start value out of an Int8's range", ["run", os.path.join(FIXTURES, "fmi3", "Feedthrough.fmu"), "--start", "Int8_input=300"], err("not an Int8"))

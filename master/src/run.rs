@@ -109,17 +109,33 @@ pub enum InputError {
     Read { path: PathBuf, source: std::io::Error },
     #[error("{path}: empty input file")]
     Empty { path: PathBuf },
-    #[error("{path}: the first column must be \"time\"")]
+    #[error("{path}: the first column must be \"time\" (or \"time [s]\")")]
     NoTime { path: PathBuf },
+    #[error("{path}: column '{column}' is in {unit}, and the FMU's {column} in {declared}: {why}")]
+    Unit { path: PathBuf, column: String, unit: String, declared: String, why: String },
     #[error("{path} line {line}: {why}")]
     Row { path: PathBuf, line: usize, why: String },
 }
 
 /// Input table: a CSV with a quoted header, time first; values hold until the next row.
-/// Cells are numbers or true/false.
+/// Cells are numbers or true/false. A header cell may carry its unit, `name [unit]` (what
+/// `codesign excite` and `run` write): time in s, another column converted to its variable's
+/// declared unit where both are given.
 pub struct InputTable {
     pub names: Vec<String>,
+    /// each column's unit from the header, if it gives one
+    pub units: Vec<Option<String>>,
     rows: Vec<Vec<f64>>,
+    /// per column, the factor into its variable's unit ([`InputTable::convert`])
+    scale: Vec<f64>,
+}
+
+/// `name [unit]` as (name, unit); a cell without brackets as (name, None).
+fn named_unit(cell: &str) -> (String, Option<String>) {
+    match cell.strip_suffix(']').and_then(|c| c.rsplit_once(" [")) {
+        Some((name, unit)) if !unit.is_empty() => (name.trim().to_string(), Some(unit.trim().to_string())),
+        _ => (cell.to_string(), None),
+    }
 }
 
 /// A table cell: a number, or a Boolean as 1/0.
@@ -139,8 +155,8 @@ impl InputTable {
         let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let (_, header) = lines.next().ok_or_else(|| InputError::Empty { path: p() })?;
-        let names: Vec<String> = header.split(',').map(|h| h.trim().trim_matches('"').to_string()).collect();
-        if names.first().map(String::as_str) != Some("time") {
+        let (names, units): (Vec<String>, Vec<Option<String>>) = header.split(',').map(|h| named_unit(h.trim().trim_matches('"'))).unzip();
+        if names.first().map(String::as_str) != Some("time") || units[0].as_deref().is_some_and(|u| u != "s") {
             return Err(InputError::NoTime { path: p() });
         }
         if let Some(i) = (1..names.len()).find(|&i| names[..i].contains(&names[i])) {
@@ -162,13 +178,35 @@ impl InputTable {
             }
             rows.push(r);
         }
-        Ok(InputTable { names: names[1..].to_vec(), rows })
+        let n = names.len() - 1;
+        Ok(InputTable { names: names[1..].to_vec(), units: units[1..].to_vec(), rows, scale: vec![1.0; n] })
     }
 
-    /// The row in force at t (zeros before the first row).
+    /// Each column converted into the unit its variable declares (`declared`, in column
+    /// order): by the units' factor where both are given; as it is where either is not; an
+    /// incommensurable pair refused naming both.
+    pub fn convert(&mut self, path: &Path, declared: &[Option<String>]) -> Result<(), InputError> {
+        for (j, (unit, to)) in self.units.iter().zip(declared).enumerate() {
+            if let (Some(u), Some(to)) = (unit, to) {
+                self.scale[j] = crate::import::units::gain(u, to).map_err(|why| InputError::Unit {
+                    path: path.into(),
+                    column: self.names[j].clone(),
+                    unit: u.clone(),
+                    declared: to.clone(),
+                    why,
+                })?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The row in force at t (zeros before the first row), in the variables' units.
     pub fn at(&self, t: f64) -> Vec<f64> {
         let i = self.rows.partition_point(|r| r[0] <= t + 1e-12).saturating_sub(1);
-        self.rows.get(i).map(|r| r[1..].to_vec()).unwrap_or_else(|| vec![0.0; self.names.len()])
+        match self.rows.get(i) {
+            Some(r) => r[1..].iter().zip(&self.scale).map(|(v, g)| v * g).collect(),
+            None => vec![0.0; self.names.len()],
+        }
     }
 }
 
@@ -284,11 +322,15 @@ pub fn run(o: &RunOptions, sink: &mut dyn std::io::Write) -> Result<RunSummary, 
     };
     spec.validate().map_err(|problem| RunError::Invalid { file: o.file.clone(), problem })?;
     let mut sys = System::from_spec(&spec)?;
-    let table = o.input.as_ref().map(|p| InputTable::load(p)).transpose()?;
+    let mut table = o.input.as_ref().map(|p| InputTable::load(p)).transpose()?;
     let inputs = match &table {
         Some(t) => t.names.iter().map(|n| sys.input(n)).collect::<Result<Vec<_>, _>>()?,
         None => vec![],
     };
+    if let (Some(t), Some(path)) = (table.as_mut(), o.input.as_ref()) {
+        let declared = t.names.iter().map(|n| sys.variable(n).map(|(_, v)| v.unit.clone())).collect::<Result<Vec<_>, _>>()?;
+        t.convert(path, &declared)?;
+    }
     let columns = sys.columns(o.output_variables.as_deref())?;
     if !o.no_event_rows {
         sys.record_events(&columns);

@@ -587,6 +587,9 @@ pub struct ExciteArgs {
     /// The input channels (the plant FMU's input variables)
     #[arg(long, value_name = "LIST", value_delimiter = ',', default_value = "u_fr,u_fl,u_rr,u_rl")]
     pub inputs: Vec<String>,
+    /// The inputs' unit in the header (`u_fr [Nm]`) when no --plant declares theirs
+    #[arg(long, value_name = "UNIT", default_value = "Nm")]
+    pub input_unit: String,
     /// Lowest excited frequency [Hz] (rounded up to the period's grid, 1/--period)
     #[arg(long, default_value_t = 0.1, value_parser = positive, allow_negative_numbers = true)]
     pub fmin: f64,

@@ -35,7 +35,14 @@ pub fn excite(a: ExciteArgs) -> anyhow::Result<()> {
         };
         (e, a.snr_db)
     });
-    let job = ExciteJob { multisine: settings, inputs: a.inputs.clone(), periods: a.periods as usize, plant, out: a.out.clone() };
+    let job = ExciteJob {
+        multisine: settings,
+        inputs: a.inputs.clone(),
+        input_unit: a.input_unit.clone(),
+        periods: a.periods as usize,
+        plant,
+        out: a.out.clone(),
+    };
     let r = excite::run(&job).with_context(|| format!("excite {}", a.out.display()))?;
     let ms = &r.multisine;
     // the distinct lines: with --layout random or same every input has all of them

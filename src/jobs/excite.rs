@@ -11,6 +11,8 @@ pub struct ExciteJob {
     pub multisine: Settings,
     /// the inputs' column names (the plant FMU's input variables when it records)
     pub inputs: Vec<String>,
+    /// their unit in the header when no plant FMU declares theirs
+    pub input_unit: String,
     pub periods: usize,
     /// the plant to record through, and the measurement noise [dB below each output's rms]
     pub plant: Option<(Experiment, Option<f64>)>,
@@ -29,12 +31,13 @@ pub fn run(job: &ExciteJob) -> Result<Excited, JobError> {
     let ms = design(&job.multisine)?;
     let signals: Vec<Vec<f64>> = (0..job.inputs.len()).map(|j| ms.repeat(j, job.periods)).collect();
     let samples = ms.period * job.periods;
-    let mut names: Vec<(String, String)> = job.inputs.iter().map(|n| (n.clone(), String::new())).collect();
+    let mut names: Vec<(String, String)> = job.inputs.iter().map(|n| (n.clone(), job.input_unit.clone())).collect();
     let mut columns = signals.clone();
     let mut outputs = vec![];
     if let Some((exp, snr)) = &job.plant {
         let mut rec = record(exp, &signals)?;
-        for (n, u) in names.iter_mut().zip(&rec.input_units) {
+        // the FMU's declared units where it declares them
+        for (n, u) in names.iter_mut().zip(&rec.input_units).filter(|(_, u)| !u.is_empty()) {
             n.1 = u.clone();
         }
         // the noise's own stream of the seed: the inputs stay those of the same seed without it
