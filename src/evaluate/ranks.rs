@@ -6,7 +6,8 @@
 //!
 //! Work is handed out dynamically: a batch is as many designs as the rank has threads, and a
 //! rank holds at most [`DEPTH`] batches, so a rank that meets slow designs (unstable ones, a
-//! slow plant) simply gets fewer. Answers come back in the isolated workers' line format
+//! slow plant) simply gets fewer; batches go round the ranks, each idle one its first before
+//! any its second. Answers come back in the isolated workers' line format
 //! (numbers as the hex of their bits) and are put back by index, so the table is bit-identical
 //! to one process's.
 //!
@@ -354,13 +355,17 @@ mod imp {
             let mut held = vec![0usize; self.threads.len()];
             let mut sent = HashMap::new();
             while done < n {
-                for (i, &t) in self.threads.iter().enumerate() {
-                    while held[i] < DEPTH && next < n {
-                        let len = t.min(n - next);
-                        let (id, s) = self.send(i, designs, next, len);
-                        sent.insert(id, s);
-                        held[i] += 1;
-                        next += len;
+                // every idle rank its first batch before any rank its second: filling rank 1 to
+                // DEPTH first left a small map (n <= 2 ranks) on half the ranks
+                for depth in 0..DEPTH {
+                    for (i, &t) in self.threads.iter().enumerate() {
+                        if held[i] == depth && next < n {
+                            let len = t.min(n - next);
+                            let (id, s) = self.send(i, designs, next, len);
+                            sent.insert(id, s);
+                            held[i] += 1;
+                            next += len;
+                        }
                     }
                 }
                 let (m, st) = poll(|| self.world.any_process().immediate_matched_probe_with_tag(RESULT));
