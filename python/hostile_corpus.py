@@ -566,7 +566,8 @@ def round3():
         for r in rows[1:]:
             f.write(f"{r},{1e308 * rng.uniform(-1, 1)!r},{1e308 * rng.uniform(-1, 1)!r}\n")
     case("identify on a record of values near 1e308", ["identify", path("huge.csv"), "--units", "u_fr=Nm,u_fl=Nm,u_rr=Nm,u_rl=Nm", "--out", path("idhuge")], err("huge.csv", "SVD", "scale"))
-    case("identify on a record whose input columns have no unit", ["identify", path("huge.csv"), "--out", path("idnounit")], err("huge.csv", "column 'u_fr' has no unit", "--units u_fr=UNIT"))
+    bare = write("bare.csv", open(path("huge.csv")).read().replace(" [Nm]", ""))
+    case("identify on a record whose input columns have no unit", ["identify", bare, "--out", path("idnounit")], err("bare.csv", "column 'u_fr' has no unit", "--units u_fr=UNIT"))
     case("identify --units naming no column", ["identify", path("huge.csv"), "--units", "speed=m/s", "--out", path("idnounit")], err("--units speed", "none of the input and output columns"))
 
     design.update(i_act_f=5, kp_zdd_f=0.01)
