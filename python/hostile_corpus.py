@@ -282,7 +282,9 @@ def cli():
     case("bench --rounds 0", ["bench", "--rounds", "0"], err("--rounds"))
     case("an unknown command", ["paretto"], err("unrecognized subcommand"))
     case("run a .txt", ["run", write("x.txt", "x")], err("expected a .fmu or .ssp"))
-    case("pareto --resume with no checkpoint", ["pareto", "--resume", "--out", path("nocp")], err("--resume", "checkpoint.json"))
+    # a batch job passes --resume every time: the first run has no checkpoint yet
+    case("pareto --resume with no checkpoint: starts from the beginning, saying so", ["pareto", "--resume", "--caps", "3", "--no-verify", "--out", path("nocp")],
+         ok(lambda out, err: "note: --resume found no" in out and '"resumed": false' in open(path("nocp", "run.json")).read()))
     case("a file where the output folder should be", ["simulate", "--native", "--out", write("afile", "x")], err("afile"))
     inconsistent_checkpoints()
 

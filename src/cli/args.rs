@@ -226,7 +226,8 @@ pub struct ParetoArgs {
     /// fails
     #[arg(long, default_value_t = 600.0, value_parser = positive, allow_negative_numbers = true)]
     pub eval_timeout: f64,
-    /// Continue from OUT/checkpoint.json after an interruption (same flags)
+    /// Continue from OUT/checkpoint.json after an interruption (same flags); without a
+    /// checkpoint the sweep starts from the beginning, so a batch job can always pass it
     #[arg(long)]
     pub resume: bool,
     /// Also the reference front: every architecture (46) with 10x the budget and 3 starts

@@ -272,6 +272,9 @@ pub fn report(src: codesign::report::html::Sources) -> anyhow::Result<()> {
 }
 
 fn print_report(job: &ParetoJob, r: &ParetoReport) {
+    if r.started_fresh {
+        println!("note: --resume found no {}: the sweep ran from the beginning", job.out.join("checkpoint.json").display());
+    }
     for p in r.files.iter().filter(|p| p.parent() == Some(job.out.as_path())) {
         println!("wrote {}", p.display());
     }

@@ -308,6 +308,8 @@ pub struct ParetoReport {
     pub seconds: f64,
     pub evaluations: usize,
     pub files: Vec<PathBuf>,
+    /// `--resume` found no checkpoint and the sweep started from the beginning
+    pub started_fresh: bool,
     pub exact: Option<Exact>,
     pub nsga2: Option<Vec<Point>>,
     /// the hypervolume reference (100 % cost, passive FV)
@@ -402,6 +404,7 @@ pub fn run(job: &ParetoJob, on: &mut dyn FnMut(Event)) -> Result<ParetoReport, J
     }
     Ok(ParetoReport {
         verified,
+        started_fresh: job.resume && !sum.resumed,
         points: sum.points,
         seconds: sum.seconds,
         evaluations: sum.evaluations,
@@ -460,7 +463,7 @@ fn write_run(job: &ParetoJob, sum: &sweep::Summary, ev: &Evaluator) -> Result<Pa
         "linearly unstable designs": screen(job),
         "designs found linearly unstable": ev.linearly_unstable(),
         "sweep wall time [s]": (sum.seconds * 10.0).round() / 10.0,
-        "resumed": job.resume,
+        "resumed": sum.resumed,
         "finished (UTC)": crate::report::utc(std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|d| d.as_secs()).unwrap_or(0)),
     });
     let f = job.out.join("run.json");

@@ -250,6 +250,8 @@ pub struct Summary {
     pub evaluations: usize,
     /// the per-architecture method's optima (empty for the GA)
     pub architectures: Vec<Solved>,
+    /// continued from a checkpoint (false for `resume` without one: a fresh start)
+    pub resumed: bool,
 }
 
 /// Progress of a sweep, for whoever shows it.
@@ -263,21 +265,23 @@ pub struct Progress<'a> {
     pub failed: &'a [(Design, String)],
 }
 
-/// `out/checkpoint.json`'s path and the checkpoint: read back when resuming (the same settings
-/// and evaluator, or an error naming the difference), else a fresh one; checks the caps and
-/// creates `out`.
-fn open_checkpoint(s: &SweepSettings, out: &Path, resume: bool, ev: &Evaluator) -> Result<(PathBuf, Checkpoint), SweepError> {
+/// `out/checkpoint.json`'s path, the checkpoint and whether it was read back: when resuming
+/// (the same settings and evaluator, or an error naming the difference), else a fresh one;
+/// `resume` without a checkpoint starts fresh, so that a batch job can pass it every time.
+/// Checks the caps and creates `out`.
+fn open_checkpoint(s: &SweepSettings, out: &Path, resume: bool, ev: &Evaluator) -> Result<(PathBuf, Checkpoint, bool), SweepError> {
     if s.caps < 2 {
         return Err(SweepError::Caps(s.caps));
     }
     std::fs::create_dir_all(out).map_err(|source| SweepError::Create { path: out.into(), source })?;
     let cp_path = out.join("checkpoint.json");
-    let cp = if resume {
+    let resumed = resume && cp_path.exists();
+    let cp = if resumed {
         load(&cp_path, s, ev)?
     } else {
         Checkpoint { settings: s.clone(), evaluator: ev.name.clone(), done: vec![], current: None, solved: vec![] }
     };
-    Ok((cp_path, cp))
+    Ok((cp_path, cp, resumed))
 }
 
 /// The sweep; writes `out/checkpoint.json` as it goes and returns the table. `progress` sees
@@ -290,7 +294,7 @@ pub fn sweep(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Summary, SweepError> {
     s.ga.validate()?;
-    let (cp_path, mut cp) = open_checkpoint(s, out, resume, ev)?;
+    let (cp_path, mut cp, resumed) = open_checkpoint(s, out, resume, ev)?;
     let t0 = Instant::now();
     let capv = caps(s.caps);
     for (ci, &cap) in capv.iter().enumerate().skip(cp.done.len()) {
@@ -301,7 +305,7 @@ pub fn sweep(
     }
     let mut points = cp.done;
     mark_front(&mut points);
-    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: vec![] })
+    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: vec![], resumed })
 }
 
 /// The per-architecture sweep ([`arch`]); writes `out/checkpoint.json` after every
@@ -315,7 +319,7 @@ pub fn architectures(
     progress: &mut dyn FnMut(&ArchProgress),
 ) -> Result<Summary, SweepError> {
     s.arch.validate()?;
-    let (cp_path, mut cp) = open_checkpoint(s, out, resume, ev)?;
+    let (cp_path, mut cp, resumed) = open_checkpoint(s, out, resume, ev)?;
     let t0 = Instant::now();
     let mut write_err = None;
     let before = std::mem::take(&mut cp.solved);
@@ -337,7 +341,7 @@ pub fn architectures(
     cp.solved = solved.clone();
     cp.done = points.clone();
     save(&cp_path, &cp)?;
-    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: solved })
+    Ok(Summary { points, seconds: t0.elapsed().as_secs_f64(), evaluations: ev.evaluations, architectures: solved, resumed })
 }
 
 /// The GA of cap `ci` (from the checkpoint's state when resuming), its best point.
