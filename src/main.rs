@@ -82,19 +82,27 @@ extern "C" fn exit_before_the_end() {
         let mut call = [0u8; 512];
         // SAFETY: the master's call guards are never leaked
         let n = unsafe { fmi_master::import::in_call(&mut call) };
-        let parts: [&[u8]; 3] = [
-            b"error: an FMU (or a library it loaded) ended the process by calling exit() ",
-            if n > 0 { &call[..n] } else { b"outside any FMI call" },
-            b", before the command finished; nothing it was computing is complete\n",
-        ];
-        // SAFETY: writing buffers to stderr, then ending at once (no further handlers: they
-        // would run in a process an FMU is tearing down)
-        unsafe {
-            for p in parts {
-                libc::write(2, p.as_ptr().cast(), p.len());
-            }
-            libc::_exit(2);
+        // no further handlers: they would run in a process an FMU is tearing down
+        last_words(
+            &[
+                b"error: an FMU (or a library it loaded) ended the process by calling exit() ",
+                if n > 0 { &call[..n] } else { b"outside any FMI call" },
+                b", before the command finished; nothing it was computing is complete\n",
+            ],
+            2,
+        );
+    }
+}
+
+/// Writes `parts` to stderr and ends the process at once with `code`: all an exit or crash
+/// handler may do (no allocation, no locks, no destructors).
+fn last_words(parts: &[&[u8]], code: libc::c_int) -> ! {
+    // SAFETY: write and _exit are async-signal-safe; each buffer is valid for its length
+    unsafe {
+        for p in parts {
+            libc::write(2, p.as_ptr().cast(), p.len());
         }
+        libc::_exit(code)
     }
 }
 
@@ -142,25 +150,21 @@ extern "C" fn fmu_crashed(sig: libc::c_int, _info: *mut libc::siginfo_t, _ctx: *
     }
     let name = codesign::evaluate::isolated::signal_name(sig).as_bytes();
     let freeing = call[..n].starts_with(b"in FreeInstance");
-    let parts: [&[u8]; 5] = [
-        b"error: an FMU crashed (",
-        name,
-        b") ",
-        &call[..n],
-        if freeing {
-            b"; it was being freed after its run, whose results were written before\n"
-        } else {
-            b"; nothing it was computing is complete\n"
-        },
-    ];
-    // SAFETY: writing buffers to stderr and ending at once: nothing else is safe in a process
-    // an FMU has just corrupted
-    unsafe {
-        for p in parts {
-            libc::write(2, p.as_ptr().cast(), p.len());
-        }
-        libc::_exit(128 + sig);
-    }
+    // nothing else is safe in a process an FMU has just corrupted
+    last_words(
+        &[
+            b"error: an FMU crashed (",
+            name,
+            b") ",
+            &call[..n],
+            if freeing {
+                b"; it was being freed after its run, whose results were written before\n"
+            } else {
+                b"; nothing it was computing is complete\n"
+            },
+        ],
+        128 + sig,
+    );
 }
 
 /// A command that only prints (`codesign identify ... | head`) ends quietly when its reader

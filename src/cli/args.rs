@@ -645,7 +645,7 @@ pub struct IdentifyArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=50))]
     pub order: Option<u64>,
     /// The highest order tried when --order is not given
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=50), conflicts_with = "order")]
+    #[arg(long, default_value_t = sysid::identify::MAX_ORDER as u64, value_parser = clap::value_parser!(u64).range(1..=50), conflicts_with = "order")]
     pub max_order: u64,
     /// What the model is refined on after the subspace step
     #[arg(long, value_enum, default_value = "oe")]

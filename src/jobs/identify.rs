@@ -84,8 +84,8 @@ const PERIOD: f64 = 10.0;
 const AMPLITUDE_NM: f64 = 0.5;
 /// The measurement noise [`through_fmu`] adds, in dB below each output's rms.
 const NOISE_DB: f64 = 80.0;
-/// The orders [`through_fmu`] chooses among.
-const ORDERS: std::ops::RangeInclusive<usize> = 1..=10;
+/// The orders [`through_fmu`] chooses among: those `codesign identify` does by default.
+const ORDERS: std::ops::RangeInclusive<usize> = 1..=sysid::identify::MAX_ORDER;
 
 /// A linear model of the system's plant FMU identified from a multisine played through it,
 /// in the loop's names and units: for a plant whose matrices and state derivatives are hidden
@@ -216,15 +216,12 @@ pub fn run(job: &IdentifyJob, progress: Progress) -> Result<IdentifyResult, JobE
         }
         settings.period = Some(samples as usize);
     }
+    let of_data = |source| JobError::IdentifyData { path: job.data.clone(), source };
     let (id, scores) = if job.choose_from.is_empty() {
-        (identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress), vec![])
+        (identify(&inputs, &outputs, &job.inputs, data.ts, &settings, progress).map_err(of_data)?, vec![])
     } else {
-        match identify_best(&inputs, &outputs, &job.inputs, data.ts, &settings, &job.choose_from, progress) {
-            Ok((id, scores)) => (Ok(id), scores),
-            Err(e) => (Err(e), vec![]),
-        }
+        identify_best(&inputs, &outputs, &job.inputs, data.ts, &settings, &job.choose_from, progress).map_err(of_data)?
     };
-    let id = id.map_err(|source| JobError::IdentifyData { path: job.data.clone(), source })?;
     let plant = plant_spec(&data, job, &id);
     plant.validate().map_err(|problem| suspension_models::plant::PlantError::Invalid { origin: "the identified plant".into(), problem })?;
     let files = crate::report::identify::write(

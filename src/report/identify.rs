@@ -134,7 +134,7 @@ fn markdown(data: &Data, inputs: &[String], outputs: &[String], id: &Identified,
         sp.lines(),
         lines.len(),
         id.frf.len(),
-        sysid::periodic::LPM_WINDOW_PER_INPUT * sp.m() + sysid::periodic::LPM_SPARE
+        sysid::periodic::local_polynomial_window(sp.m())
     )
     .unwrap();
     let n = id.continuous.a.nrows();

@@ -51,11 +51,17 @@ pub fn logm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, IdError> {
     Ok(sum * 2.0 * 2f64.powi(roots))
 }
 
+/// A pole of `d` with no continuous counterpart under a zero-order hold (real and not
+/// positive: a mode faster than the sampling can hold), if it has one.
+pub fn unholdable_pole(d: &Discrete) -> Option<crate::C64> {
+    d.poles().into_iter().find(|p| p.re <= 0.0 && p.im.abs() <= 1e-9 * p.norm().max(1e-300))
+}
+
 /// The continuous model of `d` under a zero-order hold; refused when a pole has no
-/// continuous counterpart (real and negative: a mode faster than the sampling can hold).
+/// continuous counterpart ([`unholdable_pole`]).
 pub fn d2c(d: &Discrete) -> Result<Continuous, IdError> {
     let (n, m) = (d.n(), d.m());
-    if let Some(p) = d.poles().iter().find(|p| p.re <= 0.0 && p.im.abs() <= 1e-9 * p.norm().max(1e-300)) {
+    if let Some(p) = unholdable_pole(d) {
         return Err(numerical(format!(
             "the discrete pole {:.4} is real and not positive: no continuous model holds it (lower the order, or sample faster)",
             p.re

@@ -334,6 +334,9 @@ pub fn identify_best(
     }
 }
 
+/// The highest order tried when the order is chosen and no other is asked for.
+pub const MAX_ORDER: usize = 10;
+
 /// Cost per degree of freedom up to which what a model leaves is taken for noise (noise
 /// alone gives about 1; a few thousand lines put its spread well below this).
 pub const NOISE_ONLY: f64 = 1.2;
@@ -452,8 +455,8 @@ const WEAK: f64 = 1e-2;
 /// truncation to the largest order a continuous model holds, when the states dropped are weak
 /// ([`WEAK`]); else `model` as it is, for the conversion to say why not.
 fn holdable(model: crate::Discrete) -> (crate::Discrete, Option<Reduction>) {
-    let bad = |d: &crate::Discrete| d.poles().into_iter().find(|p| p.re <= 0.0 && p.im.abs() <= 1e-9 * p.norm().max(1e-300));
-    let Some(pole) = bad(&model) else { return (model, None) };
+    use crate::d2c::unholdable_pole;
+    let Some(pole) = unholdable_pole(&model) else { return (model, None) };
     let Some((bal, hsv)) = crate::balance::balanced_discrete(&model) else { return (model, None) };
     let n = model.a.nrows();
     for k in (1..n).rev() {
@@ -462,7 +465,7 @@ fn holdable(model: crate::Discrete) -> (crate::Discrete, Option<Reduction>) {
             break;
         }
         let t = crate::balance::truncated(&bal, k);
-        if bad(&t).is_none() {
+        if unholdable_pole(&t).is_none() {
             return (t, Some(Reduction { from: n, to: k, pole: pole.re, dropped }));
         }
     }

@@ -189,10 +189,14 @@ impl Spectra {
 
 /// Degree of the local polynomial of G over neighbouring lines ([`Spectra::local_polynomial`]).
 const LPM_DEGREE: usize = 2;
-/// Lines of a local polynomial's window per input (its unknowns per output and input).
-pub const LPM_WINDOW_PER_INPUT: usize = LPM_DEGREE + 1;
 /// Lines beyond the unknowns in a local polynomial's window (its residual's degrees of freedom).
-pub const LPM_SPARE: usize = 4;
+const LPM_SPARE: usize = 4;
+
+/// Lines in a local polynomial's window for `m` inputs: its unknowns per output (degree + 1
+/// per input) and a few to spare.
+pub fn local_polynomial_window(m: usize) -> usize {
+    m * (LPM_DEGREE + 1) + LPM_SPARE
+}
 
 impl Spectra {
     /// The FRF at line `l`, excited by several inputs at once (random phases on every input),
@@ -201,11 +205,12 @@ impl Spectra {
     /// neighbouring lines l + r, `Y(l + r) = sum_d G_d r^d U(l + r)` for d up to
     /// [`LPM_DEGREE`] is solved in least squares and G(l) = G_0, one line per input; its
     /// standard deviation from the outputs' noise variance through the solution's covariance.
-    /// None when the window's inputs do not separate (the same signal on every input).
+    /// None when the window's inputs do not separate (the same signal on every input), or the
+    /// spectra have fewer lines than a window.
     fn local_polynomial(&self, l: usize) -> Vec<FrfLine> {
         let (m, p, n) = (self.m(), self.p(), self.lines());
-        let unknowns = m * LPM_WINDOW_PER_INPUT;
-        let width = unknowns + LPM_SPARE;
+        let unknowns = m * (LPM_DEGREE + 1);
+        let width = local_polynomial_window(m);
         if n < width {
             return vec![];
         }

@@ -2,7 +2,7 @@
 //! calls exit() (or crashes) inside a call takes the process with it, and the message that
 //! says so should name the instance, its FMU and the call, not only "an FMU". Every instance
 //! [`crate::import::Fmu::instantiate`] makes is wrapped in [`Marked`], which notes each call
-//! in a thread-local for its duration (two stores: cheap beside any FMI call).
+//! in a thread-local for its duration (two thread-local stores a call).
 
 use super::{EventUpdate, FmiResult, Kind, Slave, StepResult, Value, VarType};
 use std::cell::Cell;
